@@ -1,0 +1,135 @@
+//! `headmotion bench`: renders a moving head (pose, jaw, blinks, gaze) to
+//! PNG files at several sizes and prints frames per second, the time per
+//! frame of each stage, and peak resident memory. A benchmark to read, not a
+//! test: nothing here asserts.
+
+use crate::cli::{load_head, BenchArgs, Failure};
+use crate::face::shape_index;
+use crate::motion::Pose;
+use crate::render::{Background, FrameInput, RenderConfig, Renderer};
+use crate::sink::PngSink;
+use std::time::Instant;
+
+/// A moving head at time `t`: slow turns, speech-like jaw, blinks.
+pub fn moving_frame(t: f64) -> FrameInput {
+    let tau = std::f64::consts::TAU;
+    let s = |f: f64, phase: f64| (tau * f * t + phase).sin() as f32;
+    let mut input = FrameInput {
+        pose: Pose::new(8.0 * s(0.41, 0.5), 18.0 * s(0.23, 0.0), 5.0 * s(0.31, 1.3)),
+        gaze: (6.0 * s(0.17, 0.2), 3.0 * s(0.13, 0.9)),
+        ..Default::default()
+    };
+    let set = |input: &mut FrameInput, name: &str, v: f32| {
+        if let Some(i) = shape_index(name) {
+            input.weights[i] = v.clamp(0.0, 1.0);
+        }
+    };
+    set(&mut input, "AU26_JawDrop", 0.5 + 0.5 * s(3.1, 0.0));
+    set(&mut input, "AU25_LipsPart", 0.5 + 0.5 * s(2.3, 0.4));
+    set(
+        &mut input,
+        "AU12_LipCornerPuller_L",
+        0.3 + 0.3 * s(0.2, 0.0),
+    );
+    set(
+        &mut input,
+        "AU12_LipCornerPuller_R",
+        0.3 + 0.3 * s(0.2, 0.0),
+    );
+    // A 150 ms blink every 2.7 s.
+    let phase = (t % 2.7) / 0.15;
+    let blink = if phase < 1.0 {
+        (phase * std::f64::consts::PI).sin() as f32
+    } else {
+        0.0
+    };
+    set(&mut input, "AU45_Blink_L", blink);
+    set(&mut input, "AU45_Blink_R", blink);
+    input
+}
+
+/// Peak resident memory of this process in MiB (Linux), if known.
+pub fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+pub fn bench(a: BenchArgs) -> Result<(), Failure> {
+    let rig = load_head(None)?;
+    println!(
+        "rig: bundled head, {} triangles; {} frames per configuration; PNG written to disk",
+        rig.triangle_count(),
+        a.frames
+    );
+    let temp;
+    let root = match &a.output {
+        Some(p) => p.clone(),
+        None => {
+            temp = std::env::temp_dir().join(format!("headmotion-bench-{}", std::process::id()));
+            temp.clone()
+        }
+    };
+    let workers = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(2);
+    for name in &a.configs {
+        let (width, height, msaa) = match name.as_str() {
+            "512" => (512, 512, 1),
+            "512-msaa4" => (512, 512, 4),
+            "1080p" => (1920, 1080, 1),
+            "1080p-msaa4" => (1920, 1080, 4),
+            other => return Err(Failure::BadInput(format!(
+                "--configs: unknown configuration `{other}` (512, 512-msaa4, 1080p, 1080p-msaa4)"
+            ))),
+        };
+        let dir = root.join(name);
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| Failure::BadInput(format!("{}: {e}", dir.display())))?;
+        let config = RenderConfig {
+            width,
+            height,
+            msaa,
+            background: Background::Solid([40, 44, 52]),
+        };
+        let mut renderer = Renderer::new(rig.clone(), config)?;
+        // Warm up (pipeline compilation, first allocations).
+        renderer.render_frame(&moving_frame(0.0))?;
+        renderer.times = Default::default();
+        let sink = PngSink::new(&dir, workers);
+        let start = Instant::now();
+        let mut rss_quarter = None;
+        let quarter = a.frames / 4;
+        let frames = (0..a.frames).map(|k| (k, moving_frame(k as f64 / 120.0)));
+        renderer.render_sequence(frames, |k, frame| -> Result<(), Failure> {
+            sink.push(k, frame)?;
+            if k == quarter {
+                rss_quarter = peak_rss_mib();
+            }
+            Ok(())
+        })?;
+        let sink_times = sink.finish()?;
+        let wall = start.elapsed().as_secs_f64();
+        let t = renderer.times;
+        let per = |d: std::time::Duration| d.as_secs_f64() * 1000.0 / a.frames as f64;
+        println!(
+            "{name:>10} {width}x{height} msaa {msaa}: {:7.1} frames/s | per frame: morph {:.2} ms, submit {:.2} ms, render+copy wait {:.2} ms, readback {:.2} ms, encode {:.2} ms, write {:.2} ms (encode/write on {workers} threads) | {:.0} KiB/frame | peak RSS {:.0} MiB after {quarter} frames, {:.0} MiB after {}",
+            a.frames as f64 / wall,
+            per(t.morph),
+            per(t.submit),
+            per(t.gpu_wait),
+            per(t.readback),
+            per(sink_times.encode),
+            per(sink_times.write),
+            sink_times.bytes as f64 / 1024.0 / a.frames as f64,
+            rss_quarter.unwrap_or(f64::NAN),
+            peak_rss_mib().unwrap_or(f64::NAN),
+            a.frames,
+        );
+    }
+    if a.output.is_none() {
+        let _ = std::fs::remove_dir_all(&root);
+    }
+    Ok(())
+}

@@ -1,0 +1,214 @@
+//! The face stage: the rig (meshes, morph targets, eyes, neck pivot,
+//! camera) and blendshape deformation on the CPU.
+//!
+//! Every rig, whatever file it came from, becomes one [`Rig`]: parts in
+//! rig space (world space at the neutral pose), each attached to nothing
+//! (static), to the head (turned by the head pose about the neck pivot) or to
+//! an eye (turned by the gaze about its centre, inside the head). Morphing is
+//! a plain loop over the sparse targets with non-zero weight; measured at
+//! well under a millisecond for the bundled head, it beats a compute pass on
+//! lavapipe, so the GPU only draws.
+
+pub mod glb;
+pub mod load;
+pub mod names;
+
+use glam::{Mat4, Quat, Vec3};
+pub use names::{shape_index, SHAPE_COUNT, SHAPE_NAMES};
+
+/// What moves a part.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Attach {
+    /// Stays in place (e.g. the neck below the pivot).
+    Static,
+    /// Turned by the head pose about the rig's pivot.
+    Head,
+    /// Turned by the head pose, then by the gaze about `centre` (rig space).
+    Eye { centre: Vec3 },
+}
+
+/// One sparse morph target of a part.
+#[derive(Clone, Debug, Default)]
+pub struct PartTarget {
+    /// Index into [`Rig::shape_names`].
+    pub shape: usize,
+    pub indices: Vec<u32>,
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+}
+
+/// A drawable piece of the rig.
+#[derive(Clone, Debug)]
+pub struct Part {
+    pub name: String,
+    pub attach: Attach,
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    /// Linear RGBA, 0..255.
+    pub colors: Vec<[u8; 4]>,
+    pub indices: Vec<u32>,
+    pub targets: Vec<PartTarget>,
+}
+
+/// A camera in rig space (looks down its local −Z, +Y up, as glTF).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub position: Vec3,
+    pub rotation: Quat,
+    /// Vertical field of view, radians.
+    pub yfov: f32,
+    pub znear: f32,
+    pub zfar: f32,
+}
+
+impl Camera {
+    pub fn view(&self) -> Mat4 {
+        Mat4::from_rotation_translation(self.rotation, self.position).inverse()
+    }
+
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        Mat4::perspective_rh(self.yfov, aspect, self.znear, self.zfar)
+    }
+}
+
+/// A loaded head rig.
+#[derive(Clone, Debug)]
+pub struct Rig {
+    pub parts: Vec<Part>,
+    /// Names of the rig's own morph targets.
+    pub shape_names: Vec<String>,
+    /// Neck pivot in rig space.
+    pub pivot: Vec3,
+    pub camera: Camera,
+}
+
+/// How canonical weights (the 46-shape set) drive a rig's own shapes:
+/// for each rig shape, the canonical shapes whose mean weight it takes.
+#[derive(Clone, Debug)]
+pub struct ShapeMap {
+    pub sources: Vec<Vec<usize>>,
+    /// Canonical shapes no rig shape responds to.
+    pub missing: Vec<usize>,
+}
+
+impl ShapeMap {
+    pub fn new(rig_shapes: &[String]) -> Self {
+        let sources: Vec<Vec<usize>> = rig_shapes
+            .iter()
+            .map(|name| match shape_index(name) {
+                Some(i) => vec![i],
+                None => names::arkit_targets(name).map(|(i, _)| i).collect(),
+            })
+            .collect();
+        let missing = (0..SHAPE_COUNT)
+            .filter(|i| !sources.iter().any(|s| s.contains(i)))
+            .collect();
+        ShapeMap { sources, missing }
+    }
+
+    /// Weights of the rig's shapes from canonical weights.
+    pub fn apply(&self, canonical: &[f32; SHAPE_COUNT], out: &mut [f32]) {
+        for (o, src) in out.iter_mut().zip(&self.sources) {
+            *o = if src.is_empty() {
+                0.0
+            } else {
+                src.iter().map(|i| canonical[*i]).sum::<f32>() / src.len() as f32
+            };
+        }
+    }
+}
+
+impl Rig {
+    /// Bounding box of all parts at the neutral pose.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for p in self.parts.iter().flat_map(|p| &p.positions) {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        (lo, hi)
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.parts.iter().map(|p| p.indices.len() / 3).sum()
+    }
+
+    /// A camera that frames the whole rig from the front, for rigs that
+    /// bring none.
+    pub fn framing_camera(lo: Vec3, hi: Vec3) -> Camera {
+        let centre = (lo + hi) * 0.5;
+        let radius = ((hi - lo) * 0.5).length().max(1e-3);
+        let yfov = 0.42f32;
+        let distance = radius / (yfov * 0.5).sin();
+        Camera {
+            position: centre + Vec3::Z * distance,
+            rotation: Quat::IDENTITY,
+            yfov,
+            znear: (distance - radius * 1.5).max(distance * 0.01),
+            zfar: distance + radius * 2.0,
+        }
+    }
+}
+
+/// Blendshape deformation of one part: `base + Σ wᵢ Δᵢ` for positions and
+/// normals, over the targets whose weight is non-zero. Writes interleaved
+/// position/normal floats (6 per vertex) into `out`.
+pub fn morph_part(part: &Part, rig_weights: &[f32], out: &mut Vec<[f32; 6]>) {
+    out.clear();
+    out.extend(
+        part.positions
+            .iter()
+            .zip(&part.normals)
+            .map(|(p, n)| [p.x, p.y, p.z, n.x, n.y, n.z]),
+    );
+    for t in &part.targets {
+        let w = rig_weights.get(t.shape).copied().unwrap_or(0.0);
+        if w == 0.0 {
+            continue;
+        }
+        for ((&i, dp), dn) in t.indices.iter().zip(&t.positions).zip(&t.normals) {
+            let v = &mut out[i as usize];
+            v[0] += w * dp.x;
+            v[1] += w * dp.y;
+            v[2] += w * dp.z;
+            v[3] += w * dn.x;
+            v[4] += w * dn.y;
+            v[5] += w * dn.z;
+        }
+    }
+}
+
+/// The reference version of [`morph_part`]: dense, one vertex at a time.
+pub fn morph_part_reference(part: &Part, rig_weights: &[f32]) -> Vec<[f32; 6]> {
+    (0..part.positions.len())
+        .map(|v| {
+            let mut p = part.positions[v];
+            let mut n = part.normals[v];
+            for t in &part.targets {
+                let w = rig_weights.get(t.shape).copied().unwrap_or(0.0);
+                if let Some(k) = t.indices.iter().position(|&i| i as usize == v) {
+                    p += t.positions[k] * w;
+                    n += t.normals[k] * w;
+                }
+            }
+            [p.x, p.y, p.z, n.x, n.y, n.z]
+        })
+        .collect()
+}
+
+/// Area-weighted vertex normals of a triangle mesh.
+pub fn mesh_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
+    let mut normals = vec![Vec3::ZERO; positions.len()];
+    for t in indices.chunks_exact(3) {
+        let (a, b, c) = (t[0] as usize, t[1] as usize, t[2] as usize);
+        let n = (positions[b] - positions[a]).cross(positions[c] - positions[a]);
+        normals[a] += n;
+        normals[b] += n;
+        normals[c] += n;
+    }
+    normals
+        .into_iter()
+        .map(|n| n.normalize_or(Vec3::Y))
+        .collect()
+}

@@ -1,0 +1,20 @@
+//! headmotion: talking-head animation from speech.
+//!
+//! Stages, each passing plain data to the next (see DESIGN.md):
+//! `motion` (pose conventions, slerp), `track` (head tracks in and out),
+//! `face` (rigs, blendshapes), `render` (wgpu, the only GPU code), `sink`
+//! (PNG frames), `compare` (FLIP image comparison), `headgen` (the bundled
+//! head's generator) and `cli` (argument parsing into checked
+//! configurations).
+
+#![deny(unsafe_code)]
+
+pub mod bench;
+pub mod cli;
+pub mod compare;
+pub mod face;
+pub mod headgen;
+pub mod motion;
+pub mod render;
+pub mod sink;
+pub mod track;

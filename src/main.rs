@@ -1,0 +1,16 @@
+//! The `headmotion` binary: parses arguments and reports failures.
+
+use clap::Parser;
+
+fn main() {
+    let cli = headmotion::cli::Cli::parse();
+    if let Err(failure) = headmotion::cli::run(cli) {
+        match &failure {
+            headmotion::cli::Failure::BadInput(m) | headmotion::cli::Failure::Runtime(m) => {
+                eprintln!("headmotion: error: {m}");
+            }
+            headmotion::cli::Failure::CompareFailed => {}
+        }
+        std::process::exit(failure.exit_code());
+    }
+}

@@ -1,0 +1,705 @@
+//! The renderer: draws a posed, morphed rig headless with wgpu (Vulkan;
+//! on machines without a GPU, Mesa's lavapipe) and reads the frames back.
+//!
+//! This is the only module that touches the GPU. Morphing happens on the
+//! CPU (see [`crate::face`]); the GPU gets the deformed vertices each frame,
+//! one uniform block per part (head pose about the neck pivot, gaze about
+//! each eye), draws into an sRGB target (optionally 4× MSAA, resolved), and
+//! copies it into one of a ring of readback buffers. While frame n is read
+//! back, frame n+1 is already being drawn, and PNG encoding runs on other
+//! threads (see [`crate::sink`]).
+//!
+//! Output is a pure function of (rig, configuration, frame input): each
+//! frame is drawn from scratch, so frames come out the same whatever else
+//! was rendered, and lavapipe's rasteriser is deterministic across thread
+//! counts.
+
+use crate::face::{morph_part, Attach, Rig, ShapeMap, SHAPE_COUNT};
+use crate::motion::{gaze_quat, Pose};
+use glam::{Mat4, Vec3};
+use std::time::{Duration, Instant};
+use wgpu::util::DeviceExt;
+
+/// Row pitch of texture-to-buffer copies must be a multiple of this.
+const ROW_ALIGN: u32 = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+/// Frames in flight between drawing and readback.
+const RING: usize = 3;
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error(
+        "no Vulkan adapter found: install Mesa's software Vulkan driver (apt-get install mesa-vulkan-drivers) or a GPU driver"
+    )]
+    NoAdapter,
+    #[error("could not open the Vulkan device: {0}")]
+    Device(String),
+    #[error(
+        "size {width}x{height} is outside what the device supports (1 to {max} pixels per side)"
+    )]
+    Size { width: u32, height: u32, max: u32 },
+    #[error("GPU error: {0}")]
+    Gpu(String),
+}
+
+/// Background of the rendered frames.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Background {
+    /// Alpha is coverage: 0 outside the head, 255 on it.
+    Transparent,
+    /// An sRGB colour.
+    Solid([u8; 3]),
+}
+
+/// How frames are drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderConfig {
+    pub width: u32,
+    pub height: u32,
+    /// 1 (off) or 4.
+    pub msaa: u32,
+    pub background: Background,
+}
+
+impl Default for RenderConfig {
+    fn default() -> Self {
+        RenderConfig {
+            width: 512,
+            height: 512,
+            msaa: 1,
+            background: Background::Solid([40, 44, 52]),
+        }
+    }
+}
+
+/// Everything that varies per frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameInput {
+    pub pose: Pose,
+    /// Canonical blendshape weights (see [`crate::face::SHAPE_NAMES`]).
+    pub weights: [f32; SHAPE_COUNT],
+    /// Gaze (yaw, pitch) in degrees; +yaw toward the subject's left, +pitch up.
+    pub gaze: (f32, f32),
+}
+
+impl Default for FrameInput {
+    fn default() -> Self {
+        FrameInput {
+            pose: Pose::NEUTRAL,
+            weights: [0.0; SHAPE_COUNT],
+            gaze: (0.0, 0.0),
+        }
+    }
+}
+
+/// A rendered frame: tightly packed RGBA8, sRGB, straight alpha.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+/// Time spent in each stage on the rendering thread.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StageTimes {
+    /// Blendshape deformation on the CPU.
+    pub morph: Duration,
+    /// Uploads, command encoding and submission.
+    pub submit: Duration,
+    /// Waiting for the device to finish drawing and copying.
+    pub gpu_wait: Duration,
+    /// Copying the mapped readback rows out.
+    pub readback: Duration,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Globals {
+    view_proj: [[f32; 4]; 4],
+    camera_pos: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct ModelUniform {
+    model: [[f32; 4]; 4],
+    normal: [[f32; 4]; 4],
+}
+
+struct GpuPart {
+    vertices: wgpu::Buffer,
+    colors: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+    uniform: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    morphed: bool,
+}
+
+struct Slot {
+    buffer: wgpu::Buffer,
+    submission: Option<wgpu::SubmissionIndex>,
+    frame: u64,
+}
+
+/// A headless renderer for one rig at one configuration.
+pub struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    pipeline: wgpu::RenderPipeline,
+    globals: wgpu::Buffer,
+    globals_bind: wgpu::BindGroup,
+    parts: Vec<GpuPart>,
+    color_target: wgpu::Texture,
+    msaa_target: Option<wgpu::Texture>,
+    depth_target: wgpu::Texture,
+    slots: Vec<Slot>,
+    padded_row: u32,
+    rig: Rig,
+    shape_map: ShapeMap,
+    config: RenderConfig,
+    scratch: Vec<[f32; 6]>,
+    rig_weights: Vec<f32>,
+    last_weights: Option<[f32; SHAPE_COUNT]>,
+    pub times: StageTimes,
+    adapter_name: String,
+}
+
+/// The WGSL source of the head shader.
+pub const SHADER_SOURCE: &str = include_str!("../shaders/head.wgsl");
+
+fn srgb_to_linear(c: u8) -> f64 {
+    let c = c as f64 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+impl Renderer {
+    /// Opens the Vulkan device and uploads the rig.
+    pub fn new(rig: Rig, config: RenderConfig) -> Result<Self, RenderError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = wgpu::Backends::VULKAN;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|_| RenderError::NoAdapter)?;
+        let adapter_name = adapter.get_info().name;
+        let limits = adapter.limits();
+        let max = limits.max_texture_dimension_2d;
+        if config.width == 0 || config.height == 0 || config.width > max || config.height > max {
+            return Err(RenderError::Size {
+                width: config.width,
+                height: config.height,
+                max,
+            });
+        }
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("headmotion"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits,
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| RenderError::Device(e.to_string()))?;
+
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("head.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
+        });
+        let uniform_layout = |label| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(label),
+                entries: &[wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                }],
+            })
+        };
+        let globals_layout = uniform_layout("globals");
+        let model_layout = uniform_layout("model");
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("head"),
+            bind_group_layouts: &[Some(&globals_layout), Some(&model_layout)],
+            immediate_size: 0,
+        });
+        let vertex_layouts = [
+            Some(wgpu::VertexBufferLayout {
+                array_stride: 24,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+            }),
+            Some(wgpu::VertexBufferLayout {
+                array_stride: 4,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![2 => Unorm8x4],
+            }),
+        ];
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("head"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &vertex_layouts,
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                front_face: wgpu::FrontFace::Ccw,
+                cull_mode: Some(wgpu::Face::Back),
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: wgpu::MultisampleState {
+                count: config.msaa,
+                mask: !0,
+                alpha_to_coverage_enabled: false,
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: COLOR_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("globals"),
+            size: std::mem::size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let globals_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("globals"),
+            layout: &globals_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+
+        let parts = rig
+            .parts
+            .iter()
+            .filter(|p| !p.indices.is_empty())
+            .map(|p| {
+                let mut verts = Vec::new();
+                morph_part(p, &[], &mut verts);
+                let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("vertices"),
+                    contents: bytemuck::cast_slice(&verts),
+                    usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                });
+                let colors = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("colors"),
+                    contents: bytemuck::cast_slice(&p.colors),
+                    usage: wgpu::BufferUsages::VERTEX,
+                });
+                let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("indices"),
+                    contents: bytemuck::cast_slice(&p.indices),
+                    usage: wgpu::BufferUsages::INDEX,
+                });
+                let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("model"),
+                    size: std::mem::size_of::<ModelUniform>() as u64,
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("model"),
+                    layout: &model_layout,
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: uniform.as_entire_binding(),
+                    }],
+                });
+                GpuPart {
+                    vertices,
+                    colors,
+                    indices,
+                    index_count: p.indices.len() as u32,
+                    uniform,
+                    bind_group,
+                    morphed: !p.targets.is_empty(),
+                }
+            })
+            .collect();
+        // Keep only drawable parts on the CPU side too, in the same order.
+        let mut rig = rig;
+        rig.parts.retain(|p| !p.indices.is_empty());
+
+        let size = wgpu::Extent3d {
+            width: config.width,
+            height: config.height,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label, samples, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let color_target = texture(
+            "color",
+            1,
+            COLOR_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let msaa_target = (config.msaa > 1).then(|| {
+            texture(
+                "color-msaa",
+                config.msaa,
+                COLOR_FORMAT,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            )
+        });
+        let depth_target = texture(
+            "depth",
+            config.msaa,
+            DEPTH_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let padded_row = (config.width * 4).div_ceil(ROW_ALIGN) * ROW_ALIGN;
+        let slots = (0..RING)
+            .map(|_| Slot {
+                buffer: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("readback"),
+                    size: padded_row as u64 * config.height as u64,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+                submission: None,
+                frame: 0,
+            })
+            .collect();
+        let shape_map = ShapeMap::new(&rig.shape_names);
+        let rig_weights = vec![0.0; rig.shape_names.len()];
+        Ok(Renderer {
+            device,
+            queue,
+            pipeline,
+            globals,
+            globals_bind,
+            parts,
+            color_target,
+            msaa_target,
+            depth_target,
+            slots,
+            padded_row,
+            rig,
+            shape_map,
+            config,
+            scratch: Vec::new(),
+            rig_weights,
+            last_weights: None,
+            times: StageTimes::default(),
+            adapter_name,
+        })
+    }
+
+    pub fn adapter_name(&self) -> &str {
+        &self.adapter_name
+    }
+
+    pub fn rig(&self) -> &Rig {
+        &self.rig
+    }
+
+    /// Canonical shapes this rig cannot show.
+    pub fn missing_shapes(&self) -> &[usize] {
+        &self.shape_map.missing
+    }
+
+    pub fn config(&self) -> &RenderConfig {
+        &self.config
+    }
+
+    /// Transform of the head for a pose: about the pivot.
+    pub fn head_transform(&self, pose: Pose) -> Mat4 {
+        let pivot = self.rig.pivot;
+        Mat4::from_translation(pivot)
+            * Mat4::from_quat(pose.to_quat())
+            * Mat4::from_translation(-pivot)
+    }
+
+    /// Projects a rig-space point at a pose to pixel coordinates (x right,
+    /// y down), for tests and tools.
+    pub fn project(&self, point: Vec3, pose: Pose) -> (f32, f32) {
+        let world = self.head_transform(pose).transform_point3(point);
+        let clip = self.view_proj() * world.extend(1.0);
+        let ndc = clip.truncate() / clip.w;
+        (
+            (ndc.x * 0.5 + 0.5) * self.config.width as f32,
+            (0.5 - ndc.y * 0.5) * self.config.height as f32,
+        )
+    }
+
+    fn view_proj(&self) -> Mat4 {
+        let aspect = self.config.width as f32 / self.config.height as f32;
+        self.rig.camera.projection(aspect) * self.rig.camera.view()
+    }
+
+    /// Uploads vertices and uniforms for a frame and submits its drawing
+    /// and its copy into `slot`.
+    fn submit(&mut self, input: &FrameInput, slot: usize) -> wgpu::SubmissionIndex {
+        let t0 = Instant::now();
+        let weights_changed = self.last_weights.as_ref() != Some(&input.weights);
+        if weights_changed {
+            self.shape_map.apply(&input.weights, &mut self.rig_weights);
+        }
+        let mut morph_time = Duration::ZERO;
+        let head = self.head_transform(input.pose);
+        for (gpu, part) in self.parts.iter().zip(&self.rig.parts) {
+            if gpu.morphed && weights_changed {
+                let tm = Instant::now();
+                morph_part(part, &self.rig_weights, &mut self.scratch);
+                morph_time += tm.elapsed();
+                self.queue
+                    .write_buffer(&gpu.vertices, 0, bytemuck::cast_slice(&self.scratch));
+            }
+            let model = match part.attach {
+                Attach::Static => Mat4::IDENTITY,
+                Attach::Head => head,
+                Attach::Eye { centre } => {
+                    head * Mat4::from_translation(centre)
+                        * Mat4::from_quat(gaze_quat(input.gaze.0, input.gaze.1))
+                        * Mat4::from_translation(-centre)
+                }
+            };
+            // Rigid transforms: the rotation part is its own inverse transpose.
+            let mut normal = model;
+            normal.w_axis = glam::Vec4::W;
+            let u = ModelUniform {
+                model: model.to_cols_array_2d(),
+                normal: normal.to_cols_array_2d(),
+            };
+            self.queue
+                .write_buffer(&gpu.uniform, 0, bytemuck::bytes_of(&u));
+        }
+        self.last_weights = Some(input.weights);
+        let g = Globals {
+            view_proj: self.view_proj().to_cols_array_2d(),
+            camera_pos: self.rig.camera.position.extend(1.0).to_array(),
+        };
+        self.queue
+            .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
+
+        let clear = match self.config.background {
+            Background::Transparent => wgpu::Color::TRANSPARENT,
+            Background::Solid(c) => wgpu::Color {
+                r: srgb_to_linear(c[0]),
+                g: srgb_to_linear(c[1]),
+                b: srgb_to_linear(c[2]),
+                a: 1.0,
+            },
+        };
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
+        {
+            let resolve_view = self.color_target.create_view(&Default::default());
+            let msaa_view = self
+                .msaa_target
+                .as_ref()
+                .map(|t| t.create_view(&Default::default()));
+            let depth_view = self.depth_target.create_view(&Default::default());
+            let (view, resolve_target) = match &msaa_view {
+                Some(m) => (m, Some(&resolve_view)),
+                None => (&resolve_view, None),
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("head"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(clear),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.globals_bind, &[]);
+            for gpu in &self.parts {
+                pass.set_bind_group(1, &gpu.bind_group, &[]);
+                pass.set_vertex_buffer(0, gpu.vertices.slice(..));
+                pass.set_vertex_buffer(1, gpu.colors.slice(..));
+                pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..gpu.index_count, 0, 0..1);
+            }
+        }
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.color_target,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.slots[slot].buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(self.config.height),
+                },
+            },
+            wgpu::Extent3d {
+                width: self.config.width,
+                height: self.config.height,
+                depth_or_array_layers: 1,
+            },
+        );
+        let index = self.queue.submit([encoder.finish()]);
+        self.slots[slot]
+            .buffer
+            .map_async(wgpu::MapMode::Read, .., |_| {});
+        let elapsed = t0.elapsed();
+        self.times.morph += morph_time;
+        self.times.submit += elapsed.saturating_sub(morph_time);
+        index
+    }
+
+    /// Waits for the frame in `slot` and copies it out.
+    fn collect(&mut self, slot: usize) -> Result<Frame, RenderError> {
+        let t0 = Instant::now();
+        let index = self.slots[slot].submission.take();
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: index,
+                timeout: None,
+            })
+            .map_err(|e| RenderError::Gpu(e.to_string()))?;
+        let t1 = Instant::now();
+        self.times.gpu_wait += t1 - t0;
+        let (w, h) = (self.config.width as usize, self.config.height as usize);
+        let mut rgba = vec![0u8; w * h * 4];
+        {
+            let buffer = &self.slots[slot].buffer;
+            let mapped = buffer
+                .get_mapped_range(..)
+                .map_err(|e| RenderError::Gpu(format!("readback: {e:?}")))?;
+            let row = self.padded_row as usize;
+            for (y, out) in rgba.chunks_exact_mut(w * 4).enumerate() {
+                out.copy_from_slice(&mapped[y * row..y * row + w * 4]);
+            }
+        }
+        self.slots[slot].buffer.unmap();
+        if self.config.background == Background::Transparent && self.config.msaa > 1 {
+            unpremultiply(&mut rgba);
+        }
+        self.times.readback += t1.elapsed();
+        Ok(Frame {
+            width: self.config.width,
+            height: self.config.height,
+            rgba,
+        })
+    }
+
+    /// Renders one frame and waits for it.
+    pub fn render_frame(&mut self, input: &FrameInput) -> Result<Frame, RenderError> {
+        let index = self.submit(input, 0);
+        self.slots[0].submission = Some(index);
+        self.collect(0)
+    }
+
+    /// Renders a sequence of frames, overlapping drawing with readback:
+    /// `sink` gets each frame (with its number) in order.
+    pub fn render_sequence<I, E>(
+        &mut self,
+        frames: I,
+        mut sink: impl FnMut(u64, Frame) -> Result<(), E>,
+    ) -> Result<(), E>
+    where
+        I: IntoIterator<Item = (u64, FrameInput)>,
+        E: From<RenderError>,
+    {
+        let mut in_flight = std::collections::VecDeque::new();
+        for (k, (number, input)) in frames.into_iter().enumerate() {
+            let slot = k % RING;
+            if in_flight.len() == RING {
+                let done: usize = in_flight.pop_front().expect("ring is full");
+                let frame = self.collect(done)?;
+                sink(self.slots[done].frame, frame)?;
+            }
+            let index = self.submit(&input, slot);
+            self.slots[slot].submission = Some(index);
+            self.slots[slot].frame = number;
+            in_flight.push_back(slot);
+        }
+        while let Some(done) = in_flight.pop_front() {
+            let frame = self.collect(done)?;
+            sink(self.slots[done].frame, frame)?;
+        }
+        Ok(())
+    }
+}
+
+/// The resolved MSAA edge pixels hold colour × coverage; PNG wants straight
+/// alpha. Colour is sRGB-encoded, so undo the encoding to divide.
+fn unpremultiply(rgba: &mut [u8]) {
+    for px in rgba.chunks_exact_mut(4) {
+        let a = px[3];
+        if a == 0 || a == 255 {
+            continue;
+        }
+        let alpha = a as f64 / 255.0;
+        for c in &mut px[..3] {
+            let lin = srgb_to_linear(*c) / alpha;
+            let enc = if lin <= 0.003_130_8 {
+                lin * 12.92
+            } else {
+                1.055 * lin.min(1.0).powf(1.0 / 2.4) - 0.055
+            };
+            *c = (enc.clamp(0.0, 1.0) * 255.0).round() as u8;
+        }
+    }
+}
