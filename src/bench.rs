@@ -80,9 +80,11 @@ pub fn bench(a: BenchArgs) -> Result<(), Failure> {
             "512-msaa4" => (512, 512, 4),
             "1080p" => (1920, 1080, 1),
             "1080p-msaa4" => (1920, 1080, 4),
-            other => return Err(Failure::BadInput(format!(
+            other => {
+                return Err(Failure::BadInput(format!(
                 "--configs: unknown configuration `{other}` (512, 512-msaa4, 1080p, 1080p-msaa4)"
-            ))),
+            )))
+            }
         };
         let dir = root.join(name);
         std::fs::create_dir_all(&dir)

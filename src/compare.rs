@@ -125,12 +125,19 @@ pub fn compare_paths(
                     })
                     .collect()
             }
-            (false, false) => vec![(
-                actual.display().to_string(),
-                expected.to_path_buf(),
-                actual.to_path_buf(),
-                diff.map(Path::to_path_buf),
-            )],
+            (false, false) => {
+                for p in [expected, actual] {
+                    if !p.is_file() {
+                        return Err(input(p, "no such image".into()));
+                    }
+                }
+                vec![(
+                    actual.display().to_string(),
+                    expected.to_path_buf(),
+                    actual.to_path_buf(),
+                    diff.map(Path::to_path_buf),
+                )]
+            }
             _ => {
                 return Err(input(
                     actual,

@@ -595,17 +595,20 @@ fn jaw_weight(p: Vec3, region: Region) -> f32 {
             // The split runs from the lip line back and up to the jaw joint.
             let corner_z = 0.058;
             let behind = (corner_z - p.z).max(0.0);
-            let line = MOUTH_Y + behind * 0.85;
-            let width = 0.003 + behind * 0.5;
+            let line = (MOUTH_Y + behind * 0.85).min(JAW_JOINT.y);
+            let width = (0.003 + behind * 0.5).min(0.03);
             let below = smoothstep(line + width * 0.3, line - width, p.y);
+            // Only the jaw moves, in front of the ear; the skull and the
+            // back of the neck stay.
+            let front = smoothstep(-0.035, -0.005, p.z);
             // The throat under the jaw follows only partly.
             let throat = smoothstep(-0.095, -0.125, p.y) * (1.0 - smoothstep(-0.02, 0.03, p.z));
-            below * (1.0 - 0.8 * throat)
+            below * front * (1.0 - 0.8 * throat)
         }
     }
 }
 
-const JAW_JOINT: Vec3 = Vec3::new(0.0, -0.015, -0.012);
+const JAW_JOINT: Vec3 = Vec3::new(0.0, -0.028, -0.028);
 
 fn rotate_jaw(p: Vec3, region: Region, degrees: f32) -> Vec3 {
     let w = jaw_weight(p, region);
@@ -613,7 +616,9 @@ fn rotate_jaw(p: Vec3, region: Region, degrees: f32) -> Vec3 {
         return Vec3::ZERO;
     }
     let r = Quat::from_rotation_x((degrees * w).to_radians());
-    JAW_JOINT + r * (p - JAW_JOINT) - p
+    // The condyle also glides forward as the jaw opens.
+    let glide = Vec3::Z * (0.0035 * w * degrees / 13.0);
+    JAW_JOINT + r * (p - JAW_JOINT) - p + glide
 }
 
 fn above_mouth(p: Vec3) -> f32 {
@@ -734,7 +739,7 @@ fn displacement(name: &str, p: Vec3, n: Vec3, region: Region) -> Vec3 {
         }
         "AU26" => rotate_jaw(p, region, 13.0),
         "AU27" => {
-            rotate_jaw(p, region, 22.0)
+            rotate_jaw(p, region, 19.0)
                 + v3(-p.x * 0.12, 0.0, 0.0) * bump(p, lips_zone, v3(0.034, 0.03, 0.04))
         }
         "AU28" => {

@@ -105,7 +105,8 @@ impl Track {
             })
             .collect();
         let has = |want: fn(&Column) -> bool| columns.iter().any(want);
-        let required: [(fn(&Column) -> bool, &str); 4] = [
+        type IsColumn = fn(&Column) -> bool;
+        let required: [(IsColumn, &str); 4] = [
             (|c| matches!(c, Column::Time), "time_s"),
             (|c| matches!(c, Column::Pitch), "pitch_deg"),
             (|c| matches!(c, Column::Yaw), "yaw_deg"),

@@ -1,4 +1,7 @@
-//! Writes the bundled head, `assets/head.glb` (or the path given).
+//! Writes the bundled assets: the head (`assets/head.glb`, or the path
+//! given) and the sample head track (`assets/sample-track.csv`, beside it).
+
+use std::fmt::Write as _;
 
 fn main() -> anyhow::Result<()> {
     let out = std::env::args()
@@ -6,9 +9,10 @@ fn main() -> anyhow::Result<()> {
         .unwrap_or_else(|| "assets/head.glb".to_string());
     let head = headmotion::headgen::build_head();
     let bytes = headmotion::headgen::head_glb(&head);
-    if let Some(dir) = std::path::Path::new(&out).parent() {
-        std::fs::create_dir_all(dir)?;
-    }
+    let dir = std::path::Path::new(&out)
+        .parent()
+        .unwrap_or(std::path::Path::new("."));
+    std::fs::create_dir_all(dir)?;
     std::fs::write(&out, &bytes)?;
     let tris = head.mesh.indices.len() / 3;
     eprintln!(
@@ -17,5 +21,37 @@ fn main() -> anyhow::Result<()> {
         head.mesh.positions.len(),
         head.targets.len()
     );
+    // The sample track: 4 s at 30 samples/s of the benchmark's moving head
+    // (turns, speech-like jaw, blinks, gaze), resampled to 120 fps on render.
+    let mut csv = String::from("time_s,pitch_deg,yaw_deg,roll_deg,gaze_yaw_deg,gaze_pitch_deg");
+    let shapes = [
+        "AU26_JawDrop",
+        "AU25_LipsPart",
+        "AU12_LipCornerPuller_L",
+        "AU12_LipCornerPuller_R",
+        "AU45_Blink_L",
+        "AU45_Blink_R",
+    ];
+    for s in shapes {
+        write!(csv, ",{s}")?;
+    }
+    csv.push('\n');
+    for i in 0..=120 {
+        let t = i as f64 / 30.0;
+        let f = headmotion::bench::moving_frame(t);
+        write!(
+            csv,
+            "{t:.5},{:.4},{:.4},{:.4},{:.4},{:.4}",
+            f.pose.pitch, f.pose.yaw, f.pose.roll, f.gaze.0, f.gaze.1
+        )?;
+        for s in shapes {
+            let k = headmotion::face::shape_index(s).expect("known shape");
+            write!(csv, ",{:.4}", f.weights[k])?;
+        }
+        csv.push('\n');
+    }
+    let track = dir.join("sample-track.csv");
+    std::fs::write(&track, csv)?;
+    eprintln!("{}: 4 s sample track", track.display());
     Ok(())
 }

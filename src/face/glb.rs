@@ -20,7 +20,7 @@ pub struct GlbBuilder {
 impl GlbBuilder {
     /// Appends bytes as a buffer view (4-byte aligned); returns its index.
     pub fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let mut v = json!({
@@ -146,14 +146,14 @@ impl GlbBuilder {
     /// Finishes the document: `doc` gets `buffers`, `bufferViews` and
     /// `accessors`, and the whole is packed as GLB bytes.
     pub fn finish(mut self, mut doc: Value) -> Vec<u8> {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         doc["buffers"] = json!([{ "byteLength": self.bin.len() }]);
         doc["bufferViews"] = Value::Array(self.buffer_views);
         doc["accessors"] = Value::Array(self.accessors);
         let mut json_bytes = serde_json::to_vec(&doc).expect("JSON of plain values serialises");
-        while json_bytes.len() % 4 != 0 {
+        while !json_bytes.len().is_multiple_of(4) {
             json_bytes.push(b' ');
         }
         let total = 12 + 8 + json_bytes.len() + 8 + self.bin.len();

@@ -184,7 +184,7 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
                 Some(ix) => ix.into_u32().collect(),
                 None => (0..count as u32).collect(),
             };
-            if indices.len() % 3 != 0 {
+            if !indices.len().is_multiple_of(3) {
                 return Err(invalid(
                     path,
                     format!(
