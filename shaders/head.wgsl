@@ -40,11 +40,23 @@ fn vs_main(v: VsIn) -> VsOut {
     return out;
 }
 
-fn light(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, shininess: f32) -> vec2<f32> {
+// x^16 by repeated squaring: cheaper than pow() on a software rasteriser.
+fn pow16(x: f32) -> f32 {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    return x8 * x8;
+}
+
+// Lambert diffuse and a Blinn-Phong lobe (exponent 16, or 32 when sharp).
+fn light(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, sharp: bool) -> vec2<f32> {
     let diffuse = max(dot(n, l), 0.0);
     let h = normalize(l + v);
-    let spec = select(0.0, pow(max(dot(n, h), 0.0), shininess), diffuse > 0.0);
-    return vec2<f32>(diffuse, spec);
+    var spec = pow16(max(dot(n, h), 0.0));
+    if (sharp) {
+        spec = spec * spec;
+    }
+    return vec2<f32>(diffuse, select(0.0, spec, diffuse > 0.0));
 }
 
 @fragment
@@ -61,8 +73,8 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let key_dir = normalize(vec3<f32>(-0.55, 0.55, 0.75));
     let fill_dir = normalize(vec3<f32>(0.75, 0.05, 0.55));
     let rim_dir = normalize(vec3<f32>(0.35, 0.45, -0.85));
-    let key = light(n, v, key_dir, 28.0);
-    let fill = light(n, v, fill_dir, 16.0);
+    let key = light(n, v, key_dir, true);
+    let fill = light(n, v, fill_dir, false);
 
     let sky = vec3<f32>(0.20, 0.21, 0.24);
     let ground = vec3<f32>(0.10, 0.08, 0.07);
@@ -75,7 +87,7 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
 
     // Rim: light from behind grazing the silhouette.
     let facing = 1.0 - max(dot(n, v), 0.0);
-    let rim = pow(facing, 3.0) * max(dot(n, rim_dir) + 0.35, 0.0);
+    let rim = facing * facing * facing * max(dot(n, rim_dir) + 0.35, 0.0);
     color += vec3<f32>(0.55, 0.60, 0.70) * rim * 0.5;
 
     return vec4<f32>(min(color, vec3<f32>(1.0)), 1.0);
