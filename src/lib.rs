@@ -1,6 +1,7 @@
 //! headmotion: talking-head animation from speech.
 //!
-//! Stages, each passing plain data to the next (see DESIGN.md):
+//! Stages, each passing plain data to the next (see DESIGN.md): `audio`
+//! (WAV decoding, mono mix, resampling),
 //! `motion` (pose conventions, slerp), `track` (head tracks in and out),
 //! `face` (rigs, blendshapes), `render` (wgpu, the only GPU code), `sink`
 //! (PNG frames), `compare` (FLIP image comparison), `headgen` (the bundled
@@ -9,6 +10,7 @@
 
 #![deny(unsafe_code)]
 
+pub mod audio;
 pub mod bench;
 pub mod cli;
 pub mod compare;

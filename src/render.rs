@@ -195,7 +195,16 @@ impl Renderer {
         let adapter_name = adapter.get_info().name;
         let limits = adapter.limits();
         let max = limits.max_texture_dimension_2d;
-        if config.width == 0 || config.height == 0 || config.width > max || config.height > max {
+        // The readback buffer (rows padded to 256 bytes) must fit too.
+        let readback_bytes = ((config.width as u64 * 4).div_ceil(ROW_ALIGN as u64)
+            * ROW_ALIGN as u64)
+            .saturating_mul(config.height as u64);
+        if config.width == 0
+            || config.height == 0
+            || config.width > max
+            || config.height > max
+            || readback_bytes > limits.max_buffer_size
+        {
             return Err(RenderError::Size {
                 width: config.width,
                 height: config.height,

@@ -360,17 +360,19 @@ fn broken_rigs_give_clear_errors() {
     let e = error_of(&empty);
     assert!(e.contains("empty.gltf") && e.contains("no mesh"), "{e}");
 
+    // One triangle whose POSITION accessor reads 36 bytes of `uri`.
+    let one_triangle = |uri: &str, bytes: usize| {
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},"buffers":[{{"uri":"{uri}","byteLength":{bytes}}}],
+            "bufferViews":[{{"buffer":0,"byteLength":{bytes}}}],
+            "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],
+            "nodes":[{{"mesh":0}}],"scenes":[{{"nodes":[0]}}],"scene":0}}"#
+        )
+    };
     // A glTF whose .bin is missing.
     let missing = dir.join("missing-bin.gltf");
-    std::fs::write(
-        &missing,
-        r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"gone.bin","byteLength":36}],
-            "bufferViews":[{"buffer":0,"byteLength":36}],
-            "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
-            "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
-            "nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0}"#,
-    )
-    .unwrap();
+    std::fs::write(&missing, one_triangle("gone.bin", 36)).unwrap();
     let e = error_of(&missing);
     assert!(
         e.contains("missing-bin.gltf") && e.contains("buffer"),
@@ -378,18 +380,9 @@ fn broken_rigs_give_clear_errors() {
     );
 
     // An accessor reaching past its buffer view.
-    let bin = dir.join("short.bin");
-    std::fs::write(&bin, [0u8; 24]).unwrap();
+    std::fs::write(dir.join("short.bin"), [0u8; 24]).unwrap();
     let short = dir.join("short.gltf");
-    std::fs::write(
-        &short,
-        r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"short.bin","byteLength":24}],
-            "bufferViews":[{"buffer":0,"byteLength":24}],
-            "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
-            "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
-            "nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0}"#,
-    )
-    .unwrap();
+    std::fs::write(&short, one_triangle("short.bin", 24)).unwrap();
     let e = error_of(&short);
     assert!(e.contains("short.gltf") && e.contains("bytes"), "{e}");
 
