@@ -17,7 +17,7 @@
 //! Every accessor range is checked before it is read, so a broken file gives
 //! an error naming the file and the problem, never a panic.
 
-use super::{Attach, Camera, Part, PartTarget, Rig};
+use super::{parts_bounds, point_bounds, Attach, Camera, Part, PartTarget, Rig};
 use glam::{Mat3, Mat4, Vec3};
 use std::path::{Path, PathBuf};
 
@@ -331,7 +331,7 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
     if parts.iter().all(|p| p.indices.is_empty()) {
         return Err(invalid(path, "no mesh with triangles in the scene"));
     }
-    let (lo, hi) = bounds_of(&parts);
+    let (lo, hi) = parts_bounds(&parts);
     let pivot = pivot_node
         .map(|(_, p)| p)
         .unwrap_or_else(|| default_pivot(lo, hi));
@@ -478,23 +478,8 @@ fn sparse_target(shape: usize, dpos: &[Vec3], dnrm: &[Vec3]) -> PartTarget {
 }
 
 fn bbox_centre(points: &[Vec3]) -> Vec3 {
-    let (lo, hi) = points.iter().fold(
-        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
-    );
+    let (lo, hi) = point_bounds(points);
     (lo + hi) * 0.5
-}
-
-fn bounds_of(parts: &[Part]) -> (Vec3, Vec3) {
-    let all: Vec<Vec3> = parts
-        .iter()
-        .flat_map(|p| p.positions.iter().copied())
-        .collect();
-    let (lo, hi) = all.iter().fold(
-        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
-    );
-    (lo, hi)
 }
 
 /// Where a neck pivot usually is, for rigs that do not say: on the
@@ -670,7 +655,7 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
             }
         }
     }
-    let (lo, hi) = bounds_of(&parts);
+    let (lo, hi) = parts_bounds(&parts);
     Ok(Rig {
         parts,
         shape_names,

@@ -121,13 +121,7 @@ impl ShapeMap {
 impl Rig {
     /// Bounding box of all parts at the neutral pose.
     pub fn bounds(&self) -> (Vec3, Vec3) {
-        let mut lo = Vec3::splat(f32::INFINITY);
-        let mut hi = Vec3::splat(f32::NEG_INFINITY);
-        for p in self.parts.iter().flat_map(|p| &p.positions) {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
-        }
-        (lo, hi)
+        parts_bounds(&self.parts)
     }
 
     pub fn triangle_count(&self) -> usize {
@@ -211,4 +205,17 @@ pub fn mesh_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
         .into_iter()
         .map(|n| n.normalize_or(Vec3::Y))
         .collect()
+}
+
+/// Bounding box (min, max) of points; infinite and inverted when empty.
+pub fn point_bounds<'a>(points: impl IntoIterator<Item = &'a Vec3>) -> (Vec3, Vec3) {
+    points.into_iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    )
+}
+
+/// Bounding box of all parts' neutral positions.
+pub fn parts_bounds(parts: &[Part]) -> (Vec3, Vec3) {
+    point_bounds(parts.iter().flat_map(|p| &p.positions))
 }
