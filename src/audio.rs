@@ -99,6 +99,11 @@ pub fn read_wav_file(path: &std::path::Path) -> Result<Audio, AudioError> {
 const HALF_TAPS: f64 = 16.0;
 
 /// Band-limited resampling to `rate`.
+///
+/// When the two rates share a large common factor (every common pair: 48k to
+/// 16k, 44.1k to 16k, 20k to 16k) the output falls on few distinct phases of
+/// the input grid, so the kernel is tabulated once per phase and each output
+/// sample is one dot product; otherwise it is evaluated per tap.
 pub fn resample(audio: &Audio, rate: u32) -> Audio {
     if audio.rate == rate {
         return audio.clone();
@@ -109,27 +114,69 @@ pub fn resample(audio: &Audio, rate: u32) -> Audio {
     let half_width = HALF_TAPS / cutoff; // in input samples
     let out_len = (audio.samples.len() as f64 * ratio).round().max(1.0) as usize;
     let input = &audio.samples;
+    let kernel = |t: f64| -> f64 {
+        if t.abs() > half_width {
+            return 0.0;
+        }
+        let arg = std::f64::consts::PI * t * cutoff;
+        let sinc = if arg.abs() < 1e-12 {
+            1.0
+        } else {
+            arg.sin() / arg
+        };
+        let window = 0.5 + 0.5 * (std::f64::consts::PI * t / half_width).cos();
+        sinc * window * cutoff
+    };
+    // Output j sits at input position j·M/L (M/L = in/out rate, reduced).
+    let g = gcd(audio.rate as u64, rate as u64);
+    let (l, m) = (rate as u64 / g, audio.rate as u64 / g);
+    let reach = half_width.ceil() as i64;
+    let taps = (2 * reach + 1) as usize;
+    let table: Option<Vec<f32>> = (l <= 4096).then(|| {
+        let mut t = Vec::with_capacity(l as usize * taps);
+        for phase in 0..l {
+            let frac = phase as f64 / l as f64;
+            t.extend((-reach..=reach).map(|o| kernel(o as f64 - frac) as f32));
+        }
+        t
+    });
     let samples = (0..out_len)
         .map(|j| {
-            let centre = j as f64 / ratio;
-            let first = (centre - half_width).ceil().max(0.0) as usize;
-            let last = ((centre + half_width).floor() as usize).min(input.len() - 1);
-            let mut acc = 0.0f64;
-            for (i, &x) in input.iter().enumerate().take(last + 1).skip(first) {
-                let t = i as f64 - centre;
-                let arg = std::f64::consts::PI * t * cutoff;
-                let sinc = if arg.abs() < 1e-12 {
-                    1.0
-                } else {
-                    arg.sin() / arg
-                };
-                let window = 0.5 + 0.5 * (std::f64::consts::PI * t / half_width).cos();
-                acc += x as f64 * sinc * window * cutoff;
+            let num = j as u64 * m;
+            let base = (num / l) as i64;
+            let phase = (num % l) as usize;
+            let first = (base - reach).max(0);
+            let last = (base + reach).min(input.len() as i64 - 1);
+            if first > last {
+                return 0.0;
             }
-            acc as f32
+            match &table {
+                Some(t) => {
+                    let k = &t[phase * taps..(phase + 1) * taps];
+                    let k = &k[(first - (base - reach)) as usize..];
+                    input[first as usize..=last as usize]
+                        .iter()
+                        .zip(k)
+                        .map(|(x, w)| x * w)
+                        .sum::<f32>()
+                }
+                None => {
+                    let centre = num as f64 / l as f64;
+                    (first..=last)
+                        .map(|i| input[i as usize] as f64 * kernel(i as f64 - centre))
+                        .sum::<f64>() as f32
+                }
+            }
         })
         .collect();
     Audio { rate, samples }
+}
+
+fn gcd(mut a: u64, mut b: u64) -> u64 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
 }
 
 #[cfg(test)]

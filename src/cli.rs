@@ -42,6 +42,38 @@ pub enum Command {
     Info(InfoArgs),
     /// Measure rendering speed by stage (a benchmark, not a test).
     Bench(BenchArgs),
+    /// Prosodic features of a WAV at 120 frames/s (F0, energy, derivatives).
+    Features(FeaturesArgs),
+    /// Score the pitch tracker on a folder of X.wav + X.f0.csv references
+    /// (e.g. the Keele database): GPE, VDE, FFE and speed.
+    PitchEval(PitchEvalArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct FeaturesArgs {
+    pub audio: PathBuf,
+    /// Output CSV (`-` for standard output).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Pitch tracker overrides, NAME=VALUE,... (see `pitch-eval --help`).
+    #[arg(long, default_value = "")]
+    pub pitch: String,
+}
+
+#[derive(Args, Debug)]
+pub struct PitchEvalArgs {
+    /// Folder of X.wav with X.f0.csv (time_s,f0_hz; 0 unvoiced, -1 uncertain).
+    pub folder: PathBuf,
+    /// File-name prefixes held out from tuning, reported separately
+    /// (e.g. f4,f5,m4,m5).
+    #[arg(long, value_delimiter = ',', default_value = "f4,f5,m4,m5")]
+    pub holdout: Vec<String>,
+    /// Tracker overrides, NAME=VALUE,...: min_f0_hz, max_f0_hz,
+    /// correlation_window_ms, candidate_threshold, max_candidates,
+    /// lag_weight, frequency_weight, octave_jump_cost, voicing_switch_cost,
+    /// voicing_switch_energy, voicing_bias, silence_db.
+    #[arg(long, default_value = "")]
+    pub pitch: String,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -355,6 +387,8 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Compare(a) => compare(a),
         Command::Info(a) => info(a),
         Command::Bench(a) => crate::bench::bench(a),
+        Command::Features(a) => features(a),
+        Command::PitchEval(a) => pitch_eval(a),
     }
 }
 
@@ -528,6 +562,133 @@ fn info(a: InfoArgs) -> Result<(), Failure> {
         "canonical shapes missing ({}): {}",
         missing.len(),
         missing.join(", ")
+    );
+    Ok(())
+}
+
+fn pitch_params(spec: &str) -> Result<crate::pitch::PitchParams, Failure> {
+    let mut p = crate::pitch::PitchParams::default();
+    crate::pitch::apply_overrides(&mut p, spec).map_err(|e| bad(format!("--pitch: {e}")))?;
+    Ok(p)
+}
+
+fn read_audio(path: &Path) -> Result<crate::audio::Audio, Failure> {
+    crate::audio::read_wav_file(path).map_err(|e| bad(e.to_string()))
+}
+
+fn features(a: FeaturesArgs) -> Result<(), Failure> {
+    let params = pitch_params(&a.pitch)?;
+    let audio = read_audio(&a.audio)?;
+    let prosody = crate::prosody::analyse(&audio, &params);
+    let mut buf = Vec::new();
+    prosody
+        .write_csv(&mut buf)
+        .map_err(|e| bad(format!("{}: {e}", a.output.display())))?;
+    if a.output.as_os_str() == "-" {
+        use std::io::Write;
+        std::io::stdout()
+            .lock()
+            .write_all(&buf)
+            .map_err(|e| bad(format!("standard output: {e}")))?;
+    } else {
+        write_atomic(&a.output, &buf)?;
+    }
+    Ok(())
+}
+
+/// Reads `time_s,f0_hz` rows.
+fn read_f0_reference(path: &Path) -> Result<Vec<(f64, f64)>, Failure> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
+    let mut rows = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let mut it = line.split(',').map(|v| v.trim().parse::<f64>());
+        match (it.next(), it.next()) {
+            (Some(Ok(t)), Some(Ok(f))) if t.is_finite() && f.is_finite() => rows.push((t, f)),
+            _ => {
+                return Err(bad(format!(
+                    "{}: line {}: expected time_s,f0_hz numbers",
+                    path.display(),
+                    i + 1
+                )))
+            }
+        }
+    }
+    Ok(rows)
+}
+
+fn pitch_eval(a: PitchEvalArgs) -> Result<(), Failure> {
+    use crate::pitch::{score, track_pitch, PitchScores};
+    let params = pitch_params(&a.pitch)?;
+    let mut wavs: Vec<PathBuf> = std::fs::read_dir(&a.folder)
+        .map_err(|e| bad(format!("{}: cannot list: {e}", a.folder.display())))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("wav")))
+        .collect();
+    wavs.sort();
+    if wavs.is_empty() {
+        return Err(bad(format!("{}: no .wav files", a.folder.display())));
+    }
+    let (mut tuning, mut held, mut all) = (
+        PitchScores::default(),
+        PitchScores::default(),
+        PitchScores::default(),
+    );
+    let (mut seconds, mut busy) = (0.0, 0.0);
+    println!("| file | frames | GPE % | VDE % (missed + false) | FFE % |");
+    println!("|---|---|---|---|---|");
+    for wav in &wavs {
+        let stem = wav
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let reference = read_f0_reference(&wav.with_file_name(format!("{stem}.f0.csv")))?;
+        let audio = read_audio(wav)?;
+        let start = Instant::now();
+        let track = track_pitch(&audio, &params);
+        busy += start.elapsed().as_secs_f64();
+        seconds += audio.duration();
+        let s = score(&track.f0_hz, params.frame_rate, &reference);
+        let is_held = a
+            .holdout
+            .iter()
+            .any(|h| !h.is_empty() && stem.starts_with(h));
+        if is_held {
+            held.add(&s);
+        } else {
+            tuning.add(&s);
+        }
+        all.add(&s);
+        println!(
+            "| {stem}{} | {} | {:.2} | {:.2} ({:.2} + {:.2}) | {:.2} |",
+            if is_held { " (held out)" } else { "" },
+            s.frames,
+            s.gpe(),
+            s.vde(),
+            s.missed_pct(),
+            s.vde() - s.missed_pct(),
+            s.ffe()
+        );
+    }
+    for (name, s) in [("tuning", tuning), ("held out", held), ("all", all)] {
+        if s.frames > 0 {
+            println!(
+                "| **{name}** | {} | {:.2} | {:.2} ({:.2} + {:.2}) | {:.2} |",
+                s.frames,
+                s.gpe(),
+                s.vde(),
+                s.missed_pct(),
+                s.vde() - s.missed_pct(),
+                s.ffe()
+            );
+        }
+    }
+    println!(
+        "speed: {seconds:.1} s of audio tracked in {busy:.3} s on one thread ({:.0}x real time)",
+        seconds / busy.max(1e-9)
     );
     Ok(())
 }

@@ -17,6 +17,8 @@ pub mod compare;
 pub mod face;
 pub mod headgen;
 pub mod motion;
+pub mod pitch;
+pub mod prosody;
 pub mod render;
 pub mod sink;
 pub mod track;

@@ -1,0 +1,600 @@
+//! Pitch (F0) tracking: normalised cross-correlation candidates chosen by
+//! dynamic programming, in the manner of Talkin's RAPT (1995), with the
+//! voicing decision made inside the same search.
+//!
+//! Where it sits: `audio` gives mono samples at any rate; this stage
+//! resamples to 16 kHz, scores every 1/120 s and hands `prosody` one F0 value
+//! per feature frame (0 = unvoiced). Two passes keep it fast: a coarse
+//! correlation over all lags on the signal decimated to 8 kHz, then a fine
+//! one at 16 kHz around the few best peaks only. Every parameter is in
+//! physical terms (Hz, ms, dB) so it does not depend on one corpus's rates.
+
+use crate::audio::{resample, Audio};
+
+/// Analysis rate of the fine pass; the coarse pass runs at half of it.
+pub const ANALYSIS_RATE: u32 = 16_000;
+
+/// Tracker parameters. The defaults were tuned on six Keele speakers (f1–f3,
+/// m1–m3) and checked on the other four (see `headmotion pitch-eval`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PitchParams {
+    /// Lowest F0 searched, Hz. 50 covers low male voices.
+    pub min_f0_hz: f64,
+    /// Highest F0 searched, Hz. 500 covers children and high female voices.
+    pub max_f0_hz: f64,
+    /// Frames per second of the output (120: one value per video frame).
+    pub frame_rate: f64,
+    /// Length of each of the two correlated segments, ms.
+    pub correlation_window_ms: f64,
+    /// Correlation peaks below this (0..1) are not candidates.
+    pub candidate_threshold: f64,
+    /// Peaks kept per frame after the coarse pass.
+    pub max_candidates: usize,
+    /// Bias toward short periods (fights halving), as a fraction of the
+    /// correlation at the longest lag: cost = 1 − r·(1 − w·lag/max_lag).
+    pub lag_weight: f64,
+    /// Cost per unit of |ln(f₁/f₂)| between consecutive voiced frames.
+    pub frequency_weight: f64,
+    /// Extra cost of an octave jump between consecutive frames (on top of
+    /// the frequency cost of the remainder).
+    pub octave_jump_cost: f64,
+    /// Fixed cost of a voiced↔unvoiced switch.
+    pub voicing_switch_cost: f64,
+    /// Cost of a switch against the energy trend (voicing onset while the
+    /// energy falls, offset while it rises), per unit of amplitude ratio.
+    pub voicing_switch_energy: f64,
+    /// Added to the unvoiced cost (> 0 favours voiced).
+    pub voicing_bias: f64,
+    /// Frames quieter than this, dB below the loudest frame of the input,
+    /// are pushed toward unvoiced.
+    pub silence_db: f64,
+}
+
+impl Default for PitchParams {
+    fn default() -> Self {
+        PitchParams {
+            min_f0_hz: 50.0,
+            max_f0_hz: 500.0,
+            frame_rate: 120.0,
+            correlation_window_ms: 15.0,
+            candidate_threshold: 0.3,
+            max_candidates: 6,
+            lag_weight: 0.45,
+            frequency_weight: 0.8,
+            octave_jump_cost: 0.3,
+            voicing_switch_cost: 0.3,
+            voicing_switch_energy: 0.3,
+            voicing_bias: -0.05,
+            silence_db: 28.0,
+        }
+    }
+}
+
+/// Per-frame output of the tracker.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PitchTrack {
+    /// F0 in Hz, 0 where unvoiced; frame j is centred at j / frame_rate s.
+    pub f0_hz: Vec<f32>,
+    /// Peak normalised correlation of the frame (0..1), a voicing strength.
+    pub strength: Vec<f32>,
+    /// RMS energy over 25 ms, dB re full scale.
+    pub energy_db: Vec<f32>,
+}
+
+/// Number of feature frames for a signal of `seconds` at `frame_rate`: one
+/// per frame centre from t = 0 to the last sample.
+pub fn frame_count(seconds: f64, frame_rate: f64) -> usize {
+    (seconds * frame_rate).floor() as usize + 1
+}
+
+/// Energy window, ms (the paper's 25 ms).
+pub const ENERGY_WINDOW_MS: f64 = 25.0;
+
+/// RMS energy in dB of 25 ms windows centred on each frame (zeros outside).
+pub fn energy_db(samples: &[f32], rate: u32, frame_rate: f64, frames: usize) -> Vec<f32> {
+    let mut prefix = Vec::with_capacity(samples.len() + 1);
+    prefix.push(0.0f64);
+    let mut acc = 0.0f64;
+    for s in samples {
+        acc += (*s as f64) * (*s as f64);
+        prefix.push(acc);
+    }
+    let half = (ENERGY_WINDOW_MS * 1e-3 * rate as f64 / 2.0).round() as i64;
+    let n = samples.len() as i64;
+    (0..frames)
+        .map(|j| {
+            let c = (j as f64 * rate as f64 / frame_rate).round() as i64;
+            let (a, b) = ((c - half).clamp(0, n), (c + half).clamp(0, n));
+            let power = (prefix[b as usize] - prefix[a as usize]) / (2 * half) as f64;
+            (10.0 * (power + 1e-12).log10()) as f32
+        })
+        .collect()
+}
+
+/// A voiced hypothesis for one frame.
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    f0: f64,
+    /// Local cost (lower is better).
+    cost: f64,
+}
+
+/// Normalised cross-correlation between the two segments of length `n`
+/// centred on sample `c` and `lag` apart, from a zero-padded signal and its
+/// prefix sums of squares.
+struct Correlator<'a> {
+    x: &'a [f32],
+    sq: Vec<f64>,
+    pad: usize,
+    n: usize,
+}
+
+impl<'a> Correlator<'a> {
+    fn new(x: &'a [f32], pad: usize, n: usize) -> Self {
+        let mut sq = Vec::with_capacity(x.len() + 1);
+        sq.push(0.0);
+        let mut acc = 0.0f64;
+        for v in x {
+            acc += (*v as f64) * (*v as f64);
+            sq.push(acc);
+        }
+        Correlator { x, sq, pad, n }
+    }
+
+    /// `c` is an index into the unpadded signal.
+    fn nccf(&self, c: i64, lag: usize) -> f64 {
+        let start = (c + self.pad as i64 - ((self.n + lag) / 2) as i64).max(0) as usize;
+        let a = &self.x[start..start + self.n];
+        let b = &self.x[start + lag..start + lag + self.n];
+        let dot = dot(a, b);
+        let e0 = self.sq[start + self.n] - self.sq[start];
+        let e1 = self.sq[start + lag + self.n] - self.sq[start + lag];
+        let denom = (e0 * e1).sqrt();
+        if denom <= 1e-20 {
+            0.0
+        } else {
+            dot as f64 / denom
+        }
+    }
+}
+
+/// Dot product with eight independent partial sums, so the compiler can
+/// keep them in one SIMD register (a single running sum cannot be
+/// reordered and stays scalar).
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0f32; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f32 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(p, q)| p * q)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for i in 0..8 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    acc.iter().sum::<f32>() + tail
+}
+
+fn padded(samples: &[f32], pad: usize) -> Vec<f32> {
+    let mut v = vec![0.0f32; samples.len() + 2 * pad];
+    v[pad..pad + samples.len()].copy_from_slice(samples);
+    v
+}
+
+/// Parabolic peak offset in (−0.5, 0.5) from three neighbouring values.
+fn parabolic(left: f64, mid: f64, right: f64) -> f64 {
+    let d = left - 2.0 * mid + right;
+    if d >= 0.0 {
+        0.0
+    } else {
+        (0.5 * (left - right) / d).clamp(-0.5, 0.5)
+    }
+}
+
+/// Tracks F0 through `audio` (any rate; resampled to 16 kHz).
+pub fn track_pitch(audio: &Audio, params: &PitchParams) -> PitchTrack {
+    let fine_audio = resample(audio, ANALYSIS_RATE);
+    let coarse_audio = resample(&fine_audio, ANALYSIS_RATE / 2);
+    let frames = frame_count(audio.duration(), params.frame_rate);
+    let energy = energy_db(
+        &fine_audio.samples,
+        ANALYSIS_RATE,
+        params.frame_rate,
+        frames,
+    );
+
+    let fine_rate = ANALYSIS_RATE as f64;
+    let coarse_rate = fine_rate / 2.0;
+    let lag_range = |rate: f64| {
+        let lo = (rate / params.max_f0_hz).floor().max(2.0) as usize;
+        let hi = (rate / params.min_f0_hz).ceil() as usize;
+        (lo, hi.max(lo + 2))
+    };
+    let (c_lo, c_hi) = lag_range(coarse_rate);
+    let (f_lo, f_hi) = lag_range(fine_rate);
+    let c_n = (params.correlation_window_ms * 1e-3 * coarse_rate)
+        .round()
+        .max(4.0) as usize;
+    let f_n = c_n * 2;
+    let c_pad = (c_n + c_hi) / 2 + 4;
+    let f_pad = (f_n + f_hi) / 2 + 8;
+    let coarse_x = padded(&coarse_audio.samples, c_pad);
+    let fine_x = padded(&fine_audio.samples, f_pad);
+    let coarse = Correlator::new(&coarse_x, c_pad, c_n);
+    let fine = Correlator::new(&fine_x, f_pad, f_n);
+
+    let loudest = energy.iter().cloned().fold(f32::NEG_INFINITY, f32::max) as f64;
+    let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(frames);
+    let mut strength = Vec::with_capacity(frames);
+    let mut unvoiced_cost = Vec::with_capacity(frames);
+    let mut r = vec![0.0f64; c_hi + 2];
+    for (j, &e) in energy.iter().enumerate() {
+        let t = j as f64 / params.frame_rate;
+        let cc = (t * coarse_rate).round() as i64;
+        for (lag, slot) in r.iter_mut().enumerate().take(c_hi + 2).skip(c_lo - 1) {
+            *slot = coarse.nccf(cc, lag);
+        }
+        // Coarse peaks, best first.
+        let mut peaks: Vec<(usize, f64)> = (c_lo..=c_hi)
+            .filter(|&k| r[k] >= params.candidate_threshold && r[k] >= r[k - 1] && r[k] > r[k + 1])
+            .map(|k| (k, r[k]))
+            .collect();
+        peaks.sort_by(|a, b| b.1.total_cmp(&a.1));
+        peaks.truncate(params.max_candidates);
+
+        // Refine each at the fine rate.
+        let fc = (t * fine_rate).round() as i64;
+        let mut frame_candidates: Vec<Candidate> = Vec::with_capacity(peaks.len());
+        let mut best_r = 0.0f64;
+        for (k, _) in peaks {
+            let centre = 2 * k;
+            let lo = centre.saturating_sub(2).max(f_lo);
+            let hi = (centre + 2).min(f_hi);
+            let mut best = (lo, f64::NEG_INFINITY);
+            for lag in lo..=hi {
+                let v = fine.nccf(fc, lag);
+                if v > best.1 {
+                    best = (lag, v);
+                }
+            }
+            let (lag, v) = best;
+            let offset = if lag > f_lo && lag < f_hi {
+                parabolic(fine.nccf(fc, lag - 1), v, fine.nccf(fc, lag + 1))
+            } else {
+                0.0
+            };
+            let lag_f = lag as f64 + offset;
+            let f0 = fine_rate / lag_f;
+            if frame_candidates
+                .iter()
+                .any(|c| (c.f0 / f0).ln().abs() < 0.02)
+            {
+                continue; // two coarse peaks refined onto one
+            }
+            best_r = best_r.max(v);
+            let cost = 1.0 - v * (1.0 - params.lag_weight * lag_f / f_hi as f64);
+            frame_candidates.push(Candidate { f0, cost });
+        }
+        // Quiet frames: voicing made expensive in proportion to how far
+        // below the silence threshold they fall.
+        let below = ((loudest - params.silence_db) - e as f64).max(0.0);
+        let quiet = (below / 10.0).min(1.0);
+        for c in &mut frame_candidates {
+            c.cost += quiet;
+        }
+        strength.push(best_r.max(0.0) as f32);
+        unvoiced_cost.push(params.voicing_bias + best_r.max(0.0));
+        candidates.push(frame_candidates);
+    }
+
+    let f0 = choose_path(&candidates, &unvoiced_cost, &energy, params);
+    PitchTrack {
+        f0_hz: f0,
+        strength,
+        energy_db: energy,
+    }
+}
+
+/// Viterbi over each frame's candidates plus an unvoiced state.
+fn choose_path(
+    candidates: &[Vec<Candidate>],
+    unvoiced_cost: &[f64],
+    energy: &[f32],
+    params: &PitchParams,
+) -> Vec<f32> {
+    let frames = candidates.len();
+    if frames == 0 {
+        return Vec::new();
+    }
+    let ln2 = std::f64::consts::LN_2;
+    let pitch_cost = |a: f64, b: f64| {
+        let d = (b / a).ln().abs();
+        (params.frequency_weight * d)
+            .min(params.octave_jump_cost + params.frequency_weight * (d - ln2).abs())
+    };
+    // Amplitude ratio across frame j (after / before), from 25 ms RMS.
+    let rise = |j: usize| -> f64 {
+        let before = energy[j.saturating_sub(2)] as f64;
+        let after = energy[(j + 1).min(frames - 1)] as f64;
+        10f64.powf(((after - before) / 20.0).clamp(-3.0, 3.0))
+    };
+    // State 0 is unvoiced; state i + 1 is candidate i.
+    let mut cost: Vec<f64> = std::iter::once(unvoiced_cost[0])
+        .chain(candidates[0].iter().map(|c| c.cost))
+        .collect();
+    let mut back: Vec<Vec<usize>> = Vec::with_capacity(frames);
+    back.push(vec![0; cost.len()]);
+    for j in 1..frames {
+        let prev = &candidates[j - 1];
+        let cur = &candidates[j];
+        let rr = rise(j);
+        let onset = params.voicing_switch_cost + params.voicing_switch_energy / rr;
+        let offset = params.voicing_switch_cost + params.voicing_switch_energy * rr;
+        let mut next = Vec::with_capacity(cur.len() + 1);
+        let mut ptr = Vec::with_capacity(cur.len() + 1);
+        // To unvoiced.
+        let mut best = (0, cost[0]);
+        for (i, _) in prev.iter().enumerate() {
+            let v = cost[i + 1] + offset;
+            if v < best.1 {
+                best = (i + 1, v);
+            }
+        }
+        next.push(best.1 + unvoiced_cost[j]);
+        ptr.push(best.0);
+        // To each voiced candidate.
+        for c in cur {
+            let mut best = (0, cost[0] + onset);
+            for (i, p) in prev.iter().enumerate() {
+                let v = cost[i + 1] + pitch_cost(p.f0, c.f0);
+                if v < best.1 {
+                    best = (i + 1, v);
+                }
+            }
+            next.push(best.1 + c.cost);
+            ptr.push(best.0);
+        }
+        cost = next;
+        back.push(ptr);
+    }
+    let mut state = cost
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(i, _)| i)
+        .unwrap_or(0);
+    let mut f0 = vec![0.0f32; frames];
+    for j in (0..frames).rev() {
+        if state > 0 {
+            f0[j] = candidates[j][state - 1].f0 as f32;
+        }
+        state = back[j][state];
+    }
+    f0
+}
+
+/// Sets parameters from `name=value` pairs (the field names above), for
+/// experiments from the command line.
+pub fn apply_overrides(params: &mut PitchParams, spec: &str) -> Result<(), String> {
+    for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (name, value) = item
+            .split_once('=')
+            .ok_or_else(|| format!("`{item}` is not NAME=VALUE"))?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite())
+            .ok_or_else(|| format!("`{item}`: not a finite number"))?;
+        let slot = match name.trim() {
+            "min_f0_hz" => &mut params.min_f0_hz,
+            "max_f0_hz" => &mut params.max_f0_hz,
+            "correlation_window_ms" => &mut params.correlation_window_ms,
+            "candidate_threshold" => &mut params.candidate_threshold,
+            "lag_weight" => &mut params.lag_weight,
+            "frequency_weight" => &mut params.frequency_weight,
+            "octave_jump_cost" => &mut params.octave_jump_cost,
+            "voicing_switch_cost" => &mut params.voicing_switch_cost,
+            "voicing_switch_energy" => &mut params.voicing_switch_energy,
+            "voicing_bias" => &mut params.voicing_bias,
+            "silence_db" => &mut params.silence_db,
+            "max_candidates" => {
+                params.max_candidates = v.max(1.0) as usize;
+                continue;
+            }
+            other => return Err(format!("unknown pitch parameter `{other}`")),
+        };
+        *slot = v;
+    }
+    params.validate()
+}
+
+impl PitchParams {
+    /// Checks ranges; the message names the parameter and the valid range.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(20.0..=2000.0).contains(&self.min_f0_hz)
+            || !(self.min_f0_hz * 1.5..=2000.0).contains(&self.max_f0_hz)
+        {
+            return Err(format!(
+                "F0 range {}..{} Hz: expected 20 <= min, 1.5 * min <= max <= 2000",
+                self.min_f0_hz, self.max_f0_hz
+            ));
+        }
+        if !(2.0..=50.0).contains(&self.correlation_window_ms) {
+            return Err(format!(
+                "correlation_window_ms {}: expected 2..50",
+                self.correlation_window_ms
+            ));
+        }
+        if !(1.0..=1000.0).contains(&self.frame_rate) {
+            return Err(format!("frame rate {}: expected 1..1000", self.frame_rate));
+        }
+        Ok(())
+    }
+}
+
+/// Pitch-tracking scores against a reference, counted over frames.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PitchScores {
+    /// Frames scored (reference not uncertain).
+    pub frames: usize,
+    /// Voiced in both.
+    pub both_voiced: usize,
+    /// Of those, |f − f_ref| / f_ref > 20 %.
+    pub gross_errors: usize,
+    /// Voiced/unvoiced disagreements.
+    pub voicing_errors: usize,
+    /// Of those, voiced in the reference only.
+    pub missed_voicing: usize,
+}
+
+impl PitchScores {
+    pub fn add(&mut self, o: &PitchScores) {
+        self.frames += o.frames;
+        self.both_voiced += o.both_voiced;
+        self.gross_errors += o.gross_errors;
+        self.voicing_errors += o.voicing_errors;
+        self.missed_voicing += o.missed_voicing;
+    }
+    /// Gross pitch error, %.
+    pub fn gpe(&self) -> f64 {
+        100.0 * self.gross_errors as f64 / self.both_voiced.max(1) as f64
+    }
+    /// Voicing decision error, %.
+    pub fn vde(&self) -> f64 {
+        100.0 * self.voicing_errors as f64 / self.frames.max(1) as f64
+    }
+    /// Voicing misses (reference voiced, estimate not), % of frames.
+    pub fn missed_pct(&self) -> f64 {
+        100.0 * self.missed_voicing as f64 / self.frames.max(1) as f64
+    }
+    /// F0 frame error, %.
+    pub fn ffe(&self) -> f64 {
+        100.0 * (self.voicing_errors + self.gross_errors) as f64 / self.frames.max(1) as f64
+    }
+}
+
+/// Scores `f0` (frames at `frame_rate`) against reference `(time_s, f0_hz)`
+/// rows: f0 > 0 voiced, 0 unvoiced, negative uncertain (skipped). Each
+/// reference time takes the nearest frame.
+pub fn score(f0: &[f32], frame_rate: f64, reference: &[(f64, f64)]) -> PitchScores {
+    let mut s = PitchScores::default();
+    for &(t, f_ref) in reference {
+        if f_ref < 0.0 {
+            continue;
+        }
+        let j = (t * frame_rate).round();
+        let est = if j >= 0.0 && (j as usize) < f0.len() {
+            f0[j as usize] as f64
+        } else {
+            0.0
+        };
+        s.frames += 1;
+        let (rv, ev) = (f_ref > 0.0, est > 0.0);
+        if rv != ev {
+            s.voicing_errors += 1;
+            s.missed_voicing += rv as usize;
+        } else if rv {
+            s.both_voiced += 1;
+            if ((est - f_ref) / f_ref).abs() > 0.2 {
+                s.gross_errors += 1;
+            }
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn voice(rate: u32, seconds: f64, f0: impl Fn(f64) -> f64) -> Audio {
+        let n = (rate as f64 * seconds) as usize;
+        let mut phase = 0.0f64;
+        let samples = (0..n)
+            .map(|i| {
+                let t = i as f64 / rate as f64;
+                phase += std::f64::consts::TAU * f0(t) / rate as f64;
+                // A few harmonics with falling amplitude, like a glottal source.
+                let v: f64 = (1..=8).map(|h| (h as f64 * phase).sin() / h as f64).sum();
+                (0.2 * v) as f32
+            })
+            .collect();
+        Audio { rate, samples }
+    }
+
+    #[test]
+    fn steady_and_gliding_tones_are_tracked() {
+        for (rate, hz) in [(16_000, 100.0), (44_100, 220.0), (8_000, 330.0)] {
+            let a = voice(rate, 0.6, |_| hz);
+            let p = track_pitch(&a, &PitchParams::default());
+            let mid = &p.f0_hz[10..p.f0_hz.len() - 10];
+            for f in mid {
+                assert!(
+                    (*f as f64 - hz).abs() < hz * 0.01,
+                    "{rate} Hz rate, {hz} Hz: {f}"
+                );
+            }
+        }
+        let glide = voice(16_000, 1.0, |t| 120.0 + 100.0 * t);
+        let p = track_pitch(&glide, &PitchParams::default());
+        for (j, f) in p.f0_hz.iter().enumerate().skip(10).take(100) {
+            let expect = 120.0 + 100.0 * j as f64 / 120.0;
+            assert!(
+                (*f as f64 - expect).abs() < expect * 0.02,
+                "frame {j}: {f} vs {expect}"
+            );
+        }
+    }
+
+    #[test]
+    fn silence_and_noise_are_unvoiced() {
+        let silence = Audio {
+            rate: 16_000,
+            samples: vec![0.0; 16_000],
+        };
+        let p = track_pitch(&silence, &PitchParams::default());
+        assert!(p.f0_hz.iter().all(|f| *f == 0.0));
+        // White noise from a fixed LCG.
+        let mut s = 12345u32;
+        let noise = Audio {
+            rate: 16_000,
+            samples: (0..16_000)
+                .map(|_| {
+                    s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                    (s >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+                })
+                .collect(),
+        };
+        let p = track_pitch(&noise, &PitchParams::default());
+        let voiced = p.f0_hz.iter().filter(|f| **f > 0.0).count();
+        assert!(
+            voiced * 10 < p.f0_hz.len(),
+            "{voiced} of {} voiced",
+            p.f0_hz.len()
+        );
+    }
+
+    #[test]
+    fn frames_are_centred_on_multiples_of_the_frame_period() {
+        // Tone from 0.5 s on: the first voiced frame is near 0.5 * 120 = 60.
+        let a = voice(16_000, 1.0, |_| 150.0);
+        let mut samples = a.samples.clone();
+        for s in samples.iter_mut().take(8_000) {
+            *s = 0.0;
+        }
+        let p = track_pitch(
+            &Audio {
+                rate: 16_000,
+                samples,
+            },
+            &PitchParams::default(),
+        );
+        let first = p.f0_hz.iter().position(|f| *f > 0.0).unwrap();
+        assert!((57..=62).contains(&first), "first voiced frame {first}");
+        assert_eq!(p.f0_hz.len(), 121);
+    }
+}

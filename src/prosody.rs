@@ -1,0 +1,314 @@
+//! Prosodic features at 120 frames/s: the pitch tracker's F0 and RMS energy,
+//! F0 carried across unvoiced gaps by a cubic spline (the paper's choice),
+//! first and second derivatives of both, and per-utterance normalisation,
+//! giving the 6-D observation vector the HMMs are trained on.
+//!
+//! The hop is 1/120 s so that feature frame j lines up with video frame j
+//! at the default 120 fps (frame j is centred at t = j / 120 s).
+
+use crate::audio::Audio;
+use crate::pitch::{track_pitch, PitchParams};
+use std::io::Write;
+
+/// Dimension of the observation vector: F0, energy, ΔF0, Δenergy, ΔΔF0,
+/// ΔΔenergy.
+pub const DIM: usize = 6;
+
+/// Frames each side used by the regression derivative (±2 frames = ±17 ms).
+const DELTA_REACH: usize = 2;
+
+/// Energy below the loudest frame by more than this is clamped (dB), so
+/// digital silence does not dominate the normalisation.
+const ENERGY_RANGE_DB: f32 = 60.0;
+
+/// Raw and derived prosody of one signal.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Prosody {
+    pub frame_rate: f64,
+    /// Tracker output, Hz, 0 where unvoiced.
+    pub f0_hz: Vec<f32>,
+    /// Peak normalised correlation per frame.
+    pub strength: Vec<f32>,
+    /// 25 ms RMS energy, dB re full scale (clamped 60 dB below the loudest).
+    pub energy_db: Vec<f32>,
+    /// F0 with unvoiced gaps filled, Hz.
+    pub f0_filled: Vec<f32>,
+    /// Derivatives per second.
+    pub d_f0: Vec<f32>,
+    pub dd_f0: Vec<f32>,
+    pub d_energy: Vec<f32>,
+    pub dd_energy: Vec<f32>,
+}
+
+impl Prosody {
+    pub fn len(&self) -> usize {
+        self.f0_hz.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.f0_hz.is_empty()
+    }
+
+    /// Share of frames voiced.
+    pub fn voiced_fraction(&self) -> f64 {
+        self.f0_hz.iter().filter(|f| **f > 0.0).count() as f64 / self.len().max(1) as f64
+    }
+
+    /// Raw (unnormalised) observation vectors.
+    pub fn raw_vectors(&self) -> Vec<[f32; DIM]> {
+        (0..self.len())
+            .map(|j| {
+                [
+                    self.f0_filled[j],
+                    self.energy_db[j],
+                    self.d_f0[j],
+                    self.d_energy[j],
+                    self.dd_f0[j],
+                    self.dd_energy[j],
+                ]
+            })
+            .collect()
+    }
+
+    /// Observation vectors normalised over the frames `range` (an utterance):
+    /// zero mean and unit variance per dimension.
+    pub fn observations(&self, range: std::ops::Range<usize>) -> Vec<[f32; DIM]> {
+        let raw = self.raw_vectors();
+        normalise(&raw[range])
+    }
+
+    /// Writes the features CSV: `time_s,f0_hz,energy_db` (the tracker's raw
+    /// F0, 0 on unvoiced frames), then `voicing,f0_filled_hz,d_f0,dd_f0,
+    /// d_energy_db,dd_energy_db` (derivatives per second).
+    pub fn write_csv(&self, mut w: impl Write) -> std::io::Result<()> {
+        writeln!(
+            w,
+            "time_s,f0_hz,energy_db,voicing,f0_filled_hz,d_f0,dd_f0,d_energy_db,dd_energy_db"
+        )?;
+        for j in 0..self.len() {
+            writeln!(
+                w,
+                "{:.5},{:.2},{:.2},{:.3},{:.2},{:.2},{:.2},{:.2},{:.2}",
+                j as f64 / self.frame_rate,
+                self.f0_hz[j],
+                self.energy_db[j],
+                self.strength[j],
+                self.f0_filled[j],
+                self.d_f0[j],
+                self.dd_f0[j],
+                self.d_energy[j],
+                self.dd_energy[j]
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Zero mean, unit variance per dimension (a dimension with no spread
+/// becomes 0).
+pub fn normalise(raw: &[[f32; DIM]]) -> Vec<[f32; DIM]> {
+    let n = raw.len().max(1) as f64;
+    let mut mean = [0f64; DIM];
+    let mut var = [0f64; DIM];
+    for v in raw {
+        for d in 0..DIM {
+            mean[d] += v[d] as f64 / n;
+        }
+    }
+    for v in raw {
+        for d in 0..DIM {
+            var[d] += (v[d] as f64 - mean[d]).powi(2) / n;
+        }
+    }
+    let inv: Vec<f64> = var
+        .iter()
+        .map(|v| if *v > 1e-12 { 1.0 / v.sqrt() } else { 0.0 })
+        .collect();
+    raw.iter()
+        .map(|v| std::array::from_fn(|d| ((v[d] as f64 - mean[d]) * inv[d]) as f32))
+        .collect()
+}
+
+/// Full analysis of a signal.
+pub fn analyse(audio: &Audio, params: &PitchParams) -> Prosody {
+    let pitch = track_pitch(audio, params);
+    let loudest = pitch
+        .energy_db
+        .iter()
+        .cloned()
+        .fold(f32::NEG_INFINITY, f32::max);
+    let energy: Vec<f32> = pitch
+        .energy_db
+        .iter()
+        .map(|e| e.max(loudest - ENERGY_RANGE_DB))
+        .collect();
+    let f0_filled = fill_gaps(&pitch.f0_hz);
+    let fr = params.frame_rate as f32;
+    let d_f0: Vec<f32> = delta(&f0_filled).iter().map(|v| v * fr).collect();
+    let dd_f0: Vec<f32> = delta(&d_f0).iter().map(|v| v * fr).collect();
+    let d_energy: Vec<f32> = delta(&energy).iter().map(|v| v * fr).collect();
+    let dd_energy: Vec<f32> = delta(&d_energy).iter().map(|v| v * fr).collect();
+    Prosody {
+        frame_rate: params.frame_rate,
+        f0_hz: pitch.f0_hz,
+        strength: pitch.strength,
+        energy_db: energy,
+        f0_filled,
+        d_f0,
+        dd_f0,
+        d_energy,
+        dd_energy,
+    }
+}
+
+/// Regression derivative over ±2 frames, per frame (edges repeat).
+pub fn delta(x: &[f32]) -> Vec<f32> {
+    let n = x.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let at = |i: isize| x[i.clamp(0, n as isize - 1) as usize];
+    let norm: f32 = 2.0 * (1..=DELTA_REACH).map(|k| (k * k) as f32).sum::<f32>();
+    (0..n as isize)
+        .map(|t| {
+            (1..=DELTA_REACH as isize)
+                .map(|k| k as f32 * (at(t + k) - at(t - k)))
+                .sum::<f32>()
+                / norm
+        })
+        .collect()
+}
+
+/// Fills unvoiced frames (value 0) with a natural cubic spline through the
+/// voiced frames, clamped to the voiced range; before the first and after
+/// the last voiced frame the nearest value is held. No voiced frame at all
+/// gives all zeros.
+pub fn fill_gaps(f0: &[f32]) -> Vec<f32> {
+    let knots: Vec<(f64, f64)> = f0
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| **f > 0.0)
+        .map(|(i, f)| (i as f64, *f as f64))
+        .collect();
+    if knots.is_empty() {
+        return vec![0.0; f0.len()];
+    }
+    if knots.len() == 1 {
+        return vec![knots[0].1 as f32; f0.len()];
+    }
+    let lo = knots.iter().map(|k| k.1).fold(f64::INFINITY, f64::min);
+    let hi = knots.iter().map(|k| k.1).fold(f64::NEG_INFINITY, f64::max);
+    let m = natural_spline_second_derivatives(&knots);
+    let mut out = f0.to_vec();
+    let (first, last) = (knots[0], knots[knots.len() - 1]);
+    for (i, v) in out.iter_mut().enumerate() {
+        if *v > 0.0 {
+            continue;
+        }
+        let x = i as f64;
+        *v = if x < first.0 {
+            first.1 as f32
+        } else if x > last.0 {
+            last.1 as f32
+        } else {
+            // The knot interval holding x.
+            let k = knots.partition_point(|p| p.0 <= x) - 1;
+            let (x0, y0) = knots[k];
+            let (x1, y1) = knots[k + 1];
+            let h = x1 - x0;
+            let a = (x1 - x) / h;
+            let b = (x - x0) / h;
+            let y = a * y0
+                + b * y1
+                + ((a * a * a - a) * m[k] + (b * b * b - b) * m[k + 1]) * h * h / 6.0;
+            y.clamp(lo, hi) as f32
+        };
+    }
+    out
+}
+
+/// Second derivatives of the natural cubic spline through `knots`
+/// (tridiagonal solve).
+fn natural_spline_second_derivatives(knots: &[(f64, f64)]) -> Vec<f64> {
+    let n = knots.len();
+    let mut m = vec![0.0; n];
+    if n < 3 {
+        return m;
+    }
+    // Thomas algorithm on the interior equations.
+    let mut c_prime = vec![0.0; n];
+    let mut d_prime = vec![0.0; n];
+    for i in 1..n - 1 {
+        let h0 = knots[i].0 - knots[i - 1].0;
+        let h1 = knots[i + 1].0 - knots[i].0;
+        let a = h0 / 6.0;
+        let b = (h0 + h1) / 3.0;
+        let c = h1 / 6.0;
+        let d = (knots[i + 1].1 - knots[i].1) / h1 - (knots[i].1 - knots[i - 1].1) / h0;
+        let denom = b - a * c_prime[i - 1];
+        c_prime[i] = c / denom;
+        d_prime[i] = (d - a * d_prime[i - 1]) / denom;
+    }
+    for i in (1..n - 1).rev() {
+        m[i] = d_prime[i] - c_prime[i] * m[i + 1];
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spline_fill_follows_a_smooth_curve_and_keeps_voiced_frames() {
+        let truth: Vec<f32> = (0..200)
+            .map(|i| 150.0 + 30.0 * (i as f32 * 0.03).sin())
+            .collect();
+        let mut f0 = truth.clone();
+        for v in f0.iter_mut().take(120).skip(80) {
+            *v = 0.0;
+        }
+        let filled = fill_gaps(&f0);
+        for i in 0..200 {
+            if f0[i] > 0.0 {
+                assert_eq!(filled[i], f0[i]);
+            } else {
+                assert!(
+                    (filled[i] - truth[i]).abs() < 3.0,
+                    "{i}: {} vs {}",
+                    filled[i],
+                    truth[i]
+                );
+            }
+        }
+        // Edges hold; no voicing gives zeros.
+        let edge = fill_gaps(&[0.0, 0.0, 120.0, 130.0, 0.0]);
+        assert_eq!(edge, vec![120.0, 120.0, 120.0, 130.0, 130.0]);
+        assert_eq!(fill_gaps(&[0.0; 4]), vec![0.0; 4]);
+    }
+
+    #[test]
+    fn delta_of_a_ramp_is_its_slope() {
+        let x: Vec<f32> = (0..20).map(|i| 3.0 * i as f32).collect();
+        let d = delta(&x);
+        for v in &d[2..18] {
+            assert!((v - 3.0).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn normalised_observations_have_zero_mean_unit_variance() {
+        let raw: Vec<[f32; DIM]> = (0..50)
+            .map(|i| std::array::from_fn(|d| (i * (d + 1)) as f32 + 7.0))
+            .collect();
+        let z = normalise(&raw);
+        for d in 0..DIM {
+            let mean: f32 = z.iter().map(|v| v[d]).sum::<f32>() / 50.0;
+            let var: f32 = z.iter().map(|v| (v[d] - mean).powi(2)).sum::<f32>() / 50.0;
+            assert!(
+                mean.abs() < 1e-4 && (var - 1.0).abs() < 1e-3,
+                "dim {d}: {mean} {var}"
+            );
+        }
+    }
+}
