@@ -14,6 +14,7 @@ pub mod audio;
 pub mod bench;
 pub mod cli;
 pub mod compare;
+pub mod corpus;
 pub mod face;
 pub mod headgen;
 pub mod motion;
