@@ -9,6 +9,9 @@
 //! configurations).
 
 #![deny(unsafe_code)]
+// Numeric code (HMMs, matrices) indexes several arrays by the same loop
+// variable; iterator chains there would hide the maths.
+#![allow(clippy::needless_range_loop)]
 
 pub mod audio;
 pub mod bench;
@@ -17,9 +20,11 @@ pub mod compare;
 pub mod corpus;
 pub mod face;
 pub mod headgen;
+pub mod model;
 pub mod motion;
 pub mod pitch;
 pub mod prosody;
+pub mod random;
 pub mod render;
 pub mod sink;
 pub mod track;

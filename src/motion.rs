@@ -80,6 +80,122 @@ pub fn gaze_quat(yaw_deg: f32, pitch_deg: f32) -> Quat {
     Quat::from_rotation_y(yaw_deg.to_radians()) * Quat::from_rotation_x(-pitch_deg.to_radians())
 }
 
+/// Quaternion logarithm of a unit quaternion: axis · half-angle.
+pub fn quat_log(q: Quat) -> Vec3 {
+    let v = Vec3::new(q.x, q.y, q.z);
+    let s = v.length();
+    if s < 1e-9 {
+        return Vec3::ZERO;
+    }
+    v / s * s.atan2(q.w)
+}
+
+/// Inverse of [`quat_log`].
+pub fn quat_exp(v: Vec3) -> Quat {
+    let a = v.length();
+    if a < 1e-9 {
+        return Quat::IDENTITY;
+    }
+    let axis = v / a;
+    Quat::from_xyzw(
+        axis.x * a.sin(),
+        axis.y * a.sin(),
+        axis.z * a.sin(),
+        a.cos(),
+    )
+}
+
+/// Keys flipped into one hemisphere chain (each within 90° in 4-D of the
+/// one before), so interpolation never takes the long way round.
+fn same_hemisphere(keys: &[Quat]) -> Vec<Quat> {
+    let mut out: Vec<Quat> = Vec::with_capacity(keys.len());
+    for &k in keys {
+        let k = k.normalize();
+        match out.last() {
+            Some(prev) if prev.dot(k) < 0.0 => out.push(-k),
+            _ => out.push(k),
+        }
+    }
+    out
+}
+
+/// Spherical cubic interpolation (Shoemake's squad) through `keys` placed
+/// at times i / key_rate, sampled at j / out_rate for `frames` frames: C¹
+/// through every key, built from slerps. Times past the last key hold it.
+pub fn squad_resample(keys: &[Quat], key_rate: f64, out_rate: f64, frames: usize) -> Vec<Quat> {
+    if keys.is_empty() {
+        return vec![Quat::IDENTITY; frames];
+    }
+    let q = same_hemisphere(keys);
+    let n = q.len();
+    // Inner control points s_i = q_i · exp(−(log(q_i⁻¹q_{i+1}) + log(q_i⁻¹q_{i−1})) / 4).
+    let control: Vec<Quat> = (0..n)
+        .map(|i| {
+            let prev = q[i.saturating_sub(1)];
+            let next = q[(i + 1).min(n - 1)];
+            let inv = q[i].inverse();
+            let t = (quat_log(inv * next) + quat_log(inv * prev)) * -0.25;
+            (q[i] * quat_exp(t)).normalize()
+        })
+        .collect();
+    (0..frames)
+        .map(|j| {
+            let x = j as f64 / out_rate * key_rate;
+            let i = x.floor() as usize;
+            if i + 1 >= n {
+                return q[n - 1];
+            }
+            let h = (x - i as f64) as f32;
+            let a = q[i].slerp(q[i + 1], h);
+            let b = control[i].slerp(control[i + 1], h);
+            a.slerp(b, 2.0 * h * (1.0 - h)).normalize()
+        })
+        .collect()
+}
+
+/// Average rotation of a window of quaternions (normalised sum in one
+/// hemisphere): the key pose of that window.
+pub fn mean_quat(window: &[Quat]) -> Quat {
+    let Some(first) = window.first() else {
+        return Quat::IDENTITY;
+    };
+    let mut sum = glam::Vec4::ZERO;
+    for q in window {
+        let v = glam::Vec4::from(*q);
+        sum += if v.dot(glam::Vec4::from(*first)) < 0.0 {
+            -v
+        } else {
+            v
+        };
+    }
+    if sum.length() < 1e-9 {
+        *first
+    } else {
+        Quat::from_vec4(sum.normalize())
+    }
+}
+
+/// The paper's smoothing: frames at `rate` reduced to key poses at
+/// `key_rate` (the mean of each 1/key_rate window centred on the key time),
+/// then squad back to `rate`.
+pub fn smooth_keyframes(frames: &[Quat], rate: f64, key_rate: f64) -> Vec<Quat> {
+    if frames.is_empty() {
+        return Vec::new();
+    }
+    let duration = (frames.len() - 1) as f64 / rate;
+    let keys = (duration * key_rate).ceil() as usize + 1;
+    let half = 0.5 * rate / key_rate;
+    let key_poses: Vec<Quat> = (0..keys)
+        .map(|k| {
+            let centre = k as f64 * rate / key_rate;
+            let a = (centre - half).ceil().max(0.0) as usize;
+            let b = ((centre + half).floor() as usize).min(frames.len() - 1);
+            mean_quat(&frames[a.min(b)..=b])
+        })
+        .collect();
+    squad_resample(&key_poses, key_rate, rate, frames.len())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -150,6 +266,53 @@ mod tests {
             let q = slerp(a, b, i as f32 / 10.0);
             assert!((q.length() - 1.0).abs() < 1e-5);
         }
+    }
+
+    #[test]
+    fn squad_passes_through_keys_with_unit_norm_and_no_jumps() {
+        let keys: Vec<Quat> = [
+            Pose::new(0.0, 0.0, 0.0),
+            Pose::new(10.0, -5.0, 2.0),
+            Pose::new(-4.0, 20.0, 0.0),
+            Pose::new(3.0, 3.0, -10.0),
+        ]
+        .iter()
+        .map(|p| p.to_quat())
+        .collect();
+        // Flip one key's sign: the same rotation, must not change the curve.
+        let mut flipped = keys.clone();
+        flipped[2] = -flipped[2];
+        let out = squad_resample(&keys, 6.0, 120.0, 61);
+        let out2 = squad_resample(&flipped, 6.0, 120.0, 61);
+        for (k, key) in keys.iter().enumerate() {
+            assert!(out[k * 20].dot(*key).abs() > 1.0 - 1e-6, "key {k}");
+        }
+        let mut biggest_step = 0.0f32;
+        for (j, q) in out.iter().enumerate() {
+            assert!((q.length() - 1.0).abs() < 1e-5);
+            assert!(q.dot(out2[j]).abs() > 1.0 - 1e-6);
+            if j > 0 {
+                biggest_step = biggest_step.max(q.angle_between(out[j - 1]).to_degrees());
+            }
+        }
+        // Keys ≤ 26° apart over 20 frames: no step near a jump.
+        assert!(biggest_step < 3.0, "{biggest_step}");
+        // C¹: sampled finely, the velocity just before and just after an
+        // inner key agree (as vectors in the key's tangent space).
+        let fine = squad_resample(&keys, 6.0, 60_000.0, 10_002);
+        let key = fine[10_000].inverse();
+        let before = quat_log(key * fine[9_999]) * -1.0;
+        let after = quat_log(key * fine[10_001]);
+        assert!(
+            (before - after).length() < 0.01 * after.length(),
+            "{before} {after}"
+        );
+    }
+
+    #[test]
+    fn log_and_exp_are_inverse() {
+        let q = Pose::new(20.0, -35.0, 10.0).to_quat();
+        assert!(quat_exp(quat_log(q)).dot(q) > 1.0 - 1e-6);
     }
 
     #[test]

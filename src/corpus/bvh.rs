@@ -196,9 +196,9 @@ pub fn read_bvh(text: &str, name: &str, head: &str) -> Result<Motion, CorpusErro
                 .filter(|v| v.is_finite())
                 .ok_or_else(|| err(format!("MOTION: frame {f}: `{t}` is not a finite number")))?;
         }
-        let q = chain
-            .iter()
-            .fold(Quat::IDENTITY, |q, &i| q * local_rotation(&joints[i], &values));
+        let q = chain.iter().fold(Quat::IDENTITY, |q, &i| {
+            q * local_rotation(&joints[i], &values)
+        });
         times.push(f as f64 * dt);
         rotations.push(q.normalize());
         if let Some(ji) = jaw_idx {
@@ -230,7 +230,10 @@ mod tests {
             frames.len()
         );
         for f in frames {
-            s += &format!("0 0 0 {} {} {} {} {} {}\n", f[0], f[1], f[2], f[3], f[4], f[5]);
+            s += &format!(
+                "0 0 0 {} {} {} {} {} {}\n",
+                f[0], f[1], f[2], f[3], f[4], f[5]
+            );
         }
         s
     }
@@ -238,7 +241,10 @@ mod tests {
     #[test]
     fn channel_order_is_read_per_joint_and_composed_along_the_chain() {
         // Root rotates 20° about Y (listed last); head 10° about X (listed second).
-        for order in ["Zrotation Xrotation Yrotation", "Xrotation Yrotation Zrotation"] {
+        for order in [
+            "Zrotation Xrotation Yrotation",
+            "Xrotation Yrotation Zrotation",
+        ] {
             let names: Vec<&str> = order.split(' ').collect();
             let value = |axis: &str, deg: f32| -> [f32; 3] {
                 let mut v = [0.0; 3];
@@ -248,7 +254,8 @@ mod tests {
             let (r, h) = (value("Y", 20.0), value("X", 10.0));
             let bvh = two_joint_bvh(order, &[[r[0], r[1], r[2], h[0], h[1], h[2]]]);
             let m = read_bvh(&bvh, "t.bvh", "head").unwrap();
-            let want = Quat::from_rotation_y(20f32.to_radians()) * Quat::from_rotation_x(10f32.to_radians());
+            let want = Quat::from_rotation_y(20f32.to_radians())
+                * Quat::from_rotation_x(10f32.to_radians());
             assert!(m.rotations[0].angle_between(want) < 1e-3, "{order}");
             let p = Pose::from_quat(m.rotations[0]);
             assert!((p.yaw - 20.0).abs() < 1e-3 && (p.pitch - 10.0).abs() < 1e-3);
@@ -257,7 +264,10 @@ mod tests {
 
     #[test]
     fn rotation_channels_multiply_in_listed_order() {
-        let bvh = two_joint_bvh("Zrotation Xrotation Yrotation", &[[30.0, 40.0, 50.0, 0.0, 0.0, 0.0]]);
+        let bvh = two_joint_bvh(
+            "Zrotation Xrotation Yrotation",
+            &[[30.0, 40.0, 50.0, 0.0, 0.0, 0.0]],
+        );
         let m = read_bvh(&bvh, "t.bvh", "Head").unwrap();
         let want = Quat::from_rotation_z(30f32.to_radians())
             * Quat::from_rotation_x(40f32.to_radians())
@@ -269,7 +279,10 @@ mod tests {
     fn bad_bvh_files_say_what_is_wrong() {
         let good = two_joint_bvh("Zrotation Xrotation Yrotation", &[[0.0; 6], [1.0; 6]]);
         let e = read_bvh(&good, "t.bvh", "neck").unwrap_err().to_string();
-        assert!(e.contains("no joint named `neck`") && e.contains("Hips, Head"), "{e}");
+        assert!(
+            e.contains("no joint named `neck`") && e.contains("Hips, Head"),
+            "{e}"
+        );
         let e = read_bvh(&good.replace("Xrotation", "Wrotation"), "t.bvh", "head")
             .unwrap_err()
             .to_string();
@@ -278,9 +291,13 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("file ends early"), "{e}");
-        let e = read_bvh(&good.replace("1 1 1 1 1 1", "1 1 1 nan 1 1 1"), "t.bvh", "head")
-            .unwrap_err()
-            .to_string();
+        let e = read_bvh(
+            &good.replace("1 1 1 1 1 1", "1 1 1 nan 1 1 1"),
+            "t.bvh",
+            "head",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("not a finite number"), "{e}");
         let e = read_bvh("hello", "t.bvh", "head").unwrap_err().to_string();
         assert!(e.starts_with("t.bvh: not a BVH"), "{e}");

@@ -321,7 +321,7 @@ pub fn split_utterances(prosody: &Prosody, options: &CorpusOptions) -> Vec<Range
         .map(|(_, e)| *e)
         .collect();
     if voiced_energy.is_empty() || n == 0 {
-        return vec![0..n];
+        return std::iter::once(0..n).collect();
     }
     voiced_energy.sort_by(f32::total_cmp);
     let threshold = voiced_energy[voiced_energy.len() / 2] - 20.0;
@@ -568,7 +568,13 @@ mod tests {
         // 1.5 s voiced, 0.5 s silent, 2 s voiced, 0.1 s silent, 1 s voiced.
         let mut f0 = Vec::new();
         let mut energy = Vec::new();
-        for (secs, voiced) in [(1.5, true), (0.5, false), (2.0, true), (0.1, false), (1.0, true)] {
+        for (secs, voiced) in [
+            (1.5, true),
+            (0.5, false),
+            (2.0, true),
+            (0.1, false),
+            (1.0, true),
+        ] {
             for _ in 0..(secs * 120.0) as usize {
                 f0.push(if voiced { 150.0 } else { 0.0 });
                 energy.push(if voiced { -20.0 } else { -70.0 });

@@ -1,0 +1,692 @@
+//! The head-motion model of Busso et al. (2005): a pose codebook (LBG), one
+//! HMM per cluster over the prosody of the frames labelled with it, and a
+//! bigram over cluster labels; synthesis decodes new prosody through that
+//! network (`decode`), takes each frame's cluster mean, smooths it through
+//! key poses by squad, and adds seeded uniform noise.
+//!
+//! The model file is JSON (`"format": "headmotion-model"`, `"version": 1`),
+//! every field named in the paper's terms; it is checked on load (shapes,
+//! probabilities, positive variances, positive-definite covariances).
+
+pub mod bigram;
+pub mod decode;
+pub mod hmm;
+pub mod vq;
+
+use crate::motion::{smooth_keyframes, Pose};
+use crate::prosody::DIM;
+use crate::random::{uniform, Stream};
+use bigram::Bigram;
+use decode::{decode, FrameBias, NetworkParams};
+use hmm::{Hmm, HmmParams, Obs, Topology};
+use serde::{Deserialize, Serialize};
+use vq::Cluster;
+
+pub const MODEL_FORMAT: &str = "headmotion-model";
+pub const MODEL_VERSION: u32 = 1;
+
+/// Model structure (the paper's K, S, M and topology).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModelConfig {
+    pub clusters: usize,
+    pub states: usize,
+    pub mixtures: usize,
+    pub topology: Topology,
+}
+
+impl Default for ModelConfig {
+    fn default() -> Self {
+        ModelConfig {
+            clusters: 16,
+            states: 3,
+            mixtures: 2,
+            topology: Topology::Lr,
+        }
+    }
+}
+
+impl ModelConfig {
+    /// Checks the ranges; the message names the value and the range.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(2..=64).contains(&self.clusters) {
+            return Err(format!("--clusters {}: expected 2..=64", self.clusters));
+        }
+        if !(1..=10).contains(&self.states) {
+            return Err(format!("--states {}: expected 1..=10", self.states));
+        }
+        if !(1..=8).contains(&self.mixtures) {
+            return Err(format!("--mixtures {}: expected 1..=8", self.mixtures));
+        }
+        Ok(())
+    }
+
+    pub fn label(&self) -> String {
+        format!(
+            "K={} S={} M={} {}",
+            self.clusters,
+            self.states,
+            self.mixtures,
+            match self.topology {
+                Topology::Lr => "LR",
+                Topology::Ergodic => "EG",
+            }
+        )
+    }
+}
+
+/// Synthesis settings stored with the model as its defaults.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SynthDefaults {
+    /// Key poses per second before squad (the paper: 6).
+    pub keyframe_rate: f64,
+    /// Amplitude of the uniform noise added to each angle, degrees (noise
+    /// lies in ±amplitude).
+    pub noise_deg: f64,
+    pub grammar_weight: f64,
+    pub insertion_penalty: f64,
+}
+
+impl Default for SynthDefaults {
+    fn default() -> Self {
+        SynthDefaults {
+            keyframe_rate: 6.0,
+            noise_deg: 0.2,
+            grammar_weight: 1.0,
+            insertion_penalty: 0.0,
+        }
+    }
+}
+
+/// What the model was trained on.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainingInfo {
+    pub takes: Vec<String>,
+    pub utterances: usize,
+    pub frames: usize,
+    /// Baum–Welch iterations run, per cluster.
+    pub iterations: Vec<usize>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Model {
+    pub format: String,
+    pub version: u32,
+    pub config: ModelConfig,
+    pub synthesis: SynthDefaults,
+    pub codebook: Vec<Cluster>,
+    pub hmms: Vec<Hmm>,
+    pub bigram: Bigram,
+    pub training: TrainingInfo,
+}
+
+/// One training or test unit: normalised prosody and the poses with it.
+#[derive(Clone, Debug)]
+pub struct Utterance {
+    pub obs: Vec<Obs>,
+    pub poses: Vec<Pose>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    #[error("{0}")]
+    Config(String),
+    #[error("{frames} training frames: too few for {clusters} clusters (needs at least {needed}); use fewer clusters or more data")]
+    TooFewFrames {
+        frames: usize,
+        clusters: usize,
+        needed: usize,
+    },
+    #[error(
+        "cluster {cluster} (mean pitch {pitch:.1}°, yaw {yaw:.1}°, roll {roll:.1}°): {source}"
+    )]
+    Cluster {
+        cluster: usize,
+        pitch: f64,
+        yaw: f64,
+        roll: f64,
+        source: hmm::HmmError,
+    },
+}
+
+/// Training settings beyond the structure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainParams {
+    pub config: ModelConfig,
+    pub max_iterations: usize,
+    pub variance_floor: f64,
+    pub synthesis: SynthDefaults,
+}
+
+impl Default for TrainParams {
+    fn default() -> Self {
+        TrainParams {
+            config: ModelConfig::default(),
+            max_iterations: 20,
+            variance_floor: 0.01,
+            synthesis: SynthDefaults::default(),
+        }
+    }
+}
+
+/// Frames per cluster needed at the least.
+const FRAMES_PER_CLUSTER: usize = 20;
+
+/// Maximal runs of one label: (label, start, end).
+pub fn segments(labels: &[usize]) -> Vec<(usize, usize, usize)> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for t in 1..=labels.len() {
+        if t == labels.len() || labels[t] != labels[start] {
+            if t > start {
+                out.push((labels[start], start, t));
+            }
+            start = t;
+        }
+    }
+    out
+}
+
+fn pose_point(p: &Pose) -> [f64; 3] {
+    [p.pitch as f64, p.yaw as f64, p.roll as f64]
+}
+
+/// Trains a model on `units`, with `takes` recorded as provenance.
+pub fn train(
+    units: &[Utterance],
+    params: &TrainParams,
+    takes: Vec<String>,
+) -> Result<Model, TrainError> {
+    let config = params.config;
+    config.validate().map_err(TrainError::Config)?;
+    let points: Vec<[f64; 3]> = units
+        .iter()
+        .flat_map(|u| u.poses.iter().map(pose_point))
+        .collect();
+    let needed = config.clusters * FRAMES_PER_CLUSTER;
+    if points.len() < needed {
+        return Err(TrainError::TooFewFrames {
+            frames: points.len(),
+            clusters: config.clusters,
+            needed,
+        });
+    }
+    let codebook = vq::lbg(&points, config.clusters);
+    let means: Vec<[f64; 3]> = codebook.iter().map(|c| c.mean).collect();
+    // Global variance per dimension, for the floors.
+    let n = points.len() as f64;
+    let mut mean = [0f64; DIM];
+    let mut var = [0f64; DIM];
+    for u in units {
+        for o in &u.obs {
+            for d in 0..DIM {
+                mean[d] += o[d] as f64 / n;
+            }
+        }
+    }
+    for u in units {
+        for o in &u.obs {
+            for d in 0..DIM {
+                var[d] += (o[d] as f64 - mean[d]).powi(2) / n;
+            }
+        }
+    }
+    let floor: [f64; DIM] = std::array::from_fn(|d| (var[d] * params.variance_floor).max(1e-6));
+    // Segments per cluster, and label sequences per utterance.
+    let mut per_cluster: Vec<Vec<&[Obs]>> = vec![Vec::new(); config.clusters];
+    let mut sequences = Vec::with_capacity(units.len());
+    for u in units {
+        let labels: Vec<usize> = u
+            .poses
+            .iter()
+            .map(|p| vq::nearest(&means, &pose_point(p)))
+            .collect();
+        let segs = segments(&labels);
+        sequences.push(segs.iter().map(|s| s.0).collect::<Vec<_>>());
+        for (c, a, b) in segs {
+            per_cluster[c].push(&u.obs[a..b]);
+        }
+    }
+    let bigram = Bigram::train(&sequences, config.clusters);
+    let hmm_params = HmmParams {
+        states: config.states,
+        mixtures: config.mixtures,
+        topology: config.topology,
+        max_iterations: params.max_iterations,
+        tolerance: 1e-4,
+        variance_floor: params.variance_floor,
+    };
+    // Clusters train independently: spread them over the cores.
+    let workers = std::thread::available_parallelism()
+        .map_or(2, |n| n.get())
+        .min(config.clusters);
+    type Trained = Result<(Hmm, Vec<f64>), hmm::HmmError>;
+    let results: Vec<(usize, Trained)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|w| {
+                let per_cluster = &per_cluster;
+                let hmm_params = &hmm_params;
+                let floor = &floor;
+                scope.spawn(move || {
+                    (w..per_cluster.len())
+                        .step_by(workers)
+                        .map(|c| (c, hmm::train(&per_cluster[c], hmm_params, floor)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        let mut all: Vec<_> = handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect();
+        all.sort_by_key(|(c, _)| *c);
+        all
+    });
+    let mut hmms = Vec::with_capacity(config.clusters);
+    let mut iterations = Vec::with_capacity(config.clusters);
+    for (c, r) in results {
+        match r {
+            Ok((h, history)) => {
+                hmms.push(h);
+                iterations.push(history.len());
+            }
+            Err(source) => {
+                return Err(TrainError::Cluster {
+                    cluster: c,
+                    pitch: codebook[c].mean[0],
+                    yaw: codebook[c].mean[1],
+                    roll: codebook[c].mean[2],
+                    source,
+                })
+            }
+        }
+    }
+    Ok(Model {
+        format: MODEL_FORMAT.into(),
+        version: MODEL_VERSION,
+        config,
+        synthesis: params.synthesis,
+        codebook,
+        hmms,
+        bigram,
+        training: TrainingInfo {
+            takes,
+            utterances: units.len(),
+            frames: points.len(),
+            iterations,
+        },
+    })
+}
+
+/// Synthesis settings for one run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SynthParams {
+    pub keyframe_rate: f64,
+    pub noise_deg: f64,
+    pub seed: u64,
+    pub network: NetworkParams,
+    /// Frames per second of the prosody (120).
+    pub frame_rate: f64,
+}
+
+impl SynthParams {
+    pub fn from_model(model: &Model, seed: u64) -> Self {
+        SynthParams {
+            keyframe_rate: model.synthesis.keyframe_rate,
+            noise_deg: model.synthesis.noise_deg,
+            seed,
+            network: NetworkParams {
+                grammar_weight: model.synthesis.grammar_weight,
+                insertion_penalty: model.synthesis.insertion_penalty,
+            },
+            frame_rate: 120.0,
+        }
+    }
+}
+
+impl Model {
+    /// Cluster path for consecutive utterances (each normalised on its own).
+    pub fn decode_units(
+        &self,
+        units: &[&[Obs]],
+        network: &NetworkParams,
+        bias: Option<FrameBias>,
+    ) -> Vec<usize> {
+        let mut path = Vec::new();
+        let mut offset = 0;
+        for u in units {
+            let shifted = |t: usize, c: usize| bias.map_or(0.0, |f| f(t + offset, c));
+            let d = decode(&self.hmms, &self.bigram, network, u, Some(&shifted));
+            path.extend(d.clusters);
+            offset += u.len();
+        }
+        path
+    }
+
+    /// Poses from a cluster path: means, key poses and squad, noise.
+    pub fn poses_from_path(&self, path: &[usize], params: &SynthParams) -> Vec<Pose> {
+        let quats: Vec<glam::Quat> = path
+            .iter()
+            .map(|&c| {
+                let m = self.codebook[c].mean;
+                Pose::new(m[0] as f32, m[1] as f32, m[2] as f32).to_quat()
+            })
+            .collect();
+        let smooth = if params.keyframe_rate > 0.0 {
+            smooth_keyframes(&quats, params.frame_rate, params.keyframe_rate)
+        } else {
+            quats
+        };
+        smooth
+            .iter()
+            .enumerate()
+            .map(|(j, q)| {
+                let p = Pose::from_quat(*q);
+                let a = params.noise_deg;
+                let noise =
+                    |s: Stream| ((2.0 * uniform(params.seed, s, j as u64) - 1.0) * a) as f32;
+                Pose::new(
+                    p.pitch + noise(Stream::PoseNoisePitch),
+                    p.yaw + noise(Stream::PoseNoiseYaw),
+                    p.roll + noise(Stream::PoseNoiseRoll),
+                )
+            })
+            .collect()
+    }
+
+    /// Synthesises poses for consecutive utterances.
+    pub fn synthesize(&self, units: &[&[Obs]], params: &SynthParams) -> Vec<Pose> {
+        let path = self.decode_units(units, &params.network, None);
+        self.poses_from_path(&path, params)
+    }
+
+    /// A cluster path of `frames` drawn from the bigram and the models' own
+    /// durations, without audio (the "bigram alone" baseline).
+    pub fn sample_path(&self, frames: usize, seed: u64) -> Vec<usize> {
+        let mut counter = 0u64;
+        let mut next_u = || {
+            counter += 1;
+            uniform(seed, Stream::BigramPath, counter)
+        };
+        let pick = |p: &[f64], u: f64| -> usize {
+            let mut acc = 0.0;
+            for (i, v) in p.iter().enumerate() {
+                acc += v;
+                if u < acc {
+                    return i;
+                }
+            }
+            p.len() - 1
+        };
+        let mut path = Vec::with_capacity(frames);
+        let mut cluster = pick(&self.bigram.start, next_u());
+        while path.len() < frames {
+            let h = &self.hmms[cluster];
+            let mut state = pick(&h.start, next_u());
+            loop {
+                path.push(cluster);
+                if path.len() >= frames || next_u() < h.exit[state] {
+                    break;
+                }
+                state = pick(&h.transitions[state], next_u());
+            }
+            cluster = pick(&self.bigram.transitions[cluster], next_u());
+        }
+        path
+    }
+
+    /// Serialises to the JSON model file.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Reads and checks a model file's text.
+    pub fn from_json(text: &str) -> Result<Model, String> {
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| format!("not a JSON model file: {e}"))?;
+        if value.get("format").and_then(|v| v.as_str()) != Some(MODEL_FORMAT) {
+            return Err(format!(
+                "not a headmotion model (no \"format\": \"{MODEL_FORMAT}\")"
+            ));
+        }
+        match value.get("version").and_then(|v| v.as_u64()) {
+            Some(v) if v == MODEL_VERSION as u64 => {}
+            Some(v) => {
+                return Err(format!(
+                    "model version {v} is not supported (this headmotion reads version {MODEL_VERSION})"
+                ))
+            }
+            None => return Err("model has no \"version\"".into()),
+        }
+        let model: Model =
+            serde_json::from_value(value).map_err(|e| format!("malformed model: {e}"))?;
+        model.validate()?;
+        Ok(model)
+    }
+
+    /// Checks shapes and numbers.
+    pub fn validate(&self) -> Result<(), String> {
+        let c = &self.config;
+        c.validate()?;
+        let (k, s, m) = (c.clusters, c.states, c.mixtures);
+        if self.codebook.len() != k || self.hmms.len() != k {
+            return Err(format!(
+                "{} codebook entries and {} HMMs for {k} clusters",
+                self.codebook.len(),
+                self.hmms.len()
+            ));
+        }
+        let stochastic = |v: &[f64], what: &str| -> Result<(), String> {
+            if v.iter().any(|x| !x.is_finite() || *x < 0.0) {
+                return Err(format!("{what}: probabilities must be finite and >= 0"));
+            }
+            let sum: f64 = v.iter().sum();
+            if (sum - 1.0).abs() > 1e-6 {
+                return Err(format!("{what}: probabilities sum to {sum}, not 1"));
+            }
+            Ok(())
+        };
+        for (i, cl) in self.codebook.iter().enumerate() {
+            if cl.mean.iter().any(|v| !v.is_finite()) {
+                return Err(format!("codebook[{i}]: mean is not finite"));
+            }
+            if !positive_definite(&cl.covariance) {
+                return Err(format!(
+                    "codebook[{i}]: covariance is not positive definite"
+                ));
+            }
+        }
+        for (i, h) in self.hmms.iter().enumerate() {
+            if h.start.len() != s
+                || h.transitions.len() != s
+                || h.exit.len() != s
+                || h.states.len() != s
+            {
+                return Err(format!("hmms[{i}]: expected {s} states"));
+            }
+            stochastic(&h.start, &format!("hmms[{i}].start"))?;
+            for (r, row) in h.transitions.iter().enumerate() {
+                if row.len() != s {
+                    return Err(format!("hmms[{i}].transitions[{r}]: expected {s} values"));
+                }
+                stochastic(row, &format!("hmms[{i}].transitions[{r}]"))?;
+            }
+            if h.exit.iter().any(|v| !(0.0..=1.0).contains(v)) {
+                return Err(format!("hmms[{i}].exit: probabilities must lie in 0..1"));
+            }
+            for (j, st) in h.states.iter().enumerate() {
+                let what = format!("hmms[{i}].states[{j}]");
+                if st.weights.len() != m || st.means.len() != m || st.variances.len() != m {
+                    return Err(format!("{what}: expected {m} mixtures"));
+                }
+                stochastic(&st.weights, &format!("{what}.weights"))?;
+                if st.weights.iter().any(|w| *w <= 0.0) {
+                    return Err(format!("{what}.weights: must be > 0"));
+                }
+                if st.means.iter().flatten().any(|v| !v.is_finite()) {
+                    return Err(format!("{what}.means: not finite"));
+                }
+                if st
+                    .variances
+                    .iter()
+                    .flatten()
+                    .any(|v| !v.is_finite() || *v <= 0.0)
+                {
+                    return Err(format!("{what}.variances: must be finite and > 0"));
+                }
+            }
+        }
+        stochastic(&self.bigram.start, "bigram.start")?;
+        if self.bigram.start.len() != k || self.bigram.transitions.len() != k {
+            return Err(format!("bigram: expected {k} clusters"));
+        }
+        for (r, row) in self.bigram.transitions.iter().enumerate() {
+            if row.len() != k {
+                return Err(format!("bigram.transitions[{r}]: expected {k} values"));
+            }
+            stochastic(row, &format!("bigram.transitions[{r}]"))?;
+        }
+        let sy = &self.synthesis;
+        let ok = (0.0..=120.0).contains(&sy.keyframe_rate)
+            && (0.0..=10.0).contains(&sy.noise_deg)
+            && sy.grammar_weight.is_finite()
+            && sy.insertion_penalty.is_finite();
+        if !ok {
+            return Err(
+                "synthesis: keyframe_rate 0..120, noise_deg 0..10, finite weights expected".into(),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Cholesky test of a symmetric 3×3 matrix.
+pub fn positive_definite(a: &[[f64; 3]; 3]) -> bool {
+    for i in 0..3 {
+        for j in 0..3 {
+            if !a[i][j].is_finite() || (a[i][j] - a[j][i]).abs() > 1e-6 * (1.0 + a[i][j].abs()) {
+                return false;
+            }
+        }
+    }
+    let mut l = [[0f64; 3]; 3];
+    for i in 0..3 {
+        for j in 0..=i {
+            let mut sum = a[i][j];
+            for k in 0..j {
+                sum -= l[i][k] * l[j][k];
+            }
+            if i == j {
+                if sum <= 0.0 {
+                    return false;
+                }
+                l[i][i] = sum.sqrt();
+            } else {
+                l[i][j] = sum / l[j][j];
+            }
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Synthetic data: prosody that depends on the pose.
+    fn synthetic_units() -> Vec<Utterance> {
+        (0..12)
+            .map(|u| {
+                let len = 600;
+                let poses: Vec<Pose> = (0..len)
+                    .map(|t| {
+                        let x = (t as f32 + 37.0 * u as f32) * 0.01;
+                        Pose::new(8.0 * x.sin(), 12.0 * (0.7 * x).cos(), 3.0 * (1.3 * x).sin())
+                    })
+                    .collect();
+                let obs = poses
+                    .iter()
+                    .enumerate()
+                    .map(|(t, p)| {
+                        std::array::from_fn(|d| match d {
+                            0 => p.pitch / 8.0,
+                            1 => p.yaw / 12.0,
+                            _ => ((t * d) as f32 * 0.37).sin() * 0.3,
+                        })
+                    })
+                    .collect();
+                Utterance { obs, poses }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn model_round_trips_through_json_and_bad_files_are_refused() {
+        let units = synthetic_units();
+        let params = TrainParams {
+            config: ModelConfig {
+                clusters: 4,
+                states: 3,
+                mixtures: 1,
+                topology: Topology::Lr,
+            },
+            ..Default::default()
+        };
+        let model = train(&units, &params, vec!["synthetic".into()]).unwrap();
+        let text = model.to_json();
+        let back = Model::from_json(&text).unwrap();
+        assert_eq!(back.config, model.config);
+        assert_eq!(back.codebook.len(), 4);
+        let v2 = text.replacen("\"version\": 1", "\"version\": 2", 1);
+        assert!(Model::from_json(&v2)
+            .unwrap_err()
+            .contains("version 2 is not supported"));
+        let mut bad = model.clone();
+        bad.codebook[0].covariance = [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        assert!(Model::from_json(&bad.to_json())
+            .unwrap_err()
+            .contains("not positive definite"));
+        let mut bad = model.clone();
+        bad.hmms[1].states[0].variances[0][2] = -1.0;
+        assert!(Model::from_json(&bad.to_json())
+            .unwrap_err()
+            .contains("variances"));
+        assert!(Model::from_json("{}")
+            .unwrap_err()
+            .contains("not a headmotion model"));
+    }
+
+    #[test]
+    fn synthesis_follows_the_prosody_it_was_trained_with() {
+        let units = synthetic_units();
+        let model = train(&units, &TrainParams::default(), vec![]).unwrap();
+        let params = SynthParams {
+            noise_deg: 0.0,
+            ..SynthParams::from_model(&model, 1)
+        };
+        let test = &units[3];
+        let poses = model.synthesize(&[&test.obs], &params);
+        assert_eq!(poses.len(), test.poses.len());
+        // Pitch and yaw are in the observations, so synthesis tracks them.
+        let err: f32 = poses
+            .iter()
+            .zip(&test.poses)
+            .map(|(a, b)| ((a.pitch - b.pitch).powi(2) + (a.yaw - b.yaw).powi(2)).sqrt())
+            .sum::<f32>()
+            / poses.len() as f32;
+        assert!(err < 4.0, "mean error {err}°");
+        // Same seed, same output; other seed, other noise.
+        let noisy = SynthParams {
+            noise_deg: 0.5,
+            ..params
+        };
+        let a = model.synthesize(&[&test.obs], &noisy);
+        assert_eq!(a, model.synthesize(&[&test.obs], &noisy));
+        assert_ne!(
+            a,
+            model.synthesize(&[&test.obs], &SynthParams { seed: 2, ..noisy })
+        );
+        let path = model.sample_path(500, 3);
+        assert_eq!(path.len(), 500);
+        assert_eq!(path, model.sample_path(500, 3));
+    }
+}
