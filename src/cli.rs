@@ -47,6 +47,123 @@ pub enum Command {
     /// Score the pitch tracker on a folder of X.wav + X.f0.csv references
     /// (e.g. the Keele database): GPE, VDE, FFE and speed.
     PitchEval(PitchEvalArgs),
+    /// Train a head-motion model on corpora of takes (WAV + BVH / Live
+    /// Link Face CSV / track CSV / TRC).
+    Train(TrainArgs),
+    /// Synthesize a head track from speech.
+    Synth(SynthArgs),
+    /// Evaluate models on corpora (the paper's protocol, cross-validation,
+    /// baselines, coupling) and write a Markdown report with plots.
+    Eval(EvalArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct CorpusArgs {
+    /// BVH joint that is the head (case-insensitive).
+    #[arg(long, default_value = "head")]
+    pub head_joint: String,
+    /// TRC marker the others are centred on.
+    #[arg(long, default_value = "nose")]
+    pub marker: String,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct SynthOptionArgs {
+    /// Key poses per second before squad smoothing (default: the model's).
+    #[arg(long)]
+    pub keyframe_rate: Option<f64>,
+    /// Uniform noise amplitude per angle, degrees (default: the model's).
+    #[arg(long)]
+    pub noise: Option<f64>,
+    /// Exponent on the bigram (default: the model's).
+    #[arg(long)]
+    pub grammar_weight: Option<f64>,
+    /// Log-score added per cluster change; negative = fewer changes
+    /// (default: the model's).
+    #[arg(long, allow_hyphen_values = true)]
+    pub insertion_penalty: Option<f64>,
+}
+
+#[derive(Args, Debug)]
+pub struct TrainArgs {
+    /// Corpus folders (subfolders are read too; each is a source).
+    #[arg(required = true)]
+    pub corpus: Vec<PathBuf>,
+    /// Model file to write (JSON).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// K: pose clusters (LBG codebook size).
+    #[arg(long, default_value_t = 16)]
+    pub clusters: usize,
+    /// S: states per cluster HMM.
+    #[arg(long, default_value_t = 3)]
+    pub states: usize,
+    /// M: Gaussians per state.
+    #[arg(long, default_value_t = 2)]
+    pub mixtures: usize,
+    /// `lr` (left to right) or `ergodic`.
+    #[arg(long, default_value = "lr")]
+    pub topology: String,
+    /// Baum–Welch iterations at most.
+    #[arg(long, default_value_t = 20)]
+    pub iterations: usize,
+    #[command(flatten)]
+    pub corpus_args: CorpusArgs,
+    /// Synthesis defaults stored in the model.
+    #[command(flatten)]
+    pub synth: SynthOptionArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct SynthArgs {
+    pub audio: PathBuf,
+    /// Track CSV to write (`-` for standard output).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Model file (default: the bundled model).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Seed for the noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Frames per second of the track.
+    #[arg(long, default_value_t = 120.0)]
+    pub fps: f64,
+    #[command(flatten)]
+    pub synth: SynthOptionArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// Corpus folders.
+    #[arg(required = true)]
+    pub corpus: Vec<PathBuf>,
+    /// Report folder (report.md and PNG plots).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Only the default configuration (K=16 S=3 M=2 LR) instead of the
+    /// paper's eight, for the 80/20 protocol.
+    #[arg(long)]
+    pub quick: bool,
+    #[command(flatten)]
+    pub corpus_args: CorpusArgs,
+    #[command(flatten)]
+    pub synth: SynthOptionArgs,
+    /// Seed for noise and baselines.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Configuration for the cross-validations: K clusters.
+    #[arg(long, default_value_t = 16)]
+    pub clusters: usize,
+    /// S states.
+    #[arg(long, default_value_t = 3)]
+    pub states: usize,
+    /// M mixtures.
+    #[arg(long, default_value_t = 2)]
+    pub mixtures: usize,
+    /// `lr` or `ergodic`.
+    #[arg(long, default_value = "lr")]
+    pub topology: String,
 }
 
 #[derive(Args, Debug)]
@@ -389,6 +506,9 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Bench(a) => crate::bench::bench(a),
         Command::Features(a) => features(a),
         Command::PitchEval(a) => pitch_eval(a),
+        Command::Train(a) => train(a),
+        Command::Synth(a) => synth(a),
+        Command::Eval(a) => crate::eval::run(a),
     }
 }
 
@@ -690,5 +810,171 @@ fn pitch_eval(a: PitchEvalArgs) -> Result<(), Failure> {
         "speed: {seconds:.1} s of audio tracked in {busy:.3} s on one thread ({:.0}x real time)",
         seconds / busy.max(1e-9)
     );
+    Ok(())
+}
+
+/// The bundled model, trained by `scripts/train-bundled.sh`.
+pub const BUNDLED_MODEL: &str = include_str!("../assets/model.json");
+
+pub fn corpus_options(a: &CorpusArgs) -> crate::corpus::CorpusOptions {
+    crate::corpus::CorpusOptions {
+        head_joint: a.head_joint.clone(),
+        reference_marker: a.marker.clone(),
+        ..Default::default()
+    }
+}
+
+/// Model synthesis defaults with the command line's overrides, checked.
+pub fn synth_defaults(
+    base: crate::model::SynthDefaults,
+    a: &SynthOptionArgs,
+) -> Result<crate::model::SynthDefaults, Failure> {
+    let d = crate::model::SynthDefaults {
+        keyframe_rate: a.keyframe_rate.unwrap_or(base.keyframe_rate),
+        noise_deg: a.noise.unwrap_or(base.noise_deg),
+        grammar_weight: a.grammar_weight.unwrap_or(base.grammar_weight),
+        insertion_penalty: a.insertion_penalty.unwrap_or(base.insertion_penalty),
+    };
+    if !(d.keyframe_rate.is_finite() && (0.0..=120.0).contains(&d.keyframe_rate)) {
+        return Err(bad(format!(
+            "--keyframe-rate {}: expected 0..=120 key poses per second (0 = no smoothing)",
+            d.keyframe_rate
+        )));
+    }
+    if !(d.noise_deg.is_finite() && (0.0..=10.0).contains(&d.noise_deg)) {
+        return Err(bad(format!(
+            "--noise {}: expected 0..=10 degrees",
+            d.noise_deg
+        )));
+    }
+    if !(d.grammar_weight.is_finite() && d.grammar_weight >= 0.0) {
+        return Err(bad(format!(
+            "--grammar-weight {}: expected a number >= 0",
+            d.grammar_weight
+        )));
+    }
+    if !d.insertion_penalty.is_finite() {
+        return Err(bad("--insertion-penalty: expected a finite number"));
+    }
+    Ok(d)
+}
+
+pub fn parse_topology(s: &str) -> Result<crate::model::hmm::Topology, Failure> {
+    match s.to_ascii_lowercase().as_str() {
+        "lr" | "left-to-right" => Ok(crate::model::hmm::Topology::Lr),
+        "ergodic" | "eg" => Ok(crate::model::hmm::Topology::Ergodic),
+        _ => Err(bad(format!("--topology {s}: expected lr or ergodic"))),
+    }
+}
+
+/// Loads `--model` or the bundled model.
+pub fn load_model(path: Option<&Path>) -> Result<crate::model::Model, Failure> {
+    match path {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| bad(format!("{}: cannot read: {e}", p.display())))?;
+            crate::model::Model::from_json(&text).map_err(|e| bad(format!("{}: {e}", p.display())))
+        }
+        None => crate::model::Model::from_json(BUNDLED_MODEL)
+            .map_err(|e| Failure::Runtime(format!("bundled model: {e}"))),
+    }
+}
+
+/// Training units: every utterance of every take.
+pub fn utterance_units(takes: &[crate::corpus::Take]) -> Vec<crate::model::Utterance> {
+    takes
+        .iter()
+        .flat_map(|t| {
+            t.utterances.iter().map(move |r| crate::model::Utterance {
+                obs: t.prosody.observations(r.clone()),
+                poses: t.poses[r.clone()].to_vec(),
+            })
+        })
+        .collect()
+}
+
+fn train(a: TrainArgs) -> Result<(), Failure> {
+    let config = crate::model::ModelConfig {
+        clusters: a.clusters,
+        states: a.states,
+        mixtures: a.mixtures,
+        topology: parse_topology(&a.topology)?,
+    };
+    config.validate().map_err(bad)?;
+    if !(1..=1000).contains(&a.iterations) {
+        return Err(bad(format!(
+            "--iterations {}: expected 1..=1000",
+            a.iterations
+        )));
+    }
+    let synthesis = synth_defaults(crate::model::SynthDefaults::default(), &a.synth)?;
+    let start = Instant::now();
+    let takes = crate::corpus::load_corpus(&a.corpus, &corpus_options(&a.corpus_args))
+        .map_err(|e| bad(e.to_string()))?;
+    let units = utterance_units(&takes);
+    let loaded = start.elapsed().as_secs_f64();
+    let params = crate::model::TrainParams {
+        config,
+        max_iterations: a.iterations,
+        synthesis,
+        ..Default::default()
+    };
+    let names = takes
+        .iter()
+        .map(|t| format!("{}/{}", t.source, t.name))
+        .collect();
+    let model = crate::model::train(&units, &params, names).map_err(|e| bad(e.to_string()))?;
+    write_atomic(&a.output, model.to_json().as_bytes())?;
+    eprintln!(
+        "headmotion: trained {} on {} takes, {} utterances, {} frames ({:.1} s of speech) in {:.2} s ({:.2} s reading and features); wrote {}",
+        config.label(),
+        takes.len(),
+        model.training.utterances,
+        model.training.frames,
+        model.training.frames as f64 / 120.0,
+        start.elapsed().as_secs_f64(),
+        loaded,
+        a.output.display()
+    );
+    Ok(())
+}
+
+fn synth(a: SynthArgs) -> Result<(), Failure> {
+    if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 10_000.0) {
+        return Err(bad(format!(
+            "--fps {}: expected a number of frames per second in (0, 10000]",
+            a.fps
+        )));
+    }
+    let model = load_model(a.model.as_deref())?;
+    let defaults = synth_defaults(model.synthesis, &a.synth)?;
+    let audio = read_audio(&a.audio)?;
+    let options = crate::corpus::CorpusOptions::default();
+    let prosody = crate::prosody::analyse(&audio, &options.pitch);
+    let params = crate::model::SynthParams {
+        keyframe_rate: defaults.keyframe_rate,
+        noise_deg: defaults.noise_deg,
+        seed: a.seed,
+        network: crate::model::decode::NetworkParams {
+            grammar_weight: defaults.grammar_weight,
+            insertion_penalty: defaults.insertion_penalty,
+        },
+        frame_rate: options.pitch.frame_rate,
+    };
+    let poses = crate::synth::synthesize(&model, &prosody, &params, &options);
+    let track = crate::synth::to_track(&poses, options.pitch.frame_rate, a.fps);
+    let mut buf = Vec::new();
+    track
+        .write_csv(&mut buf)
+        .map_err(|e| bad(format!("{}: {e}", a.output.display())))?;
+    if a.output.as_os_str() == "-" {
+        use std::io::Write;
+        std::io::stdout()
+            .lock()
+            .write_all(&buf)
+            .map_err(|e| bad(format!("standard output: {e}")))?;
+    } else {
+        write_atomic(&a.output, &buf)?;
+    }
     Ok(())
 }
