@@ -55,6 +55,25 @@ pub enum Command {
     /// Evaluate models on corpora (the paper's protocol, cross-validation,
     /// baselines, coupling) and write a Markdown report with plots.
     Eval(EvalArgs),
+    /// Time features, training, synthesis and Baum–Welch on a corpus (a
+    /// benchmark, not a test).
+    BenchModel(BenchModelArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct BenchModelArgs {
+    /// Corpus folders.
+    #[arg(default_value = "../shared/data/headmotion")]
+    pub corpus: Vec<PathBuf>,
+    /// Baum–Welch iterations to time.
+    #[arg(long, default_value_t = 10)]
+    pub iterations: usize,
+    /// Write one cluster's sequences, initial model and log-likelihoods
+    /// here, for scripts/compare-hmmlearn.py.
+    #[arg(long)]
+    pub dump: Option<PathBuf>,
+    #[command(flatten)]
+    pub corpus_args: CorpusArgs,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -509,6 +528,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Train(a) => train(a),
         Command::Synth(a) => synth(a),
         Command::Eval(a) => crate::eval::run(a),
+        Command::BenchModel(a) => crate::bench_model::run(a),
     }
 }
 

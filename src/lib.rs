@@ -15,6 +15,7 @@
 
 pub mod audio;
 pub mod bench;
+pub mod bench_model;
 pub mod cli;
 pub mod compare;
 pub mod corpus;

@@ -510,9 +510,30 @@ struct Accumulator {
     log_likelihood: f64,
 }
 
+/// Where the variance update centres the data.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarianceCentre {
+    /// Around the newly estimated means: the exact maximum-likelihood
+    /// M-step (the default).
+    NewMeans,
+    /// Around the previous iteration's means, as hmmlearn's GMMHMM does; a
+    /// generalised-EM step, kept to compare with hmmlearn like for like.
+    PreviousMeans,
+}
+
 /// One Baum–Welch iteration: E-step over all sequences, then M-step.
 /// Returns the log-likelihood of the data under the model before the update.
 pub fn baum_welch_step(hmm: &mut Hmm, sequences: &[&[Obs]], floor: &[f64; DIM]) -> f64 {
+    baum_welch_step_with(hmm, sequences, floor, VarianceCentre::NewMeans)
+}
+
+/// [`baum_welch_step`] with a choice of variance centre.
+pub fn baum_welch_step_with(
+    hmm: &mut Hmm,
+    sequences: &[&[Obs]],
+    floor: &[f64; DIM],
+    centre: VarianceCentre,
+) -> f64 {
     let s_count = hmm.state_count();
     let m_count = hmm.states[0].weights.len();
     let mut acc = Accumulator {
@@ -581,8 +602,14 @@ pub fn baum_welch_step(hmm: &mut Hmm, sequences: &[&[Obs]], floor: &[f64; DIM]) 
             if w > 1e-9 {
                 for d in 0..DIM {
                     let mean = acc.sum[i][m][d] / w;
+                    let (ex, ex2) = (mean, acc.sum_sq[i][m][d] / w);
+                    // E[(x − c)²] = E[x²] − 2c·E[x] + c².
+                    let c = match centre {
+                        VarianceCentre::NewMeans => mean,
+                        VarianceCentre::PreviousMeans => mix.means[m][d],
+                    };
                     mix.means[m][d] = mean;
-                    mix.variances[m][d] = (acc.sum_sq[i][m][d] / w - mean * mean).max(floor[d]);
+                    mix.variances[m][d] = (ex2 - 2.0 * c * ex + c * c).max(floor[d]);
                 }
             }
         }
@@ -744,6 +771,32 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn variance_update_centres_on_new_or_previous_means() {
+        // One state, one Gaussian: the M-step is the sample mean and the
+        // mean square deviation about the chosen centre.
+        let xs = [1.0f32, 2.0, 4.0, 7.0];
+        let seq: Vec<Obs> = xs.iter().map(|v| [*v; DIM]).collect();
+        let model = || Hmm {
+            start: vec![1.0],
+            transitions: vec![vec![1.0]],
+            exit: vec![0.0],
+            states: vec![Mixture {
+                weights: vec![1.0],
+                means: vec![[0.0; DIM]],
+                variances: vec![[1.0; DIM]],
+            }],
+        };
+        let mut a = model();
+        baum_welch_step_with(&mut a, &[&seq], &[1e-9; DIM], VarianceCentre::NewMeans);
+        assert!((a.states[0].means[0][0] - 3.5).abs() < 1e-9);
+        assert!((a.states[0].variances[0][0] - 5.25).abs() < 1e-9);
+        let mut b = model();
+        baum_welch_step_with(&mut b, &[&seq], &[1e-9; DIM], VarianceCentre::PreviousMeans);
+        // Mean square about the old mean 0: (1 + 4 + 16 + 49) / 4.
+        assert!((b.states[0].variances[0][0] - 17.5).abs() < 1e-9);
     }
 
     #[test]

@@ -1,0 +1,198 @@
+//! `headmotion bench-model`: times the synthesis side on a corpus (feature
+//! extraction against real time on one core, training of the paper's eight
+//! configurations, synthesis of 60 s of audio including features, and
+//! Baum–Welch iterations) and can dump one cluster's training data and
+//! initial model for `scripts/compare-hmmlearn.py`. A benchmark to read,
+//! not a test: nothing here asserts.
+
+use crate::cli::{corpus_options, utterance_units, BenchModelArgs, Failure};
+use crate::eval::paper_configs;
+use crate::model::hmm::{baum_welch_step_with, initialise, HmmParams, Obs, VarianceCentre};
+use crate::model::{segments, train, vq, SynthParams, TrainParams};
+use std::fmt::Write as _;
+use std::time::Instant;
+
+fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut best = f64::INFINITY;
+    let mut last = None;
+    for _ in 0..runs.max(1) {
+        let t = Instant::now();
+        let v = f();
+        best = best.min(t.elapsed().as_secs_f64());
+        last = Some(v);
+    }
+    (best, last.expect("at least one run"))
+}
+
+pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
+    let options = corpus_options(&a.corpus_args);
+    let (load_s, takes) = best_of(1, || crate::corpus::load_corpus(&a.corpus, &options));
+    let takes = takes.map_err(|e| Failure::BadInput(e.to_string()))?;
+    let audio_s: f64 = takes.iter().map(|t| t.frames() as f64 / 120.0).sum();
+    println!(
+        "corpus: {} takes, {audio_s:.1} s of audio, loaded with features in {load_s:.2} s",
+        takes.len()
+    );
+
+    // Features on one core.
+    let audios: Vec<crate::audio::Audio> = takes
+        .iter()
+        .map(|t| crate::audio::read_wav_file(&t.audio_path))
+        .collect::<Result<_, _>>()
+        .map_err(|e| Failure::BadInput(e.to_string()))?;
+    let seconds: f64 = audios.iter().map(|a| a.duration()).sum();
+    let (feat_s, _) = best_of(3, || {
+        audios
+            .iter()
+            .map(|au| crate::prosody::analyse(au, &options.pitch).len())
+            .sum::<usize>()
+    });
+    println!(
+        "features: {seconds:.1} s of audio in {feat_s:.3} s on one thread = {:.0}x real time",
+        seconds / feat_s
+    );
+
+    // Training the eight configurations.
+    let units = utterance_units(&takes);
+    let mut total = 0.0;
+    for config in paper_configs() {
+        let params = TrainParams {
+            config,
+            ..Default::default()
+        };
+        let t = Instant::now();
+        let r = train(&units, &params, vec![]);
+        let secs = t.elapsed().as_secs_f64();
+        total += secs;
+        match r {
+            Ok(m) => println!(
+                "train {}: {secs:.2} s, Baum-Welch iterations per cluster {:?}",
+                config.label(),
+                m.training.iterations
+            ),
+            Err(e) => println!("train {}: failed: {e}", config.label()),
+        }
+    }
+    println!("train: all eight configurations in {total:.2} s (on all cores)");
+
+    // Synthesis of 60 s including features, with the bundled model.
+    let model = crate::cli::load_model(None)?;
+    let longest = audios
+        .iter()
+        .max_by(|x, y| x.duration().total_cmp(&y.duration()))
+        .ok_or_else(|| Failure::BadInput("no audio".into()))?;
+    let minute = crate::audio::Audio {
+        rate: longest.rate,
+        samples: (0..longest.rate as usize * 60)
+            .map(|i| longest.samples[i % longest.samples.len()])
+            .collect(),
+    };
+    let split = crate::corpus::CorpusOptions::default();
+    let params = SynthParams::from_model(&model, 1);
+    let (synth_s, poses) = best_of(5, || {
+        let p = crate::prosody::analyse(&minute, &split.pitch);
+        crate::synth::synthesize(&model, &p, &params, &split)
+    });
+    println!(
+        "synth: 60 s of audio ({} Hz) to {} poses in {synth_s:.3} s including features",
+        minute.rate,
+        poses.len()
+    );
+
+    // Baum–Welch on the largest cluster of the default configuration.
+    let config = crate::model::ModelConfig::default();
+    let points: Vec<[f64; 3]> = units
+        .iter()
+        .flat_map(|u| {
+            u.poses
+                .iter()
+                .map(|p| [p.pitch as f64, p.yaw as f64, p.roll as f64])
+        })
+        .collect();
+    let book = vq::lbg(&points, config.clusters);
+    let means: Vec<[f64; 3]> = book.iter().map(|c| c.mean).collect();
+    let mut per_cluster: Vec<Vec<Vec<Obs>>> = vec![Vec::new(); config.clusters];
+    for u in &units {
+        let labels: Vec<usize> = u
+            .poses
+            .iter()
+            .map(|p| vq::nearest(&means, &[p.pitch as f64, p.yaw as f64, p.roll as f64]))
+            .collect();
+        for (c, s, e) in segments(&labels) {
+            if e - s >= config.states {
+                per_cluster[c].push(u.obs[s..e].to_vec());
+            }
+        }
+    }
+    let largest = (0..config.clusters)
+        .max_by_key(|&c| per_cluster[c].iter().map(|s| s.len()).sum::<usize>())
+        .unwrap_or(0);
+    let seqs: Vec<&[Obs]> = per_cluster[largest].iter().map(|s| s.as_slice()).collect();
+    let frames: usize = seqs.iter().map(|s| s.len()).sum();
+    let hmm_params = HmmParams {
+        states: config.states,
+        mixtures: config.mixtures,
+        topology: config.topology,
+        ..Default::default()
+    };
+    // A floor too small to bind, so the updates are plain maximum likelihood
+    // (as hmmlearn's).
+    let floor = [1e-10; crate::prosody::DIM];
+    let init =
+        initialise(&seqs, &hmm_params, &floor).map_err(|e| Failure::BadInput(e.to_string()))?;
+    let iterations = a.iterations;
+    let run_bw = |centre| {
+        best_of(3, || {
+            let mut h = init.clone();
+            (0..iterations)
+                .map(|_| baum_welch_step_with(&mut h, &seqs, &floor, centre))
+                .collect::<Vec<f64>>()
+        })
+    };
+    let (bw_s, history) = run_bw(VarianceCentre::NewMeans);
+    // hmmlearn centres the variance update on the previous means; the
+    // dump uses that variant so the two can be compared like for like.
+    let (bw_prev_s, history_prev) = run_bw(VarianceCentre::PreviousMeans);
+    println!(
+        "baum-welch: cluster {largest} ({} segments, {frames} frames, S={} M={}), {iterations} iterations in {bw_s:.4} s on one thread ({:.2} ms per iteration); log-likelihood {:.3} -> {:.3}",
+        seqs.len(),
+        config.states,
+        config.mixtures,
+        bw_s * 1e3 / iterations as f64,
+        history.first().copied().unwrap_or(0.0),
+        history.last().copied().unwrap_or(0.0)
+    );
+    if let Some(dir) = &a.dump {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Failure::BadInput(format!("{}: cannot create: {e}", dir.display())))?;
+        let mut csv = String::from("sequence,f0,energy,d_f0,d_energy,dd_f0,dd_energy\n");
+        for (i, s) in seqs.iter().enumerate() {
+            for o in s.iter() {
+                let _ = write!(csv, "{i}");
+                for v in o {
+                    let _ = write!(csv, ",{v:e}");
+                }
+                csv.push('\n');
+            }
+        }
+        let write =
+            |name: &str, text: &str| crate::sink::write_atomic(&dir.join(name), text.as_bytes());
+        write("sequences.csv", &csv)?;
+        write(
+            "initial.json",
+            &serde_json::to_string_pretty(&init).unwrap_or_default(),
+        )?;
+        let result = serde_json::json!({
+            "iterations": iterations,
+            "seconds": bw_prev_s,
+            "log_likelihood": history_prev,
+            "exact_ml_log_likelihood": history,
+        });
+        write("headmotion.json", &result.to_string())?;
+        println!(
+            "dumped the cluster's data and initial model to {}",
+            dir.display()
+        );
+    }
+    Ok(())
+}
