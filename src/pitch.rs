@@ -15,7 +15,7 @@ use crate::audio::{resample, Audio};
 pub const ANALYSIS_RATE: u32 = 16_000;
 
 /// Tracker parameters. The defaults were tuned on six Keele speakers (f1–f3,
-/// m1–m3) and checked on the other four (see `headmotion pitch-eval`).
+/// m1–m3) and checked once on the other four (see `headmotion pitch-eval`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PitchParams {
     /// Lowest F0 searched, Hz. 50 covers low male voices.
@@ -45,9 +45,20 @@ pub struct PitchParams {
     pub voicing_switch_energy: f64,
     /// Added to the unvoiced cost (> 0 favours voiced).
     pub voicing_bias: f64,
-    /// Frames quieter than this, dB below the loudest frame of the input,
-    /// are pushed toward unvoiced.
+    /// Frames quieter than this, dB below the reference level of the
+    /// input, are pushed toward unvoiced.
     pub silence_db: f64,
+    /// Percentile of the frame energies taken as the reference level (100
+    /// = the loudest frame; lower is robust to a single loud burst).
+    pub reference_percentile: f64,
+    /// The fine correlation is also measured this far before and after the
+    /// frame centre and the best kept, so frames at voicing onsets and
+    /// offsets (half of a centred window in silence) are still seen as
+    /// periodic, ms (0 = centred only).
+    pub edge_shift_ms: f64,
+    /// Second pass: only F0 within this many octaves of the first pass's
+    /// median voiced F0 (0 = one pass over the whole range).
+    pub speaker_range_octaves: f64,
 }
 
 impl Default for PitchParams {
@@ -64,8 +75,11 @@ impl Default for PitchParams {
             octave_jump_cost: 0.3,
             voicing_switch_cost: 0.3,
             voicing_switch_energy: 0.3,
-            voicing_bias: -0.05,
+            voicing_bias: -0.1,
             silence_db: 28.0,
+            reference_percentile: 100.0,
+            edge_shift_ms: 6.0,
+            speaker_range_octaves: 1.0,
         }
     }
 }
@@ -111,12 +125,26 @@ pub fn energy_db(samples: &[f32], rate: u32, frame_rate: f64, frames: usize) -> 
         .collect()
 }
 
+/// The level quiet frames are measured against: the given percentile of
+/// the frame energies (100 = the loudest frame), dB.
+fn reference_level(energy: &[f32], percentile: f64) -> f64 {
+    if energy.is_empty() {
+        return 0.0;
+    }
+    let mut sorted = energy.to_vec();
+    sorted.sort_by(f32::total_cmp);
+    let i = ((percentile / 100.0) * (sorted.len() - 1) as f64).round() as usize;
+    sorted[i.min(sorted.len() - 1)] as f64
+}
+
 /// A voiced hypothesis for one frame.
 #[derive(Clone, Copy, Debug)]
 struct Candidate {
     f0: f64,
     /// Local cost (lower is better).
     cost: f64,
+    /// Correlation at the refined peak.
+    r: f64,
 }
 
 /// Normalised cross-correlation between the two segments of length `n`
@@ -220,13 +248,14 @@ pub fn track_pitch(audio: &Audio, params: &PitchParams) -> PitchTrack {
         .max(4.0) as usize;
     let f_n = c_n * 2;
     let c_pad = (c_n + c_hi) / 2 + 4;
-    let f_pad = (f_n + f_hi) / 2 + 8;
+    let f_pad =
+        (f_n + f_hi) / 2 + 8 + (params.edge_shift_ms.max(0.0) * 1e-3 * fine_rate).ceil() as usize;
     let coarse_x = padded(&coarse_audio.samples, c_pad);
     let fine_x = padded(&fine_audio.samples, f_pad);
     let coarse = Correlator::new(&coarse_x, c_pad, c_n);
     let fine = Correlator::new(&fine_x, f_pad, f_n);
 
-    let loudest = energy.iter().cloned().fold(f32::NEG_INFINITY, f32::max) as f64;
+    let loudest = reference_level(&energy, params.reference_percentile);
     let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(frames);
     let mut strength = Vec::with_capacity(frames);
     let mut unvoiced_cost = Vec::with_capacity(frames);
@@ -247,6 +276,16 @@ pub fn track_pitch(audio: &Audio, params: &PitchParams) -> PitchTrack {
 
         // Refine each at the fine rate.
         let fc = (t * fine_rate).round() as i64;
+        let shift = (params.edge_shift_ms * 1e-3 * fine_rate).round() as i64;
+        let r_at = |lag: usize| -> f64 {
+            let centred = fine.nccf(fc, lag);
+            if shift == 0 {
+                return centred;
+            }
+            centred
+                .max(fine.nccf(fc - shift, lag))
+                .max(fine.nccf(fc + shift, lag))
+        };
         let mut frame_candidates: Vec<Candidate> = Vec::with_capacity(peaks.len());
         let mut best_r = 0.0f64;
         for (k, _) in peaks {
@@ -255,14 +294,14 @@ pub fn track_pitch(audio: &Audio, params: &PitchParams) -> PitchTrack {
             let hi = (centre + 2).min(f_hi);
             let mut best = (lo, f64::NEG_INFINITY);
             for lag in lo..=hi {
-                let v = fine.nccf(fc, lag);
+                let v = r_at(lag);
                 if v > best.1 {
                     best = (lag, v);
                 }
             }
             let (lag, v) = best;
             let offset = if lag > f_lo && lag < f_hi {
-                parabolic(fine.nccf(fc, lag - 1), v, fine.nccf(fc, lag + 1))
+                parabolic(r_at(lag - 1), v, r_at(lag + 1))
             } else {
                 0.0
             };
@@ -276,7 +315,7 @@ pub fn track_pitch(audio: &Audio, params: &PitchParams) -> PitchTrack {
             }
             best_r = best_r.max(v);
             let cost = 1.0 - v * (1.0 - params.lag_weight * lag_f / f_hi as f64);
-            frame_candidates.push(Candidate { f0, cost });
+            frame_candidates.push(Candidate { f0, cost, r: v });
         }
         // Quiet frames: voicing made expensive in proportion to how far
         // below the silence threshold they fall.
@@ -290,7 +329,24 @@ pub fn track_pitch(audio: &Audio, params: &PitchParams) -> PitchTrack {
         candidates.push(frame_candidates);
     }
 
-    let f0 = choose_path(&candidates, &unvoiced_cost, &energy, params);
+    let mut f0 = choose_path(&candidates, &unvoiced_cost, &energy, params);
+    // Second pass within the speaker's own range: candidates more than
+    // `speaker_range_octaves` from the median voiced F0 of the first pass
+    // are dropped (they are formant ringing or sub-harmonics), and the
+    // voicing cost counts only the candidates that remain.
+    let mut voiced: Vec<f32> = f0.iter().copied().filter(|v| *v > 0.0).collect();
+    if params.speaker_range_octaves > 0.0 && voiced.len() >= 50 {
+        voiced.sort_by(f32::total_cmp);
+        let median = voiced[voiced.len() / 2] as f64;
+        let factor = 2f64.powf(params.speaker_range_octaves);
+        let (lo, hi) = (median / factor, median * factor);
+        for (j, frame) in candidates.iter_mut().enumerate() {
+            frame.retain(|c| (lo..=hi).contains(&c.f0));
+            let best = frame.iter().map(|c| c.r).fold(0.0, f64::max);
+            unvoiced_cost[j] = params.voicing_bias + best;
+        }
+        f0 = choose_path(&candidates, &unvoiced_cost, &energy, params);
+    }
     PitchTrack {
         f0_hz: f0,
         strength,
@@ -401,6 +457,9 @@ pub fn apply_overrides(params: &mut PitchParams, spec: &str) -> Result<(), Strin
             "voicing_switch_energy" => &mut params.voicing_switch_energy,
             "voicing_bias" => &mut params.voicing_bias,
             "silence_db" => &mut params.silence_db,
+            "reference_percentile" => &mut params.reference_percentile,
+            "edge_shift_ms" => &mut params.edge_shift_ms,
+            "speaker_range_octaves" => &mut params.speaker_range_octaves,
             "max_candidates" => {
                 params.max_candidates = v.max(1.0) as usize;
                 continue;
@@ -428,6 +487,17 @@ impl PitchParams {
                 "correlation_window_ms {}: expected 2..50",
                 self.correlation_window_ms
             ));
+        }
+        if !(1.0..=100.0).contains(&self.reference_percentile) {
+            return Err(format!(
+                "reference_percentile {}: expected 1..100",
+                self.reference_percentile
+            ));
+        }
+        if !(0.0..=20.0).contains(&self.edge_shift_ms)
+            || !(0.0..=4.0).contains(&self.speaker_range_octaves)
+        {
+            return Err("edge_shift_ms expected 0..20, speaker_range_octaves 0..4".into());
         }
         if !(1.0..=1000.0).contains(&self.frame_rate) {
             return Err(format!("frame rate {}: expected 1..1000", self.frame_rate));

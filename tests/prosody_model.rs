@@ -117,10 +117,10 @@ fn keele_scores_stay_at_their_measured_level() {
     let cells: Vec<&str> = all.split('|').map(str::trim).collect();
     let gpe: f64 = cells[3].parse().unwrap();
     let ffe: f64 = cells[5].parse().unwrap();
-    // A guard against regressions around the measured 1.07 % / 5.41 % (the
-    // issue's target of FFE <= 5 % is not yet met; see the README).
-    assert!(gpe < 1.5, "GPE {gpe} %");
-    assert!(ffe < 5.8, "FFE {ffe} %");
+    // A guard against regressions around the measured 0.97 % / 5.04 % (the
+    // target FFE <= 5 % is missed narrowly; see the README).
+    assert!(gpe < 1.2, "GPE {gpe} %");
+    assert!(ffe < 5.3, "FFE {ffe} %");
 }
 
 #[test]
