@@ -716,6 +716,19 @@ fn read_audio(path: &Path) -> Result<crate::audio::Audio, Failure> {
     crate::audio::read_wav_file(path).map_err(|e| bad(e.to_string()))
 }
 
+/// Writes `bytes` to `path` atomically, or to standard output for `-`.
+fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    if path.as_os_str() == "-" {
+        use std::io::Write;
+        std::io::stdout()
+            .lock()
+            .write_all(bytes)
+            .map_err(|e| bad(format!("standard output: {e}")))
+    } else {
+        Ok(write_atomic(path, bytes)?)
+    }
+}
+
 fn features(a: FeaturesArgs) -> Result<(), Failure> {
     let params = pitch_params(&a.pitch)?;
     let audio = read_audio(&a.audio)?;
@@ -724,16 +737,7 @@ fn features(a: FeaturesArgs) -> Result<(), Failure> {
     prosody
         .write_csv(&mut buf)
         .map_err(|e| bad(format!("{}: {e}", a.output.display())))?;
-    if a.output.as_os_str() == "-" {
-        use std::io::Write;
-        std::io::stdout()
-            .lock()
-            .write_all(&buf)
-            .map_err(|e| bad(format!("standard output: {e}")))?;
-    } else {
-        write_atomic(&a.output, &buf)?;
-    }
-    Ok(())
+    write_output(&a.output, &buf)
 }
 
 /// Reads `time_s,f0_hz` rows.
@@ -987,14 +991,5 @@ fn synth(a: SynthArgs) -> Result<(), Failure> {
     track
         .write_csv(&mut buf)
         .map_err(|e| bad(format!("{}: {e}", a.output.display())))?;
-    if a.output.as_os_str() == "-" {
-        use std::io::Write;
-        std::io::stdout()
-            .lock()
-            .write_all(&buf)
-            .map_err(|e| bad(format!("standard output: {e}")))?;
-    } else {
-        write_atomic(&a.output, &buf)?;
-    }
-    Ok(())
+    write_output(&a.output, &buf)
 }

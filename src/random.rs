@@ -36,6 +36,19 @@ pub fn uniform(seed: u64, stream: Stream, index: u64) -> f64 {
     (bits(seed, stream, index) >> 11) as f64 / (1u64 << 53) as f64
 }
 
+/// Index drawn from the discrete distribution `p` by the uniform number `u`
+/// (inverse of the cumulative sum; the last index takes any rounding left).
+pub fn pick(p: &[f64], u: f64) -> usize {
+    let mut acc = 0.0;
+    for (i, v) in p.iter().enumerate() {
+        acc += v;
+        if u < acc {
+            return i;
+        }
+    }
+    p.len().saturating_sub(1)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

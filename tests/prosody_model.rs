@@ -248,81 +248,96 @@ fn one_line_error(args: &[&str], needle: &str) {
 #[test]
 fn bad_corpora_and_models_are_clear_errors() {
     let dir = scratch("bad-corpora");
+    let out = dir.join("model.json");
     let track = "time_s,pitch_deg,yaw_deg,roll_deg\n0,0,0,0\n1,1,2,3\n2,0,0,0\n";
-    // A WAV without motion.
-    let c1 = dir.join("no-motion");
-    std::fs::create_dir_all(&c1).unwrap();
-    write_voice(&c1.join("a.wav"), 2.0, 16_000);
-    one_line_error(
-        &["train", c1.to_str().unwrap(), "-o", "/tmp/x.json"],
-        "a.wav: no motion file",
+    let bvh = "HIERARCHY\nROOT head\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Qrotation Yrotation\n End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n";
+    // (corpus, seconds of WAV or none, motion file and text or none, extra
+    // arguments, expected words).
+    type Case<'a> = (
+        &'a str,
+        Option<f64>,
+        Option<(&'a str, &'a str)>,
+        &'a [&'a str],
+        &'a str,
     );
-    // Motion without a WAV.
-    let c2 = dir.join("no-wav");
-    std::fs::create_dir_all(&c2).unwrap();
-    write(&c2.join("b.csv"), track);
-    one_line_error(
-        &["train", c2.to_str().unwrap(), "-o", "/tmp/x.json"],
-        "b.wav is missing",
-    );
-    // Lengths that cannot be one take.
-    let c3 = dir.join("mismatch");
-    std::fs::create_dir_all(&c3).unwrap();
-    write_voice(&c3.join("c.wav"), 2.0, 16_000);
-    write(
-        &c3.join("c.csv"),
-        "time_s,pitch_deg,yaw_deg,roll_deg\n0,0,0,0\n30,1,1,1\n",
-    );
-    one_line_error(
-        &["train", c3.to_str().unwrap(), "-o", "/tmp/x.json"],
-        "not the same take",
-    );
-    // NaN angles.
-    let c4 = dir.join("nan");
-    std::fs::create_dir_all(&c4).unwrap();
-    write_voice(&c4.join("d.wav"), 2.0, 16_000);
-    write(
-        &c4.join("d.csv"),
-        "time_s,pitch_deg,yaw_deg,roll_deg\n0,0,0,0\n1,nan,0,0\n2,0,0,0\n",
-    );
-    one_line_error(
-        &["train", c4.to_str().unwrap(), "-o", "/tmp/x.json"],
-        "d.csv",
-    );
-    // A BVH with an unknown channel.
-    let c5 = dir.join("bvh");
-    std::fs::create_dir_all(&c5).unwrap();
-    write_voice(&c5.join("e.wav"), 1.0, 16_000);
-    write(
-        &c5.join("e.bvh"),
-        "HIERARCHY\nROOT head\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Qrotation Yrotation\n End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n",
-    );
-    one_line_error(
-        &["train", c5.to_str().unwrap(), "-o", "/tmp/x.json"],
-        "unknown channel `Qrotation`",
-    );
-    // Too little data for the configuration.
-    let c6 = dir.join("small");
-    std::fs::create_dir_all(&c6).unwrap();
-    write_voice(&c6.join("f.wav"), 2.0, 16_000);
-    write(&c6.join("f.csv"), track);
-    one_line_error(
-        &["train", c6.to_str().unwrap(), "-o", "/tmp/x.json"],
-        "too few",
-    );
-    one_line_error(
-        &[
+    let cases: &[Case] = &[
+        (
+            "no-motion",
+            Some(2.0),
+            None,
+            &[],
+            "take.wav: no motion file",
+        ),
+        (
+            "no-wav",
+            None,
+            Some(("take.csv", track)),
+            &[],
+            "take.wav is missing",
+        ),
+        (
+            "mismatch",
+            Some(2.0),
+            Some((
+                "take.csv",
+                "time_s,pitch_deg,yaw_deg,roll_deg\n0,0,0,0\n30,1,1,1\n",
+            )),
+            &[],
+            "not the same take",
+        ),
+        (
+            "nan",
+            Some(2.0),
+            Some((
+                "take.csv",
+                "time_s,pitch_deg,yaw_deg,roll_deg\n0,0,0,0\n1,nan,0,0\n2,0,0,0\n",
+            )),
+            &[],
+            "take.csv",
+        ),
+        (
+            "bvh",
+            Some(1.0),
+            Some(("take.bvh", bvh)),
+            &[],
+            "unknown channel `Qrotation`",
+        ),
+        (
+            "small",
+            Some(2.0),
+            Some(("take.csv", track)),
+            &[],
+            "too few",
+        ),
+        (
+            "clusters",
+            Some(2.0),
+            Some(("take.csv", track)),
+            &["--clusters", "100"],
+            "--clusters 100: expected 2..=64",
+        ),
+    ];
+    for (name, wav, motion, extra, needle) in cases {
+        let corpus = dir.join(name);
+        std::fs::create_dir_all(&corpus).unwrap();
+        if let Some(seconds) = wav {
+            write_voice(&corpus.join("take.wav"), *seconds, 16_000);
+        }
+        if let Some((file, text)) = motion {
+            write(&corpus.join(file), text);
+        }
+        let mut args = vec![
             "train",
-            c6.to_str().unwrap(),
+            corpus.to_str().unwrap(),
             "-o",
-            "/tmp/x.json",
-            "--clusters",
-            "100",
-        ],
-        "--clusters 100: expected 2..=64",
-    );
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        one_line_error(&args, needle);
+        assert!(!out.exists(), "{name}: a model was written");
+    }
     // Model files: unknown version, not a model.
-    let wav = c6.join("f.wav");
+    let wav = dir.join("small/take.wav");
     let bundled =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/model.json"))
             .unwrap();

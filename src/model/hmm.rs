@@ -654,7 +654,7 @@ pub fn train(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::random::{uniform, Stream};
+    use crate::random::{pick, uniform, Stream};
 
     fn gauss(seed: u64, i: u64) -> f64 {
         // Box–Muller from the counter-based generator.
@@ -680,16 +680,6 @@ mod tests {
     /// Sample a sequence from `hmm` (single-Gaussian states).
     fn sample(hmm: &Hmm, len: usize, seed: u64) -> Vec<Obs> {
         let mut out = Vec::new();
-        let pick = |p: &[f64], u: f64| {
-            let mut acc = 0.0;
-            for (i, v) in p.iter().enumerate() {
-                acc += v;
-                if u < acc {
-                    return i;
-                }
-            }
-            p.len() - 1
-        };
         let mut s = pick(&hmm.start, uniform(seed, Stream::Gaze, 0));
         for t in 0..len {
             let st = &hmm.states[s];

@@ -15,7 +15,7 @@ pub mod vq;
 
 use crate::motion::{smooth_keyframes, Pose};
 use crate::prosody::DIM;
-use crate::random::{uniform, Stream};
+use crate::random::{pick, uniform, Stream};
 use bigram::Bigram;
 use decode::{decode, FrameBias, NetworkParams};
 use hmm::{Hmm, HmmParams, Obs, Topology};
@@ -406,16 +406,6 @@ impl Model {
         let mut next_u = || {
             counter += 1;
             uniform(seed, Stream::BigramPath, counter)
-        };
-        let pick = |p: &[f64], u: f64| -> usize {
-            let mut acc = 0.0;
-            for (i, v) in p.iter().enumerate() {
-                acc += v;
-                if u < acc {
-                    return i;
-                }
-            }
-            p.len() - 1
         };
         let mut path = Vec::with_capacity(frames);
         let mut cluster = pick(&self.bigram.start, next_u());
