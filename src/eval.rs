@@ -704,6 +704,14 @@ pub fn run(a: EvalArgs) -> Result<(), Failure> {
             s.speed_ratio
         );
     }
+    // Mouth opening from audio against the real jaw.
+    let _ = writeln!(
+        md,
+        "\n## Mouth opening from audio vs the real jaw\n\nPearson r per take between the predicted jaw drop (`AU26_JawDrop` weight from the audio alone) and the captured opening (BEAT2: jaw-joint rotation about X, degrees; Live Link Face: ARKit `JawOpen`), raw and both smoothed over 100 ms.\n\n| take | r | r smoothed |\n|---|---|---|"
+    );
+    for (take, r, rs) in mouth_correlations(&takes)? {
+        let _ = writeln!(md, "| {take} | {r:.3} | {rs:.3} |");
+    }
     let _ = writeln!(
         md,
         "\nEvaluation took {:.1} s.",
@@ -713,6 +721,30 @@ pub fn run(a: EvalArgs) -> Result<(), Failure> {
     crate::sink::write_atomic(&path, md.as_bytes())?;
     println!("{md}");
     Ok(())
+}
+
+/// (take, r, r after 100 ms smoothing) for every take with jaw data.
+pub fn mouth_correlations(takes: &[Take]) -> Result<Vec<(String, f64, f64)>, Failure> {
+    let mut out = Vec::new();
+    for t in takes {
+        let Some(jaw) = &t.jaw else { continue };
+        let audio = crate::audio::read_wav_file(&t.audio_path)
+            .map_err(|e| Failure::BadInput(e.to_string()))?;
+        let face = crate::face::animate::animate(
+            &audio,
+            &t.prosody,
+            &crate::face::animate::FaceParams::default(),
+        );
+        let predicted: Vec<f64> = face.jaw_open().iter().map(|v| *v as f64).collect();
+        let real: Vec<f64> = jaw.iter().map(|v| *v as f64).collect();
+        let w = (0.1 * t.prosody.frame_rate) as usize;
+        out.push((
+            format!("{}/{}", t.source, t.name),
+            pearson(&predicted, &real),
+            pearson(&moving_average(&predicted, w), &moving_average(&real, w)),
+        ));
+    }
+    Ok(out)
 }
 
 fn write_summary(md: &mut String, label: &str, s: &CvSummary) {

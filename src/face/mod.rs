@@ -9,6 +9,7 @@
 //! well under a millisecond for the bundled head, it beats a compute pass on
 //! lavapipe, so the GPU only draws.
 
+pub mod animate;
 pub mod glb;
 pub mod load;
 pub mod names;

@@ -1,0 +1,501 @@
+//! Face animation from speech: the mouth and jaw from the signal's loudness
+//! and spectral shape, brows lifted on pitch accents, blinks with the timing
+//! statistics of real blinking, and small gaze shifts. One set of 46 weights
+//! and a gaze direction per feature frame (120 per second), so the face
+//! lines up with the head track frame for frame.
+//!
+//! Mouth: three band energies (F1 region 250–900 Hz, F2 region 900–2500 Hz,
+//! frication 2.5–8 kHz) over 25 ms windows. Loudness (dB above a floor 35 dB
+//! under the input's 95th-percentile level) opens the jaw and parts the
+//! lips; F2-region energy (front vowels) stretches the lips; energy
+//! concentrated low (rounded back vowels) puckers them; frication raises the
+//! upper lip a little. (Letting the F1 share open the jaw further lowered the
+//! correlation with captured jaws, so the jaw follows loudness alone.) Everything is gated shut in silence and smoothed
+//! forward and backward (zero phase, so lips move slightly ahead of the
+//! sound, as coarticulation does).
+//!
+//! Blinks: about 20 a minute (Bentivoglio et al. 1997 measured 17/min at
+//! rest and 26/min in conversation), intervals gamma-distributed with at
+//! least 0.6 s between blinks, a blink moved to the start of a pause when one
+//! comes up (speakers blink at phrase boundaries), each a fast close
+//! (~75 ms), a short hold and a slower opening (~160 ms).
+//!
+//! Every random draw comes from `random` keyed by (seed, stream, event), so
+//! the whole animation is a pure function of the audio and the seed.
+
+use super::names::shape_index;
+use super::SHAPE_COUNT;
+use crate::audio::{resample, Audio};
+use crate::prosody::Prosody;
+use crate::random::{uniform, Stream};
+
+/// Face animation settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FaceParams {
+    pub seed: u64,
+    /// Mean blinks per minute.
+    pub blinks_per_minute: f64,
+    /// Scales all mouth shapes (0 keeps the mouth closed).
+    pub mouth_gain: f32,
+    /// Gaze spread, degrees (standard deviation of fixation targets in yaw;
+    /// half of it in pitch). 0 keeps the eyes on the camera.
+    pub gaze_spread_deg: f64,
+}
+
+impl Default for FaceParams {
+    fn default() -> Self {
+        FaceParams {
+            seed: 1,
+            blinks_per_minute: 20.0,
+            mouth_gain: 1.0,
+            gaze_spread_deg: 3.0,
+        }
+    }
+}
+
+/// Per-frame face animation.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FaceTrack {
+    pub weights: Vec<[f32; SHAPE_COUNT]>,
+    pub gaze: Vec<(f32, f32)>,
+}
+
+impl FaceTrack {
+    /// The jaw-drop weight per frame (the mouth opening), for evaluation.
+    pub fn jaw_open(&self) -> Vec<f32> {
+        let i = shape_index("AU26_JawDrop").unwrap_or(0);
+        self.weights.iter().map(|w| w[i]).collect()
+    }
+}
+
+/// RBJ band-pass biquad (0 dB peak), run over the signal; returns 25 ms RMS
+/// power per frame.
+fn band_power(
+    x: &[f32],
+    rate: f64,
+    centre: f64,
+    q: f64,
+    frame_rate: f64,
+    frames: usize,
+) -> Vec<f64> {
+    let w0 = std::f64::consts::TAU * centre / rate;
+    let alpha = w0.sin() / (2.0 * q);
+    let a0 = 1.0 + alpha;
+    let (b0, b2) = (alpha / a0, -alpha / a0);
+    let (a1, a2) = (-2.0 * w0.cos() / a0, (1.0 - alpha) / a0);
+    let (mut x1, mut x2, mut y1, mut y2) = (0.0, 0.0, 0.0, 0.0);
+    let mut prefix = Vec::with_capacity(x.len() + 1);
+    prefix.push(0.0f64);
+    let mut acc = 0.0;
+    for &s in x {
+        let s = s as f64;
+        let y = b0 * s + b2 * x2 - a1 * y1 - a2 * y2;
+        x2 = x1;
+        x1 = s;
+        y2 = y1;
+        y1 = y;
+        acc += y * y;
+        prefix.push(acc);
+    }
+    let half = (0.0125 * rate).round() as i64;
+    let n = x.len() as i64;
+    (0..frames)
+        .map(|j| {
+            let c = (j as f64 * rate / frame_rate).round() as i64;
+            let (a, b) = ((c - half).clamp(0, n), (c + half).clamp(0, n));
+            (prefix[b as usize] - prefix[a as usize]) / (2 * half) as f64
+        })
+        .collect()
+}
+
+/// Zero-phase smoothing: a one-pole low-pass run forward then backward.
+pub fn smooth(x: &[f32], tau_s: f64, frame_rate: f64) -> Vec<f32> {
+    if x.is_empty() || tau_s <= 0.0 {
+        return x.to_vec();
+    }
+    let a = (-1.0 / (tau_s * frame_rate)).exp() as f32;
+    let mut y = x.to_vec();
+    let mut s = y[0];
+    for v in y.iter_mut() {
+        s = a * s + (1.0 - a) * *v;
+        *v = s;
+    }
+    let mut s = *y.last().unwrap_or(&0.0);
+    for v in y.iter_mut().rev() {
+        s = a * s + (1.0 - a) * *v;
+        *v = s;
+    }
+    y
+}
+
+fn percentile(v: &[f32], p: f64) -> f32 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f32::total_cmp);
+    s[((p / 100.0) * (s.len() - 1) as f64).round() as usize]
+}
+
+fn set(w: &mut [f32; SHAPE_COUNT], name: &str, v: f32) {
+    if let Some(i) = shape_index(name) {
+        w[i] = v.clamp(0.0, 1.0);
+    }
+}
+
+/// Mouth shapes per frame.
+fn mouth(audio: &Audio, prosody: &Prosody, gain: f32) -> Vec<[(&'static str, f32); 9]> {
+    let frames = prosody.len();
+    let fr = prosody.frame_rate;
+    let a16 = resample(audio, 16_000);
+    let rate = 16_000.0;
+    let low = band_power(&a16.samples, rate, 500.0, 0.8, fr, frames);
+    let mid = band_power(&a16.samples, rate, 1500.0, 1.0, fr, frames);
+    let high = band_power(&a16.samples, rate, 4500.0, 0.8, fr, frames);
+    let top = percentile(&prosody.energy_db, 95.0);
+    let floor = top - 35.0;
+    let mut jaw = Vec::with_capacity(frames);
+    let mut part = Vec::with_capacity(frames);
+    let mut wide = Vec::with_capacity(frames);
+    let mut round = Vec::with_capacity(frames);
+    let mut upper = Vec::with_capacity(frames);
+    for j in 0..frames {
+        let loud = ((prosody.energy_db[j] - floor) / 30.0).clamp(0.0, 1.0);
+        let total = (low[j] + mid[j] + high[j]).max(1e-20);
+        let (ls, ms, hs) = (
+            (low[j] / total) as f32,
+            (mid[j] / total) as f32,
+            (high[j] / total) as f32,
+        );
+        let voiced = prosody.f0_hz[j] > 0.0;
+        let voicing = if voiced { 1.0 } else { 0.45 };
+        jaw.push(loud * if voiced { 1.0 } else { 0.8 });
+        part.push((1.6 * loud).min(1.0) * if voiced { 1.0 } else { 0.7 });
+        wide.push(loud * ((ms - 0.25) * 2.5).clamp(0.0, 1.0));
+        round.push(loud * ((ls - 0.7) * 3.5).clamp(0.0, 1.0) * voicing);
+        upper.push(loud * (hs * 1.5).min(1.0) * 0.4);
+    }
+    let tau = 0.03;
+    let (jaw, part, wide, round, upper) = (
+        smooth(&jaw, tau, fr),
+        smooth(&part, tau, fr),
+        smooth(&wide, tau, fr),
+        smooth(&round, tau, fr),
+        smooth(&upper, tau, fr),
+    );
+    (0..frames)
+        .map(|j| {
+            let g = gain;
+            [
+                ("AU26_JawDrop", g * jaw[j]),
+                ("AU25_LipsPart", g * part[j]),
+                ("AU20_LipStretcher_L", g * 0.6 * wide[j]),
+                ("AU20_LipStretcher_R", g * 0.6 * wide[j]),
+                ("AU18_LipPucker", g * 0.7 * round[j]),
+                ("AU22_LipFunneler", g * 0.5 * round[j]),
+                ("AU10_UpperLipRaiser_L", g * upper[j]),
+                ("AU10_UpperLipRaiser_R", g * upper[j]),
+                ("AU16_LowerLipDepressor_L", g * 0.3 * jaw[j]),
+            ]
+        })
+        .collect()
+}
+
+/// Frames where a pause begins: speech (voiced, or loud) followed by at
+/// least 0.25 s of quiet, unvoiced frames.
+fn pause_starts(prosody: &Prosody) -> Vec<usize> {
+    let top = percentile(&prosody.energy_db, 95.0);
+    let quiet: Vec<bool> = (0..prosody.len())
+        .map(|j| prosody.f0_hz[j] == 0.0 && prosody.energy_db[j] < top - 25.0)
+        .collect();
+    let min = (0.25 * prosody.frame_rate) as usize;
+    let mut out = Vec::new();
+    let mut j = 1;
+    while j < quiet.len() {
+        if quiet[j] && !quiet[j - 1] {
+            let start = j;
+            while j < quiet.len() && quiet[j] {
+                j += 1;
+            }
+            if j - start >= min {
+                out.push(start);
+            }
+        } else {
+            j += 1;
+        }
+    }
+    out
+}
+
+/// Gamma(shape k = 3) variate with mean `mean`, from three uniforms.
+fn gamma3(seed: u64, stream: Stream, index: u64, mean: f64) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..3 {
+        sum -= uniform(seed, stream, 3 * index + i).max(1e-12).ln();
+    }
+    sum * mean / 3.0
+}
+
+/// Blink amount (0 open, 1 closed) per frame.
+pub fn blinks(prosody: &Prosody, params: &FaceParams) -> Vec<f32> {
+    let frames = prosody.len();
+    let fr = prosody.frame_rate;
+    let mut out = vec![0.0f32; frames];
+    if params.blinks_per_minute <= 0.0 || frames == 0 {
+        return out;
+    }
+    let mean = 60.0 / params.blinks_per_minute;
+    let pauses: Vec<f64> = pause_starts(prosody)
+        .iter()
+        .map(|j| *j as f64 / fr)
+        .collect();
+    let duration = frames as f64 / fr;
+    let mut t = 0.3 + uniform(params.seed, Stream::Blinks, 0) * mean;
+    let mut event = 1u64;
+    let mut last = f64::NEG_INFINITY;
+    while t < duration {
+        // A pause starting before the planned blink (and long enough after
+        // the last one) takes the blink, most of the time.
+        if let Some(&p) = pauses.iter().find(|&&p| p > last + 0.6 && p < t) {
+            if uniform(params.seed, Stream::Blinks, 1_000_000 + event) < 0.7 {
+                t = p + 0.05;
+            }
+        }
+        let scale = 0.8 + 0.5 * uniform(params.seed, Stream::Blinks, 2_000_000 + event);
+        let (close, hold, open) = (0.075 * scale, 0.025 * scale, 0.16 * scale);
+        let start = t;
+        let a = (start * fr).floor().max(0.0) as usize;
+        let b = (((start + close + hold + open) * fr).ceil() as usize).min(frames);
+        for (j, slot) in out.iter_mut().enumerate().take(b).skip(a) {
+            let x = j as f64 / fr - start;
+            let v = if x < 0.0 {
+                0.0
+            } else if x < close {
+                let u = x / close;
+                u * u * (3.0 - 2.0 * u)
+            } else if x < close + hold {
+                1.0
+            } else {
+                let u = ((x - close - hold) / open).min(1.0);
+                1.0 - u * u * (3.0 - 2.0 * u)
+            };
+            *slot = slot.max(v as f32);
+        }
+        last = start;
+        t = start
+            + close
+            + hold
+            + open
+            + 0.6f64.max(gamma3(params.seed, Stream::Blinks, event, mean) - 0.3);
+        event += 1;
+    }
+    out
+}
+
+/// Standard normal from two uniforms (Box–Muller).
+fn normal(seed: u64, stream: Stream, index: u64) -> f64 {
+    let u1 = uniform(seed, stream, 2 * index).max(1e-12);
+    let u2 = uniform(seed, stream, 2 * index + 1);
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// Gaze (yaw, pitch) per frame: fixations of log-normal length (median
+/// 1.2 s), half of them back on the camera, joined by 40 ms saccades.
+pub fn gaze(frames: usize, frame_rate: f64, params: &FaceParams) -> Vec<(f32, f32)> {
+    let mut out = vec![(0.0f32, 0.0f32); frames];
+    if params.gaze_spread_deg <= 0.0 {
+        return out;
+    }
+    let s = params.gaze_spread_deg;
+    let mut t = 0.0f64;
+    let mut from = (0.0f64, 0.0f64);
+    let mut event = 0u64;
+    while (t * frame_rate) < frames as f64 {
+        let length = 1.2 * (0.5 * normal(params.seed, Stream::Gaze, 3 * event)).exp();
+        let centre = uniform(params.seed, Stream::Gaze, 1_000_000 + event) < 0.5;
+        let to = if centre {
+            (0.0, 0.0)
+        } else {
+            (
+                (s * normal(params.seed, Stream::Gaze, 3 * event + 1)).clamp(-3.0 * s, 3.0 * s),
+                (0.5 * s * normal(params.seed, Stream::Gaze, 3 * event + 2))
+                    .clamp(-1.5 * s, 1.5 * s),
+            )
+        };
+        let saccade = 0.04;
+        let a = (t * frame_rate).floor() as usize;
+        let b = (((t + length) * frame_rate).ceil() as usize).min(frames);
+        for (j, slot) in out.iter_mut().enumerate().take(b).skip(a) {
+            let x = ((j as f64 / frame_rate - t) / saccade).clamp(0.0, 1.0);
+            let u = x * x * (3.0 - 2.0 * x);
+            *slot = (
+                (from.0 + (to.0 - from.0) * u) as f32,
+                (from.1 + (to.1 - from.1) * u) as f32,
+            );
+        }
+        from = to;
+        t += length;
+        event += 1;
+    }
+    out
+}
+
+/// Brow raise per frame on pitch accents: F0 more than one standard
+/// deviation above the speaker's mean lifts the inner and outer brows.
+fn brows(prosody: &Prosody) -> Vec<f32> {
+    let voiced: Vec<f32> = prosody.f0_hz.iter().copied().filter(|f| *f > 0.0).collect();
+    if voiced.len() < 10 {
+        return vec![0.0; prosody.len()];
+    }
+    let n = voiced.len() as f32;
+    let mean = voiced.iter().sum::<f32>() / n;
+    let sd = (voiced.iter().map(|f| (f - mean).powi(2)).sum::<f32>() / n)
+        .sqrt()
+        .max(1.0);
+    let raw: Vec<f32> = prosody
+        .f0_hz
+        .iter()
+        .map(|f| {
+            if *f > 0.0 {
+                ((f - mean) / sd - 1.0).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    smooth(&raw, 0.08, prosody.frame_rate)
+}
+
+/// The whole face animation for `audio` (its prosody already computed).
+pub fn animate(audio: &Audio, prosody: &Prosody, params: &FaceParams) -> FaceTrack {
+    let m = mouth(audio, prosody, params.mouth_gain);
+    let b = blinks(prosody, params);
+    let brow = brows(prosody);
+    let g = gaze(prosody.len(), prosody.frame_rate, params);
+    let weights = (0..prosody.len())
+        .map(|j| {
+            let mut w = [0f32; SHAPE_COUNT];
+            for (name, v) in m[j] {
+                set(&mut w, name, v);
+            }
+            set(&mut w, "AU45_Blink_L", b[j]);
+            set(&mut w, "AU45_Blink_R", b[j]);
+            for side in ["L", "R"] {
+                set(
+                    &mut w,
+                    &format!("AU1_InnerBrowRaiser_{side}"),
+                    0.35 * brow[j],
+                );
+                set(
+                    &mut w,
+                    &format!("AU2_OuterBrowRaiser_{side}"),
+                    0.25 * brow[j],
+                );
+            }
+            w
+        })
+        .collect();
+    FaceTrack { weights, gaze: g }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pitch::PitchParams;
+
+    fn speech_like(seconds: f64) -> Audio {
+        let rate = 16_000;
+        let mut phase = 0.0f64;
+        let samples = (0..(seconds * rate as f64) as usize)
+            .map(|i| {
+                let t = i as f64 / rate as f64;
+                phase += std::f64::consts::TAU * 130.0 / rate as f64;
+                // 1.5 s of "speech", then 1 s of silence, repeated.
+                let on = (t % 2.5) < 1.5;
+                let syllable = ((t * 5.0).fract() * std::f64::consts::PI).sin();
+                let v: f64 = (1..=10).map(|h| (h as f64 * phase).sin() / h as f64).sum();
+                if on {
+                    (0.3 * syllable * v) as f32
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        Audio { rate, samples }
+    }
+
+    #[test]
+    fn mouth_opens_with_speech_and_closes_in_silence() {
+        let audio = speech_like(5.0);
+        let prosody = crate::prosody::analyse(&audio, &PitchParams::default());
+        let face = animate(&audio, &prosody, &FaceParams::default());
+        let jaw = face.jaw_open();
+        let mean = |a: f64, b: f64| {
+            let (i, k) = ((a * 120.0) as usize, (b * 120.0) as usize);
+            jaw[i..k].iter().sum::<f32>() / (k - i) as f32
+        };
+        assert!(mean(0.2, 1.3) > 0.15, "speaking: {}", mean(0.2, 1.3));
+        assert!(mean(1.8, 2.3) < 0.01, "silent: {}", mean(1.8, 2.3));
+        // The opening follows the syllables (5 a second): it varies.
+        let sp = &jaw[24..156];
+        let max = sp.iter().cloned().fold(0.0, f32::max);
+        let min = sp.iter().cloned().fold(1.0, f32::min);
+        assert!(max - min > 0.1, "{min}..{max}");
+        assert!(face
+            .weights
+            .iter()
+            .flatten()
+            .all(|w| (0.0..=1.0).contains(w)));
+    }
+
+    #[test]
+    fn blinks_have_realistic_rate_and_shape_and_depend_only_on_the_seed() {
+        let audio = speech_like(120.0);
+        let prosody = crate::prosody::analyse(&audio, &PitchParams::default());
+        let params = FaceParams::default();
+        let b = blinks(&prosody, &params);
+        // Count closures.
+        let mut count = 0;
+        let mut closed_frames = 0;
+        for j in 1..b.len() {
+            if b[j] >= 0.99 && b[j - 1] < 0.99 {
+                count += 1;
+            }
+            if b[j] > 0.5 {
+                closed_frames += 1;
+            }
+        }
+        let per_minute = count as f64 / 2.0;
+        assert!(
+            (12.0..=30.0).contains(&per_minute),
+            "{per_minute} blinks/min"
+        );
+        // Each blink is more than half closed for roughly 100–200 ms.
+        let mean_closed_ms = closed_frames as f64 / count as f64 / 120.0 * 1000.0;
+        assert!(
+            (80.0..=220.0).contains(&mean_closed_ms),
+            "{mean_closed_ms} ms"
+        );
+        assert_eq!(b, blinks(&prosody, &params));
+        assert_ne!(b, blinks(&prosody, &FaceParams { seed: 9, ..params }));
+        // Blinks gather at pause starts (every 2.5 s, at 1.5 s).
+        let at_pauses = (1..b.len())
+            .filter(|&j| b[j] >= 0.99 && b[j - 1] < 0.99)
+            .filter(|&j| {
+                let t = j as f64 / 120.0 % 2.5;
+                (1.5..1.8).contains(&t)
+            })
+            .count();
+        assert!(at_pauses * 3 > count, "{at_pauses} of {count} at pauses");
+    }
+
+    #[test]
+    fn gaze_stays_small_and_returns_to_the_camera() {
+        let g = gaze(120 * 60, 120.0, &FaceParams::default());
+        assert!(g.iter().all(|(y, p)| y.abs() <= 9.0 && p.abs() <= 4.5));
+        let centred = g.iter().filter(|(y, p)| *y == 0.0 && *p == 0.0).count();
+        assert!(centred > g.len() / 5, "{centred}");
+        let moves = g.windows(2).filter(|w| w[0] != w[1]).count();
+        assert!(moves > 100, "{moves}");
+    }
+}
