@@ -50,8 +50,10 @@ pub enum Command {
     /// Train a head-motion model on corpora of takes (WAV + BVH / Live
     /// Link Face CSV / track CSV / TRC).
     Train(TrainArgs),
-    /// Synthesize a head track from speech.
+    /// Synthesize a head track (and face weights) from speech.
     Synth(SynthArgs),
+    /// Export the animation for other tools: glTF (.glb) or BVH.
+    Export(ExportArgs),
     /// Evaluate models on corpora (the paper's protocol, cross-validation,
     /// baselines, coupling) and write a Markdown report with plots.
     Eval(EvalArgs),
@@ -136,20 +138,36 @@ pub struct TrainArgs {
 #[derive(Args, Debug)]
 pub struct SynthArgs {
     pub audio: PathBuf,
-    /// Track CSV to write (`-` for standard output).
+    /// Track to write: `.csv` (pose, 46 weights, gaze) or `.json`; `-` for
+    /// CSV on standard output.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Model file (default: the bundled model).
-    #[arg(long)]
-    pub model: Option<PathBuf>,
-    /// Seed for the noise.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
     /// Frames per second of the track.
     #[arg(long, default_value_t = 120.0)]
     pub fps: f64,
+    /// Only the head pose columns.
+    #[arg(long)]
+    pub head_only: bool,
     #[command(flatten)]
-    pub synth: SynthOptionArgs,
+    pub perform: PerformArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// Speech WAV to animate (or give --track).
+    pub audio: Option<PathBuf>,
+    /// `.glb` (the head with its 46 morph targets, camera and one
+    /// animation) or `.bvh` (neck, head and jaw).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Animation keys per second.
+    #[arg(long, default_value_t = 120.0)]
+    pub fps: f64,
+    /// Rig to export with the animation (.glb; default: the bundled head).
+    #[arg(long)]
+    pub head: Option<PathBuf>,
+    #[command(flatten)]
+    pub perform: PerformArgs,
 }
 
 #[derive(Args, Debug)]
@@ -253,26 +271,75 @@ pub struct StillArgs {
     pub view: ViewArgs,
 }
 
+/// What shapes a performance: the head track's source and the controls.
+#[derive(Args, Debug, Clone)]
+pub struct PerformArgs {
+    /// Render this head track instead of synthesizing one: track CSV
+    /// (optionally with weight and gaze columns), Live Link Face CSV (its
+    /// ARKit curves drive the face) or BVH (joint `--head-joint`).
+    #[arg(long)]
+    pub track: Option<PathBuf>,
+    /// BVH joint that is the head, for `--track X.bvh`.
+    #[arg(long, default_value = "head")]
+    pub head_joint: String,
+    /// Head-motion model (default: the bundled model).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Seed of every random choice (noise, blinks, gaze).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Head-motion intensity: 0 keeps the head still, 1 as synthesized.
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub motion_scale: f32,
+    /// A pose the head passes through, TIME:PITCH,YAW,ROLL (seconds,
+    /// degrees); repeat for more.
+    #[arg(long = "key", allow_hyphen_values = true)]
+    pub keys: Vec<String>,
+    /// Mean blinks per minute (0: none).
+    #[arg(long, default_value_t = 20.0)]
+    pub blinks_per_minute: f64,
+    /// Spread of gaze shifts in degrees (0: eyes on the camera).
+    #[arg(long, default_value_t = 3.0)]
+    pub gaze_spread: f64,
+    /// Scales the mouth animation (0: closed).
+    #[arg(long, default_value_t = 1.0)]
+    pub mouth_gain: f32,
+    #[command(flatten)]
+    pub synth: SynthOptionArgs,
+}
+
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// Head track CSV: time_s,pitch_deg,yaw_deg,roll_deg[,shape weights...].
-    #[arg(long)]
-    pub track: PathBuf,
+    /// Speech WAV: drives the head and face, and is muxed into --video.
+    pub audio: Option<PathBuf>,
     /// Output folder for frame_000000.png, frame_000001.png, ...
     #[arg(short, long)]
-    pub output: PathBuf,
+    pub output: Option<PathBuf>,
     /// Frames per second.
     #[arg(long, default_value_t = 120.0)]
     pub fps: f64,
     /// Render only frames A to B inclusive (`A..B`, or `A..` to the end).
     #[arg(long)]
     pub frames: Option<String>,
+    /// Keep frames already in the output folder; render only the missing.
+    #[arg(long)]
+    pub resume: bool,
+    /// Also encode a video: a file (through ffmpeg, audio muxed in), or `-`
+    /// for YUV4MPEG2 on standard output.
+    #[arg(long)]
+    pub video: Option<PathBuf>,
+    /// Progress report: `bar` (on a terminal), `json` (one object per line
+    /// on standard error) or `none`.
+    #[arg(long, default_value = "bar")]
+    pub progress: String,
     /// No progress bar or summary.
     #[arg(short, long)]
     pub quiet: bool,
     /// PNG encoder threads (default: the number of cores).
     #[arg(long)]
     pub workers: Option<usize>,
+    #[command(flatten)]
+    pub perform: PerformArgs,
     #[command(flatten)]
     pub view: ViewArgs,
 }
@@ -527,6 +594,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::PitchEval(a) => pitch_eval(a),
         Command::Train(a) => train(a),
         Command::Synth(a) => synth(a),
+        Command::Export(a) => crate::export::run(a),
         Command::Eval(a) => crate::eval::run(a),
         Command::BenchModel(a) => crate::bench_model::run(a),
     }
@@ -548,39 +616,231 @@ fn still(a: StillArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-fn render(a: RenderArgs) -> Result<(), Failure> {
-    let config = render_config(&a.view)?;
-    if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 10_000.0) {
+fn check_fps(fps: f64) -> Result<(), Failure> {
+    if !(fps.is_finite() && fps > 0.0 && fps <= 10_000.0) {
         return Err(bad(format!(
-            "--fps {}: expected a number of frames per second in (0, 10000]",
-            a.fps
+            "--fps {fps}: expected a number of frames per second in (0, 10000]"
         )));
     }
-    let file = std::fs::File::open(&a.track)
-        .map_err(|e| bad(format!("{}: cannot open: {e}", a.track.display())))?;
-    let track = Track::read(
-        std::io::BufReader::new(file),
-        &a.track.display().to_string(),
-    )
-    .map_err(|e| bad(e.to_string()))?;
-    if !track.unknown_columns.is_empty() {
-        eprintln!(
-            "headmotion: warning: {}: ignoring columns that name no shape: {}",
-            a.track.display(),
-            track.unknown_columns.join(", ")
-        );
+    Ok(())
+}
+
+/// The performance to render or export: the given track, or one
+/// synthesized from the audio (head from the model, face from the audio).
+pub fn build_track(audio: Option<&Path>, p: &PerformArgs) -> Result<Track, Failure> {
+    if !(p.motion_scale.is_finite() && (0.0..=5.0).contains(&p.motion_scale)) {
+        return Err(bad(format!(
+            "--motion-scale {}: expected 0..=5",
+            p.motion_scale
+        )));
     }
+    if !(p.blinks_per_minute.is_finite() && (0.0..=120.0).contains(&p.blinks_per_minute)) {
+        return Err(bad(format!(
+            "--blinks-per-minute {}: expected 0..=120",
+            p.blinks_per_minute
+        )));
+    }
+    if !(p.gaze_spread.is_finite() && (0.0..=20.0).contains(&p.gaze_spread)) {
+        return Err(bad(format!(
+            "--gaze-spread {}: expected 0..=20 degrees",
+            p.gaze_spread
+        )));
+    }
+    if !(p.mouth_gain.is_finite() && (0.0..=3.0).contains(&p.mouth_gain)) {
+        return Err(bad(format!(
+            "--mouth-gain {}: expected 0..=3",
+            p.mouth_gain
+        )));
+    }
+    let keys: Vec<crate::pipeline::Key> = p
+        .keys
+        .iter()
+        .map(|k| crate::pipeline::Key::parse(k).map_err(bad))
+        .collect::<Result<_, _>>()?;
+    let audio = audio.map(read_audio).transpose()?;
+    let model = load_model(p.model.as_deref())?;
+    let d = synth_defaults(model.synthesis, &p.synth)?;
+    let mut split = crate::corpus::CorpusOptions {
+        head_joint: p.head_joint.clone(),
+        ..Default::default()
+    };
+    split.pitch.frame_rate = 120.0;
+    let params = crate::pipeline::PerformanceParams {
+        synth: crate::model::SynthParams {
+            keyframe_rate: d.keyframe_rate,
+            noise_deg: d.noise_deg,
+            seed: p.seed,
+            network: crate::model::decode::NetworkParams {
+                grammar_weight: d.grammar_weight,
+                insertion_penalty: d.insertion_penalty,
+            },
+            frame_rate: split.pitch.frame_rate,
+        },
+        face: crate::face::animate::FaceParams {
+            seed: p.seed,
+            blinks_per_minute: p.blinks_per_minute,
+            mouth_gain: p.mouth_gain,
+            gaze_spread_deg: p.gaze_spread,
+        },
+        motion_scale: p.motion_scale,
+        keys,
+        split,
+    };
+    match (&p.track, audio) {
+        (Some(path), audio) => {
+            if !params.keys.is_empty() {
+                return Err(bad(
+                    "--key shapes synthesized motion; it cannot be used with --track",
+                ));
+            }
+            let mut track = crate::pipeline::read_track_file(path, &params.split).map_err(bad)?;
+            if !track.unknown_columns.is_empty() {
+                eprintln!(
+                    "headmotion: warning: {}: ignoring columns that name no shape: {}",
+                    path.display(),
+                    track.unknown_columns.join(", ")
+                );
+            }
+            for pose in &mut track.poses {
+                *pose = Pose::from_quat(crate::pipeline::scale_rotation(
+                    pose.to_quat(),
+                    p.motion_scale,
+                ));
+            }
+            Ok(match audio {
+                Some(a) => crate::pipeline::with_face(track, &a, &params),
+                None => track,
+            })
+        }
+        (None, Some(a)) => Ok(crate::pipeline::perform(&model, &a, &params)
+            .map_err(bad)?
+            .track),
+        (None, None) => Err(bad(
+            "nothing to animate: give an AUDIO file, or --track FILE",
+        )),
+    }
+}
+
+/// Progress reporting for long commands.
+enum Progress {
+    Bar(indicatif::ProgressBar),
+    Json { total: u64, done: u64, every: u64 },
+    Silent,
+}
+
+impl Progress {
+    fn new(kind: &str, quiet: bool, total: u64) -> Result<Progress, Failure> {
+        Ok(match (kind, quiet) {
+            (_, true) | ("none", _) => Progress::Silent,
+            ("json", _) => {
+                eprintln!("{}", serde_json::json!({"event": "start", "frames": total}));
+                Progress::Json {
+                    total,
+                    done: 0,
+                    every: (total / 100).max(1),
+                }
+            }
+            ("bar", _) => {
+                let bar = indicatif::ProgressBar::new(total);
+                bar.set_style(
+                    indicatif::ProgressStyle::with_template(
+                        "{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}",
+                    )
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
+                Progress::Bar(bar)
+            }
+            (other, _) => {
+                return Err(bad(format!(
+                    "--progress {other}: expected bar, json or none"
+                )))
+            }
+        })
+    }
+
+    fn inc(&mut self) {
+        match self {
+            Progress::Bar(b) => b.inc(1),
+            Progress::Json { total, done, every } => {
+                *done += 1;
+                if (*done).is_multiple_of(*every) || *done == *total {
+                    eprintln!(
+                        "{}",
+                        serde_json::json!({"event": "progress", "done": *done, "total": *total})
+                    );
+                }
+            }
+            Progress::Silent => {}
+        }
+    }
+
+    fn finish(&self, summary: serde_json::Value, text: String) {
+        match self {
+            Progress::Bar(b) => {
+                b.finish_and_clear();
+                eprintln!("{text}");
+            }
+            Progress::Json { .. } => {
+                let mut v = summary;
+                v["event"] = "done".into();
+                eprintln!("{v}");
+            }
+            Progress::Silent => {}
+        }
+    }
+
+    fn is_json(&self) -> bool {
+        matches!(self, Progress::Json { .. })
+    }
+}
+
+fn render(a: RenderArgs) -> Result<(), Failure> {
+    let json = a.progress == "json" && !a.quiet;
+    let result = render_inner(a);
+    if json {
+        if let Err(Failure::BadInput(m) | Failure::Runtime(m)) = &result {
+            eprintln!("{}", serde_json::json!({"event": "error", "message": m}));
+        }
+    }
+    result
+}
+
+fn render_inner(a: RenderArgs) -> Result<(), Failure> {
+    let config = render_config(&a.view)?;
+    check_fps(a.fps)?;
+    if a.output.is_none() && a.video.is_none() {
+        return Err(bad("give -o DIR for PNG frames and/or --video OUT"));
+    }
+    if a.resume && a.output.is_none() {
+        return Err(bad("--resume continues a PNG sequence: give -o DIR"));
+    }
+    if a.video.is_some() && (a.resume || a.frames.is_some()) {
+        return Err(bad(
+            "--video encodes the whole clip in one pass; render chunks (--frames, --resume) as PNGs and encode them afterwards",
+        ));
+    }
+    let track = build_track(a.audio.as_deref(), &a.perform)?;
     let count = track.frame_count(a.fps);
     let (first, last) = match &a.frames {
         Some(s) => parse_frames(s, count)?,
         None => (0, count - 1),
     };
-    std::fs::create_dir_all(&a.output).map_err(|e| {
-        bad(format!(
-            "{}: cannot create the output folder: {e}",
-            a.output.display()
-        ))
-    })?;
+    if let Some(dir) = &a.output {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            bad(format!(
+                "{}: cannot create the output folder: {e}",
+                dir.display()
+            ))
+        })?;
+    }
+    let todo: Vec<u64> = (first..=last)
+        .filter(|k| {
+            !(a.resume
+                && a.output
+                    .as_ref()
+                    .is_some_and(|d| d.join(crate::sink::frame_name(*k)).is_file()))
+        })
+        .collect();
     let rig = load_head(a.view.head.as_deref())?;
     let mut renderer = Renderer::new(rig, config)?;
     warn_missing(&renderer);
@@ -589,40 +849,67 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
             .map(|n| n.get())
             .unwrap_or(2)
     });
-    let total = last - first + 1;
-    let bar = if a.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let bar = indicatif::ProgressBar::new(total);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}",
+    let total = todo.len() as u64;
+    let mut progress = Progress::new(
+        &a.progress,
+        a.quiet || a.video.as_deref() == Some(Path::new("-")) && a.progress == "bar",
+        total,
+    )?;
+    let sink = a.output.as_ref().map(|d| PngSink::new(d, workers));
+    let mut video = match &a.video {
+        Some(v) if v.as_os_str() == "-" => Some(crate::video::VideoSink::y4m_stdout(
+            config.width,
+            config.height,
+            a.fps,
+        )),
+        Some(v) => Some(
+            crate::video::VideoSink::ffmpeg(
+                v,
+                config.width,
+                config.height,
+                a.fps,
+                a.audio.as_deref(),
             )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
+            .map_err(Failure::Runtime)?,
+        ),
+        None => None,
     };
-    let sink = PngSink::new(&a.output, workers);
     let start = Instant::now();
     let fps = a.fps;
-    let frames = (first..=last).map(|k| (k, track.sample(k as f64 / fps)));
+    let frames = todo.iter().map(|&k| (k, track.sample(k as f64 / fps)));
     renderer.render_sequence(frames, |k, frame| -> Result<(), Failure> {
-        sink.push(k, frame)?;
-        bar.inc(1);
+        if let Some(v) = video.as_mut() {
+            v.push(&frame).map_err(Failure::Runtime)?;
+        }
+        if let Some(s) = &sink {
+            s.push(k, frame)?;
+        }
+        progress.inc();
         Ok(())
     })?;
-    sink.finish()?;
-    bar.finish_and_clear();
-    if !a.quiet {
-        let secs = start.elapsed().as_secs_f64();
-        eprintln!(
-            "headmotion: wrote {total} frames ({}..={}) to {} in {secs:.2} s ({:.1} frames/s)",
-            first,
-            last,
-            a.output.display(),
-            total as f64 / secs
-        );
+    if let Some(s) = sink {
+        s.finish()?;
     }
+    if let Some(v) = video {
+        v.finish().map_err(Failure::Runtime)?;
+    }
+    let secs = start.elapsed().as_secs_f64();
+    let skipped = last - first + 1 - total;
+    let place = match (&a.output, &a.video) {
+        (Some(d), Some(v)) => format!("{} and {}", d.display(), v.display()),
+        (Some(d), None) => d.display().to_string(),
+        (None, Some(v)) => v.display().to_string(),
+        (None, None) => String::new(),
+    };
+    progress.finish(
+        serde_json::json!({"frames": total, "skipped": skipped, "first": first, "last": last, "seconds": secs}),
+        format!(
+            "headmotion: wrote {total} frames ({first}..={last}{}) to {place} in {secs:.2} s ({:.1} frames/s)",
+            if skipped > 0 { format!(", {skipped} already there") } else { String::new() },
+            total as f64 / secs.max(1e-9)
+        ),
+    );
+    let _ = progress.is_json();
     Ok(())
 }
 
@@ -964,32 +1251,32 @@ fn train(a: TrainArgs) -> Result<(), Failure> {
 }
 
 fn synth(a: SynthArgs) -> Result<(), Failure> {
-    if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 10_000.0) {
-        return Err(bad(format!(
-            "--fps {}: expected a number of frames per second in (0, 10000]",
-            a.fps
-        )));
+    check_fps(a.fps)?;
+    let full = build_track(Some(&a.audio), &a.perform)?;
+    let count = full.frame_count(a.fps);
+    let mut track = Track::default();
+    for k in 0..count {
+        let t = k as f64 / a.fps;
+        let f = full.sample(t);
+        track.times.push(t);
+        track.poses.push(f.pose);
+        if !a.head_only && !full.weights.is_empty() {
+            track.weights.push(f.weights);
+            track.gaze.push(f.gaze);
+        }
     }
-    let model = load_model(a.model.as_deref())?;
-    let defaults = synth_defaults(model.synthesis, &a.synth)?;
-    let audio = read_audio(&a.audio)?;
-    let options = crate::corpus::CorpusOptions::default();
-    let prosody = crate::prosody::analyse(&audio, &options.pitch);
-    let params = crate::model::SynthParams {
-        keyframe_rate: defaults.keyframe_rate,
-        noise_deg: defaults.noise_deg,
-        seed: a.seed,
-        network: crate::model::decode::NetworkParams {
-            grammar_weight: defaults.grammar_weight,
-            insertion_penalty: defaults.insertion_penalty,
-        },
-        frame_rate: options.pitch.frame_rate,
+    let json = a
+        .output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let buf = if json {
+        track.to_json().into_bytes()
+    } else {
+        let mut buf = Vec::new();
+        track
+            .write_csv(&mut buf)
+            .map_err(|e| bad(format!("{}: {e}", a.output.display())))?;
+        buf
     };
-    let poses = crate::synth::synthesize(&model, &prosody, &params, &options);
-    let track = crate::synth::to_track(&poses, options.pitch.frame_rate, a.fps);
-    let mut buf = Vec::new();
-    track
-        .write_csv(&mut buf)
-        .map_err(|e| bad(format!("{}: {e}", a.output.display())))?;
     write_output(&a.output, &buf)
 }

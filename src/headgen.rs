@@ -608,7 +608,12 @@ fn jaw_weight(p: Vec3, region: Region) -> f32 {
     }
 }
 
-const JAW_JOINT: Vec3 = Vec3::new(0.0, -0.028, -0.028);
+/// Jaw rotation of `AU26_JawDrop` and `AU27_MouthStretch` at weight 1,
+/// degrees (also used by the BVH export's jaw joint).
+pub const JAW_DROP_DEG: f32 = 13.0;
+pub const MOUTH_STRETCH_DEG: f32 = 19.0;
+
+pub const JAW_JOINT: Vec3 = Vec3::new(0.0, -0.028, -0.028);
 
 fn rotate_jaw(p: Vec3, region: Region, degrees: f32) -> Vec3 {
     let w = jaw_weight(p, region);
@@ -737,9 +742,9 @@ fn displacement(name: &str, p: Vec3, n: Vec3, region: Region) -> Vec3 {
             let w = bump(p, lips_zone, v3(0.03, 0.016, 0.035));
             (v3(0.0, 0.0028, 0.0) * above_mouth(p) - v3(0.0, 0.0040, 0.0) * below_mouth(p)) * w
         }
-        "AU26" => rotate_jaw(p, region, 13.0),
+        "AU26" => rotate_jaw(p, region, JAW_DROP_DEG),
         "AU27" => {
-            rotate_jaw(p, region, 19.0)
+            rotate_jaw(p, region, MOUTH_STRETCH_DEG)
                 + v3(-p.x * 0.12, 0.0, 0.0) * bump(p, lips_zone, v3(0.034, 0.03, 0.04))
         }
         "AU28" => {

@@ -5,7 +5,7 @@
 //! rate and resampled to video frames by slerp (frame k at t = k / fps).
 
 use crate::face::names::{arkit_targets, shape_index};
-use crate::face::SHAPE_COUNT;
+use crate::face::{SHAPE_COUNT, SHAPE_NAMES};
 use crate::motion::{slerp, Pose};
 use crate::render::FrameInput;
 use std::io::{BufRead, Write};
@@ -248,13 +248,79 @@ impl Track {
         input
     }
 
-    /// Writes the pose columns as CSV.
+    /// Writes the track as CSV: the pose columns, then one column per shape
+    /// (canonical names) and the gaze columns when the track has them.
     pub fn write_csv(&self, mut w: impl Write) -> std::io::Result<()> {
-        writeln!(w, "time_s,pitch_deg,yaw_deg,roll_deg")?;
-        for (t, p) in self.times.iter().zip(&self.poses) {
-            writeln!(w, "{t:.5},{:.4},{:.4},{:.4}", p.pitch, p.yaw, p.roll)?;
+        write!(w, "time_s,pitch_deg,yaw_deg,roll_deg")?;
+        if !self.weights.is_empty() {
+            for n in SHAPE_NAMES {
+                write!(w, ",{n}")?;
+            }
+        }
+        if !self.gaze.is_empty() {
+            write!(w, ",gaze_yaw_deg,gaze_pitch_deg")?;
+        }
+        writeln!(w)?;
+        for (i, (t, p)) in self.times.iter().zip(&self.poses).enumerate() {
+            write!(w, "{t:.5},{:.4},{:.4},{:.4}", p.pitch, p.yaw, p.roll)?;
+            if let Some(ws) = self.weights.get(i) {
+                for v in ws {
+                    write!(w, ",{v:.4}")?;
+                }
+            }
+            if let Some((y, p)) = self.gaze.get(i) {
+                write!(w, ",{y:.3},{p:.3}")?;
+            }
+            writeln!(w)?;
         }
         Ok(())
+    }
+
+    /// The track as JSON, column-wise: `format`, `version`, the convention
+    /// in words, `time_s`, `pitch_deg`, `yaw_deg`, `roll_deg`, and when
+    /// present `weights` (an object of one array per shape) and
+    /// `gaze_yaw_deg`, `gaze_pitch_deg`.
+    pub fn to_json(&self) -> String {
+        let round = |v: f64, d: i32| {
+            let f = 10f64.powi(d);
+            (v * f).round() / f
+        };
+        let col = |f: &dyn Fn(&Pose) -> f32| -> Vec<f64> {
+            self.poses.iter().map(|p| round(f(p) as f64, 4)).collect()
+        };
+        let mut doc = serde_json::json!({
+            "format": "headmotion-track",
+            "version": 1,
+            "convention": "R = Ry(yaw) Rx(pitch) Rz(roll), degrees; +pitch face down, +yaw toward the subject's left, +roll toward the subject's right shoulder; +Y up, face along +Z",
+            "time_s": self.times.iter().map(|t| round(*t, 5)).collect::<Vec<_>>(),
+            "pitch_deg": col(&|p| p.pitch),
+            "yaw_deg": col(&|p| p.yaw),
+            "roll_deg": col(&|p| p.roll),
+        });
+        if !self.weights.is_empty() {
+            let weights: serde_json::Map<String, serde_json::Value> = SHAPE_NAMES
+                .iter()
+                .enumerate()
+                .map(|(s, n)| {
+                    let v: Vec<f64> = self.weights.iter().map(|w| round(w[s] as f64, 4)).collect();
+                    (n.to_string(), serde_json::json!(v))
+                })
+                .collect();
+            doc["weights"] = serde_json::Value::Object(weights);
+        }
+        if !self.gaze.is_empty() {
+            doc["gaze_yaw_deg"] = serde_json::json!(self
+                .gaze
+                .iter()
+                .map(|g| round(g.0 as f64, 3))
+                .collect::<Vec<_>>());
+            doc["gaze_pitch_deg"] = serde_json::json!(self
+                .gaze
+                .iter()
+                .map(|g| round(g.1 as f64, 3))
+                .collect::<Vec<_>>());
+        }
+        serde_json::to_string(&doc).unwrap_or_default()
     }
 }
 

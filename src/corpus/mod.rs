@@ -190,6 +190,50 @@ pub fn read_livelink(text: &str, name: &str) -> Result<Motion, CorpusError> {
     })
 }
 
+/// The ARKit blendshape curves of a Live Link Face CSV as canonical weights,
+/// one set per row (columns that map to no canonical shape are ignored).
+pub fn livelink_weights(
+    text: &str,
+    name: &str,
+) -> Result<Vec<[f32; crate::face::SHAPE_COUNT]>, CorpusError> {
+    let mut lines = text.lines().enumerate();
+    let header: Vec<&str> = lines
+        .next()
+        .map(|(_, l)| l.split(',').map(str::trim).collect())
+        .ok_or_else(|| CorpusError::new(name, "empty file".into()))?;
+    let columns: Vec<(usize, Vec<(usize, f32)>)> = header
+        .iter()
+        .enumerate()
+        .map(|(i, h)| (i, crate::face::names::arkit_targets(h).collect::<Vec<_>>()))
+        .filter(|(_, t)| !t.is_empty())
+        .collect();
+    let mut out = Vec::new();
+    for (i, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').collect();
+        let mut w = [0f32; crate::face::SHAPE_COUNT];
+        for (c, targets) in &columns {
+            let v: f32 = cells
+                .get(*c)
+                .and_then(|s| s.trim().parse().ok())
+                .filter(|v: &f32| v.is_finite())
+                .ok_or_else(|| {
+                    CorpusError::new(
+                        name,
+                        format!("line {}: {} is not a finite number", i + 1, header[*c]),
+                    )
+                })?;
+            for (s, gain) in targets {
+                w[*s] += v * gain;
+            }
+        }
+        out.push(w.map(|v| v.clamp(0.0, 1.0)));
+    }
+    Ok(out)
+}
+
 fn check_increasing(times: &[f64], name: &str) -> Result<(), CorpusError> {
     if let Some(i) = times.windows(2).position(|w| w[1] <= w[0]) {
         return Err(CorpusError::new(

@@ -169,8 +169,8 @@ fn mouth(audio: &Audio, prosody: &Prosody, gain: f32) -> Vec<[(&'static str, f32
         );
         let voiced = prosody.f0_hz[j] > 0.0;
         let voicing = if voiced { 1.0 } else { 0.45 };
-        jaw.push(loud * if voiced { 1.0 } else { 0.8 });
-        part.push((1.6 * loud).min(1.0) * if voiced { 1.0 } else { 0.7 });
+        jaw.push(0.8 * loud.powf(1.5) * if voiced { 1.0 } else { 0.8 });
+        part.push((1.3 * loud.powf(1.2)).min(1.0) * if voiced { 1.0 } else { 0.7 });
         wide.push(loud * ((ms - 0.25) * 2.5).clamp(0.0, 1.0));
         round.push(loud * ((ls - 0.7) * 3.5).clamp(0.0, 1.0) * voicing);
         upper.push(loud * (hs * 1.5).min(1.0) * 0.4);

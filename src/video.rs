@@ -1,0 +1,217 @@
+//! Video output, the second frame sink beside PNG files: frames piped in
+//! order to the system `ffmpeg` (H.264 in MP4, the WAV muxed in, both
+//! starting at t = 0), or written as YUV4MPEG2 to standard output for any
+//! encoder. YUV4MPEG2 here is 4:4:4 (no chroma subsampling, so any frame
+//! size works) with BT.709 limited-range coefficients; transparent pixels
+//! are composited over black.
+
+use crate::render::Frame;
+use std::io::Write;
+use std::path::Path;
+use std::process::{Child, ChildStdin, Command, Stdio};
+
+/// Where the frames go.
+pub enum VideoSink {
+    Ffmpeg {
+        child: Child,
+        stdin: Option<ChildStdin>,
+        out: String,
+    },
+    Y4m {
+        out: Box<dyn Write>,
+        header_written: bool,
+        width: u32,
+        height: u32,
+        fps: (u64, u64),
+    },
+}
+
+/// A frame rate as a fraction (YUV4MPEG2 wants one).
+pub fn fps_fraction(fps: f64) -> (u64, u64) {
+    if (fps - fps.round()).abs() < 1e-9 {
+        (fps.round() as u64, 1)
+    } else {
+        ((fps * 1000.0).round() as u64, 1000)
+    }
+}
+
+/// Whether `ffmpeg` can be run.
+pub fn ffmpeg_available() -> bool {
+    Command::new("ffmpeg")
+        .arg("-version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+impl VideoSink {
+    /// Starts `ffmpeg` writing `out` (format from its extension, H.264 for
+    /// .mp4/.mov/.mkv), with `audio` muxed in when given.
+    pub fn ffmpeg(
+        out: &Path,
+        width: u32,
+        height: u32,
+        fps: f64,
+        audio: Option<&Path>,
+    ) -> Result<VideoSink, String> {
+        if !ffmpeg_available() {
+            return Err(
+                "--video needs ffmpeg, which is not on PATH: install it (Debian: apt-get install ffmpeg), or use `--video -` to pipe YUV4MPEG2 to another encoder"
+                    .into(),
+            );
+        }
+        let mut cmd = Command::new("ffmpeg");
+        cmd.args(["-hide_banner", "-loglevel", "error", "-y"])
+            .args(["-f", "rawvideo", "-pix_fmt", "rgba"])
+            .args(["-s", &format!("{width}x{height}")])
+            .args(["-framerate", &format!("{fps}")])
+            .args(["-i", "pipe:0"]);
+        if let Some(a) = audio {
+            cmd.arg("-i").arg(a);
+        }
+        cmd.args(["-map", "0:v"]);
+        if audio.is_some() {
+            cmd.args(["-map", "1:a", "-c:a", "aac", "-b:a", "192k"]);
+        }
+        cmd.args([
+            "-vf",
+            "pad=ceil(iw/2)*2:ceil(ih/2)*2,scale=out_color_matrix=bt709:out_range=tv,format=yuv420p",
+            "-c:v",
+            "libx264",
+            "-preset",
+            "veryfast",
+            "-crf",
+            "18",
+            "-colorspace",
+            "bt709",
+            "-color_primaries",
+            "bt709",
+            "-color_trc",
+            "bt709",
+            "-movflags",
+            "+faststart",
+        ])
+        .arg(out)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+        let mut child = cmd
+            .spawn()
+            .map_err(|e| format!("cannot start ffmpeg: {e}"))?;
+        let stdin = child.stdin.take();
+        Ok(VideoSink::Ffmpeg {
+            child,
+            stdin,
+            out: out.display().to_string(),
+        })
+    }
+
+    /// YUV4MPEG2 on standard output.
+    pub fn y4m_stdout(width: u32, height: u32, fps: f64) -> VideoSink {
+        VideoSink::Y4m {
+            out: Box::new(std::io::BufWriter::new(std::io::stdout())),
+            header_written: false,
+            width,
+            height,
+            fps: fps_fraction(fps),
+        }
+    }
+
+    /// Sends one frame (frames must come in order).
+    pub fn push(&mut self, frame: &Frame) -> Result<(), String> {
+        match self {
+            VideoSink::Ffmpeg { stdin, out, .. } => stdin
+                .as_mut()
+                .ok_or_else(|| format!("{out}: ffmpeg's input is closed"))?
+                .write_all(&frame.rgba)
+                .map_err(|e| format!("{out}: ffmpeg stopped reading frames ({e})")),
+            VideoSink::Y4m {
+                out,
+                header_written,
+                width,
+                height,
+                fps,
+            } => {
+                if !*header_written {
+                    writeln!(
+                        out,
+                        "YUV4MPEG2 W{width} H{height} F{}:{} Ip A1:1 C444 XCOLORRANGE=LIMITED",
+                        fps.0, fps.1
+                    )
+                    .map_err(|e| format!("standard output: {e}"))?;
+                    *header_written = true;
+                }
+                out.write_all(b"FRAME\n")
+                    .map_err(|e| format!("standard output: {e}"))?;
+                out.write_all(&y4m_planes(frame))
+                    .map_err(|e| format!("standard output: {e}"))
+            }
+        }
+    }
+
+    /// Closes the stream and waits for the encoder.
+    pub fn finish(self) -> Result<(), String> {
+        match self {
+            VideoSink::Ffmpeg { child, stdin, out } => {
+                drop(stdin);
+                let output = child
+                    .wait_with_output()
+                    .map_err(|e| format!("{out}: ffmpeg: {e}"))?;
+                if !output.status.success() {
+                    let msg = String::from_utf8_lossy(&output.stderr);
+                    let first = msg.lines().next().unwrap_or("no message");
+                    return Err(format!("{out}: ffmpeg failed ({}): {first}", output.status));
+                }
+                Ok(())
+            }
+            VideoSink::Y4m { mut out, .. } => {
+                out.flush().map_err(|e| format!("standard output: {e}"))
+            }
+        }
+    }
+}
+
+/// Planar Y, Cb, Cr (4:4:4, BT.709, limited range) of a frame composited
+/// over black.
+pub fn y4m_planes(frame: &Frame) -> Vec<u8> {
+    let n = (frame.width * frame.height) as usize;
+    let mut out = vec![0u8; 3 * n];
+    for (i, px) in frame.rgba.chunks_exact(4).enumerate() {
+        let a = px[3] as f32 / 255.0;
+        let (r, g, b) = (px[0] as f32 * a, px[1] as f32 * a, px[2] as f32 * a);
+        let y = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+        let cb = (b - y) / 1.8556;
+        let cr = (r - y) / 1.5748;
+        out[i] = (16.0 + y * 219.0 / 255.0).round().clamp(0.0, 255.0) as u8;
+        out[n + i] = (128.0 + cb * 224.0 / 255.0).round().clamp(0.0, 255.0) as u8;
+        out[2 * n + i] = (128.0 + cr * 224.0 / 255.0).round().clamp(0.0, 255.0) as u8;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn y4m_colours_follow_bt709_limited_range() {
+        let frame = Frame {
+            width: 3,
+            height: 1,
+            rgba: vec![255, 255, 255, 255, 0, 0, 0, 255, 255, 0, 0, 0],
+        };
+        let p = y4m_planes(&frame);
+        assert_eq!(&p[0..3], &[235, 16, 16]); // white, black, transparent
+        assert_eq!(&p[3..6], &[128, 128, 128]);
+        assert_eq!(&p[6..9], &[128, 128, 128]);
+        let red = y4m_planes(&Frame {
+            width: 1,
+            height: 1,
+            rgba: vec![255, 0, 0, 255],
+        });
+        assert_eq!(red, vec![63, 102, 240]);
+        assert_eq!(fps_fraction(120.0), (120, 1));
+        assert_eq!(fps_fraction(29.97), (29970, 1000));
+    }
+}

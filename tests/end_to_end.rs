@@ -1,0 +1,305 @@
+//! Audio to frames, tracks, exports and video through the command line:
+//! frame ranges and resumed renders byte-identical to one full render,
+//! controls (motion scale, key poses), track and JSON outputs, video with
+//! the audio in sync, YUV4MPEG2 on standard output, JSON progress.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(common::bin())
+        .args(args)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap()
+}
+
+fn ok(args: &[&str]) -> Output {
+    let o = run(args);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn sample() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/sample.wav")
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// The first 1.5 s of the sample, so tests stay short.
+fn short_sample(dir: &Path) -> PathBuf {
+    let mut r = hound::WavReader::open(sample()).unwrap();
+    let spec = r.spec();
+    let samples: Vec<i16> = r
+        .samples::<i16>()
+        .take((spec.sample_rate as f64 * 1.5) as usize)
+        .map(|s| s.unwrap())
+        .collect();
+    let path = dir.join("short.wav");
+    let mut w = hound::WavWriter::create(&path, spec).unwrap();
+    for s in samples {
+        w.write_sample(s).unwrap();
+    }
+    w.finalize().unwrap();
+    path
+}
+
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn chunks_and_resumed_renders_equal_one_full_render() {
+    if !common::gpu_available() {
+        return;
+    }
+    let dir = common::scratch("e2e-chunks");
+    let wav = short_sample(&dir);
+    let w = wav.to_str().unwrap();
+    let base = ["--size", "96x96", "--fps", "30", "-q"];
+    let full = dir.join("full");
+    let mut args = vec!["render", w, "-o", full.to_str().unwrap()];
+    args.extend(base);
+    ok(&args);
+    let expected = files(&full);
+    assert_eq!(expected.len(), 46); // 0 ..= floor(1.5 * 30)
+                                    // Out of order, in two chunks.
+    let chunks = dir.join("chunks");
+    for range in ["30..", "0..29"] {
+        let mut args = vec![
+            "render",
+            w,
+            "-o",
+            chunks.to_str().unwrap(),
+            "--frames",
+            range,
+        ];
+        args.extend(base);
+        ok(&args);
+    }
+    assert!(files(&chunks) == expected, "chunked render differs");
+    // An interrupted render (some frames gone, one left as .partial)
+    // resumed: the missing frames are made, the others left alone.
+    let resumed = dir.join("resumed");
+    std::fs::create_dir_all(&resumed).unwrap();
+    for (name, bytes) in expected.iter().take(20) {
+        std::fs::write(resumed.join(name), bytes).unwrap();
+    }
+    let kept = resumed.join("frame_000005.png");
+    let before = std::fs::metadata(&kept).unwrap().modified().unwrap();
+    std::fs::write(resumed.join("frame_000020.png.partial"), b"half").unwrap();
+    let mut args = vec!["render", w, "-o", resumed.to_str().unwrap(), "--resume"];
+    args.extend(base);
+    ok(&args);
+    let _ = std::fs::remove_file(resumed.join("frame_000020.png.partial"));
+    assert!(files(&resumed) == expected, "resumed render differs");
+    assert_eq!(
+        std::fs::metadata(&kept).unwrap().modified().unwrap(),
+        before
+    );
+}
+
+fn csv_rows(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn synth_writes_weights_gaze_and_json_and_honours_the_controls() {
+    let dir = common::scratch("e2e-synth");
+    let wav = short_sample(&dir);
+    let w = wav.to_str().unwrap();
+    let out = ok(&["synth", w, "-o", "-", "--fps", "60"]);
+    let (header, rows) = csv_rows(&String::from_utf8_lossy(&out.stdout));
+    assert_eq!(header.len(), 4 + 46 + 2, "{header:?}");
+    assert_eq!(header[4], "AU1_InnerBrowRaiser_L");
+    assert_eq!(header[51], "gaze_pitch_deg");
+    assert_eq!(rows.len(), 91);
+    let jaw = header.iter().position(|h| h == "AU26_JawDrop").unwrap();
+    assert!(rows.iter().any(|r| r[jaw] > 0.1), "the mouth never opens");
+    assert!(rows
+        .iter()
+        .flat_map(|r| r[4..50].iter())
+        .all(|v| (0.0..=1.0).contains(v)));
+    // JSON holds the same track.
+    let json_path = dir.join("t.json");
+    ok(&["synth", w, "-o", json_path.to_str().unwrap(), "--fps", "60"]);
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json_path).unwrap()).unwrap();
+    assert_eq!(doc["format"], "headmotion-track");
+    assert_eq!(doc["time_s"].as_array().unwrap().len(), 91);
+    let yaw = doc["yaw_deg"].as_array().unwrap();
+    for (r, y) in rows.iter().zip(yaw) {
+        assert!((r[2] - y.as_f64().unwrap()).abs() < 1e-3);
+    }
+    assert_eq!(doc["weights"]["AU26_JawDrop"].as_array().unwrap().len(), 91);
+    // Motion scale 0 keeps the head still.
+    let still = ok(&["synth", w, "-o", "-", "--motion-scale", "0", "--head-only"]);
+    let (h, rows) = csv_rows(&String::from_utf8_lossy(&still.stdout));
+    assert_eq!(h.len(), 4);
+    assert!(rows.iter().all(|r| r[1..].iter().all(|v| v.abs() < 1e-6)));
+    // A key pose is passed through at its time.
+    let keyed = ok(&[
+        "synth",
+        w,
+        "-o",
+        "-",
+        "--head-only",
+        "--key",
+        "0.75:12,-20,3",
+    ]);
+    let (_, rows) = csv_rows(&String::from_utf8_lossy(&keyed.stdout));
+    let at = &rows[90]; // t = 0.75 s at 120 fps
+    assert!((at[0] - 0.75).abs() < 1e-9);
+    assert!(
+        (at[1] - 12.0).abs() < 0.01 && (at[2] + 20.0).abs() < 0.01 && (at[3] - 3.0).abs() < 0.01,
+        "{at:?}"
+    );
+    // Bad controls are one-line errors.
+    for (args, needle) in [
+        (vec!["--key", "9:0,0,0"], "after the end of the audio"),
+        (vec!["--key", "1:0,0"], "TIME:PITCH,YAW,ROLL"),
+        (vec!["--motion-scale", "-1"], "--motion-scale"),
+    ] {
+        let mut a = vec!["synth", w, "-o", "-"];
+        a.extend(args);
+        let o = run(&a);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(needle), "{err}");
+    }
+}
+
+#[test]
+fn video_has_the_audio_in_sync_and_y4m_goes_to_stdout() {
+    if !common::gpu_available() {
+        return;
+    }
+    let dir = common::scratch("e2e-video");
+    let wav = short_sample(&dir);
+    let w = wav.to_str().unwrap();
+    // YUV4MPEG2: header, then one FRAME per video frame.
+    let o = ok(&[
+        "render",
+        w,
+        "--video",
+        "-",
+        "--size",
+        "64x48",
+        "--fps",
+        "24",
+        "--progress",
+        "none",
+    ]);
+    let header_end = o.stdout.iter().position(|b| *b == b'\n').unwrap();
+    let header = String::from_utf8_lossy(&o.stdout[..header_end]);
+    assert!(header.starts_with("YUV4MPEG2 W64 H48 F24:1"), "{header}");
+    let frame = 6 + 64 * 48 * 3;
+    assert_eq!((o.stdout.len() - header_end - 1) % frame, 0);
+    assert_eq!((o.stdout.len() - header_end - 1) / frame, 37); // 0 ..= 36
+    if !headmotion::video::ffmpeg_available() {
+        eprintln!("skipped the MP4 half: ffmpeg is not installed");
+        return;
+    }
+    let mp4 = dir.join("clip.mp4");
+    let progress = ok(&[
+        "render",
+        w,
+        "--video",
+        mp4.to_str().unwrap(),
+        "--size",
+        "64x48",
+        "--fps",
+        "24",
+        "--progress",
+        "json",
+    ]);
+    let events: Vec<serde_json::Value> = String::from_utf8_lossy(&progress.stderr)
+        .lines()
+        .filter(|l| l.starts_with('{'))
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(events.first().unwrap()["event"], "start");
+    assert_eq!(events.first().unwrap()["frames"], 37);
+    assert!(events.iter().any(|e| e["event"] == "progress"));
+    assert_eq!(events.last().unwrap()["event"], "done");
+    let probe = Command::new("ffprobe")
+        .args([
+            "-v",
+            "error",
+            "-show_entries",
+            "stream=codec_type,start_time,duration,nb_frames",
+            "-of",
+            "json",
+        ])
+        .arg(&mp4)
+        .output()
+        .unwrap();
+    let info: serde_json::Value = serde_json::from_slice(&probe.stdout).unwrap();
+    let streams = info["streams"].as_array().unwrap();
+    let get = |kind: &str, key: &str| -> f64 {
+        streams
+            .iter()
+            .find(|s| s["codec_type"] == kind)
+            .unwrap_or_else(|| panic!("no {kind} stream"))[key]
+            .as_str()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    assert_eq!(get("video", "nb_frames"), 37.0);
+    // Both start at 0; they end within one frame of each other.
+    assert!(get("video", "start_time").abs() < 1e-6);
+    assert!(
+        get("audio", "start_time").abs() < 1.0 / 24.0,
+        "{}",
+        get("audio", "start_time")
+    );
+    assert!((get("video", "duration") - get("audio", "duration")).abs() < 1.0 / 24.0 + 0.03);
+}
+
+#[test]
+fn exports_and_bad_requests() {
+    let dir = common::scratch("e2e-export");
+    let wav = short_sample(&dir);
+    let w = wav.to_str().unwrap();
+    let glb = dir.join("a.glb");
+    ok(&["export", w, "-o", glb.to_str().unwrap(), "--fps", "30"]);
+    let (doc, _, _) = gltf::import(&glb).unwrap();
+    let anim = doc.animations().next().unwrap();
+    assert_eq!(anim.name(), Some("headmotion"));
+    assert!(anim.channels().count() >= 4); // pivot, two eyes, weights
+    let bvh = dir.join("a.bvh");
+    ok(&["export", w, "-o", bvh.to_str().unwrap(), "--fps", "30"]);
+    let text = std::fs::read_to_string(&bvh).unwrap();
+    assert!(text.contains("ROOT head") && text.contains("JOINT jaw"));
+    assert!(text.contains("Frames: 46"));
+    let o = run(&["export", w, "-o", dir.join("a.fbx").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains(".glb or .bvh"));
+    let o = run(&["render", "-o", dir.join("x").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to animate"));
+}
