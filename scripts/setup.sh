@@ -1,15 +1,25 @@
 #!/usr/bin/env bash
 # Installs what headmotion needs at run time on Debian/Ubuntu when it is
 # missing: the Vulkan loader and Mesa's software Vulkan driver (lavapipe).
+# With --test-tools, also what the optional tests use: Blender with numpy
+# (the glTF importer needs it) for the convention cross-checks, and ffmpeg
+# for the video tests. Those tests skip, saying so, when the tools are absent.
 set -euo pipefail
 have_lavapipe() {
     ldconfig -p 2>/dev/null | grep -q 'libvulkan.so.1' &&
         ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1
 }
-if ! have_lavapipe; then
-    echo "setup: installing the Vulkan loader and Mesa lavapipe (mesa-vulkan-drivers)" >&2
+packages=()
+have_lavapipe || packages+=(libvulkan1 mesa-vulkan-drivers)
+if [ "${1:-}" = "--test-tools" ]; then
+    command -v blender >/dev/null || packages+=(blender)
+    dpkg -s python3-numpy >/dev/null 2>&1 || packages+=(python3-numpy)
+    command -v ffmpeg >/dev/null || packages+=(ffmpeg)
+fi
+if [ "${#packages[@]}" -gt 0 ]; then
+    echo "setup: installing ${packages[*]}" >&2
     sudo=""
     [ "$(id -u)" -ne 0 ] && sudo="sudo"
     $sudo apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq libvulkan1 mesa-vulkan-drivers >/dev/null
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${packages[@]}" >/dev/null
 fi

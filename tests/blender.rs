@@ -1,0 +1,185 @@
+//! Ground truth for the conventions, from Blender (Debian's 3.4 runs headless;
+//! `.ci/run` installs it). Skips with a message when `blender` is missing.
+//!
+//! 1. Silhouettes: `tests/blender/silhouettes.py` poses the bundled head in
+//!    Blender from (pitch, yaw, roll) by the documented convention and
+//!    renders Workbench masks through the file's camera; they must match
+//!    `headmotion still --background transparent` (IoU >= 0.99, centroid
+//!    within 0.5 px at 512x512) for ±30° on each axis and mixed poses.
+//! 2. Animation: `tests/blender/animation.py` imports a `headmotion export`
+//!    and checks the head's world rotation (< 0.01°) and morph weights
+//!    (< 1e-4) against the track `headmotion synth` wrote.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn blender() -> bool {
+    let ok = Command::new("blender")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok {
+        eprintln!("skipped: blender is not installed (apt-get install blender python3-numpy)");
+    }
+    ok
+}
+
+fn script(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/blender")
+        .join(name)
+}
+
+fn run_blender(script_name: &str, args: &[&str]) -> String {
+    let out = Command::new("blender")
+        .args(["-b", "--factory-startup", "--python"])
+        .arg(script(script_name))
+        .arg("--")
+        .args(args)
+        .output()
+        .unwrap();
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "blender {script_name} failed:\n{text}"
+    );
+    assert!(
+        !text.contains("Traceback"),
+        "blender {script_name}:\n{text}"
+    );
+    text
+}
+
+fn headmotion(args: &[&str]) {
+    let out = Command::new(common::bin())
+        .args(args)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Alpha >= 128 as a mask.
+fn mask(path: &Path) -> (u32, Vec<bool>) {
+    let img = image::open(path).unwrap().to_rgba8();
+    (img.width(), img.pixels().map(|p| p[3] >= 128).collect())
+}
+
+fn centroid(width: u32, m: &[bool]) -> (f64, f64) {
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+    for (i, on) in m.iter().enumerate() {
+        if *on {
+            sx += (i as u32 % width) as f64;
+            sy += (i as u32 / width) as f64;
+            n += 1.0;
+        }
+    }
+    (sx / n, sy / n)
+}
+
+#[test]
+fn silhouettes_match_blender_for_every_axis() {
+    if !blender() || !common::gpu_available() {
+        return;
+    }
+    let dir = common::scratch("blender-silhouettes");
+    let head = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/head.glb");
+    let poses: [(f32, f32, f32, &str); 10] = [
+        (0.0, 0.0, 0.0, "neutral"),
+        (30.0, 0.0, 0.0, "+pitch"),
+        (-30.0, 0.0, 0.0, "-pitch"),
+        (0.0, 30.0, 0.0, "+yaw"),
+        (0.0, -30.0, 0.0, "-yaw"),
+        (0.0, 0.0, 30.0, "+roll"),
+        (0.0, 0.0, -30.0, "-roll"),
+        (10.0, -20.0, 5.0, "mixed 1"),
+        (-15.0, 25.0, -10.0, "mixed 2"),
+        (20.0, 15.0, 20.0, "mixed 3"),
+    ];
+    let specs: Vec<String> = poses
+        .iter()
+        .map(|(p, y, r, _)| format!("{p},{y},{r}"))
+        .collect();
+    let mut args = vec![head.to_str().unwrap(), dir.to_str().unwrap(), "512"];
+    args.extend(specs.iter().map(|s| s.as_str()));
+    run_blender("silhouettes.py", &args);
+    let mut failures = Vec::new();
+    for ((p, y, r, label), spec) in poses.iter().zip(&specs) {
+        let ours = dir.join(format!("ours_{}.png", spec.replace(',', "_")));
+        headmotion(&[
+            "still",
+            "-o",
+            ours.to_str().unwrap(),
+            "--background",
+            "transparent",
+            "--size",
+            "512x512",
+            &format!("--pitch={p}"),
+            &format!("--yaw={y}"),
+            &format!("--roll={r}"),
+        ]);
+        let (w, a) = mask(&dir.join(format!("blender_{}.png", spec.replace(',', "_"))));
+        let (_, b) = mask(&ours);
+        let inter = a.iter().zip(&b).filter(|(x, y)| **x && **y).count() as f64;
+        let union = a.iter().zip(&b).filter(|(x, y)| **x || **y).count() as f64;
+        let iou = inter / union;
+        let (ca, cb) = (centroid(w, &a), centroid(w, &b));
+        let shift = ((ca.0 - cb.0).powi(2) + (ca.1 - cb.1).powi(2)).sqrt();
+        eprintln!("{label} ({spec}): IoU {iou:.5}, centroid shift {shift:.3} px");
+        if iou < 0.99 || shift > 0.5 {
+            failures.push(format!(
+                "{label} (pitch {p}, yaw {y}, roll {r}): IoU {iou:.4}, centroid {cb:?} vs Blender {ca:?} ({shift:.2} px)"
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "poses that differ from Blender:\n{}",
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn exported_animation_plays_back_in_blender_as_the_track() {
+    if !blender() {
+        return;
+    }
+    let dir = common::scratch("blender-animation");
+    let wav = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sample.wav");
+    let w = wav.to_str().unwrap();
+    let glb = dir.join("export.glb");
+    let csv = dir.join("track.csv");
+    // Blender's scene rate is 24 fps: export at it so keys fall on frames.
+    headmotion(&[
+        "export",
+        w,
+        "-o",
+        glb.to_str().unwrap(),
+        "--fps",
+        "24",
+        "--seed",
+        "5",
+    ]);
+    headmotion(&[
+        "synth",
+        w,
+        "-o",
+        csv.to_str().unwrap(),
+        "--fps",
+        "24",
+        "--seed",
+        "5",
+    ]);
+    let text = run_blender(
+        "animation.py",
+        &[glb.to_str().unwrap(), csv.to_str().unwrap()],
+    );
+    assert!(text.contains(": OK"), "{text}");
+}
