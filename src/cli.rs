@@ -388,6 +388,9 @@ pub enum Failure {
     Runtime(String),
     /// Exit 1: compare limits exceeded (already reported).
     CompareFailed,
+    /// Exit 130: stopped by SIGINT or SIGTERM after finishing what was in
+    /// flight.
+    Interrupted(String),
 }
 
 impl Failure {
@@ -396,6 +399,7 @@ impl Failure {
             Failure::BadInput(_) => 2,
             Failure::Runtime(_) => 3,
             Failure::CompareFailed => 1,
+            Failure::Interrupted(_) => 130,
         }
     }
 }
@@ -657,6 +661,7 @@ pub fn build_track(audio: Option<&Path>, p: &PerformArgs) -> Result<Track, Failu
         .iter()
         .map(|k| crate::pipeline::Key::parse(k).map_err(bad))
         .collect::<Result<_, _>>()?;
+    let audio_path = audio;
     let audio = audio.map(read_audio).transpose()?;
     let model = load_model(p.model.as_deref())?;
     let d = synth_defaults(model.synthesis, &p.synth)?;
@@ -712,9 +717,18 @@ pub fn build_track(audio: Option<&Path>, p: &PerformArgs) -> Result<Track, Failu
                 None => track,
             })
         }
-        (None, Some(a)) => Ok(crate::pipeline::perform(&model, &a, &params)
-            .map_err(bad)?
-            .track),
+        (None, Some(a)) => {
+            let performance = crate::pipeline::perform(&model, &a, &params).map_err(bad)?;
+            for w in &performance.warnings {
+                eprintln!(
+                    "headmotion: warning: {}: {w}",
+                    audio_path
+                        .map(|p| p.display().to_string())
+                        .unwrap_or_default()
+                );
+            }
+            Ok(performance.track)
+        }
         (None, None) => Err(bad(
             "nothing to animate: give an AUDIO file, or --track FILE",
         )),
@@ -832,6 +846,7 @@ fn render_inner(a: RenderArgs) -> Result<(), Failure> {
                 dir.display()
             ))
         })?;
+        remove_stale_partials(dir);
     }
     let todo: Vec<u64> = (first..=last)
         .filter(|k| {
@@ -876,7 +891,11 @@ fn render_inner(a: RenderArgs) -> Result<(), Failure> {
     };
     let start = Instant::now();
     let fps = a.fps;
-    let frames = todo.iter().map(|&k| (k, track.sample(k as f64 / fps)));
+    let frames = todo
+        .iter()
+        .take_while(|_| !crate::interrupt::requested())
+        .map(|&k| (k, track.sample(k as f64 / fps)));
+    let mut written = 0u64;
     renderer.render_sequence(frames, |k, frame| -> Result<(), Failure> {
         if let Some(v) = video.as_mut() {
             v.push(&frame).map_err(Failure::Runtime)?;
@@ -884,11 +903,27 @@ fn render_inner(a: RenderArgs) -> Result<(), Failure> {
         if let Some(s) = &sink {
             s.push(k, frame)?;
         }
+        written += 1;
         progress.inc();
         Ok(())
     })?;
     if let Some(s) = sink {
         s.finish()?;
+    }
+    if crate::interrupt::requested() {
+        if let Some(v) = video {
+            v.abandon();
+        }
+        let message = format!(
+            "interrupted: {written} of {total} frames written whole; run the same command with --resume to finish"
+        );
+        if progress.is_json() {
+            eprintln!(
+                "{}",
+                serde_json::json!({"event": "interrupted", "written": written, "total": total})
+            );
+        }
+        return Err(Failure::Interrupted(message));
     }
     if let Some(v) = video {
         v.finish().map_err(Failure::Runtime)?;
@@ -909,8 +944,19 @@ fn render_inner(a: RenderArgs) -> Result<(), Failure> {
             total as f64 / secs.max(1e-9)
         ),
     );
-    let _ = progress.is_json();
     Ok(())
+}
+
+/// Removes `frame_*.png.partial` left by a render that was killed outright.
+fn remove_stale_partials(dir: &Path) {
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with("frame_") && name.ends_with(".png.partial") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
 }
 
 fn compare(a: CompareArgs) -> Result<(), Failure> {

@@ -23,6 +23,7 @@ pub mod eval;
 pub mod export;
 pub mod face;
 pub mod headgen;
+pub mod interrupt;
 pub mod model;
 pub mod motion;
 pub mod pipeline;

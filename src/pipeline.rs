@@ -70,7 +70,13 @@ pub struct PerformanceParams {
 pub struct Performance {
     pub prosody: Prosody,
     pub track: Track,
+    /// Things the user should know (one line each), e.g. no speech found.
+    pub warnings: Vec<String>,
 }
+
+/// Below this share of voiced frames the input is taken as having no
+/// speech: the head stays still.
+pub const MIN_VOICED_FRACTION: f64 = 0.01;
 
 /// Scales a rotation about the identity: exp(s · log q).
 pub fn scale_rotation(q: Quat, s: f32) -> Quat {
@@ -150,7 +156,16 @@ pub fn perform(
     params: &PerformanceParams,
 ) -> Result<Performance, String> {
     let prosody = analyse(audio, &params.split.pitch);
-    let poses = head_motion(model, &prosody, params)?;
+    let mut warnings = Vec::new();
+    let poses = if prosody.voiced_fraction() < MIN_VOICED_FRACTION && params.keys.is_empty() {
+        warnings.push(format!(
+            "no voiced speech found ({:.1} % of frames voiced): the head stays still and the mouth closed",
+            100.0 * prosody.voiced_fraction()
+        ));
+        vec![Pose::NEUTRAL; prosody.len()]
+    } else {
+        head_motion(model, &prosody, params)?
+    };
     let face = animate(audio, &prosody, &params.face);
     let rate = prosody.frame_rate;
     let track = Track {
@@ -160,7 +175,11 @@ pub fn perform(
         gaze: face.gaze,
         unknown_columns: Vec::new(),
     };
-    Ok(Performance { prosody, track })
+    Ok(Performance {
+        prosody,
+        track,
+        warnings,
+    })
 }
 
 /// Adds face animation from `audio` to a given head track that lacks it.

@@ -7,7 +7,7 @@
 
 use crate::render::Frame;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
 
 /// Where the frames go.
@@ -15,7 +15,10 @@ pub enum VideoSink {
     Ffmpeg {
         child: Child,
         stdin: Option<ChildStdin>,
-        out: String,
+        /// The final name, and the temporary one ffmpeg writes (renamed on
+        /// success, so a file under the final name is always complete).
+        out: PathBuf,
+        partial: PathBuf,
     },
     Y4m {
         out: Box<dyn Write>,
@@ -61,6 +64,12 @@ impl VideoSink {
                     .into(),
             );
         }
+        // `clip.mp4` is written as `clip.partial.mp4` (ffmpeg picks the
+        // container from the extension) and renamed when complete.
+        let partial = out.with_extension(match out.extension() {
+            Some(e) => format!("partial.{}", e.to_string_lossy()),
+            None => "partial".into(),
+        });
         let mut cmd = Command::new("ffmpeg");
         cmd.args(["-hide_banner", "-loglevel", "error", "-y"])
             .args(["-f", "rawvideo", "-pix_fmt", "rgba"])
@@ -92,7 +101,7 @@ impl VideoSink {
             "-movflags",
             "+faststart",
         ])
-        .arg(out)
+        .arg(&partial)
         .stdin(Stdio::piped())
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
@@ -103,7 +112,8 @@ impl VideoSink {
         Ok(VideoSink::Ffmpeg {
             child,
             stdin,
-            out: out.display().to_string(),
+            out: out.to_path_buf(),
+            partial,
         })
     }
 
@@ -123,9 +133,9 @@ impl VideoSink {
         match self {
             VideoSink::Ffmpeg { stdin, out, .. } => stdin
                 .as_mut()
-                .ok_or_else(|| format!("{out}: ffmpeg's input is closed"))?
+                .ok_or_else(|| format!("{}: ffmpeg's input is closed", out.display()))?
                 .write_all(&frame.rgba)
-                .map_err(|e| format!("{out}: ffmpeg stopped reading frames ({e})")),
+                .map_err(|e| format!("{}: ffmpeg stopped reading frames ({e})", out.display())),
             VideoSink::Y4m {
                 out,
                 header_written,
@@ -133,41 +143,67 @@ impl VideoSink {
                 height,
                 fps,
             } => {
+                let io = |e: std::io::Error| format!("standard output: {e}");
                 if !*header_written {
                     writeln!(
                         out,
                         "YUV4MPEG2 W{width} H{height} F{}:{} Ip A1:1 C444 XCOLORRANGE=LIMITED",
                         fps.0, fps.1
                     )
-                    .map_err(|e| format!("standard output: {e}"))?;
+                    .map_err(io)?;
                     *header_written = true;
                 }
-                out.write_all(b"FRAME\n")
-                    .map_err(|e| format!("standard output: {e}"))?;
-                out.write_all(&y4m_planes(frame))
-                    .map_err(|e| format!("standard output: {e}"))
+                out.write_all(b"FRAME\n").map_err(io)?;
+                out.write_all(&y4m_planes(frame)).map_err(io)
             }
         }
     }
 
-    /// Closes the stream and waits for the encoder.
+    /// Closes the stream, waits for the encoder and gives the file its
+    /// final name.
     pub fn finish(self) -> Result<(), String> {
         match self {
-            VideoSink::Ffmpeg { child, stdin, out } => {
+            VideoSink::Ffmpeg {
+                child,
+                stdin,
+                out,
+                partial,
+            } => {
                 drop(stdin);
+                let name = out.display();
                 let output = child
                     .wait_with_output()
-                    .map_err(|e| format!("{out}: ffmpeg: {e}"))?;
+                    .map_err(|e| format!("{name}: ffmpeg: {e}"))?;
                 if !output.status.success() {
+                    let _ = std::fs::remove_file(&partial);
                     let msg = String::from_utf8_lossy(&output.stderr);
                     let first = msg.lines().next().unwrap_or("no message");
-                    return Err(format!("{out}: ffmpeg failed ({}): {first}", output.status));
+                    return Err(format!(
+                        "{name}: ffmpeg failed ({}): {first}",
+                        output.status
+                    ));
                 }
-                Ok(())
+                std::fs::rename(&partial, &out).map_err(|e| format!("{name}: {e}"))
             }
             VideoSink::Y4m { mut out, .. } => {
                 out.flush().map_err(|e| format!("standard output: {e}"))
             }
+        }
+    }
+
+    /// Stops the encoder and removes its unfinished file.
+    pub fn abandon(self) {
+        if let VideoSink::Ffmpeg {
+            mut child,
+            stdin,
+            partial,
+            ..
+        } = self
+        {
+            drop(stdin);
+            let _ = child.kill();
+            let _ = child.wait();
+            let _ = std::fs::remove_file(partial);
         }
     }
 }

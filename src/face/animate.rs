@@ -175,6 +175,33 @@ fn mouth(audio: &Audio, prosody: &Prosody, gain: f32) -> Vec<[(&'static str, f32
         round.push(loud * ((ls - 0.7) * 3.5).clamp(0.0, 1.0) * voicing);
         upper.push(loud * (hs * 1.5).min(1.0) * 0.4);
     }
+    // The mouth moves only near voiced speech: within 0.25 s of a voiced
+    // frame (noise, breath and silence alone keep it shut).
+    let reach = (0.25 * fr) as usize;
+    let mut near_voice = vec![0f32; frames];
+    let mut last_voiced: Option<usize> = None;
+    for j in 0..frames {
+        if prosody.f0_hz[j] > 0.0 {
+            last_voiced = Some(j);
+        }
+        if last_voiced.is_some_and(|v| j - v <= reach) {
+            near_voice[j] = 1.0;
+        }
+    }
+    let mut next_voiced: Option<usize> = None;
+    for j in (0..frames).rev() {
+        if prosody.f0_hz[j] > 0.0 {
+            next_voiced = Some(j);
+        }
+        if next_voiced.is_some_and(|v| v - j <= reach) {
+            near_voice[j] = 1.0;
+        }
+    }
+    for v in [&mut jaw, &mut part, &mut wide, &mut round, &mut upper] {
+        for (x, g) in v.iter_mut().zip(&near_voice) {
+            *x *= g;
+        }
+    }
     let tau = 0.03;
     let (jaw, part, wide, round, upper) = (
         smooth(&jaw, tau, fr),
