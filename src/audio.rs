@@ -31,57 +31,145 @@ impl Audio {
     }
 }
 
+/// A WAV file read in blocks, mixed to mono (mean of the channels, full
+/// scale = ±1). Nothing is allocated from what the header claims, so a
+/// header announcing hours of audio over a short file costs nothing.
+pub struct WavStream<R: Read> {
+    reader: hound::WavReader<R>,
+    name: String,
+    channels: usize,
+    /// `None`: 32-bit float; `Some(scale)`: integers scaled to ±1.
+    int_scale: Option<f32>,
+    rate: u32,
+    /// Samples (all channels) the header announces; frames read so far.
+    announced: u64,
+    read: u64,
+}
+
+impl WavStream<std::io::BufReader<std::fs::File>> {
+    /// Opens a WAV file.
+    pub fn open(path: &std::path::Path) -> Result<Self, AudioError> {
+        let file = std::fs::File::open(path).map_err(|e| AudioError::Invalid {
+            name: path.display().to_string(),
+            message: format!("cannot open: {e}"),
+        })?;
+        WavStream::new(std::io::BufReader::new(file), &path.display().to_string())
+    }
+}
+
+impl<R: Read> WavStream<R> {
+    /// Reads and checks the header; `name` (usually the path) appears in
+    /// errors.
+    pub fn new(reader: R, name: &str) -> Result<Self, AudioError> {
+        let invalid = |message: String| AudioError::Invalid {
+            name: name.to_string(),
+            message,
+        };
+        let wav = hound::WavReader::new(reader)
+            .map_err(|e| invalid(format!("not a readable WAV file: {e}")))?;
+        let spec = wav.spec();
+        if spec.channels == 0 {
+            return Err(invalid("WAV header declares 0 channels".into()));
+        }
+        if !(MIN_RATE..=MAX_RATE).contains(&spec.sample_rate) {
+            return Err(invalid(format!(
+                "sample rate {} Hz is outside {MIN_RATE}..{MAX_RATE} Hz",
+                spec.sample_rate
+            )));
+        }
+        let int_scale = match (spec.sample_format, spec.bits_per_sample) {
+            (hound::SampleFormat::Float, 32) => None,
+            (hound::SampleFormat::Int, bits @ (8 | 16 | 24 | 32)) => {
+                Some(1.0 / (1u64 << (bits - 1)) as f32)
+            }
+            (format, bits) => {
+                return Err(invalid(format!(
+                    "unsupported sample format: {bits}-bit {} (expected 8/16/24/32-bit integer or 32-bit float)",
+                    if format == hound::SampleFormat::Float { "float" } else { "integer" }
+                )))
+            }
+        };
+        let announced = wav.len() as u64;
+        Ok(WavStream {
+            reader: wav,
+            name: name.to_string(),
+            channels: spec.channels as usize,
+            int_scale,
+            rate: spec.sample_rate,
+            announced,
+            read: 0,
+        })
+    }
+
+    pub fn rate(&self) -> u32 {
+        self.rate
+    }
+
+    /// Up to `max_frames` mono samples; empty at the end.
+    pub fn next_block(&mut self, max_frames: usize) -> Result<Vec<f32>, AudioError> {
+        let want = max_frames * self.channels;
+        let mut interleaved = Vec::with_capacity(want.min(1 << 20));
+        let name = &self.name;
+        let (announced, read) = (self.announced / self.channels as u64, self.read);
+        let truncated = |e: hound::Error| {
+            AudioError::Invalid {
+            name: name.clone(),
+            message: match e {
+                hound::Error::IoError(_) => format!(
+                    "the file ends early: the header announces {} samples per channel, the data holds about {} (truncated, or a wrong chunk size)",
+                    announced, read
+                ),
+                e => format!("cannot read samples: {e}"),
+            },
+        }
+        };
+        match self.int_scale {
+            None => {
+                for v in self.reader.samples::<f32>().take(want) {
+                    interleaved.push(v.map_err(truncated)?);
+                }
+            }
+            Some(scale) => {
+                for v in self.reader.samples::<i32>().take(want) {
+                    interleaved.push(v.map_err(truncated)? as f32 * scale);
+                }
+            }
+        }
+        self.read += (interleaved.len() / self.channels) as u64;
+        if interleaved.iter().any(|s| !s.is_finite()) {
+            return Err(AudioError::Invalid {
+                name: self.name.clone(),
+                message: "samples contain NaN or infinity".into(),
+            });
+        }
+        let channels = self.channels;
+        Ok(interleaved
+            .chunks_exact(channels)
+            .map(|frame| frame.iter().sum::<f32>() / channels as f32)
+            .collect())
+    }
+}
+
 /// Decodes a WAV stream and mixes it to mono (mean of the channels, full
 /// scale = ±1). `name` (usually the path) appears in errors.
 pub fn read_wav(reader: impl Read + Seek, name: &str) -> Result<Audio, AudioError> {
-    let invalid = |message: String| AudioError::Invalid {
-        name: name.to_string(),
-        message,
-    };
-    let wav = hound::WavReader::new(reader)
-        .map_err(|e| invalid(format!("not a readable WAV file: {e}")))?;
-    let spec = wav.spec();
-    if spec.channels == 0 {
-        return Err(invalid("WAV header declares 0 channels".into()));
-    }
-    if !(MIN_RATE..=MAX_RATE).contains(&spec.sample_rate) {
-        return Err(invalid(format!(
-            "sample rate {} Hz is outside {MIN_RATE}..{MAX_RATE} Hz",
-            spec.sample_rate
-        )));
-    }
-    let channels = spec.channels as usize;
-    let interleaved: Vec<f32> = match (spec.sample_format, spec.bits_per_sample) {
-        (hound::SampleFormat::Float, 32) => wav
-            .into_samples::<f32>()
-            .collect::<Result<_, _>>()
-            .map_err(|e| invalid(format!("cannot read samples: {e}")))?,
-        (hound::SampleFormat::Int, bits @ (8 | 16 | 24 | 32)) => {
-            let scale = 1.0 / (1u64 << (bits - 1)) as f32;
-            wav.into_samples::<i32>()
-                .map(|s| s.map(|v| v as f32 * scale))
-                .collect::<Result<_, _>>()
-                .map_err(|e| invalid(format!("cannot read samples: {e}")))?
+    let mut stream = WavStream::new(reader, name)?;
+    let mut samples = Vec::new();
+    loop {
+        let block = stream.next_block(1 << 16)?;
+        if block.is_empty() {
+            break;
         }
-        (format, bits) => {
-            return Err(invalid(format!(
-                "unsupported sample format: {bits}-bit {} (expected 8/16/24/32-bit integer or 32-bit float)",
-                if format == hound::SampleFormat::Float { "float" } else { "integer" }
-            )))
-        }
-    };
-    if interleaved.iter().any(|s| !s.is_finite()) {
-        return Err(invalid("samples contain NaN or infinity".into()));
+        samples.extend_from_slice(&block);
     }
-    let samples: Vec<f32> = interleaved
-        .chunks_exact(channels)
-        .map(|frame| frame.iter().sum::<f32>() / channels as f32)
-        .collect();
     if samples.is_empty() {
-        return Err(invalid("no samples: nothing to animate".into()));
+        return Err(AudioError::Invalid {
+            name: name.to_string(),
+            message: "no samples: nothing to animate".into(),
+        });
     }
     Ok(Audio {
-        rate: spec.sample_rate,
+        rate: stream.rate,
         samples,
     })
 }
@@ -98,78 +186,165 @@ pub fn read_wav_file(path: &std::path::Path) -> Result<Audio, AudioError> {
 /// Zero crossings of the windowed sinc on each side.
 const HALF_TAPS: f64 = 16.0;
 
-/// Band-limited resampling to `rate`.
+/// Band-limited resampling to `rate` (the whole signal at once; the same
+/// computation as [`Resampler`] fed in one block).
+pub fn resample(audio: &Audio, rate: u32) -> Audio {
+    if audio.rate == rate {
+        return audio.clone();
+    }
+    let mut r = Resampler::new(audio.rate, rate);
+    let mut samples = Vec::with_capacity((audio.samples.len() as f64 * r.ratio()) as usize + 1);
+    r.push(&audio.samples, &mut samples);
+    r.finish(&mut samples);
+    Audio { rate, samples }
+}
+
+/// Streaming band-limited resampler: input in blocks of any size, output as
+/// soon as each output sample's whole kernel support has arrived, identical
+/// to resampling the whole signal at once.
 ///
 /// When the two rates share a large common factor (every common pair: 48k to
 /// 16k, 44.1k to 16k, 20k to 16k) the output falls on few distinct phases of
 /// the input grid, so the kernel is tabulated once per phase and each output
 /// sample is one dot product; otherwise it is evaluated per tap.
-pub fn resample(audio: &Audio, rate: u32) -> Audio {
-    if audio.rate == rate {
-        return audio.clone();
+pub struct Resampler {
+    l: u64,
+    m: u64,
+    reach: i64,
+    taps: usize,
+    cutoff: f64,
+    half_width: f64,
+    table: Option<Vec<f32>>,
+    /// Input kept for outputs still to come; `buf[0]` is input `buf_start`.
+    buf: Vec<f32>,
+    buf_start: i64,
+    total_in: i64,
+    next_out: u64,
+    identity: bool,
+}
+
+impl Resampler {
+    pub fn new(in_rate: u32, out_rate: u32) -> Resampler {
+        let ratio = out_rate as f64 / in_rate as f64;
+        // Cut-off relative to the input rate's Nyquist frequency.
+        let cutoff = ratio.min(1.0) * 0.95;
+        let half_width = HALF_TAPS / cutoff; // in input samples
+        let g = gcd(in_rate as u64, out_rate as u64);
+        let (l, m) = (out_rate as u64 / g, in_rate as u64 / g);
+        let reach = half_width.ceil() as i64;
+        let taps = (2 * reach + 1) as usize;
+        let mut r = Resampler {
+            l,
+            m,
+            reach,
+            taps,
+            cutoff,
+            half_width,
+            table: None,
+            buf: Vec::new(),
+            buf_start: 0,
+            total_in: 0,
+            next_out: 0,
+            identity: in_rate == out_rate,
+        };
+        if l <= 4096 && !r.identity {
+            let mut t = Vec::with_capacity(l as usize * taps);
+            for phase in 0..l {
+                let frac = phase as f64 / l as f64;
+                t.extend((-reach..=reach).map(|o| r.kernel(o as f64 - frac) as f32));
+            }
+            r.table = Some(t);
+        }
+        r
     }
-    let ratio = rate as f64 / audio.rate as f64;
-    // Cut-off relative to the input rate's Nyquist frequency.
-    let cutoff = ratio.min(1.0) * 0.95;
-    let half_width = HALF_TAPS / cutoff; // in input samples
-    let out_len = (audio.samples.len() as f64 * ratio).round().max(1.0) as usize;
-    let input = &audio.samples;
-    let kernel = |t: f64| -> f64 {
-        if t.abs() > half_width {
+
+    /// Output samples per input sample.
+    pub fn ratio(&self) -> f64 {
+        self.l as f64 / self.m as f64
+    }
+
+    fn kernel(&self, t: f64) -> f64 {
+        if t.abs() > self.half_width {
             return 0.0;
         }
-        let arg = std::f64::consts::PI * t * cutoff;
+        let arg = std::f64::consts::PI * t * self.cutoff;
         let sinc = if arg.abs() < 1e-12 {
             1.0
         } else {
             arg.sin() / arg
         };
-        let window = 0.5 + 0.5 * (std::f64::consts::PI * t / half_width).cos();
-        sinc * window * cutoff
-    };
-    // Output j sits at input position j·M/L (M/L = in/out rate, reduced).
-    let g = gcd(audio.rate as u64, rate as u64);
-    let (l, m) = (rate as u64 / g, audio.rate as u64 / g);
-    let reach = half_width.ceil() as i64;
-    let taps = (2 * reach + 1) as usize;
-    let table: Option<Vec<f32>> = (l <= 4096).then(|| {
-        let mut t = Vec::with_capacity(l as usize * taps);
-        for phase in 0..l {
-            let frac = phase as f64 / l as f64;
-            t.extend((-reach..=reach).map(|o| kernel(o as f64 - frac) as f32));
+        let window = 0.5 + 0.5 * (std::f64::consts::PI * t / self.half_width).cos();
+        sinc * window * self.cutoff
+    }
+
+    /// Output j, from input indices first..=last (global, within the
+    /// buffer).
+    fn output(&self, j: u64, last_available: i64) -> f32 {
+        // Output j sits at input position j·M/L (M/L = in/out rate, reduced).
+        let num = j * self.m;
+        let base = (num / self.l) as i64;
+        let phase = (num % self.l) as usize;
+        let first = (base - self.reach).max(0);
+        let last = (base + self.reach).min(last_available);
+        if first > last {
+            return 0.0;
         }
-        t
-    });
-    let samples = (0..out_len)
-        .map(|j| {
-            let num = j as u64 * m;
-            let base = (num / l) as i64;
-            let phase = (num % l) as usize;
-            let first = (base - reach).max(0);
-            let last = (base + reach).min(input.len() as i64 - 1);
-            if first > last {
-                return 0.0;
+        let slice = &self.buf[(first - self.buf_start) as usize..=(last - self.buf_start) as usize];
+        match &self.table {
+            Some(t) => {
+                let k = &t[phase * self.taps..(phase + 1) * self.taps];
+                let k = &k[(first - (base - self.reach)) as usize..];
+                slice.iter().zip(k).map(|(x, w)| x * w).sum::<f32>()
             }
-            match &table {
-                Some(t) => {
-                    let k = &t[phase * taps..(phase + 1) * taps];
-                    let k = &k[(first - (base - reach)) as usize..];
-                    input[first as usize..=last as usize]
-                        .iter()
-                        .zip(k)
-                        .map(|(x, w)| x * w)
-                        .sum::<f32>()
-                }
-                None => {
-                    let centre = num as f64 / l as f64;
-                    (first..=last)
-                        .map(|i| input[i as usize] as f64 * kernel(i as f64 - centre))
-                        .sum::<f64>() as f32
-                }
+            None => {
+                let centre = num as f64 / self.l as f64;
+                slice
+                    .iter()
+                    .enumerate()
+                    .map(|(i, x)| *x as f64 * self.kernel((first + i as i64) as f64 - centre))
+                    .sum::<f64>() as f32
             }
-        })
-        .collect();
-    Audio { rate, samples }
+        }
+    }
+
+    /// Adds input; appends every output whose support is complete.
+    pub fn push(&mut self, input: &[f32], out: &mut Vec<f32>) {
+        if self.identity {
+            out.extend_from_slice(input);
+            self.total_in += input.len() as i64;
+            return;
+        }
+        self.buf.extend_from_slice(input);
+        self.total_in += input.len() as i64;
+        loop {
+            let base = (self.next_out * self.m / self.l) as i64;
+            if base + self.reach > self.total_in - 1 {
+                break;
+            }
+            out.push(self.output(self.next_out, self.total_in - 1));
+            self.next_out += 1;
+        }
+        // Drop input no later output needs.
+        let keep_from = ((self.next_out * self.m / self.l) as i64 - self.reach).max(0);
+        let drop = (keep_from - self.buf_start).max(0) as usize;
+        if drop > 0 && drop >= self.buf.len() / 2 {
+            self.buf.drain(..drop.min(self.buf.len()));
+            self.buf_start += drop as i64;
+        }
+    }
+
+    /// Ends the input; appends the remaining outputs (the signal is zero
+    /// past its end), round(length · ratio) outputs in all.
+    pub fn finish(&mut self, out: &mut Vec<f32>) {
+        if self.identity {
+            return;
+        }
+        let out_len = (self.total_in as f64 * self.ratio()).round().max(1.0) as u64;
+        while self.next_out < out_len {
+            out.push(self.output(self.next_out, self.total_in - 1));
+            self.next_out += 1;
+        }
+    }
 }
 
 fn gcd(mut a: u64, mut b: u64) -> u64 {
@@ -285,6 +460,32 @@ mod tests {
             c += *x as f64 * ph.cos();
         }
         2.0 * (s * s + c * c).sqrt() / (n - 2 * skip) as f64
+    }
+
+    #[test]
+    fn streaming_resampler_equals_the_whole_signal_at_once() {
+        let input = Audio {
+            rate: 44_100,
+            samples: (0..20_000)
+                .map(|i| ((i as f32) * 0.013).sin() * 0.4)
+                .collect(),
+        };
+        for rate in [16_000, 8_000, 48_000] {
+            let whole = resample(&input, rate);
+            let mut r = Resampler::new(44_100, rate);
+            let mut out = Vec::new();
+            let mut at = 0;
+            for (k, size) in [1usize, 7, 300, 4096, 3, 10_000].iter().cycle().enumerate() {
+                if at >= input.samples.len() || k > 1000 {
+                    break;
+                }
+                let end = (at + size).min(input.samples.len());
+                r.push(&input.samples[at..end], &mut out);
+                at = end;
+            }
+            r.finish(&mut out);
+            assert_eq!(out, whole.samples, "{rate} Hz");
+        }
     }
 
     #[test]

@@ -662,7 +662,6 @@ pub fn build_track(audio: Option<&Path>, p: &PerformArgs) -> Result<Track, Failu
         .map(|k| crate::pipeline::Key::parse(k).map_err(bad))
         .collect::<Result<_, _>>()?;
     let audio_path = audio;
-    let audio = audio.map(read_audio).transpose()?;
     let model = load_model(p.model.as_deref())?;
     let d = synth_defaults(model.synthesis, &p.synth)?;
     let mut split = crate::corpus::CorpusOptions {
@@ -691,8 +690,16 @@ pub fn build_track(audio: Option<&Path>, p: &PerformArgs) -> Result<Track, Failu
         keys,
         split,
     };
-    match (&p.track, audio) {
-        (Some(path), audio) => {
+    // The audio is streamed through the analysis, never held whole.
+    let prosody = audio
+        .map(|path| {
+            crate::prosody::analyse_wav_file(path, &params.split.pitch)
+                .map(|(prosody, _)| prosody)
+                .map_err(|e| bad(e.to_string()))
+        })
+        .transpose()?;
+    match (&p.track, prosody) {
+        (Some(path), prosody) => {
             if !params.keys.is_empty() {
                 return Err(bad(
                     "--key shapes synthesized motion; it cannot be used with --track",
@@ -712,13 +719,13 @@ pub fn build_track(audio: Option<&Path>, p: &PerformArgs) -> Result<Track, Failu
                     p.motion_scale,
                 ));
             }
-            Ok(match audio {
-                Some(a) => crate::pipeline::with_face(track, &a, &params),
+            Ok(match prosody {
+                Some(pr) => crate::pipeline::with_face(track, &pr, &params),
                 None => track,
             })
         }
-        (None, Some(a)) => {
-            let performance = crate::pipeline::perform(&model, &a, &params).map_err(bad)?;
+        (None, Some(pr)) => {
+            let performance = crate::pipeline::perform_prosody(&model, pr, &params).map_err(bad)?;
             for w in &performance.warnings {
                 eprintln!(
                     "headmotion: warning: {}: {w}",
@@ -1300,29 +1307,49 @@ fn synth(a: SynthArgs) -> Result<(), Failure> {
     check_fps(a.fps)?;
     let full = build_track(Some(&a.audio), &a.perform)?;
     let count = full.frame_count(a.fps);
-    let mut track = Track::default();
-    for k in 0..count {
-        let t = k as f64 / a.fps;
-        let f = full.sample(t);
-        track.times.push(t);
-        track.poses.push(f.pose);
-        if !a.head_only && !full.weights.is_empty() {
-            track.weights.push(f.weights);
-            track.gaze.push(f.gaze);
-        }
-    }
+    let with_face = !a.head_only && !full.weights.is_empty();
     let json = a
         .output
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    let buf = if json {
-        track.to_json().into_bytes()
-    } else {
-        let mut buf = Vec::new();
-        track
-            .write_csv(&mut buf)
-            .map_err(|e| bad(format!("{}: {e}", a.output.display())))?;
-        buf
+    if json {
+        let mut track = Track::default();
+        for k in 0..count {
+            let t = k as f64 / a.fps;
+            let f = full.sample(t);
+            track.times.push(t);
+            track.poses.push(f.pose);
+            if with_face {
+                track.weights.push(f.weights);
+                track.gaze.push(f.gaze);
+            }
+        }
+        return write_output(&a.output, track.to_json().as_bytes());
+    }
+    // CSV rows are written as they are sampled, so an hour of audio never
+    // holds its text in memory.
+    let rows = |w: &mut dyn std::io::Write| -> std::io::Result<()> {
+        let mut w = w;
+        crate::track::write_csv_header(&mut w, with_face, with_face)?;
+        for k in 0..count {
+            let t = k as f64 / a.fps;
+            let f = full.sample(t);
+            let (weights, gaze) = if with_face {
+                (Some(&f.weights), Some(f.gaze))
+            } else {
+                (None, None)
+            };
+            crate::track::write_csv_row(&mut w, t, &f.pose, weights, gaze)?;
+        }
+        Ok(())
     };
-    write_output(&a.output, &buf)
+    if a.output.as_os_str() == "-" {
+        let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+        rows(&mut out).map_err(|e| bad(format!("standard output: {e}")))?;
+        use std::io::Write;
+        out.flush()
+            .map_err(|e| bad(format!("standard output: {e}")))
+    } else {
+        Ok(crate::sink::write_atomic_with(&a.output, rows)?)
+    }
 }

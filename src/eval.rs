@@ -728,13 +728,8 @@ pub fn mouth_correlations(takes: &[Take]) -> Result<Vec<(String, f64, f64)>, Fai
     let mut out = Vec::new();
     for t in takes {
         let Some(jaw) = &t.jaw else { continue };
-        let audio = crate::audio::read_wav_file(&t.audio_path)
-            .map_err(|e| Failure::BadInput(e.to_string()))?;
-        let face = crate::face::animate::animate(
-            &audio,
-            &t.prosody,
-            &crate::face::animate::FaceParams::default(),
-        );
+        let face =
+            crate::face::animate::animate(&t.prosody, &crate::face::animate::FaceParams::default());
         let predicted: Vec<f64> = face.jaw_open().iter().map(|v| *v as f64).collect();
         let real: Vec<f64> = jaw.iter().map(|v| *v as f64).collect();
         let w = (0.1 * t.prosody.frame_rate) as usize;

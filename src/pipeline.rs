@@ -155,7 +155,15 @@ pub fn perform(
     audio: &Audio,
     params: &PerformanceParams,
 ) -> Result<Performance, String> {
-    let prosody = analyse(audio, &params.split.pitch);
+    perform_prosody(model, analyse(audio, &params.split.pitch), params)
+}
+
+/// The full performance from the audio's prosody.
+pub fn perform_prosody(
+    model: &Model,
+    prosody: Prosody,
+    params: &PerformanceParams,
+) -> Result<Performance, String> {
     let mut warnings = Vec::new();
     let poses = if prosody.voiced_fraction() < MIN_VOICED_FRACTION && params.keys.is_empty() {
         warnings.push(format!(
@@ -166,7 +174,7 @@ pub fn perform(
     } else {
         head_motion(model, &prosody, params)?
     };
-    let face = animate(audio, &prosody, &params.face);
+    let face = animate(&prosody, &params.face);
     let rate = prosody.frame_rate;
     let track = Track {
         times: (0..prosody.len()).map(|j| j as f64 / rate).collect(),
@@ -182,13 +190,13 @@ pub fn perform(
     })
 }
 
-/// Adds face animation from `audio` to a given head track that lacks it.
-pub fn with_face(track: Track, audio: &Audio, params: &PerformanceParams) -> Track {
+/// Adds face animation from the audio's prosody to a given head track that
+/// lacks it.
+pub fn with_face(track: Track, prosody: &Prosody, params: &PerformanceParams) -> Track {
     if !track.weights.is_empty() {
         return track;
     }
-    let prosody = analyse(audio, &params.split.pitch);
-    let face = animate(audio, &prosody, &params.face);
+    let face = animate(prosody, &params.face);
     let rate = prosody.frame_rate;
     // The face at the track's own times (nearest feature frame).
     let at = |t: f64| ((t * rate).round() as usize).min(prosody.len().saturating_sub(1));

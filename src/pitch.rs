@@ -9,7 +9,7 @@
 //! one at 16 kHz around the few best peaks only. Every parameter is in
 //! physical terms (Hz, ms, dB) so it does not depend on one corpus's rates.
 
-use crate::audio::{resample, Audio};
+use crate::audio::Audio;
 
 /// Analysis rate of the fine pass; the coarse pass runs at half of it.
 pub const ANALYSIS_RATE: u32 = 16_000;
@@ -93,6 +93,8 @@ pub struct PitchTrack {
     pub strength: Vec<f32>,
     /// RMS energy over 25 ms, dB re full scale.
     pub energy_db: Vec<f32>,
+    /// Mean power of the three [`BANDS`] over 25 ms (linear).
+    pub bands: Vec<[f32; 3]>,
 }
 
 /// Number of feature frames for a signal of `seconds` at `frame_rate`: one
@@ -206,12 +208,6 @@ fn dot(a: &[f32], b: &[f32]) -> f32 {
     acc.iter().sum::<f32>() + tail
 }
 
-fn padded(samples: &[f32], pad: usize) -> Vec<f32> {
-    let mut v = vec![0.0f32; samples.len() + 2 * pad];
-    v[pad..pad + samples.len()].copy_from_slice(samples);
-    v
-}
-
 /// Parabolic peak offset in (−0.5, 0.5) from three neighbouring values.
 fn parabolic(left: f64, mid: f64, right: f64) -> f64 {
     let d = left - 2.0 * mid + right;
@@ -222,113 +218,384 @@ fn parabolic(left: f64, mid: f64, right: f64) -> f64 {
     }
 }
 
-/// Tracks F0 through `audio` (any rate; resampled to 16 kHz).
+/// Tracks F0 through `audio` (any rate; resampled to 16 kHz): the
+/// streaming [`Analyzer`] fed the whole signal.
 pub fn track_pitch(audio: &Audio, params: &PitchParams) -> PitchTrack {
-    let fine_audio = resample(audio, ANALYSIS_RATE);
-    let coarse_audio = resample(&fine_audio, ANALYSIS_RATE / 2);
-    let frames = frame_count(audio.duration(), params.frame_rate);
-    let energy = energy_db(
-        &fine_audio.samples,
-        ANALYSIS_RATE,
-        params.frame_rate,
-        frames,
-    );
+    let mut a = Analyzer::new(audio.rate, params);
+    a.push(&audio.samples);
+    a.finish()
+}
 
-    let fine_rate = ANALYSIS_RATE as f64;
-    let coarse_rate = fine_rate / 2.0;
-    let lag_range = |rate: f64| {
-        let lo = (rate / params.max_f0_hz).floor().max(2.0) as usize;
-        let hi = (rate / params.min_f0_hz).ceil() as usize;
-        (lo, hi.max(lo + 2))
-    };
-    let (c_lo, c_hi) = lag_range(coarse_rate);
-    let (f_lo, f_hi) = lag_range(fine_rate);
-    let c_n = (params.correlation_window_ms * 1e-3 * coarse_rate)
-        .round()
-        .max(4.0) as usize;
-    let f_n = c_n * 2;
-    let c_pad = (c_n + c_hi) / 2 + 4;
-    let f_pad =
-        (f_n + f_hi) / 2 + 8 + (params.edge_shift_ms.max(0.0) * 1e-3 * fine_rate).ceil() as usize;
-    let coarse_x = padded(&coarse_audio.samples, c_pad);
-    let fine_x = padded(&fine_audio.samples, f_pad);
-    let coarse = Correlator::new(&coarse_x, c_pad, c_n);
-    let fine = Correlator::new(&fine_x, f_pad, f_n);
+/// Band-pass filters whose 25 ms powers describe the spectral shape for the
+/// face animation: (centre Hz, Q) for the F1 region (about 250–900 Hz), the
+/// F2 region (900–2500 Hz) and frication (2.5–8 kHz).
+pub const BANDS: [(f64, f64); 3] = [(500.0, 0.8), (1500.0, 1.0), (4500.0, 0.8)];
 
-    let loudest = reference_level(&energy, params.reference_percentile);
-    let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(frames);
-    let mut strength = Vec::with_capacity(frames);
-    let mut unvoiced_cost = Vec::with_capacity(frames);
-    let mut r = vec![0.0f64; c_hi + 2];
-    for (j, &e) in energy.iter().enumerate() {
-        let t = j as f64 / params.frame_rate;
-        let cc = (t * coarse_rate).round() as i64;
-        for (lag, slot) in r.iter_mut().enumerate().take(c_hi + 2).skip(c_lo - 1) {
-            *slot = coarse.nccf(cc, lag);
-        }
-        // Coarse peaks, best first.
-        let mut peaks: Vec<(usize, f64)> = (c_lo..=c_hi)
-            .filter(|&k| r[k] >= params.candidate_threshold && r[k] >= r[k - 1] && r[k] > r[k + 1])
-            .map(|k| (k, r[k]))
-            .collect();
-        peaks.sort_by(|a, b| b.1.total_cmp(&a.1));
-        peaks.truncate(params.max_candidates);
+/// RBJ band-pass biquad (0 dB peak gain), run sample by sample.
+#[derive(Clone, Copy, Debug)]
+struct Biquad {
+    b0: f64,
+    b2: f64,
+    a1: f64,
+    a2: f64,
+    x1: f64,
+    x2: f64,
+    y1: f64,
+    y2: f64,
+}
 
-        // Refine each at the fine rate.
-        let fc = (t * fine_rate).round() as i64;
-        let shift = (params.edge_shift_ms * 1e-3 * fine_rate).round() as i64;
-        let r_at = |lag: usize| -> f64 {
-            let centred = fine.nccf(fc, lag);
-            if shift == 0 {
-                return centred;
-            }
-            centred
-                .max(fine.nccf(fc - shift, lag))
-                .max(fine.nccf(fc + shift, lag))
-        };
-        let mut frame_candidates: Vec<Candidate> = Vec::with_capacity(peaks.len());
-        let mut best_r = 0.0f64;
-        for (k, _) in peaks {
-            let centre = 2 * k;
-            let lo = centre.saturating_sub(2).max(f_lo);
-            let hi = (centre + 2).min(f_hi);
-            let mut best = (lo, f64::NEG_INFINITY);
-            for lag in lo..=hi {
-                let v = r_at(lag);
-                if v > best.1 {
-                    best = (lag, v);
-                }
-            }
-            let (lag, v) = best;
-            let offset = if lag > f_lo && lag < f_hi {
-                parabolic(r_at(lag - 1), v, r_at(lag + 1))
-            } else {
-                0.0
-            };
-            let lag_f = lag as f64 + offset;
-            let f0 = fine_rate / lag_f;
-            if frame_candidates
-                .iter()
-                .any(|c| (c.f0 / f0).ln().abs() < 0.02)
-            {
-                continue; // two coarse peaks refined onto one
-            }
-            best_r = best_r.max(v);
-            let cost = 1.0 - v * (1.0 - params.lag_weight * lag_f / f_hi as f64);
-            frame_candidates.push(Candidate { f0, cost, r: v });
+impl Biquad {
+    fn band_pass(rate: f64, centre: f64, q: f64) -> Biquad {
+        let w0 = std::f64::consts::TAU * centre / rate;
+        let alpha = w0.sin() / (2.0 * q);
+        let a0 = 1.0 + alpha;
+        Biquad {
+            b0: alpha / a0,
+            b2: -alpha / a0,
+            a1: -2.0 * w0.cos() / a0,
+            a2: (1.0 - alpha) / a0,
+            x1: 0.0,
+            x2: 0.0,
+            y1: 0.0,
+            y2: 0.0,
         }
-        // Quiet frames: voicing made expensive in proportion to how far
-        // below the silence threshold they fall.
-        let below = ((loudest - params.silence_db) - e as f64).max(0.0);
-        let quiet = (below / 10.0).min(1.0);
-        for c in &mut frame_candidates {
-            c.cost += quiet;
-        }
-        strength.push(best_r.max(0.0) as f32);
-        unvoiced_cost.push(params.voicing_bias + best_r.max(0.0));
-        candidates.push(frame_candidates);
     }
 
+    fn run(&mut self, x: f64) -> f64 {
+        let y = self.b0 * x + self.b2 * self.x2 - self.a1 * self.y1 - self.a2 * self.y2;
+        self.x2 = self.x1;
+        self.x1 = x;
+        self.y2 = self.y1;
+        self.y1 = y;
+        y
+    }
+}
+
+/// Frames analysed per block: 10 s, so the buffers stay a few hundred
+/// kilobytes however long the input.
+const BLOCK_FRAMES: usize = 1200;
+
+/// Streaming analysis: samples in at any rate, in blocks of any size;
+/// per-frame energy, band powers and F0 candidates computed as soon as a
+/// frame's windows are complete, keeping only a few seconds of signal; the
+/// voicing decision and the path through the candidates (which need the
+/// whole input) at [`Analyzer::finish`]. Memory grows with the number of
+/// frames only.
+pub struct Analyzer {
+    params: PitchParams,
+    in_rate: u32,
+    to_fine: crate::audio::Resampler,
+    to_coarse: crate::audio::Resampler,
+    /// 16 kHz signal from sample `fine_start`, 8 kHz from `coarse_start`.
+    fine: Vec<f32>,
+    fine_start: i64,
+    coarse: Vec<f32>,
+    coarse_start: i64,
+    /// Squared band-pass outputs, aligned with `fine`.
+    band_sq: [Vec<f32>; 3],
+    filters: [Biquad; 3],
+    input_samples: u64,
+    next_frame: usize,
+    geometry: Geometry,
+    out: Frames,
+}
+
+/// Lag ranges and window sizes, fixed by the parameters.
+#[derive(Clone, Copy, Debug)]
+struct Geometry {
+    c_lo: usize,
+    c_hi: usize,
+    f_lo: usize,
+    f_hi: usize,
+    c_n: usize,
+    f_n: usize,
+    /// Samples each side of a frame centre that its analysis reads.
+    c_reach: i64,
+    f_reach: i64,
+    shift: i64,
+    energy_half: i64,
+}
+
+/// Per-frame results before the voicing decision.
+#[derive(Default)]
+struct Frames {
+    energy: Vec<f32>,
+    bands: Vec<[f32; 3]>,
+    strength: Vec<f32>,
+    candidates: Vec<Vec<Candidate>>,
+}
+
+impl Analyzer {
+    pub fn new(in_rate: u32, params: &PitchParams) -> Analyzer {
+        let fine_rate = ANALYSIS_RATE as f64;
+        let coarse_rate = fine_rate / 2.0;
+        let lag_range = |rate: f64| {
+            let lo = (rate / params.max_f0_hz).floor().max(2.0) as usize;
+            let hi = (rate / params.min_f0_hz).ceil() as usize;
+            (lo, hi.max(lo + 2))
+        };
+        let (c_lo, c_hi) = lag_range(coarse_rate);
+        let (f_lo, f_hi) = lag_range(fine_rate);
+        let c_n = (params.correlation_window_ms * 1e-3 * coarse_rate)
+            .round()
+            .max(4.0) as usize;
+        let f_n = c_n * 2;
+        let shift = (params.edge_shift_ms.max(0.0) * 1e-3 * fine_rate).round() as i64;
+        let energy_half = (ENERGY_WINDOW_MS * 1e-3 * fine_rate / 2.0).round() as i64;
+        let geometry = Geometry {
+            c_lo,
+            c_hi,
+            f_lo,
+            f_hi,
+            c_n,
+            f_n,
+            c_reach: ((c_n + c_hi + 2) / 2 + 4) as i64,
+            f_reach: (((f_n + f_hi + 2) / 2 + 8) as i64 + shift).max(energy_half + 1),
+            shift,
+            energy_half,
+        };
+        let filters = BANDS.map(|(c, q)| Biquad::band_pass(fine_rate, c, q));
+        Analyzer {
+            params: params.clone(),
+            in_rate,
+            to_fine: crate::audio::Resampler::new(in_rate, ANALYSIS_RATE),
+            to_coarse: crate::audio::Resampler::new(ANALYSIS_RATE, ANALYSIS_RATE / 2),
+            fine: Vec::new(),
+            fine_start: 0,
+            coarse: Vec::new(),
+            coarse_start: 0,
+            band_sq: [Vec::new(), Vec::new(), Vec::new()],
+            filters,
+            input_samples: 0,
+            next_frame: 0,
+            geometry,
+            out: Frames::default(),
+        }
+    }
+
+    fn fine_len(&self) -> i64 {
+        self.fine_start + self.fine.len() as i64
+    }
+
+    fn coarse_len(&self) -> i64 {
+        self.coarse_start + self.coarse.len() as i64
+    }
+
+    fn add_fine(&mut self, samples: &[f32]) {
+        for &x in samples {
+            for (b, f) in self.band_sq.iter_mut().zip(self.filters.iter_mut()) {
+                let y = f.run(x as f64);
+                b.push((y * y) as f32);
+            }
+        }
+        self.fine.extend_from_slice(samples);
+        let mut coarse = Vec::with_capacity(samples.len() / 2 + 1);
+        self.to_coarse.push(samples, &mut coarse);
+        self.coarse.extend_from_slice(&coarse);
+    }
+
+    /// Adds mono samples at the input rate.
+    pub fn push(&mut self, samples: &[f32]) {
+        self.input_samples += samples.len() as u64;
+        let mut fine = Vec::with_capacity(samples.len() + 64);
+        self.to_fine.push(samples, &mut fine);
+        self.add_fine(&fine);
+        // Analyse every frame whose windows are complete, a block at a time.
+        loop {
+            let ready = self.frames_ready();
+            if ready < self.next_frame + BLOCK_FRAMES {
+                break;
+            }
+            self.analyse_frames(self.next_frame + BLOCK_FRAMES, None);
+        }
+    }
+
+    /// Frames whose 16 and 8 kHz windows lie inside what has arrived.
+    fn frames_ready(&self) -> usize {
+        let g = &self.geometry;
+        let fr = self.params.frame_rate;
+        let by_fine = (self.fine_len() - 1 - g.f_reach) as f64 / ANALYSIS_RATE as f64 * fr;
+        let by_coarse =
+            (self.coarse_len() - 1 - g.c_reach) as f64 / (ANALYSIS_RATE / 2) as f64 * fr;
+        let last = by_fine.min(by_coarse).floor();
+        if last < 0.0 {
+            0
+        } else {
+            last as usize + 1
+        }
+    }
+
+    /// Analyses frames next_frame..end; `total` bounds the real signal at
+    /// the end of the input (zeros beyond it).
+    fn analyse_frames(&mut self, end: usize, total: Option<(i64, i64)>) {
+        let g = self.geometry;
+        let p = &self.params;
+        let fr = p.frame_rate;
+        let fine_rate = ANALYSIS_RATE as f64;
+        let coarse_rate = fine_rate / 2.0;
+        let first = self.next_frame;
+        if end <= first {
+            return;
+        }
+        let centre16 = |j: usize| (j as f64 / fr * fine_rate).round() as i64;
+        let centre8 = |j: usize| (j as f64 / fr * coarse_rate).round() as i64;
+        // Contiguous, zero-padded copies of the spans this block reads.
+        let span = |buf: &[f32], start: i64, from: i64, to: i64, len: Option<i64>| -> Vec<f32> {
+            (from..=to)
+                .map(|i| {
+                    let inside = i >= 0 && len.is_none_or(|n| i < n);
+                    if inside && i >= start && ((i - start) as usize) < buf.len() {
+                        buf[(i - start) as usize]
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        };
+        let (f_from, f_to) = (centre16(first) - g.f_reach, centre16(end - 1) + g.f_reach);
+        let (c_from, c_to) = (centre8(first) - g.c_reach, centre8(end - 1) + g.c_reach);
+        let fine_len = total.map(|t| t.0);
+        let coarse_len = total.map(|t| t.1);
+        let fine_x = span(&self.fine, self.fine_start, f_from, f_to, fine_len);
+        let coarse_x = span(&self.coarse, self.coarse_start, c_from, c_to, coarse_len);
+        let bands: Vec<Vec<f32>> = self
+            .band_sq
+            .iter()
+            .map(|b| span(b, self.fine_start, f_from, f_to, fine_len))
+            .collect();
+        let fine = Correlator::new(&fine_x, 0, g.f_n);
+        let coarse = Correlator::new(&coarse_x, 0, g.c_n);
+        let mut r = vec![0.0f64; g.c_hi + 2];
+        for j in first..end {
+            let fc = centre16(j) - f_from;
+            let cc = centre8(j) - c_from;
+            // Energy and band powers over the 25 ms window.
+            let (a, b) = ((fc - g.energy_half) as usize, (fc + g.energy_half) as usize);
+            let width = (2 * g.energy_half) as f64;
+            let power: f64 = fine_x[a..b]
+                .iter()
+                .map(|v| (*v as f64) * (*v as f64))
+                .sum::<f64>()
+                / width;
+            self.out
+                .energy
+                .push((10.0 * (power + 1e-12).log10()) as f32);
+            self.out.bands.push(std::array::from_fn(|k| {
+                (bands[k][a..b].iter().map(|v| *v as f64).sum::<f64>() / width) as f32
+            }));
+            for (lag, slot) in r.iter_mut().enumerate().take(g.c_hi + 2).skip(g.c_lo - 1) {
+                *slot = coarse.nccf(cc, lag);
+            }
+            // Coarse peaks, best first.
+            let mut peaks: Vec<(usize, f64)> = (g.c_lo..=g.c_hi)
+                .filter(|&k| r[k] >= p.candidate_threshold && r[k] >= r[k - 1] && r[k] > r[k + 1])
+                .map(|k| (k, r[k]))
+                .collect();
+            peaks.sort_by(|a, b| b.1.total_cmp(&a.1));
+            peaks.truncate(p.max_candidates);
+            // Refine each at the fine rate, also measured `shift` either
+            // side of the centre.
+            let r_at = |lag: usize| -> f64 {
+                let centred = fine.nccf(fc, lag);
+                if g.shift == 0 {
+                    return centred;
+                }
+                centred
+                    .max(fine.nccf(fc - g.shift, lag))
+                    .max(fine.nccf(fc + g.shift, lag))
+            };
+            let mut frame_candidates: Vec<Candidate> = Vec::with_capacity(peaks.len());
+            let mut best_r = 0.0f64;
+            for (k, _) in peaks {
+                let centre = 2 * k;
+                let lo = centre.saturating_sub(2).max(g.f_lo);
+                let hi = (centre + 2).min(g.f_hi);
+                let mut best = (lo, f64::NEG_INFINITY);
+                for lag in lo..=hi {
+                    let v = r_at(lag);
+                    if v > best.1 {
+                        best = (lag, v);
+                    }
+                }
+                let (lag, v) = best;
+                let offset = if lag > g.f_lo && lag < g.f_hi {
+                    parabolic(r_at(lag - 1), v, r_at(lag + 1))
+                } else {
+                    0.0
+                };
+                let lag_f = lag as f64 + offset;
+                let f0 = fine_rate / lag_f;
+                if frame_candidates
+                    .iter()
+                    .any(|c| (c.f0 / f0).ln().abs() < 0.02)
+                {
+                    continue; // two coarse peaks refined onto one
+                }
+                best_r = best_r.max(v);
+                let cost = 1.0 - v * (1.0 - p.lag_weight * lag_f / g.f_hi as f64);
+                frame_candidates.push(Candidate { f0, cost, r: v });
+            }
+            self.out.strength.push(best_r.max(0.0) as f32);
+            self.out.candidates.push(frame_candidates);
+        }
+        self.next_frame = end;
+        // Drop signal no later frame reads.
+        let keep16 = centre16(end) - g.f_reach - 1;
+        let keep8 = centre8(end) - g.c_reach - 1;
+        let drop16 = (keep16 - self.fine_start).clamp(0, self.fine.len() as i64) as usize;
+        if drop16 > 0 {
+            self.fine.drain(..drop16);
+            for b in &mut self.band_sq {
+                b.drain(..drop16);
+            }
+            self.fine_start += drop16 as i64;
+        }
+        let drop8 = (keep8 - self.coarse_start).clamp(0, self.coarse.len() as i64) as usize;
+        if drop8 > 0 {
+            self.coarse.drain(..drop8);
+            self.coarse_start += drop8 as i64;
+        }
+    }
+
+    /// Ends the input: analyses the last frames and chooses the path.
+    pub fn finish(mut self) -> PitchTrack {
+        let mut fine = Vec::new();
+        self.to_fine.finish(&mut fine);
+        self.add_fine(&fine);
+        let mut coarse = Vec::new();
+        self.to_coarse.finish(&mut coarse);
+        self.coarse.extend_from_slice(&coarse);
+        let seconds = self.input_samples as f64 / self.in_rate as f64;
+        let frames = frame_count(seconds, self.params.frame_rate);
+        let total = (self.fine_len(), self.coarse_len());
+        while self.next_frame < frames {
+            let end = (self.next_frame + BLOCK_FRAMES).min(frames);
+            self.analyse_frames(end, Some(total));
+        }
+        decide(self.out, &self.params)
+    }
+}
+
+/// The voicing decision and the F0 path, from the per-frame analysis.
+fn decide(out: Frames, params: &PitchParams) -> PitchTrack {
+    let Frames {
+        energy,
+        bands,
+        strength,
+        mut candidates,
+    } = out;
+    let loudest = reference_level(&energy, params.reference_percentile);
+    let mut unvoiced_cost = Vec::with_capacity(energy.len());
+    for (j, frame) in candidates.iter_mut().enumerate() {
+        // Quiet frames: voicing made expensive in proportion to how far
+        // below the silence threshold they fall.
+        let below = ((loudest - params.silence_db) - energy[j] as f64).max(0.0);
+        let quiet = (below / 10.0).min(1.0);
+        for c in frame.iter_mut() {
+            c.cost += quiet;
+        }
+        unvoiced_cost.push(params.voicing_bias + strength[j] as f64);
+    }
     let mut f0 = choose_path(&candidates, &unvoiced_cost, &energy, params);
     // Second pass within the speaker's own range: candidates more than
     // `speaker_range_octaves` from the median voiced F0 of the first pass
@@ -351,6 +618,7 @@ pub fn track_pitch(audio: &Audio, params: &PitchParams) -> PitchTrack {
         f0_hz: f0,
         strength,
         energy_db: energy,
+        bands,
     }
 }
 

@@ -38,6 +38,9 @@ pub struct Prosody {
     pub dd_f0: Vec<f32>,
     pub d_energy: Vec<f32>,
     pub dd_energy: Vec<f32>,
+    /// 25 ms power of the band-pass bands of `pitch::BANDS` (F1 region, F2
+    /// region, frication), linear; used by the face animation.
+    pub bands: Vec<[f32; 3]>,
 }
 
 impl Prosody {
@@ -131,7 +134,39 @@ pub fn normalise(raw: &[[f32; DIM]]) -> Vec<[f32; DIM]> {
 
 /// Full analysis of a signal.
 pub fn analyse(audio: &Audio, params: &PitchParams) -> Prosody {
-    let pitch = track_pitch(audio, params);
+    from_pitch(track_pitch(audio, params), params)
+}
+
+/// Full analysis of a WAV file, streamed: the file is read in blocks and
+/// only a few seconds of signal are held at a time, so memory grows with
+/// the number of frames alone. Returns the prosody and the duration (s).
+pub fn analyse_wav_file(
+    path: &std::path::Path,
+    params: &PitchParams,
+) -> Result<(Prosody, f64), crate::audio::AudioError> {
+    let mut stream = crate::audio::WavStream::open(path)?;
+    let mut analyzer = crate::pitch::Analyzer::new(stream.rate(), params);
+    let mut samples = 0u64;
+    loop {
+        let block = stream.next_block(1 << 16)?;
+        if block.is_empty() {
+            break;
+        }
+        samples += block.len() as u64;
+        analyzer.push(&block);
+    }
+    if samples == 0 {
+        return Err(crate::audio::AudioError::Invalid {
+            name: path.display().to_string(),
+            message: "no samples: nothing to animate".into(),
+        });
+    }
+    let seconds = samples as f64 / stream.rate() as f64;
+    Ok((from_pitch(analyzer.finish(), params), seconds))
+}
+
+/// Prosody from the tracker's output.
+pub fn from_pitch(pitch: crate::pitch::PitchTrack, params: &PitchParams) -> Prosody {
     let loudest = pitch
         .energy_db
         .iter()
@@ -158,6 +193,7 @@ pub fn analyse(audio: &Audio, params: &PitchParams) -> Prosody {
         dd_f0,
         d_energy,
         dd_energy,
+        bands: pitch.bands,
     }
 }
 

@@ -251,27 +251,15 @@ impl Track {
     /// Writes the track as CSV: the pose columns, then one column per shape
     /// (canonical names) and the gaze columns when the track has them.
     pub fn write_csv(&self, mut w: impl Write) -> std::io::Result<()> {
-        write!(w, "time_s,pitch_deg,yaw_deg,roll_deg")?;
-        if !self.weights.is_empty() {
-            for n in SHAPE_NAMES {
-                write!(w, ",{n}")?;
-            }
-        }
-        if !self.gaze.is_empty() {
-            write!(w, ",gaze_yaw_deg,gaze_pitch_deg")?;
-        }
-        writeln!(w)?;
+        write_csv_header(&mut w, !self.weights.is_empty(), !self.gaze.is_empty())?;
         for (i, (t, p)) in self.times.iter().zip(&self.poses).enumerate() {
-            write!(w, "{t:.5},{:.4},{:.4},{:.4}", p.pitch, p.yaw, p.roll)?;
-            if let Some(ws) = self.weights.get(i) {
-                for v in ws {
-                    write!(w, ",{v:.4}")?;
-                }
-            }
-            if let Some((y, p)) = self.gaze.get(i) {
-                write!(w, ",{y:.3},{p:.3}")?;
-            }
-            writeln!(w)?;
+            write_csv_row(
+                &mut w,
+                *t,
+                p,
+                self.weights.get(i),
+                self.gaze.get(i).copied(),
+            )?;
         }
         Ok(())
     }
@@ -322,6 +310,41 @@ impl Track {
         }
         serde_json::to_string(&doc).unwrap_or_default()
     }
+}
+
+/// The CSV header: pose columns, then the 46 shapes and the gaze columns
+/// when asked for.
+pub fn write_csv_header(w: &mut impl Write, weights: bool, gaze: bool) -> std::io::Result<()> {
+    write!(w, "time_s,pitch_deg,yaw_deg,roll_deg")?;
+    if weights {
+        for n in SHAPE_NAMES {
+            write!(w, ",{n}")?;
+        }
+    }
+    if gaze {
+        write!(w, ",gaze_yaw_deg,gaze_pitch_deg")?;
+    }
+    writeln!(w)
+}
+
+/// One CSV row, matching [`write_csv_header`].
+pub fn write_csv_row(
+    w: &mut impl Write,
+    t: f64,
+    p: &Pose,
+    weights: Option<&[f32; SHAPE_COUNT]>,
+    gaze: Option<(f32, f32)>,
+) -> std::io::Result<()> {
+    write!(w, "{t:.5},{:.4},{:.4},{:.4}", p.pitch, p.yaw, p.roll)?;
+    if let Some(ws) = weights {
+        for v in ws {
+            write!(w, ",{v:.4}")?;
+        }
+    }
+    if let Some((y, p)) = gaze {
+        write!(w, ",{y:.3},{p:.3}")?;
+    }
+    writeln!(w)
 }
 
 #[cfg(test)]

@@ -204,7 +204,7 @@ fn synth_is_deterministic_and_honours_fps_and_seed() {
     }
     let ta = std::fs::read_to_string(&a).unwrap();
     assert_eq!(ta, std::fs::read_to_string(&b).unwrap());
-    assert!(ta.starts_with("time_s,pitch_deg,yaw_deg,roll_deg\n"));
+    assert!(ta.starts_with("time_s,pitch_deg,yaw_deg,roll_deg,AU1_InnerBrowRaiser_L,"));
     assert_eq!(ta.lines().count(), 1 + 601);
     // The head moves, within plausible angles.
     let rows: Vec<Vec<f64>> = ta

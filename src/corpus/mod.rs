@@ -465,6 +465,7 @@ fn truncate_prosody(mut p: Prosody, frames: usize) -> Prosody {
     ] {
         v.truncate(frames);
     }
+    p.bands.truncate(frames);
     p
 }
 

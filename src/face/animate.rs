@@ -25,7 +25,6 @@
 
 use super::names::shape_index;
 use super::SHAPE_COUNT;
-use crate::audio::{resample, Audio};
 use crate::prosody::Prosody;
 use crate::random::{uniform, Stream};
 
@@ -68,46 +67,6 @@ impl FaceTrack {
     }
 }
 
-/// RBJ band-pass biquad (0 dB peak), run over the signal; returns 25 ms RMS
-/// power per frame.
-fn band_power(
-    x: &[f32],
-    rate: f64,
-    centre: f64,
-    q: f64,
-    frame_rate: f64,
-    frames: usize,
-) -> Vec<f64> {
-    let w0 = std::f64::consts::TAU * centre / rate;
-    let alpha = w0.sin() / (2.0 * q);
-    let a0 = 1.0 + alpha;
-    let (b0, b2) = (alpha / a0, -alpha / a0);
-    let (a1, a2) = (-2.0 * w0.cos() / a0, (1.0 - alpha) / a0);
-    let (mut x1, mut x2, mut y1, mut y2) = (0.0, 0.0, 0.0, 0.0);
-    let mut prefix = Vec::with_capacity(x.len() + 1);
-    prefix.push(0.0f64);
-    let mut acc = 0.0;
-    for &s in x {
-        let s = s as f64;
-        let y = b0 * s + b2 * x2 - a1 * y1 - a2 * y2;
-        x2 = x1;
-        x1 = s;
-        y2 = y1;
-        y1 = y;
-        acc += y * y;
-        prefix.push(acc);
-    }
-    let half = (0.0125 * rate).round() as i64;
-    let n = x.len() as i64;
-    (0..frames)
-        .map(|j| {
-            let c = (j as f64 * rate / frame_rate).round() as i64;
-            let (a, b) = ((c - half).clamp(0, n), (c + half).clamp(0, n));
-            (prefix[b as usize] - prefix[a as usize]) / (2 * half) as f64
-        })
-        .collect()
-}
-
 /// Zero-phase smoothing: a one-pole low-pass run forward then backward.
 pub fn smooth(x: &[f32], tau_s: f64, frame_rate: f64) -> Vec<f32> {
     if x.is_empty() || tau_s <= 0.0 {
@@ -144,14 +103,11 @@ fn set(w: &mut [f32; SHAPE_COUNT], name: &str, v: f32) {
 }
 
 /// Mouth shapes per frame.
-fn mouth(audio: &Audio, prosody: &Prosody, gain: f32) -> Vec<[(&'static str, f32); 9]> {
+fn mouth(prosody: &Prosody, gain: f32) -> Vec<[(&'static str, f32); 9]> {
     let frames = prosody.len();
     let fr = prosody.frame_rate;
-    let a16 = resample(audio, 16_000);
-    let rate = 16_000.0;
-    let low = band_power(&a16.samples, rate, 500.0, 0.8, fr, frames);
-    let mid = band_power(&a16.samples, rate, 1500.0, 1.0, fr, frames);
-    let high = band_power(&a16.samples, rate, 4500.0, 0.8, fr, frames);
+    let band = |k: usize| -> Vec<f64> { prosody.bands.iter().map(|b| b[k] as f64).collect() };
+    let (low, mid, high) = (band(0), band(1), band(2));
     let top = percentile(&prosody.energy_db, 95.0);
     let floor = top - 35.0;
     let mut jaw = Vec::with_capacity(frames);
@@ -394,8 +350,8 @@ fn brows(prosody: &Prosody) -> Vec<f32> {
 }
 
 /// The whole face animation for `audio` (its prosody already computed).
-pub fn animate(audio: &Audio, prosody: &Prosody, params: &FaceParams) -> FaceTrack {
-    let m = mouth(audio, prosody, params.mouth_gain);
+pub fn animate(prosody: &Prosody, params: &FaceParams) -> FaceTrack {
+    let m = mouth(prosody, params.mouth_gain);
     let b = blinks(prosody, params);
     let brow = brows(prosody);
     let g = gaze(prosody.len(), prosody.frame_rate, params);
@@ -428,6 +384,7 @@ pub fn animate(audio: &Audio, prosody: &Prosody, params: &FaceParams) -> FaceTra
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::audio::Audio;
     use crate::pitch::PitchParams;
 
     fn speech_like(seconds: f64) -> Audio {
@@ -455,7 +412,7 @@ mod tests {
     fn mouth_opens_with_speech_and_closes_in_silence() {
         let audio = speech_like(5.0);
         let prosody = crate::prosody::analyse(&audio, &PitchParams::default());
-        let face = animate(&audio, &prosody, &FaceParams::default());
+        let face = animate(&prosody, &FaceParams::default());
         let jaw = face.jaw_open();
         let mean = |a: f64, b: f64| {
             let (i, k) = ((a * 120.0) as usize, (b * 120.0) as usize);
