@@ -65,8 +65,12 @@ impl<R: Read> WavStream<R> {
             name: name.to_string(),
             message,
         };
-        let wav = hound::WavReader::new(reader)
-            .map_err(|e| invalid(format!("not a readable WAV file: {e}")))?;
+        let wav = hound::WavReader::new(reader).map_err(|e| {
+            invalid(match e {
+                hound::Error::Unsupported => "not a readable WAV file: the encoding is not supported (A-law, µ-law, ADPCM and other compressed formats are not; convert to PCM)".to_string(),
+                e => format!("not a readable WAV file: {e} (headmotion reads 8/16/24/32-bit integer PCM and 32-bit float)"),
+            })
+        })?;
         let spec = wav.spec();
         if spec.channels == 0 {
             return Err(invalid("WAV header declares 0 channels".into()));
@@ -109,31 +113,43 @@ impl<R: Read> WavStream<R> {
     pub fn next_block(&mut self, max_frames: usize) -> Result<Vec<f32>, AudioError> {
         let want = max_frames * self.channels;
         let mut interleaved = Vec::with_capacity(want.min(1 << 20));
-        let name = &self.name;
-        let (announced, read) = (self.announced / self.channels as u64, self.read);
-        let truncated = |e: hound::Error| {
-            AudioError::Invalid {
-            name: name.clone(),
-            message: match e {
-                hound::Error::IoError(_) => format!(
-                    "the file ends early: the header announces {} samples per channel, the data holds about {} (truncated, or a wrong chunk size)",
-                    announced, read
-                ),
-                e => format!("cannot read samples: {e}"),
-            },
-        }
-        };
+        let mut failure = None;
         match self.int_scale {
             None => {
                 for v in self.reader.samples::<f32>().take(want) {
-                    interleaved.push(v.map_err(truncated)?);
+                    match v {
+                        Ok(v) => interleaved.push(v),
+                        Err(e) => {
+                            failure = Some(e);
+                            break;
+                        }
+                    }
                 }
             }
             Some(scale) => {
                 for v in self.reader.samples::<i32>().take(want) {
-                    interleaved.push(v.map_err(truncated)? as f32 * scale);
+                    match v {
+                        Ok(v) => interleaved.push(v as f32 * scale),
+                        Err(e) => {
+                            failure = Some(e);
+                            break;
+                        }
+                    }
                 }
             }
+        }
+        if let Some(e) = failure {
+            let got = self.read + (interleaved.len() / self.channels) as u64;
+            let announced = self.announced / self.channels as u64;
+            return Err(AudioError::Invalid {
+                name: self.name.clone(),
+                message: match e {
+                    hound::Error::IoError(_) => format!(
+                        "the file ends early: the header announces {announced} samples per channel, the data holds {got} (truncated, or a wrong chunk size)"
+                    ),
+                    e => format!("cannot read samples: {e}"),
+                },
+            });
         }
         self.read += (interleaved.len() / self.channels) as u64;
         if interleaved.iter().any(|s| !s.is_finite()) {
