@@ -22,6 +22,7 @@ pub mod corpus;
 pub mod eval;
 pub mod export;
 pub mod face;
+pub mod fuzzing;
 pub mod headgen;
 pub mod interrupt;
 pub mod model;

@@ -160,12 +160,20 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
             if prim.mode() != gltf::mesh::Mode::Triangles {
                 continue;
             }
-            for (_, accessor) in prim.attributes() {
-                check_accessor(&accessor, &buffers)
-                    .map_err(|m| invalid(path, format!("{label}: {m}")))?;
+            for (semantic, accessor) in prim.attributes() {
+                let kind = match semantic {
+                    gltf::Semantic::Positions | gltf::Semantic::Normals => Kind::Vec3F32,
+                    gltf::Semantic::Colors(_) => Kind::Color,
+                    _ => Kind::Any,
+                };
+                check_kind(&accessor, kind)
+                    .and_then(|_| check_accessor(&accessor, &buffers))
+                    .map_err(|m| invalid(path, format!("{label} {semantic:?}: {m}")))?;
             }
             if let Some(a) = prim.indices() {
-                check_accessor(&a, &buffers).map_err(|m| invalid(path, format!("{label}: {m}")))?;
+                check_kind(&a, Kind::Index)
+                    .and_then(|_| check_accessor(&a, &buffers))
+                    .map_err(|m| invalid(path, format!("{label} indices: {m}")))?;
             }
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.as_slice()));
             let positions: Vec<Vec3> = reader
@@ -250,7 +258,8 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
                     )
                 });
                 for a in [target.positions(), target.normals()].into_iter().flatten() {
-                    check_accessor(&a, &buffers)
+                    check_kind(&a, Kind::Vec3F32)
+                        .and_then(|_| check_accessor(&a, &buffers))
                         .map_err(|m| invalid(path, format!("{label} target '{name}': {m}")))?;
                     if a.count() != count {
                         return Err(invalid(
@@ -381,6 +390,46 @@ fn target_names(mesh: &gltf::Mesh) -> Vec<String> {
             })
         })
         .unwrap_or_default()
+}
+
+/// What an accessor must hold for the way it is read.
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    /// Positions, normals, morph targets: float VEC3.
+    Vec3F32,
+    /// Vertex colours: VEC3 or VEC4 of float, or normalised u8/u16.
+    Color,
+    /// Indices: SCALAR u8/u16/u32.
+    Index,
+    /// Not read.
+    Any,
+}
+
+/// Checks an accessor's element type before it is read (the reader
+/// asserts on a mismatch instead of failing).
+fn check_kind(a: &gltf::Accessor, kind: Kind) -> Result<(), String> {
+    use gltf::accessor::{DataType as D, Dimensions as N};
+    let (dims, ty) = (a.dimensions(), a.data_type());
+    let ok = match kind {
+        Kind::Vec3F32 => dims == N::Vec3 && ty == D::F32,
+        Kind::Color => matches!(dims, N::Vec3 | N::Vec4) && matches!(ty, D::F32 | D::U8 | D::U16),
+        Kind::Index => dims == N::Scalar && matches!(ty, D::U8 | D::U16 | D::U32),
+        Kind::Any => true,
+    };
+    if ok {
+        Ok(())
+    } else {
+        let want = match kind {
+            Kind::Vec3F32 => "VEC3 of float",
+            Kind::Color => "VEC3/VEC4 of float, u8 or u16",
+            Kind::Index => "SCALAR of u8, u16 or u32",
+            Kind::Any => "",
+        };
+        Err(format!(
+            "accessor {} is {dims:?} of {ty:?}, expected {want}",
+            a.index()
+        ))
+    }
 }
 
 /// Checks that an accessor's bytes lie inside its view and buffer.
