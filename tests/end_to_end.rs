@@ -296,6 +296,38 @@ fn exports_and_bad_requests() {
     let text = std::fs::read_to_string(&bvh).unwrap();
     assert!(text.contains("ROOT head") && text.contains("JOINT jaw"));
     assert!(text.contains("Frames: 46"));
+    // The exported BVH and a Live Link Face capture render as tracks.
+    let llf = dir.join("take.csv");
+    let mut text =
+        String::from("Timecode,BlendshapeCount,JawOpen,EyeBlinkLeft,HeadYaw,HeadPitch,HeadRoll\n");
+    for k in 0..30 {
+        text += &format!(
+            "10:00:00:{k:02}.000,61,{},0,{},0.05,0\n",
+            k as f32 / 30.0,
+            0.01 * k as f32
+        );
+    }
+    std::fs::write(&llf, text).unwrap();
+    if common::gpu_available() {
+        for t in [&bvh, &llf] {
+            let frames = dir.join(format!("from-{}", t.extension().unwrap().to_str().unwrap()));
+            ok(&[
+                "render",
+                "--track",
+                t.to_str().unwrap(),
+                "-o",
+                frames.to_str().unwrap(),
+                "--size",
+                "64x64",
+                "--fps",
+                "30",
+                "--frames",
+                "0..3",
+                "-q",
+            ]);
+            assert_eq!(files(&frames).len(), 4);
+        }
+    }
     let o = run(&["export", w, "-o", dir.join("a.fbx").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains(".glb or .bvh"));
