@@ -223,6 +223,23 @@ pub fn read_track_file(path: &std::path::Path, options: &CorpusOptions) -> Resul
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
     let header = text.lines().next().unwrap_or("");
+    let track = read_track_inner(&text, &name, &ext, header, options)?;
+    if track.duration() > crate::track::MAX_DURATION_S {
+        return Err(format!(
+            "{name}: the track lasts {:.0} s, past the 24-hour limit",
+            track.duration()
+        ));
+    }
+    Ok(track)
+}
+
+fn read_track_inner(
+    text: &str,
+    name: &str,
+    ext: &str,
+    header: &str,
+    options: &CorpusOptions,
+) -> Result<Track, String> {
     let relative = |motion: crate::corpus::Motion| -> Track {
         let mean_inv = crate::corpus::mean_rotation(&motion.rotations).inverse();
         Track {
@@ -236,14 +253,14 @@ pub fn read_track_file(path: &std::path::Path, options: &CorpusOptions) -> Resul
         }
     };
     if ext == "csv" && header.contains("HeadYaw") {
-        let motion = crate::corpus::read_livelink(&text, &name).map_err(|e| e.to_string())?;
+        let motion = crate::corpus::read_livelink(text, name).map_err(|e| e.to_string())?;
         let mut track = relative(motion);
-        track.weights = crate::corpus::livelink_weights(&text, &name).map_err(|e| e.to_string())?;
+        track.weights = crate::corpus::livelink_weights(text, name).map_err(|e| e.to_string())?;
         Ok(track)
     } else if ext == "csv" {
-        Track::read(text.as_bytes(), &name).map_err(|e| e.to_string())
+        Track::read(text.as_bytes(), name).map_err(|e| e.to_string())
     } else if ext == "bvh" {
-        let motion = crate::corpus::bvh::read_bvh(&text, &name, &options.head_joint)
+        let motion = crate::corpus::bvh::read_bvh(text, name, &options.head_joint)
             .map_err(|e| e.to_string())?;
         Ok(relative(motion))
     } else {

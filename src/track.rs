@@ -22,6 +22,9 @@ pub enum TrackError {
     },
 }
 
+/// Longest track accepted, seconds (24 hours).
+pub const MAX_DURATION_S: f64 = 86_400.0;
+
 /// A head track: poses (and optionally weights and gaze) at given times.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Track {
@@ -174,6 +177,12 @@ impl Track {
             if time < 0.0 {
                 return Err(at(line_no, format!("negative time {time}")));
             }
+            if time > MAX_DURATION_S {
+                return Err(at(
+                    line_no,
+                    format!("time {time} s is past {MAX_DURATION_S} s (24 hours)"),
+                ));
+            }
             if let Some(&prev) = track.times.last() {
                 if time <= prev {
                     return Err(at(
@@ -207,7 +216,7 @@ impl Track {
     /// Number of video frames at `fps` covering the track: frames 0 to
     /// floor(duration · fps) inclusive.
     pub fn frame_count(&self, fps: f64) -> u64 {
-        (self.duration() * fps + 1e-9).floor() as u64 + 1
+        ((self.duration() * fps + 1e-9).floor() as u64).saturating_add(1)
     }
 
     /// The frame input at time `t`: poses by slerp between the neighbouring

@@ -454,6 +454,11 @@ fn bad_tracks_bvh_livelink_and_models_are_refused() {
         ),
         ("empty.csv", String::new(), "empty"),
         (
+            "huge-time.csv",
+            format!("{head}\n0,0,0,0\n1e308,0,0,0\n"),
+            "24 hours",
+        ),
+        (
             "unknown-channel.bvh",
             bvh_head.replace("Xrotation", "Wrotation") + "Frames: 1\nFrame Time: 0.1\n0 0 0\n",
             "Wrotation",

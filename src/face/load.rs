@@ -64,6 +64,23 @@ pub fn load_rig(path: &Path) -> Result<Rig, RigError> {
 /// Loads a glTF rig from bytes; `path` names it in errors and is the base
 /// for external buffers.
 pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
+    // The gltf crate subtracts the 12-byte header from the declared length
+    // unchecked; refuse a GLB whose header declares less than itself.
+    if bytes.starts_with(b"glTF") {
+        let declared = bytes
+            .get(8..12)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+        match declared {
+            Some(n) if n >= 12 => {}
+            Some(n) => {
+                return Err(invalid(
+                    path,
+                    format!("not a valid glTF file: the GLB header declares {n} bytes, less than the header itself"),
+                ))
+            }
+            None => return Err(invalid(path, "not a valid glTF file: truncated GLB header")),
+        }
+    }
     let gltf = gltf::Gltf::from_slice(bytes)
         .map_err(|e| invalid(path, format!("not a valid glTF file: {e}")))?;
     let base = path.parent().unwrap_or(Path::new("."));
