@@ -25,7 +25,8 @@ python3 scripts/fuzz-seeds.py "$corpus"
 head -c 6000 assets/sample.wav > "$corpus/wav/sample-head.wav"
 $bin export assets/sample.wav -o "$corpus/bvh/export.bvh" --fps 10
 head -n 40 assets/sample-track.csv > "$corpus/csv/sample-track.csv"
-$bin synth assets/sample.wav -o - --fps 5 | head -n 8 > "$corpus/csv/synth.csv"
+$bin synth assets/sample.wav -o "$corpus/synth-full.csv" --fps 5
+head -n 8 "$corpus/synth-full.csv" > "$corpus/csv/synth.csv" && rm "$corpus/synth-full.csv"
 cp assets/model.json "$corpus/model/bundled.json"
 cp tests/fuzz-regressions/*/* "$corpus"/ 2>/dev/null || true
 for t in "${targets[@]}"; do

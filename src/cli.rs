@@ -1057,13 +1057,19 @@ fn read_audio(path: &Path) -> Result<crate::audio::Audio, Failure> {
 }
 
 /// Writes `bytes` to `path` atomically, or to standard output for `-`.
+/// A write to standard output: a reader that stopped early (`| head`) is
+/// not an error.
+fn stdout_result(r: std::io::Result<()>) -> Result<(), Failure> {
+    match r {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.map_err(|e| bad(format!("standard output: {e}"))),
+    }
+}
+
 fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     if path.as_os_str() == "-" {
         use std::io::Write;
-        std::io::stdout()
-            .lock()
-            .write_all(bytes)
-            .map_err(|e| bad(format!("standard output: {e}")))
+        stdout_result(std::io::stdout().lock().write_all(bytes))
     } else {
         Ok(write_atomic(path, bytes)?)
     }
@@ -1345,10 +1351,8 @@ fn synth(a: SynthArgs) -> Result<(), Failure> {
     };
     if a.output.as_os_str() == "-" {
         let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-        rows(&mut out).map_err(|e| bad(format!("standard output: {e}")))?;
         use std::io::Write;
-        out.flush()
-            .map_err(|e| bad(format!("standard output: {e}")))
+        stdout_result(rows(&mut out).and_then(|_| out.flush()))
     } else {
         Ok(crate::sink::write_atomic_with(&a.output, rows)?)
     }
