@@ -81,8 +81,17 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
             None => return Err(invalid(path, "not a valid glTF file: truncated GLB header")),
         }
     }
-    let gltf = gltf::Gltf::from_slice(bytes)
-        .map_err(|e| invalid(path, format!("not a valid glTF file: {e}")))?;
+    check_primitive_accessors(bytes)
+        .map_err(|m| invalid(path, format!("not a valid glTF file: {m}")))?;
+    // Last line of defence against panics inside the parser on malformed
+    // documents the checks above do not anticipate.
+    let parsed = std::panic::catch_unwind(|| gltf::Gltf::from_slice(bytes)).map_err(|_| {
+        invalid(
+            path,
+            "not a valid glTF file: the glTF parser failed on malformed content",
+        )
+    })?;
+    let gltf = parsed.map_err(|e| invalid(path, format!("not a valid glTF file: {e}")))?;
     let base = path.parent().unwrap_or(Path::new("."));
     let gltf::Gltf { document, blob } = gltf;
     let buffers = gltf::import_buffers(&document, Some(base), blob)
@@ -407,6 +416,57 @@ fn target_names(mesh: &gltf::Mesh) -> Vec<String> {
             })
         })
         .unwrap_or_default()
+}
+
+/// The glTF crate's validation indexes the accessor list with the indices
+/// primitives give, unchecked: make sure each names an existing accessor.
+fn check_primitive_accessors(bytes: &[u8]) -> Result<(), String> {
+    let json: &[u8] = if bytes.starts_with(b"glTF") {
+        let len = bytes
+            .get(12..16)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+            .ok_or("truncated GLB header")?;
+        bytes
+            .get(20..20usize.saturating_add(len))
+            .ok_or("the JSON chunk is truncated")?
+    } else {
+        bytes
+    };
+    // Malformed JSON is left to the parser, which reports it.
+    let Ok(doc) = serde_json::from_slice::<serde_json::Value>(json) else {
+        return Ok(());
+    };
+    let accessors = doc["accessors"].as_array().map_or(0, |a| a.len());
+    let check = |v: &serde_json::Value, what: &str| -> Result<(), String> {
+        match v.as_u64() {
+            Some(i) if (i as usize) < accessors => Ok(()),
+            _ => Err(format!(
+                "{what} names accessor {v}, but there are {accessors}"
+            )),
+        }
+    };
+    for (m, mesh) in doc["meshes"].as_array().into_iter().flatten().enumerate() {
+        for (p, prim) in mesh["primitives"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .enumerate()
+        {
+            let at = format!("mesh {m} primitive {p}");
+            for (name, v) in prim["attributes"].as_object().into_iter().flatten() {
+                check(v, &format!("{at} attribute {name}"))?;
+            }
+            if !prim["indices"].is_null() {
+                check(&prim["indices"], &format!("{at} indices"))?;
+            }
+            for (t, target) in prim["targets"].as_array().into_iter().flatten().enumerate() {
+                for (name, v) in target.as_object().into_iter().flatten() {
+                    check(v, &format!("{at} target {t} {name}"))?;
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// What an accessor must hold for the way it is read.
