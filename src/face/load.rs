@@ -432,8 +432,10 @@ fn check_primitive_accessors(bytes: &[u8]) -> Result<(), String> {
     } else {
         bytes
     };
-    // Malformed JSON is left to the parser, which reports it.
-    let Ok(doc) = serde_json::from_slice::<serde_json::Value>(json) else {
+    // Malformed JSON is left to the parser, which reports it. (The parser
+    // skips unknown fields without checking their UTF-8, so read lossily.)
+    let text = String::from_utf8_lossy(json);
+    let Ok(doc) = serde_json::from_str::<serde_json::Value>(&text) else {
         return Ok(());
     };
     let accessors = doc["accessors"].as_array().map_or(0, |a| a.len());
