@@ -105,14 +105,9 @@ pub struct SynthOptionArgs {
     pub insertion_penalty: Option<f64>,
 }
 
-#[derive(Args, Debug)]
-pub struct TrainArgs {
-    /// Corpus folders (subfolders are read too; each is a source).
-    #[arg(required = true)]
-    pub corpus: Vec<PathBuf>,
-    /// Model file to write (JSON).
-    #[arg(short, long)]
-    pub output: PathBuf,
+/// The model's structure (the paper's K, S, M and topology).
+#[derive(Args, Debug, Clone)]
+pub struct ModelArgs {
     /// K: pose clusters (LBG codebook size).
     #[arg(long, default_value_t = 16)]
     pub clusters: usize,
@@ -125,6 +120,32 @@ pub struct TrainArgs {
     /// `lr` (left to right) or `ergodic`.
     #[arg(long, default_value = "lr")]
     pub topology: String,
+}
+
+impl ModelArgs {
+    /// The checked configuration.
+    pub fn config(&self) -> Result<crate::model::ModelConfig, Failure> {
+        let config = crate::model::ModelConfig {
+            clusters: self.clusters,
+            states: self.states,
+            mixtures: self.mixtures,
+            topology: parse_topology(&self.topology)?,
+        };
+        config.validate().map_err(bad)?;
+        Ok(config)
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct TrainArgs {
+    /// Corpus folders (subfolders are read too; each is a source).
+    #[arg(required = true)]
+    pub corpus: Vec<PathBuf>,
+    /// Model file to write (JSON).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub model: ModelArgs,
     /// Baum–Welch iterations at most.
     #[arg(long, default_value_t = 20)]
     pub iterations: usize,
@@ -189,18 +210,9 @@ pub struct EvalArgs {
     /// Seed for noise and baselines.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Configuration for the cross-validations: K clusters.
-    #[arg(long, default_value_t = 16)]
-    pub clusters: usize,
-    /// S states.
-    #[arg(long, default_value_t = 3)]
-    pub states: usize,
-    /// M mixtures.
-    #[arg(long, default_value_t = 2)]
-    pub mixtures: usize,
-    /// `lr` or `ergodic`.
-    #[arg(long, default_value = "lr")]
-    pub topology: String,
+    /// Configuration for the cross-validations.
+    #[command(flatten)]
+    pub model: ModelArgs,
 }
 
 #[derive(Args, Debug)]
@@ -1264,13 +1276,7 @@ pub fn utterance_units(takes: &[crate::corpus::Take]) -> Vec<crate::model::Utter
 }
 
 fn train(a: TrainArgs) -> Result<(), Failure> {
-    let config = crate::model::ModelConfig {
-        clusters: a.clusters,
-        states: a.states,
-        mixtures: a.mixtures,
-        topology: parse_topology(&a.topology)?,
-    };
-    config.validate().map_err(bad)?;
+    let config = a.model.config()?;
     if !(1..=1000).contains(&a.iterations) {
         return Err(bad(format!(
             "--iterations {}: expected 1..=1000",

@@ -649,13 +649,7 @@ pub fn run(a: EvalArgs) -> Result<(), Failure> {
     }
 
     // Cross-validation.
-    let cv_config = ModelConfig {
-        clusters: a.clusters,
-        states: a.states,
-        mixtures: a.mixtures,
-        topology: crate::cli::parse_topology(&a.topology)?,
-    };
-    cv_config.validate().map_err(Failure::BadInput)?;
+    let cv_config = a.model.config()?;
     let tp = TrainParams {
         config: cv_config,
         synthesis: defaults,

@@ -49,21 +49,7 @@ pub fn encode_png(frame: &Frame) -> Result<Vec<u8>, SinkError> {
 /// Writes `bytes` to `path` through a temporary file in the same folder
 /// and a rename, so readers never see a partial file under `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SinkError> {
-    let io = |source| SinkError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".partial");
-    let tmp = PathBuf::from(tmp);
-    if let Err(e) = std::fs::write(&tmp, bytes) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(e));
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
+    write_atomic_with(path, |w| w.write_all(bytes))
 }
 
 /// Writes `path` through a temporary file and a rename like
