@@ -515,6 +515,10 @@ fn check_kind(a: &gltf::Accessor, kind: Kind) -> Result<(), String> {
 fn check_accessor(a: &gltf::Accessor, buffers: &[Vec<u8>]) -> Result<(), String> {
     let elem = a.size();
     let count = a.count();
+    // The gltf reader computes count − 1 unchecked.
+    if count == 0 {
+        return Err(format!("accessor {} has no elements", a.index()));
+    }
     let check_view =
         |view: &gltf::buffer::View, offset: usize, stride: usize, n: usize, size: usize| {
             let buffer_len = buffers
