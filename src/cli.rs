@@ -34,7 +34,7 @@ pub struct Cli {
 pub enum Command {
     /// Render one posed frame to a PNG.
     Still(StillArgs),
-    /// Render a head track to a folder of PNG frames.
+    /// Animate speech (or a given track) and render it: PNG frames, video.
     Render(RenderArgs),
     /// Compare two PNGs or two frame folders with NVIDIA FLIP.
     Compare(CompareArgs),
