@@ -6,7 +6,9 @@
 # for the video tests. Those tests skip, saying so, when the tools are absent.
 set -euo pipefail
 have_lavapipe() {
-    ldconfig -p 2>/dev/null | grep -q 'libvulkan.so.1' &&
+    # grep without -q reads all of ldconfig's output (with -q, ldconfig can
+    # die of SIGPIPE and pipefail reports the pipeline as failed).
+    ldconfig -p 2>/dev/null | grep 'libvulkan.so.1' >/dev/null &&
         ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1
 }
 packages=()
