@@ -910,6 +910,7 @@ fn render_inner(a: RenderArgs) -> Result<(), Failure> {
     };
     let start = Instant::now();
     let fps = a.fps;
+    crate::interrupt::cooperate();
     let frames = todo
         .iter()
         .take_while(|_| !crate::interrupt::requested())

@@ -1,15 +1,30 @@
-//! Clean stops on SIGINT and SIGTERM: the handler only raises a flag; long
-//! loops (rendering) check it between frames, let the frames already in
-//! flight finish and be written whole, and return, so no half-written file
-//! is left under a final name and `--resume` can complete the job.
+//! Clean stops on SIGINT and SIGTERM. Commands that can stop cleanly (the
+//! render loop) declare it with [`cooperate`]: the handler then only raises
+//! a flag, the loop checks it between frames, lets the frames in flight
+//! finish and be written whole, and returns, so no half-written file is left
+//! under a final name and `--resume` can complete the job. Everywhere else
+//! a signal ends the process at once with exit code 130 (outputs are
+//! written under temporary names, so nothing unfinished looks finished).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
 static STOP: AtomicBool = AtomicBool::new(false);
+static COOPERATIVE: AtomicBool = AtomicBool::new(false);
 
 /// Installs the handler (once; later calls do nothing).
 pub fn install() {
-    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
+    let _ = ctrlc::set_handler(|| {
+        if COOPERATIVE.load(Ordering::SeqCst) {
+            STOP.store(true, Ordering::SeqCst);
+        } else {
+            std::process::exit(130);
+        }
+    });
+}
+
+/// From now on a signal asks for a clean stop instead of ending the process.
+pub fn cooperate() {
+    COOPERATIVE.store(true, Ordering::SeqCst);
 }
 
 /// Whether a stop was requested.
