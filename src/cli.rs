@@ -644,29 +644,19 @@ fn check_fps(fps: f64) -> Result<(), Failure> {
 /// The performance to render or export: the given track, or one
 /// synthesized from the audio (head from the model, face from the audio).
 pub fn build_track(audio: Option<&Path>, p: &PerformArgs) -> Result<Track, Failure> {
-    if !(p.motion_scale.is_finite() && (0.0..=5.0).contains(&p.motion_scale)) {
-        return Err(bad(format!(
-            "--motion-scale {}: expected 0..=5",
-            p.motion_scale
-        )));
-    }
-    if !(p.blinks_per_minute.is_finite() && (0.0..=120.0).contains(&p.blinks_per_minute)) {
-        return Err(bad(format!(
-            "--blinks-per-minute {}: expected 0..=120",
-            p.blinks_per_minute
-        )));
-    }
-    if !(p.gaze_spread.is_finite() && (0.0..=20.0).contains(&p.gaze_spread)) {
-        return Err(bad(format!(
-            "--gaze-spread {}: expected 0..=20 degrees",
-            p.gaze_spread
-        )));
-    }
-    if !(p.mouth_gain.is_finite() && (0.0..=3.0).contains(&p.mouth_gain)) {
-        return Err(bad(format!(
-            "--mouth-gain {}: expected 0..=3",
-            p.mouth_gain
-        )));
+    for (flag, value, range, unit) in [
+        ("--motion-scale", p.motion_scale as f64, 0.0..=5.0, ""),
+        ("--blinks-per-minute", p.blinks_per_minute, 0.0..=120.0, ""),
+        ("--gaze-spread", p.gaze_spread, 0.0..=20.0, " degrees"),
+        ("--mouth-gain", p.mouth_gain as f64, 0.0..=3.0, ""),
+    ] {
+        if !(value.is_finite() && range.contains(&value)) {
+            return Err(bad(format!(
+                "{flag} {value}: expected {}..={}{unit}",
+                range.start(),
+                range.end()
+            )));
+        }
     }
     let keys: Vec<crate::pipeline::Key> = p
         .keys
