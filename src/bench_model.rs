@@ -87,12 +87,18 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
             .map(|i| longest.samples[i % longest.samples.len()])
             .collect(),
     };
-    let split = crate::corpus::CorpusOptions::default();
-    let params = SynthParams::from_model(&model, 1);
+    let params = crate::pipeline::PerformanceParams {
+        synth: SynthParams::from_model(&model, 1),
+        face: crate::face::animate::FaceParams::default(),
+        motion_scale: 1.0,
+        keys: Vec::new(),
+        split: crate::corpus::CorpusOptions::default(),
+    };
     let (synth_s, poses) = best_of(5, || {
-        let p = crate::prosody::analyse(&minute, &split.pitch);
-        crate::synth::synthesize(&model, &p, &params, &split)
+        let p = crate::prosody::analyse(&minute, &params.split.pitch);
+        crate::pipeline::head_motion(&model, &p, &params)
     });
+    let poses = poses.map_err(Failure::BadInput)?;
     println!(
         "synth: 60 s of audio ({} Hz) to {} poses in {synth_s:.3} s including features",
         minute.rate,

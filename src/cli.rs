@@ -696,7 +696,6 @@ pub fn build_track(audio: Option<&Path>, p: &PerformArgs) -> Result<Track, Failu
     let prosody = audio
         .map(|path| {
             crate::prosody::analyse_wav_file(path, &params.split.pitch)
-                .map(|(prosody, _)| prosody)
                 .map_err(|e| bad(e.to_string()))
         })
         .transpose()?;
@@ -727,7 +726,7 @@ pub fn build_track(audio: Option<&Path>, p: &PerformArgs) -> Result<Track, Failu
             })
         }
         (None, Some(pr)) => {
-            let performance = crate::pipeline::perform_prosody(&model, pr, &params).map_err(bad)?;
+            let performance = crate::pipeline::perform(&model, pr, &params).map_err(bad)?;
             for w in &performance.warnings {
                 eprintln!(
                     "headmotion: warning: {}: {w}",

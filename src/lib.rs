@@ -33,6 +33,5 @@ pub mod prosody;
 pub mod random;
 pub mod render;
 pub mod sink;
-pub mod synth;
 pub mod track;
 pub mod video;

@@ -11,13 +11,12 @@
 //! smooth correction (a raised-cosine blend, 0.5 s each side) that makes the
 //! head pass through the key exactly at its time.
 
-use crate::audio::Audio;
 use crate::corpus::{split_utterances, CorpusOptions};
 use crate::face::animate::{animate, FaceParams};
 use crate::model::hmm::Obs;
 use crate::model::{Model, SynthParams};
 use crate::motion::{quat_exp, quat_log, Pose};
-use crate::prosody::{analyse, Prosody};
+use crate::prosody::Prosody;
 use crate::track::Track;
 use glam::Quat;
 
@@ -148,18 +147,8 @@ pub fn head_motion(
     Ok(quats.into_iter().map(Pose::from_quat).collect())
 }
 
-/// The full performance for `audio`: head from the model, face from the
-/// audio.
-pub fn perform(
-    model: &Model,
-    audio: &Audio,
-    params: &PerformanceParams,
-) -> Result<Performance, String> {
-    perform_prosody(model, analyse(audio, &params.split.pitch), params)
-}
-
 /// The full performance from the audio's prosody.
-pub fn perform_prosody(
+pub fn perform(
     model: &Model,
     prosody: Prosody,
     params: &PerformanceParams,

@@ -106,27 +106,6 @@ pub fn frame_count(seconds: f64, frame_rate: f64) -> usize {
 /// Energy window, ms (the paper's 25 ms).
 pub const ENERGY_WINDOW_MS: f64 = 25.0;
 
-/// RMS energy in dB of 25 ms windows centred on each frame (zeros outside).
-pub fn energy_db(samples: &[f32], rate: u32, frame_rate: f64, frames: usize) -> Vec<f32> {
-    let mut prefix = Vec::with_capacity(samples.len() + 1);
-    prefix.push(0.0f64);
-    let mut acc = 0.0f64;
-    for s in samples {
-        acc += (*s as f64) * (*s as f64);
-        prefix.push(acc);
-    }
-    let half = (ENERGY_WINDOW_MS * 1e-3 * rate as f64 / 2.0).round() as i64;
-    let n = samples.len() as i64;
-    (0..frames)
-        .map(|j| {
-            let c = (j as f64 * rate as f64 / frame_rate).round() as i64;
-            let (a, b) = ((c - half).clamp(0, n), (c + half).clamp(0, n));
-            let power = (prefix[b as usize] - prefix[a as usize]) / (2 * half) as f64;
-            (10.0 * (power + 1e-12).log10()) as f32
-        })
-        .collect()
-}
-
 /// The level quiet frames are measured against: the given percentile of
 /// the frame energies (100 = the loudest frame), dB.
 fn reference_level(energy: &[f32], percentile: f64) -> f64 {
@@ -155,12 +134,11 @@ struct Candidate {
 struct Correlator<'a> {
     x: &'a [f32],
     sq: Vec<f64>,
-    pad: usize,
     n: usize,
 }
 
 impl<'a> Correlator<'a> {
-    fn new(x: &'a [f32], pad: usize, n: usize) -> Self {
+    fn new(x: &'a [f32], n: usize) -> Self {
         let mut sq = Vec::with_capacity(x.len() + 1);
         sq.push(0.0);
         let mut acc = 0.0f64;
@@ -168,12 +146,12 @@ impl<'a> Correlator<'a> {
             acc += (*v as f64) * (*v as f64);
             sq.push(acc);
         }
-        Correlator { x, sq, pad, n }
+        Correlator { x, sq, n }
     }
 
-    /// `c` is an index into the unpadded signal.
+    /// `c` indexes `x`, which holds enough samples either side of it.
     fn nccf(&self, c: i64, lag: usize) -> f64 {
-        let start = (c + self.pad as i64 - ((self.n + lag) / 2) as i64).max(0) as usize;
+        let start = (c - ((self.n + lag) / 2) as i64).max(0) as usize;
         let a = &self.x[start..start + self.n];
         let b = &self.x[start + lag..start + lag + self.n];
         let dot = dot(a, b);
@@ -463,8 +441,8 @@ impl Analyzer {
             .iter()
             .map(|b| span(b, self.fine_start, f_from, f_to, fine_len))
             .collect();
-        let fine = Correlator::new(&fine_x, 0, g.f_n);
-        let coarse = Correlator::new(&coarse_x, 0, g.c_n);
+        let fine = Correlator::new(&fine_x, g.f_n);
+        let coarse = Correlator::new(&coarse_x, g.c_n);
         let mut r = vec![0.0f64; g.c_hi + 2];
         for j in first..end {
             let fc = centre16(j) - f_from;

@@ -139,11 +139,11 @@ pub fn analyse(audio: &Audio, params: &PitchParams) -> Prosody {
 
 /// Full analysis of a WAV file, streamed: the file is read in blocks and
 /// only a few seconds of signal are held at a time, so memory grows with
-/// the number of frames alone. Returns the prosody and the duration (s).
+/// the number of frames alone.
 pub fn analyse_wav_file(
     path: &std::path::Path,
     params: &PitchParams,
-) -> Result<(Prosody, f64), crate::audio::AudioError> {
+) -> Result<Prosody, crate::audio::AudioError> {
     let mut stream = crate::audio::WavStream::open(path)?;
     let mut analyzer = crate::pitch::Analyzer::new(stream.rate(), params);
     let mut samples = 0u64;
@@ -161,8 +161,7 @@ pub fn analyse_wav_file(
             message: "no samples: nothing to animate".into(),
         });
     }
-    let seconds = samples as f64 / stream.rate() as f64;
-    Ok((from_pitch(analyzer.finish(), params), seconds))
+    Ok(from_pitch(analyzer.finish(), params))
 }
 
 /// Prosody from the tracker's output.
