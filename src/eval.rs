@@ -320,7 +320,7 @@ fn mean_pose(units: &[&Utterance]) -> Pose {
         .iter()
         .flat_map(|u| u.poses.iter().map(|p| p.to_quat()))
         .collect();
-    Pose::from_quat(crate::corpus::mean_rotation(&q))
+    Pose::from_quat(crate::motion::mean_quat(&q))
 }
 
 /// Per-take cross-validation results.

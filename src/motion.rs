@@ -153,8 +153,9 @@ pub fn squad_resample(keys: &[Quat], key_rate: f64, out_rate: f64, frames: usize
         .collect()
 }
 
-/// Average rotation of a window of quaternions (normalised sum in one
-/// hemisphere): the key pose of that window.
+/// Average rotation (the normalised sum, each quaternion flipped into the
+/// first one's hemisphere; accurate for the spread of head poses): a key
+/// pose's window, or a take's mean orientation.
 pub fn mean_quat(window: &[Quat]) -> Quat {
     let Some(first) = window.first() else {
         return Quat::IDENTITY;

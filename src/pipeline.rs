@@ -230,7 +230,7 @@ fn read_track_inner(
     options: &CorpusOptions,
 ) -> Result<Track, String> {
     let relative = |motion: crate::corpus::Motion| -> Track {
-        let mean_inv = crate::corpus::mean_rotation(&motion.rotations).inverse();
+        let mean_inv = crate::motion::mean_quat(&motion.rotations).inverse();
         Track {
             poses: motion
                 .rotations

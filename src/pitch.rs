@@ -106,18 +106,6 @@ pub fn frame_count(seconds: f64, frame_rate: f64) -> usize {
 /// Energy window, ms (the paper's 25 ms).
 pub const ENERGY_WINDOW_MS: f64 = 25.0;
 
-/// The level quiet frames are measured against: the given percentile of
-/// the frame energies (100 = the loudest frame), dB.
-fn reference_level(energy: &[f32], percentile: f64) -> f64 {
-    if energy.is_empty() {
-        return 0.0;
-    }
-    let mut sorted = energy.to_vec();
-    sorted.sort_by(f32::total_cmp);
-    let i = ((percentile / 100.0) * (sorted.len() - 1) as f64).round() as usize;
-    sorted[i.min(sorted.len() - 1)] as f64
-}
-
 /// A voiced hypothesis for one frame.
 #[derive(Clone, Copy, Debug)]
 struct Candidate {
@@ -562,7 +550,9 @@ fn decide(out: Frames, params: &PitchParams) -> PitchTrack {
         strength,
         mut candidates,
     } = out;
-    let loudest = reference_level(&energy, params.reference_percentile);
+    // The level quiet frames are measured against (100th percentile: the
+    // loudest frame).
+    let loudest = crate::prosody::percentile(&energy, params.reference_percentile) as f64;
     let mut unvoiced_cost = Vec::with_capacity(energy.len());
     for (j, frame) in candidates.iter_mut().enumerate() {
         // Quiet frames: voicing made expensive in proportion to how far

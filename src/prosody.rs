@@ -107,6 +107,17 @@ impl Prosody {
     }
 }
 
+/// The `p`-th percentile (0..100) of `v`, the nearest rank (0 when empty).
+pub fn percentile(v: &[f32], p: f64) -> f32 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let mut sorted = v.to_vec();
+    sorted.sort_by(f32::total_cmp);
+    let i = ((p / 100.0) * (sorted.len() - 1) as f64).round() as usize;
+    sorted[i.min(sorted.len() - 1)]
+}
+
 /// Zero mean, unit variance per dimension (a dimension with no spread
 /// becomes 0).
 pub fn normalise(raw: &[[f32; DIM]]) -> Vec<[f32; DIM]> {

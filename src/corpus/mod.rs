@@ -10,7 +10,7 @@ pub mod bvh;
 pub mod trc;
 
 use crate::audio::read_wav_file;
-use crate::motion::{slerp, Pose};
+use crate::motion::{mean_quat, slerp, Pose};
 use crate::pitch::PitchParams;
 use crate::prosody::{analyse, Prosody};
 use crate::track::Track;
@@ -296,27 +296,6 @@ fn strip_name(message: &str, name: &str) -> String {
         .to_string()
 }
 
-/// Mean orientation: the normalised sum of the quaternions, each flipped
-/// into the first one's hemisphere (accurate for the spread of head poses).
-pub fn mean_rotation(rotations: &[Quat]) -> Quat {
-    let Some(first) = rotations.first() else {
-        return Quat::IDENTITY;
-    };
-    let sum = rotations.iter().fold(glam::Vec4::ZERO, |acc, q| {
-        let v = glam::Vec4::from(*q);
-        if v.dot(glam::Vec4::from(*first)) < 0.0 {
-            acc - v
-        } else {
-            acc + v
-        }
-    });
-    if sum.length() < 1e-9 {
-        *first
-    } else {
-        Quat::from_vec4(sum.normalize())
-    }
-}
-
 /// Samples `motion` at t = j / frame_rate for `frames` frames (slerp between
 /// neighbours, held at the ends), relative to its mean orientation (in the
 /// mean head's own frame: q̄⁻¹ q).
@@ -325,7 +304,7 @@ pub fn resample_relative(
     frames: usize,
     frame_rate: f64,
 ) -> (Vec<Pose>, Option<Vec<f32>>) {
-    let mean_inv = mean_rotation(&motion.rotations).inverse();
+    let mean_inv = mean_quat(&motion.rotations).inverse();
     let n = motion.times.len();
     let locate = |t: f64| -> (usize, usize, f32) {
         if t <= motion.times[0] {

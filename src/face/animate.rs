@@ -25,7 +25,7 @@
 
 use super::names::shape_index;
 use super::SHAPE_COUNT;
-use crate::prosody::Prosody;
+use crate::prosody::{percentile, Prosody};
 use crate::random::{uniform, Stream};
 
 /// Face animation settings.
@@ -85,15 +85,6 @@ pub fn smooth(x: &[f32], tau_s: f64, frame_rate: f64) -> Vec<f32> {
         *v = s;
     }
     y
-}
-
-fn percentile(v: &[f32], p: f64) -> f32 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    let mut s = v.to_vec();
-    s.sort_by(f32::total_cmp);
-    s[((p / 100.0) * (s.len() - 1) as f64).round() as usize]
 }
 
 fn set(w: &mut [f32; SHAPE_COUNT], name: &str, v: f32) {
