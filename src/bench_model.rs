@@ -8,7 +8,7 @@
 use crate::cli::{corpus_options, utterance_units, BenchModelArgs, Failure};
 use crate::eval::paper_configs;
 use crate::model::hmm::{baum_welch_step_with, initialise, HmmParams, Obs, VarianceCentre};
-use crate::model::{segments, train, vq, SynthParams, TrainParams};
+use crate::model::{cluster_segments, pose_point, train, vq, SynthParams, TrainParams};
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -109,31 +109,21 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
     let config = crate::model::ModelConfig::default();
     let points: Vec<[f64; 3]> = units
         .iter()
-        .flat_map(|u| {
-            u.poses
-                .iter()
-                .map(|p| [p.pitch as f64, p.yaw as f64, p.roll as f64])
-        })
+        .flat_map(|u| u.poses.iter().map(pose_point))
         .collect();
     let book = vq::lbg(&points, config.clusters);
     let means: Vec<[f64; 3]> = book.iter().map(|c| c.mean).collect();
-    let mut per_cluster: Vec<Vec<Vec<Obs>>> = vec![Vec::new(); config.clusters];
-    for u in &units {
-        let labels: Vec<usize> = u
-            .poses
+    let (per_cluster, _) = cluster_segments(&units, &means);
+    // The segments a left-to-right model of S states can pass through.
+    let usable = |c: usize| {
+        per_cluster[c]
             .iter()
-            .map(|p| vq::nearest(&means, &[p.pitch as f64, p.yaw as f64, p.roll as f64]))
-            .collect();
-        for (c, s, e) in segments(&labels) {
-            if e - s >= config.states {
-                per_cluster[c].push(u.obs[s..e].to_vec());
-            }
-        }
-    }
+            .filter(move |s| s.len() >= config.states)
+    };
     let largest = (0..config.clusters)
-        .max_by_key(|&c| per_cluster[c].iter().map(|s| s.len()).sum::<usize>())
+        .max_by_key(|&c| usable(c).map(|s| s.len()).sum::<usize>())
         .unwrap_or(0);
-    let seqs: Vec<&[Obs]> = per_cluster[largest].iter().map(|s| s.as_slice()).collect();
+    let seqs: Vec<&[Obs]> = usable(largest).copied().collect();
     let frames: usize = seqs.iter().map(|s| s.len()).sum();
     let hmm_params = HmmParams {
         states: config.states,

@@ -186,7 +186,33 @@ pub fn segments(labels: &[usize]) -> Vec<(usize, usize, usize)> {
     out
 }
 
-fn pose_point(p: &Pose) -> [f64; 3] {
+/// Each utterance's frames labelled with their nearest codeword and cut
+/// into segments: the prosody of every segment, by cluster (the HMMs'
+/// training data), and the cluster sequence of each utterance (the
+/// bigram's).
+pub fn cluster_segments<'a>(
+    units: &'a [Utterance],
+    means: &[[f64; 3]],
+) -> (Vec<Vec<&'a [Obs]>>, Vec<Vec<usize>>) {
+    let mut per_cluster: Vec<Vec<&[Obs]>> = vec![Vec::new(); means.len()];
+    let mut sequences = Vec::with_capacity(units.len());
+    for u in units {
+        let labels: Vec<usize> = u
+            .poses
+            .iter()
+            .map(|p| vq::nearest(means, &pose_point(p)))
+            .collect();
+        let segs = segments(&labels);
+        sequences.push(segs.iter().map(|s| s.0).collect::<Vec<_>>());
+        for (c, a, b) in segs {
+            per_cluster[c].push(&u.obs[a..b]);
+        }
+    }
+    (per_cluster, sequences)
+}
+
+/// A pose as a codebook point (pitch, yaw, roll).
+pub fn pose_point(p: &Pose) -> [f64; 3] {
     [p.pitch as f64, p.yaw as f64, p.roll as f64]
 }
 
@@ -231,21 +257,7 @@ pub fn train(
         }
     }
     let floor: [f64; DIM] = std::array::from_fn(|d| (var[d] * params.variance_floor).max(1e-6));
-    // Segments per cluster, and label sequences per utterance.
-    let mut per_cluster: Vec<Vec<&[Obs]>> = vec![Vec::new(); config.clusters];
-    let mut sequences = Vec::with_capacity(units.len());
-    for u in units {
-        let labels: Vec<usize> = u
-            .poses
-            .iter()
-            .map(|p| vq::nearest(&means, &pose_point(p)))
-            .collect();
-        let segs = segments(&labels);
-        sequences.push(segs.iter().map(|s| s.0).collect::<Vec<_>>());
-        for (c, a, b) in segs {
-            per_cluster[c].push(&u.obs[a..b]);
-        }
-    }
+    let (per_cluster, sequences) = cluster_segments(units, &means);
     let bigram = Bigram::train(&sequences, config.clusters);
     let hmm_params = HmmParams {
         states: config.states,
