@@ -33,28 +33,12 @@ pub fn resampled(track: &Track, fps: f64) -> Vec<(f64, crate::render::FrameInput
 /// Splits GLB bytes into the JSON document and the binary chunk.
 pub fn split_glb(bytes: &[u8], name: &str) -> Result<(Value, Vec<u8>), String> {
     let err = |m: &str| format!("{name}: {m}");
-    if bytes.len() < 20 || &bytes[0..4] != b"glTF" {
+    if !bytes.starts_with(b"glTF") {
         return Err(err("not a GLB file (export needs a binary .glb rig)"));
     }
-    let u32_at = |i: usize| -> Option<u32> {
-        bytes
-            .get(i..i + 4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    };
-    let json_len = u32_at(12).ok_or_else(|| err("truncated header"))? as usize;
-    if u32_at(16) != Some(0x4E4F_534A) || bytes.len() < 20 + json_len {
-        return Err(err("the first chunk is not JSON"));
-    }
-    let doc: Value = serde_json::from_slice(&bytes[20..20 + json_len])
-        .map_err(|e| err(&format!("bad JSON chunk: {e}")))?;
-    let bin_at = 20 + json_len;
-    let bin = match (u32_at(bin_at), u32_at(bin_at + 4)) {
-        (Some(len), Some(0x004E_4942)) => bytes
-            .get(bin_at + 8..bin_at + 8 + len as usize)
-            .ok_or_else(|| err("the BIN chunk is truncated"))?
-            .to_vec(),
-        _ => Vec::new(),
-    };
+    let chunks = crate::face::glb::read_chunks(bytes).map_err(|m| err(&m))?;
+    let doc: Value =
+        serde_json::from_slice(chunks.json).map_err(|e| err(&format!("bad JSON chunk: {e}")))?;
     if doc["buffers"]
         .as_array()
         .is_some_and(|b| b.iter().any(|x| x.get("uri").is_some()))
@@ -63,7 +47,7 @@ pub fn split_glb(bytes: &[u8], name: &str) -> Result<(Value, Vec<u8>), String> {
             "the rig refers to external buffers; export needs a self-contained .glb",
         ));
     }
-    Ok((doc, bin))
+    Ok((doc, chunks.bin.unwrap_or_default().to_vec()))
 }
 
 fn node_rotation(node: &Value) -> Quat {

@@ -4,6 +4,52 @@
 
 use serde_json::{json, Value};
 
+/// The chunks of a GLB file.
+pub struct GlbChunks<'a> {
+    pub json: &'a [u8],
+    pub bin: Option<&'a [u8]>,
+}
+
+fn u32_at(bytes: &[u8], i: usize) -> Option<u32> {
+    bytes
+        .get(i..i.checked_add(4)?)
+        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+}
+
+/// Splits GLB bytes into their JSON and BIN chunks, with every length
+/// checked (the gltf crate does some of this arithmetic unchecked).
+pub fn read_chunks(bytes: &[u8]) -> Result<GlbChunks<'_>, String> {
+    if !bytes.starts_with(b"glTF") {
+        return Err("not a GLB file (no glTF magic)".into());
+    }
+    let declared = u32_at(bytes, 8).ok_or("truncated GLB header")?;
+    if declared < 12 {
+        return Err(format!(
+            "the GLB header declares {declared} bytes, less than the header itself"
+        ));
+    }
+    let json_len = u32_at(bytes, 12).ok_or("truncated GLB header")? as usize;
+    if u32_at(bytes, 16) != Some(0x4E4F_534A) {
+        return Err("the first chunk is not JSON".into());
+    }
+    let json_end = 20usize.saturating_add(json_len);
+    let json = bytes
+        .get(20..json_end)
+        .ok_or("the JSON chunk is truncated")?;
+    let bin = match (u32_at(bytes, json_end), u32_at(bytes, json_end + 4)) {
+        (Some(len), Some(0x004E_4942)) => {
+            let start = json_end + 8;
+            Some(
+                bytes
+                    .get(start..start.saturating_add(len as usize))
+                    .ok_or("the BIN chunk is truncated")?,
+            )
+        }
+        _ => None,
+    };
+    Ok(GlbChunks { json, bin })
+}
+
 /// glTF component types.
 pub const FLOAT: u32 = 5126;
 pub const UNSIGNED_INT: u32 = 5125;

@@ -64,24 +64,16 @@ pub fn load_rig(path: &Path) -> Result<Rig, RigError> {
 /// Loads a glTF rig from bytes; `path` names it in errors and is the base
 /// for external buffers.
 pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
-    // The gltf crate subtracts the 12-byte header from the declared length
-    // unchecked; refuse a GLB whose header declares less than itself.
-    if bytes.starts_with(b"glTF") {
-        let declared = bytes
-            .get(8..12)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
-        match declared {
-            Some(n) if n >= 12 => {}
-            Some(n) => {
-                return Err(invalid(
-                    path,
-                    format!("not a valid glTF file: the GLB header declares {n} bytes, less than the header itself"),
-                ))
-            }
-            None => return Err(invalid(path, "not a valid glTF file: truncated GLB header")),
-        }
-    }
-    check_primitive_accessors(bytes)
+    // The gltf crate does part of the GLB length arithmetic unchecked and
+    // indexes accessors unchecked in its validation: check both first.
+    let json = if bytes.starts_with(b"glTF") {
+        super::glb::read_chunks(bytes)
+            .map_err(|m| invalid(path, format!("not a valid glTF file: {m}")))?
+            .json
+    } else {
+        bytes
+    };
+    check_primitive_accessors(json)
         .map_err(|m| invalid(path, format!("not a valid glTF file: {m}")))?;
     // Last line of defence against panics inside the parser on malformed
     // documents the checks above do not anticipate.
@@ -419,19 +411,9 @@ fn target_names(mesh: &gltf::Mesh) -> Vec<String> {
 }
 
 /// The glTF crate's validation indexes the accessor list with the indices
-/// primitives give, unchecked: make sure each names an existing accessor.
-fn check_primitive_accessors(bytes: &[u8]) -> Result<(), String> {
-    let json: &[u8] = if bytes.starts_with(b"glTF") {
-        let len = bytes
-            .get(12..16)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
-            .ok_or("truncated GLB header")?;
-        bytes
-            .get(20..20usize.saturating_add(len))
-            .ok_or("the JSON chunk is truncated")?
-    } else {
-        bytes
-    };
+/// primitives give, unchecked: make sure each names an existing accessor
+/// (`json` is the document, the JSON chunk of a GLB).
+fn check_primitive_accessors(json: &[u8]) -> Result<(), String> {
     // Malformed JSON is left to the parser, which reports it. (The parser
     // skips unknown fields without checking their UTF-8, so read lossily.)
     let text = String::from_utf8_lossy(json);
