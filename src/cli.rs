@@ -1308,7 +1308,6 @@ fn train(a: TrainArgs) -> Result<(), Failure> {
 fn synth(a: SynthArgs) -> Result<(), Failure> {
     check_fps(a.fps)?;
     let full = build_track(Some(&a.audio), &a.perform)?;
-    let count = full.frame_count(a.fps);
     let with_face = !a.head_only && !full.weights.is_empty();
     let json = a
         .output
@@ -1316,9 +1315,7 @@ fn synth(a: SynthArgs) -> Result<(), Failure> {
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
     if json {
         let mut track = Track::default();
-        for k in 0..count {
-            let t = k as f64 / a.fps;
-            let f = full.sample(t);
+        for (t, f) in full.frames(a.fps) {
             track.times.push(t);
             track.poses.push(f.pose);
             if with_face {
@@ -1333,9 +1330,7 @@ fn synth(a: SynthArgs) -> Result<(), Failure> {
     let rows = |w: &mut dyn std::io::Write| -> std::io::Result<()> {
         let mut w = w;
         crate::track::write_csv_header(&mut w, with_face, with_face)?;
-        for k in 0..count {
-            let t = k as f64 / a.fps;
-            let f = full.sample(t);
+        for (t, f) in full.frames(a.fps) {
             let (weights, gaze) = if with_face {
                 (Some(&f.weights), Some(f.gaze))
             } else {

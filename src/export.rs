@@ -20,16 +20,6 @@ use crate::track::Track;
 use glam::{EulerRot, Quat};
 use serde_json::{json, Value};
 
-/// The track sampled at `fps` over its duration.
-pub fn resampled(track: &Track, fps: f64) -> Vec<(f64, crate::render::FrameInput)> {
-    (0..track.frame_count(fps))
-        .map(|k| {
-            let t = k as f64 / fps;
-            (t, track.sample(t))
-        })
-        .collect()
-}
-
 /// Splits GLB bytes into the JSON document and the binary chunk.
 pub fn split_glb(bytes: &[u8], name: &str) -> Result<(Value, Vec<u8>), String> {
     let err = |m: &str| format!("{name}: {m}");
@@ -73,7 +63,7 @@ pub fn animated_glb(
         buffer_views: doc["bufferViews"].as_array().cloned().unwrap_or_default(),
         accessors: doc["accessors"].as_array().cloned().unwrap_or_default(),
     };
-    let samples = resampled(track, fps);
+    let samples: Vec<_> = track.frames(fps).collect();
     let times: Vec<f32> = samples.iter().map(|(t, _)| *t as f32).collect();
     let nodes = doc["nodes"].as_array().cloned().unwrap_or_default();
     let name_of = |n: &Value| n["name"].as_str().unwrap_or("").to_ascii_lowercase();
@@ -166,7 +156,7 @@ pub fn jaw_degrees(weights: &[f32; crate::face::SHAPE_COUNT]) -> f32 {
 
 /// The BVH text of `track` at `fps`.
 pub fn bvh(track: &Track, fps: f64) -> String {
-    let samples = resampled(track, fps);
+    let samples: Vec<_> = track.frames(fps).collect();
     let cm = |v: f32| v * 100.0;
     let jaw = JAW_JOINT - PIVOT;
     let mut s = String::new();

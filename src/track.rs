@@ -219,6 +219,15 @@ impl Track {
         ((self.duration() * fps + 1e-9).floor() as u64).saturating_add(1)
     }
 
+    /// Every video frame at `fps`: (t = k / fps, its frame input), for
+    /// k in 0..frame_count(fps).
+    pub fn frames(&self, fps: f64) -> impl Iterator<Item = (f64, FrameInput)> + '_ {
+        (0..self.frame_count(fps)).map(move |k| {
+            let t = k as f64 / fps;
+            (t, self.sample(t))
+        })
+    }
+
     /// The frame input at time `t`: poses by slerp between the neighbouring
     /// samples, weights and gaze linearly; held before the first and after
     /// the last sample.
