@@ -1079,8 +1079,9 @@ fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
 
 fn features(a: FeaturesArgs) -> Result<(), Failure> {
     let params = pitch_params(&a.pitch)?;
-    let audio = read_audio(&a.audio)?;
-    let prosody = crate::prosody::analyse(&audio, &params);
+    // Streamed, like synth and render: long audio is never held whole.
+    let prosody =
+        crate::prosody::analyse_wav_file(&a.audio, &params).map_err(|e| bad(e.to_string()))?;
     let mut buf = Vec::new();
     prosody
         .write_csv(&mut buf)
