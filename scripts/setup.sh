@@ -2,8 +2,9 @@
 # Installs what headmotion needs at run time on Debian/Ubuntu when it is
 # missing: the Vulkan loader and Mesa's software Vulkan driver (lavapipe).
 # With --test-tools, also what the optional tests use: Blender with numpy
-# (the glTF importer needs it) for the convention cross-checks, and ffmpeg
-# for the video tests. Those tests skip, saying so, when the tools are absent.
+# (the glTF importer needs it) for the convention cross-checks, ffmpeg
+# (and ffprobe) for the video tests, and procps (kill) for the interruption
+# test. Those tests skip, saying so, when the tools are absent.
 set -euo pipefail
 have_lavapipe() {
     # grep without -q reads all of ldconfig's output (with -q, ldconfig can
@@ -17,6 +18,8 @@ if [ "${1:-}" = "--test-tools" ]; then
     command -v blender >/dev/null || packages+=(blender)
     dpkg -s python3-numpy >/dev/null 2>&1 || packages+=(python3-numpy)
     command -v ffmpeg >/dev/null || packages+=(ffmpeg)
+    # tests/robustness.rs signals a render with the kill program (procps).
+    [ -x /usr/bin/kill ] || [ -x /bin/kill ] || packages+=(procps)
 fi
 if [ "${#packages[@]}" -gt 0 ]; then
     echo "setup: installing ${packages[*]}" >&2
