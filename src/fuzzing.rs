@@ -22,19 +22,18 @@ pub fn wav(data: &[u8]) {
 /// The BVH reader.
 pub fn bvh(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
-    let _ = crate::corpus::bvh::read_bvh(&text, "fuzz.bvh", "head");
+    let _ = crate::formats::bvh::read_bvh(text.as_bytes(), "fuzz.bvh", "head");
 }
 
 /// The text readers: track CSV, Live Link Face CSV (angles and curves), TRC.
 pub fn csv(data: &[u8]) {
-    if let Ok(track) = crate::track::Track::read(data, "fuzz.csv") {
+    if let Ok(track) = crate::formats::track_csv::read_track_csv(data, "fuzz.csv") {
         let _ = track.sample(0.5);
         let _ = track.frame_count(120.0);
     }
     let text = String::from_utf8_lossy(data);
-    let _ = crate::corpus::read_livelink(&text, "fuzz.csv");
-    let _ = crate::corpus::livelink_weights(&text, "fuzz.csv");
-    let _ = crate::corpus::trc::read_trc(&text, "fuzz.trc", "nose");
+    let _ = crate::formats::livelink::read_livelink(text.as_bytes(), "fuzz.csv");
+    let _ = crate::formats::trc::read_trc(text.as_bytes(), "fuzz.trc", "nose");
 }
 
 /// The model reader, and a short synthesis with any model it accepts.

@@ -2,7 +2,7 @@
 //! render loop) declare it with [`cooperate`]: the handler then only raises
 //! a flag, the loop checks it between frames, lets the frames in flight
 //! finish and be written whole, and returns, so no half-written file is left
-//! under a final name and `--resume` can complete the job. Everywhere else
+//! under a final name and a resumed render can complete the job. Everywhere else
 //! a signal ends the process at once with exit code 130 (outputs are
 //! written under temporary names, so nothing unfinished looks finished).
 

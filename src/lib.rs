@@ -1,12 +1,27 @@
 //! headmotion: talking-head animation from speech.
 //!
-//! Stages, each passing plain data to the next (see DESIGN.md): `audio`
-//! (WAV decoding, mono mix, resampling),
-//! `motion` (pose conventions, slerp), `track` (head tracks in and out),
-//! `face` (rigs, blendshapes), `render` (wgpu, the only GPU code), `sink`
-//! (PNG frames), `compare` (FLIP image comparison), `headgen` (the bundled
-//! head's generator) and `cli` (argument parsing into checked
-//! configurations).
+//! The library is a chain of stages in data-flow order, each passing plain
+//! data to the next and importing only stages before it (DESIGN.md):
+//!
+//! - foundations: `random` (counter-based seeded randomness), `stats`
+//!   (means, percentiles, correlation, CCA), `params` (the range error every
+//!   stage returns), `interrupt` (clean stops on SIGINT/SIGTERM);
+//! - `audio` (WAV decoding, mono mix, resampling) → `pitch` (F0 tracker) →
+//!   `prosody` (features at 120 frames/s, utterances);
+//! - `motion` (pose convention, quaternions, squad) → `model` (codebook,
+//!   cluster HMMs, bigram, decoding, training);
+//! - `track` (poses, weights and gaze over time) → `formats` (BVH, TRC, Live
+//!   Link Face, track CSV) → `corpus` (takes for training);
+//! - `face` (the 46 shapes, face animation from audio, rigs, morphing) →
+//!   `perform` (audio or a track → a performance);
+//! - `render` (wgpu, the only GPU code) → `sink` (PNG, video, the render
+//!   loop, atomic files) → `export` (glTF, BVH) → `eval` (protocols, plots)
+//!   and `compare` (FLIP);
+//! - `headgen` (the bundled head's generator) and `fuzzing` (fuzz entry
+//!   points).
+//!
+//! The command line (`src/cmd/`, in the binary) turns flags into the checked
+//! parameter types these stages take; no stage sees a flag.
 
 #![deny(unsafe_code)]
 // Numeric code (HMMs, matrices) indexes several arrays by the same loop
@@ -14,24 +29,23 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod audio;
-pub mod bench;
-pub mod bench_model;
-pub mod cli;
 pub mod compare;
 pub mod corpus;
 pub mod eval;
 pub mod export;
 pub mod face;
+pub mod formats;
 pub mod fuzzing;
 pub mod headgen;
 pub mod interrupt;
 pub mod model;
 pub mod motion;
-pub mod pipeline;
+pub mod params;
+pub mod perform;
 pub mod pitch;
 pub mod prosody;
 pub mod random;
 pub mod render;
 pub mod sink;
+pub mod stats;
 pub mod track;
-pub mod video;

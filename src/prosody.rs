@@ -5,10 +5,18 @@
 //!
 //! The hop is 1/120 s so that feature frame j lines up with video frame j
 //! at the default 120 fps (frame j is centred at t = j / 120 s).
+//!
+//! Takes mono audio (or a WAV file, streamed); gives [`Prosody`], and cuts
+//! it into utterances at pauses ([`split_utterances`]) for training and
+//! decoding.
 
 use crate::audio::Audio;
 use crate::pitch::{track_pitch, PitchParams};
 use std::io::Write;
+use std::ops::Range;
+
+/// Feature frames per second: one per video frame at the default 120 fps.
+pub const FRAME_RATE: f64 = 120.0;
 
 /// Dimension of the observation vector: F0, energy, ΔF0, Δenergy, ΔΔF0,
 /// ΔΔenergy.
@@ -107,15 +115,81 @@ impl Prosody {
     }
 }
 
-/// The `p`-th percentile (0..100) of `v`, the nearest rank (0 when empty).
-pub fn percentile(v: &[f32], p: f64) -> f32 {
-    if v.is_empty() {
-        return 0.0;
+/// How speech is cut into utterances at pauses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SegmentParams {
+    /// Unvoiced, quiet stretches at least this long end an utterance, s
+    /// (0.35 s is a clear pause between phrases).
+    pub min_pause_s: f64,
+    /// Utterances shorter than this are merged into the one before, s.
+    pub min_utterance_s: f64,
+}
+
+impl Default for SegmentParams {
+    fn default() -> Self {
+        SegmentParams {
+            min_pause_s: 0.35,
+            min_utterance_s: 1.0,
+        }
     }
-    let mut sorted = v.to_vec();
-    sorted.sort_by(f32::total_cmp);
-    let i = ((p / 100.0) * (sorted.len() - 1) as f64).round() as usize;
-    sorted[i.min(sorted.len() - 1)]
+}
+
+/// Cuts a take into utterances at pauses: stretches of at least
+/// `min_pause_s` that are unvoiced and 20 dB below the typical voiced
+/// energy. Each cut falls at the middle of its pause, so the ranges cover
+/// every frame; pieces shorter than `min_utterance_s` join the one before.
+pub fn split_utterances(prosody: &Prosody, options: &SegmentParams) -> Vec<Range<usize>> {
+    let n = prosody.len();
+    let mut voiced_energy: Vec<f32> = prosody
+        .f0_hz
+        .iter()
+        .zip(&prosody.energy_db)
+        .filter(|(f, _)| **f > 0.0)
+        .map(|(_, e)| *e)
+        .collect();
+    if voiced_energy.is_empty() || n == 0 {
+        return std::iter::once(0..n).collect();
+    }
+    voiced_energy.sort_by(f32::total_cmp);
+    let threshold = voiced_energy[voiced_energy.len() / 2] - 20.0;
+    let silent: Vec<bool> = (0..n)
+        .map(|j| prosody.f0_hz[j] == 0.0 && prosody.energy_db[j] < threshold)
+        .collect();
+    let min_pause = (options.min_pause_s * prosody.frame_rate).round() as usize;
+    let min_len = (options.min_utterance_s * prosody.frame_rate).round() as usize;
+    let mut cuts = Vec::new();
+    let mut j = 0;
+    while j < n {
+        if silent[j] {
+            let start = j;
+            while j < n && silent[j] {
+                j += 1;
+            }
+            if j - start >= min_pause.max(1) && start > 0 && j < n {
+                cuts.push((start + j) / 2);
+            }
+        } else {
+            j += 1;
+        }
+    }
+    let mut ranges: Vec<Range<usize>> = Vec::new();
+    let mut start = 0;
+    for c in cuts.into_iter().chain(std::iter::once(n)) {
+        if c - start >= min_len || ranges.is_empty() {
+            if c > start {
+                ranges.push(start..c);
+            }
+        } else if let Some(last) = ranges.last_mut() {
+            last.end = c;
+        }
+        start = c;
+    }
+    // A short first piece joins the next.
+    if ranges.len() > 1 && ranges[0].len() < min_len {
+        let first = ranges.remove(0);
+        ranges[0].start = first.start;
+    }
+    ranges
 }
 
 /// Zero mean, unit variance per dimension (a dimension with no spread
@@ -356,5 +430,34 @@ mod tests {
                 "dim {d}: {mean} {var}"
             );
         }
+    }
+
+    #[test]
+    fn utterances_split_at_pauses_and_cover_the_take() {
+        // 1.5 s voiced, 0.5 s silent, 2 s voiced, 0.1 s silent, 1 s voiced.
+        let mut f0 = Vec::new();
+        let mut energy = Vec::new();
+        for (secs, voiced) in [
+            (1.5, true),
+            (0.5, false),
+            (2.0, true),
+            (0.1, false),
+            (1.0, true),
+        ] {
+            for _ in 0..(secs * 120.0) as usize {
+                f0.push(if voiced { 150.0 } else { 0.0 });
+                energy.push(if voiced { -20.0 } else { -70.0 });
+            }
+        }
+        let p = Prosody {
+            frame_rate: 120.0,
+            f0_hz: f0,
+            energy_db: energy,
+            ..Default::default()
+        };
+        let u = split_utterances(&p, &SegmentParams::default());
+        assert_eq!(u.len(), 2, "{u:?}");
+        assert_eq!(u[0], 0..210);
+        assert_eq!(u[1].end, p.len());
     }
 }

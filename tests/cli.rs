@@ -279,3 +279,63 @@ fn transparent_background_is_coverage() {
     assert_eq!(img.get_pixel(0, 0)[3], 0, "corner is background");
     assert_eq!(img.get_pixel(64, 70)[3], 255, "centre is the face");
 }
+
+/// A bad flag value is refused by the argument parser, before any input is
+/// opened: pointed at files that do not exist, the one error line is about
+/// the flag, not the file.
+#[test]
+fn bad_flag_values_are_refused_before_any_input_is_opened() {
+    let dir = common::scratch("cli-flags-first");
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    let missing = "/nonexistent/voice.wav";
+    let cases: [(Vec<&str>, &str); 8] = [
+        (
+            vec!["render", missing, "-o", o, "--progress", "foo"],
+            "--progress foo",
+        ),
+        (
+            vec!["render", missing, "-o", o, "--size", "0x0"],
+            "--size 0x0",
+        ),
+        (vec!["render", missing, "-o", o, "--fps", "-1"], "--fps -1"),
+        (
+            vec!["render", missing, "-o", o, "--frames", "9..3"],
+            "--frames 9..3",
+        ),
+        (
+            vec!["synth", missing, "-o", o, "--key", "soon"],
+            "--key soon",
+        ),
+        (vec!["export", missing, "-o", o, "--fps", "0"], "--fps 0"),
+        (
+            vec!["train", missing, "-o", o, "--topology", "circle"],
+            "--topology circle",
+        ),
+        (
+            vec![
+                "still",
+                "-o",
+                o,
+                "--gaze",
+                "1",
+                "--head",
+                "/nonexistent/head.glb",
+            ],
+            "--gaze 1",
+        ),
+    ];
+    for (args, flag) in &cases {
+        let o = run(args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        let lines: Vec<&str> = err.lines().filter(|l| l.contains("error")).collect();
+        assert_eq!(lines.len(), 1, "{args:?}: expected one error line: {err}");
+        assert!(lines[0].contains(flag), "{args:?}: `{flag}` not in: {err}");
+        assert!(
+            !err.contains("nonexistent"),
+            "{args:?}: a file was opened: {err}"
+        );
+    }
+    assert!(!out.exists(), "no output after a refused flag");
+}

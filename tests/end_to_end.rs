@@ -213,7 +213,7 @@ fn video_has_the_audio_in_sync_and_y4m_goes_to_stdout() {
     let frame = 6 + 64 * 48 * 3;
     assert_eq!((o.stdout.len() - header_end - 1) % frame, 0);
     assert_eq!((o.stdout.len() - header_end - 1) / frame, 37); // 0 ..= 36
-    if !headmotion::video::ffmpeg_available() {
+    if !headmotion::sink::video::ffmpeg_available() {
         eprintln!("skipped the MP4 half: ffmpeg is not installed");
         return;
     }

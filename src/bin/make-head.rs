@@ -38,7 +38,7 @@ fn main() -> anyhow::Result<()> {
     csv.push('\n');
     for i in 0..=120 {
         let t = i as f64 / 30.0;
-        let f = headmotion::bench::moving_frame(t);
+        let f = headmotion::render::bench::moving_frame(t);
         write!(
             csv,
             "{t:.5},{:.4},{:.4},{:.4},{:.4},{:.4}",

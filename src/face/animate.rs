@@ -25,8 +25,9 @@
 
 use super::names::shape_index;
 use super::SHAPE_COUNT;
-use crate::prosody::{percentile, Prosody};
+use crate::prosody::Prosody;
 use crate::random::{uniform, Stream};
+use crate::stats::percentile;
 
 /// Face animation settings.
 #[derive(Clone, Copy, Debug, PartialEq)]

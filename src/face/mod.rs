@@ -10,6 +10,7 @@
 //! lavapipe, so the GPU only draws.
 
 pub mod animate;
+pub mod bundled;
 pub mod glb;
 pub mod load;
 pub mod names;

@@ -14,6 +14,7 @@ pub mod hmm;
 pub mod vq;
 
 use crate::motion::{smooth_keyframes, Pose};
+use crate::params::{check_range, RangeError};
 use crate::prosody::DIM;
 use crate::random::{pick, uniform, Stream};
 use bigram::Bigram;
@@ -23,6 +24,14 @@ use serde::{Deserialize, Serialize};
 use vq::Cluster;
 
 pub const MODEL_FORMAT: &str = "headmotion-model";
+
+/// The bundled model's file, trained by `scripts/train-bundled.sh`.
+pub const BUNDLED_MODEL: &str = include_str!("../../assets/model.json");
+
+/// A model file that is not a valid model: what is wrong, in words.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ModelError(pub String);
 pub const MODEL_VERSION: u32 = 1;
 
 /// Model structure (the paper's K, S, M and topology).
@@ -46,16 +55,21 @@ impl Default for ModelConfig {
 }
 
 impl ModelConfig {
-    /// Checks the ranges; the message names the value and the range.
-    pub fn validate(&self) -> Result<(), String> {
-        if !(2..=64).contains(&self.clusters) {
-            return Err(format!("--clusters {}: expected 2..=64", self.clusters));
-        }
-        if !(1..=10).contains(&self.states) {
-            return Err(format!("--states {}: expected 1..=10", self.states));
-        }
-        if !(1..=8).contains(&self.mixtures) {
-            return Err(format!("--mixtures {}: expected 1..=8", self.mixtures));
+    /// Checks the ranges (K 2..=64, S 1..=10, M 1..=8); the error names the
+    /// parameter, the value and the range.
+    pub fn validate(&self) -> Result<(), RangeError> {
+        for (name, value, range) in [
+            ("clusters", self.clusters, 2..=64),
+            ("states", self.states, 1..=10),
+            ("mixtures", self.mixtures, 1..=8),
+        ] {
+            if !range.contains(&value) {
+                return Err(RangeError::new(
+                    name,
+                    value,
+                    format!("{}..={}", range.start(), range.end()),
+                ));
+            }
         }
         Ok(())
     }
@@ -84,6 +98,60 @@ pub struct SynthDefaults {
     pub noise_deg: f64,
     pub grammar_weight: f64,
     pub insertion_penalty: f64,
+}
+
+/// Overrides of a model's synthesis defaults (`None` keeps the model's).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SynthOverrides {
+    pub keyframe_rate: Option<f64>,
+    pub noise_deg: Option<f64>,
+    pub grammar_weight: Option<f64>,
+    pub insertion_penalty: Option<f64>,
+}
+
+impl SynthDefaults {
+    /// These defaults with `overrides` applied, checked: key poses 0..=120
+    /// per second (0 = no smoothing), noise 0..=10 degrees, grammar weight
+    /// at least 0, a finite insertion penalty. The one place synthesis
+    /// settings are built from a model and the user's choices.
+    pub fn with_overrides(self, overrides: &SynthOverrides) -> Result<SynthDefaults, RangeError> {
+        let d = SynthDefaults {
+            keyframe_rate: overrides.keyframe_rate.unwrap_or(self.keyframe_rate),
+            noise_deg: overrides.noise_deg.unwrap_or(self.noise_deg),
+            grammar_weight: overrides.grammar_weight.unwrap_or(self.grammar_weight),
+            insertion_penalty: overrides
+                .insertion_penalty
+                .unwrap_or(self.insertion_penalty),
+        };
+        d.check()?;
+        Ok(d)
+    }
+
+    /// Checks the ranges of [`SynthDefaults::with_overrides`].
+    pub fn check(&self) -> Result<(), RangeError> {
+        check_range(
+            "keyframe_rate",
+            self.keyframe_rate,
+            0.0..=120.0,
+            " key poses per second (0 = no smoothing)",
+        )?;
+        check_range("noise", self.noise_deg, 0.0..=10.0, " degrees")?;
+        if !(self.grammar_weight.is_finite() && self.grammar_weight >= 0.0) {
+            return Err(RangeError::new(
+                "grammar_weight",
+                self.grammar_weight,
+                "a number >= 0",
+            ));
+        }
+        if !self.insertion_penalty.is_finite() {
+            return Err(RangeError::new(
+                "insertion_penalty",
+                self.insertion_penalty,
+                "a finite number",
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl Default for SynthDefaults {
@@ -128,8 +196,8 @@ pub struct Utterance {
 
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {
-    #[error("{0}")]
-    Config(String),
+    #[error(transparent)]
+    Config(#[from] RangeError),
     #[error("{frames} training frames: too few for {clusters} clusters (needs at least {needed}); use fewer clusters or more data")]
     TooFewFrames {
         frames: usize,
@@ -223,7 +291,7 @@ pub fn train(
     takes: Vec<String>,
 ) -> Result<Model, TrainError> {
     let config = params.config;
-    config.validate().map_err(TrainError::Config)?;
+    config.validate()?;
     let points: Vec<[f64; 3]> = units
         .iter()
         .flat_map(|u| u.poses.iter().map(pose_point))
@@ -341,17 +409,24 @@ pub struct SynthParams {
 }
 
 impl SynthParams {
-    pub fn from_model(model: &Model, seed: u64) -> Self {
+    /// Settings for one run from checked defaults and a seed, at the
+    /// prosody rate of 120 frames/s.
+    pub fn new(d: &SynthDefaults, seed: u64) -> Self {
         SynthParams {
-            keyframe_rate: model.synthesis.keyframe_rate,
-            noise_deg: model.synthesis.noise_deg,
+            keyframe_rate: d.keyframe_rate,
+            noise_deg: d.noise_deg,
             seed,
             network: NetworkParams {
-                grammar_weight: model.synthesis.grammar_weight,
-                insertion_penalty: model.synthesis.insertion_penalty,
+                grammar_weight: d.grammar_weight,
+                insertion_penalty: d.insertion_penalty,
             },
-            frame_rate: 120.0,
+            frame_rate: crate::prosody::FRAME_RATE,
         }
+    }
+
+    /// The model's own defaults with `seed`.
+    pub fn from_model(model: &Model, seed: u64) -> Self {
+        SynthParams::new(&model.synthesis, seed)
     }
 }
 
@@ -441,60 +516,69 @@ impl Model {
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
 
+    /// The bundled model, trained by `scripts/train-bundled.sh`.
+    pub fn bundled() -> Result<Model, ModelError> {
+        Model::from_json(BUNDLED_MODEL)
+    }
+
     /// Reads and checks a model file's text.
-    pub fn from_json(text: &str) -> Result<Model, String> {
-        let value: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| format!("not a JSON model file: {e}"))?;
+    pub fn from_json(text: &str) -> Result<Model, ModelError> {
+        let value: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| ModelError(format!("not a JSON model file: {e}")))?;
         if value.get("format").and_then(|v| v.as_str()) != Some(MODEL_FORMAT) {
-            return Err(format!(
+            return Err(ModelError(format!(
                 "not a headmotion model (no \"format\": \"{MODEL_FORMAT}\")"
-            ));
+            )));
         }
         match value.get("version").and_then(|v| v.as_u64()) {
             Some(v) if v == MODEL_VERSION as u64 => {}
             Some(v) => {
-                return Err(format!(
+                return Err(ModelError(format!(
                     "model version {v} is not supported (this headmotion reads version {MODEL_VERSION})"
-                ))
+                )))
             }
-            None => return Err("model has no \"version\"".into()),
+            None => return Err(ModelError("model has no \"version\"".into())),
         }
-        let model: Model =
-            serde_json::from_value(value).map_err(|e| format!("malformed model: {e}"))?;
+        let model: Model = serde_json::from_value(value)
+            .map_err(|e| ModelError(format!("malformed model: {e}")))?;
         model.validate()?;
         Ok(model)
     }
 
     /// Checks shapes and numbers.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ModelError> {
         let c = &self.config;
-        c.validate()?;
+        c.validate().map_err(|e| ModelError(e.to_string()))?;
         let (k, s, m) = (c.clusters, c.states, c.mixtures);
         if self.codebook.len() != k || self.hmms.len() != k {
-            return Err(format!(
+            return Err(ModelError(format!(
                 "{} codebook entries and {} HMMs for {k} clusters",
                 self.codebook.len(),
                 self.hmms.len()
-            ));
+            )));
         }
-        let stochastic = |v: &[f64], what: &str| -> Result<(), String> {
+        let stochastic = |v: &[f64], what: &str| -> Result<(), ModelError> {
             if v.iter().any(|x| !x.is_finite() || *x < 0.0) {
-                return Err(format!("{what}: probabilities must be finite and >= 0"));
+                return Err(ModelError(format!(
+                    "{what}: probabilities must be finite and >= 0"
+                )));
             }
             let sum: f64 = v.iter().sum();
             if (sum - 1.0).abs() > 1e-6 {
-                return Err(format!("{what}: probabilities sum to {sum}, not 1"));
+                return Err(ModelError(format!(
+                    "{what}: probabilities sum to {sum}, not 1"
+                )));
             }
             Ok(())
         };
         for (i, cl) in self.codebook.iter().enumerate() {
             if cl.mean.iter().any(|v| !v.is_finite()) {
-                return Err(format!("codebook[{i}]: mean is not finite"));
+                return Err(ModelError(format!("codebook[{i}]: mean is not finite")));
             }
             if !positive_definite(&cl.covariance) {
-                return Err(format!(
+                return Err(ModelError(format!(
                     "codebook[{i}]: covariance is not positive definite"
-                ));
+                )));
             }
         }
         for (i, h) in self.hmms.iter().enumerate() {
@@ -503,29 +587,33 @@ impl Model {
                 || h.exit.len() != s
                 || h.states.len() != s
             {
-                return Err(format!("hmms[{i}]: expected {s} states"));
+                return Err(ModelError(format!("hmms[{i}]: expected {s} states")));
             }
             stochastic(&h.start, &format!("hmms[{i}].start"))?;
             for (r, row) in h.transitions.iter().enumerate() {
                 if row.len() != s {
-                    return Err(format!("hmms[{i}].transitions[{r}]: expected {s} values"));
+                    return Err(ModelError(format!(
+                        "hmms[{i}].transitions[{r}]: expected {s} values"
+                    )));
                 }
                 stochastic(row, &format!("hmms[{i}].transitions[{r}]"))?;
             }
             if h.exit.iter().any(|v| !(0.0..=1.0).contains(v)) {
-                return Err(format!("hmms[{i}].exit: probabilities must lie in 0..1"));
+                return Err(ModelError(format!(
+                    "hmms[{i}].exit: probabilities must lie in 0..1"
+                )));
             }
             for (j, st) in h.states.iter().enumerate() {
                 let what = format!("hmms[{i}].states[{j}]");
                 if st.weights.len() != m || st.means.len() != m || st.variances.len() != m {
-                    return Err(format!("{what}: expected {m} mixtures"));
+                    return Err(ModelError(format!("{what}: expected {m} mixtures")));
                 }
                 stochastic(&st.weights, &format!("{what}.weights"))?;
                 if st.weights.iter().any(|w| *w <= 0.0) {
-                    return Err(format!("{what}.weights: must be > 0"));
+                    return Err(ModelError(format!("{what}.weights: must be > 0")));
                 }
                 if st.means.iter().flatten().any(|v| !v.is_finite()) {
-                    return Err(format!("{what}.means: not finite"));
+                    return Err(ModelError(format!("{what}.means: not finite")));
                 }
                 if st
                     .variances
@@ -533,31 +621,27 @@ impl Model {
                     .flatten()
                     .any(|v| !v.is_finite() || *v <= 0.0)
                 {
-                    return Err(format!("{what}.variances: must be finite and > 0"));
+                    return Err(ModelError(format!(
+                        "{what}.variances: must be finite and > 0"
+                    )));
                 }
             }
         }
         stochastic(&self.bigram.start, "bigram.start")?;
         if self.bigram.start.len() != k || self.bigram.transitions.len() != k {
-            return Err(format!("bigram: expected {k} clusters"));
+            return Err(ModelError(format!("bigram: expected {k} clusters")));
         }
         for (r, row) in self.bigram.transitions.iter().enumerate() {
             if row.len() != k {
-                return Err(format!("bigram.transitions[{r}]: expected {k} values"));
+                return Err(ModelError(format!(
+                    "bigram.transitions[{r}]: expected {k} values"
+                )));
             }
             stochastic(row, &format!("bigram.transitions[{r}]"))?;
         }
-        let sy = &self.synthesis;
-        let ok = (0.0..=120.0).contains(&sy.keyframe_rate)
-            && (0.0..=10.0).contains(&sy.noise_deg)
-            && sy.grammar_weight.is_finite()
-            && sy.insertion_penalty.is_finite();
-        if !ok {
-            return Err(
-                "synthesis: keyframe_rate 0..120, noise_deg 0..10, finite weights expected".into(),
-            );
-        }
-        Ok(())
+        self.synthesis
+            .check()
+            .map_err(|e| ModelError(format!("synthesis: {e}")))
     }
 }
 
@@ -641,19 +725,23 @@ mod tests {
         let v2 = text.replacen("\"version\": 1", "\"version\": 2", 1);
         assert!(Model::from_json(&v2)
             .unwrap_err()
+            .0
             .contains("version 2 is not supported"));
         let mut bad = model.clone();
         bad.codebook[0].covariance = [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         assert!(Model::from_json(&bad.to_json())
             .unwrap_err()
+            .0
             .contains("not positive definite"));
         let mut bad = model.clone();
         bad.hmms[1].states[0].variances[0][2] = -1.0;
         assert!(Model::from_json(&bad.to_json())
             .unwrap_err()
+            .0
             .contains("variances"));
         assert!(Model::from_json("{}")
             .unwrap_err()
+            .0
             .contains("not a headmotion model"));
     }
 

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 /// The bundled head.
 pub fn bundled_rig() -> Rig {
-    headmotion::cli::load_head(None).expect("bundled head loads")
+    headmotion::face::bundled::bundled_head().expect("bundled head loads")
 }
 
 /// A renderer, or `None` (with a message) when there is no Vulkan adapter

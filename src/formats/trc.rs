@@ -6,7 +6,7 @@
 //!
 //! Axes are taken as written: Y up, the subject facing +Z (as DESIGN.md).
 
-use super::{CorpusError, Motion};
+use super::{read_text, FormatError, Motion};
 use glam::{DMat3, DVec3, Quat};
 
 /// Rotation R minimising Σ |yᵢ − R xᵢ|² over centred point pairs (Kabsch):
@@ -86,8 +86,13 @@ pub fn svd3(a: DMat3) -> (DMat3, DVec3, DMat3) {
 /// Reads a TRC file: rotations of the marker set relative to the first
 /// frame where every marker is present, markers centred on `reference`
 /// (case-insensitive marker name).
-pub fn read_trc(text: &str, name: &str, reference: &str) -> Result<Motion, CorpusError> {
-    let err = |message: String| CorpusError::new(name, message);
+pub fn read_trc(
+    reader: impl std::io::Read,
+    name: &str,
+    reference: &str,
+) -> Result<Motion, FormatError> {
+    let text = read_text(reader, name)?;
+    let err = |message: String| FormatError::new(name, message);
     let lines: Vec<&str> = text.lines().collect();
     if lines.len() < 6 || !lines[0].starts_with("PathFileType") {
         return Err(err(
@@ -135,7 +140,7 @@ pub fn read_trc(text: &str, name: &str, reference: &str) -> Result<Motion, Corpu
             continue;
         }
         let cells: Vec<&str> = line.split('\t').collect();
-        let number = |c: Option<&&str>| -> Result<Option<f64>, CorpusError> {
+        let number = |c: Option<&&str>| -> Result<Option<f64>, FormatError> {
             match c.map(|s| s.trim()) {
                 None | Some("") => Ok(None),
                 Some(s) => s
@@ -265,7 +270,7 @@ mod tests {
             }
             text += "\n";
         }
-        let motion = read_trc(&text, "synthetic.trc", "nose").unwrap();
+        let motion = read_trc(text.as_bytes(), "synthetic.trc", "nose").unwrap();
         for (p, q) in poses.iter().zip(&motion.rotations) {
             let err = p.to_quat().angle_between(*q).to_degrees();
             assert!(err < 0.5, "{p:?}: {err}° off");

@@ -16,9 +16,12 @@
 
 use crate::face::{morph_part, Attach, Rig, ShapeMap, SHAPE_COUNT};
 use crate::motion::{gaze_quat, Pose};
+pub use crate::track::FrameInput;
 use glam::{Mat4, Vec3};
 use std::time::{Duration, Instant};
-use wgpu::util::DeviceExt;
+
+pub mod bench;
+mod setup;
 
 /// Row pitch of texture-to-buffer copies must be a multiple of this.
 const ROW_ALIGN: u32 = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
@@ -69,26 +72,6 @@ impl Default for RenderConfig {
             height: 512,
             msaa: 1,
             background: Background::Solid([40, 44, 52]),
-        }
-    }
-}
-
-/// Everything that varies per frame.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FrameInput {
-    pub pose: Pose,
-    /// Canonical blendshape weights (see [`crate::face::SHAPE_NAMES`]).
-    pub weights: [f32; SHAPE_COUNT],
-    /// Gaze (yaw, pitch) in degrees; +yaw toward the subject's left, +pitch up.
-    pub gaze: (f32, f32),
-}
-
-impl Default for FrameInput {
-    fn default() -> Self {
-        FrameInput {
-            pose: Pose::NEUTRAL,
-            weights: [0.0; SHAPE_COUNT],
-            gaze: (0.0, 0.0),
         }
     }
 }
@@ -168,7 +151,7 @@ pub struct Renderer {
 }
 
 /// The WGSL source of the head shader.
-pub const SHADER_SOURCE: &str = include_str!("../shaders/head.wgsl");
+pub const SHADER_SOURCE: &str = include_str!("../../shaders/head.wgsl");
 
 fn srgb_to_linear(c: u8) -> f64 {
     let c = c as f64 / 255.0;
@@ -180,242 +163,17 @@ fn srgb_to_linear(c: u8) -> f64 {
 }
 
 impl Renderer {
-    /// Opens the Vulkan device and uploads the rig.
+    /// Opens the Vulkan device and uploads the rig, in named steps.
     pub fn new(rig: Rig, config: RenderConfig) -> Result<Self, RenderError> {
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-        desc.backends = wgpu::Backends::VULKAN;
-        let instance = wgpu::Instance::new(desc);
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            force_fallback_adapter: false,
-            compatible_surface: None,
-            apply_limit_buckets: false,
-        }))
-        .map_err(|_| RenderError::NoAdapter)?;
-        let adapter_name = adapter.get_info().name;
-        let limits = adapter.limits();
-        let max = limits.max_texture_dimension_2d;
-        // The readback buffer (rows padded to 256 bytes) must fit too.
-        let readback_bytes = ((config.width as u64 * 4).div_ceil(ROW_ALIGN as u64)
-            * ROW_ALIGN as u64)
-            .saturating_mul(config.height as u64);
-        if config.width == 0
-            || config.height == 0
-            || config.width > max
-            || config.height > max
-            || readback_bytes > limits.max_buffer_size
-        {
-            return Err(RenderError::Size {
-                width: config.width,
-                height: config.height,
-                max,
-            });
-        }
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("headmotion"),
-            required_features: wgpu::Features::empty(),
-            required_limits: limits,
-            experimental_features: wgpu::ExperimentalFeatures::disabled(),
-            memory_hints: wgpu::MemoryHints::Performance,
-            trace: wgpu::Trace::Off,
-        }))
-        .map_err(|e| RenderError::Device(e.to_string()))?;
-
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("head.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
-        });
-        let uniform_layout = |label| {
-            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some(label),
-                entries: &[wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                }],
-            })
-        };
-        let globals_layout = uniform_layout("globals");
-        let model_layout = uniform_layout("model");
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("head"),
-            bind_group_layouts: &[Some(&globals_layout), Some(&model_layout)],
-            immediate_size: 0,
-        });
-        let vertex_layouts = [
-            Some(wgpu::VertexBufferLayout {
-                array_stride: 24,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
-            }),
-            Some(wgpu::VertexBufferLayout {
-                array_stride: 4,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &wgpu::vertex_attr_array![2 => Unorm8x4],
-            }),
-        ];
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("head"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &vertex_layouts,
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                front_face: wgpu::FrontFace::Ccw,
-                cull_mode: Some(wgpu::Face::Back),
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: wgpu::MultisampleState {
-                count: config.msaa,
-                mask: !0,
-                alpha_to_coverage_enabled: false,
-            },
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: COLOR_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-
-        let globals = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("globals"),
-            size: std::mem::size_of::<Globals>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let globals_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("globals"),
-            layout: &globals_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals.as_entire_binding(),
-            }],
-        });
-
-        let parts = rig
-            .parts
-            .iter()
-            .filter(|p| !p.indices.is_empty())
-            .map(|p| {
-                let mut verts = Vec::new();
-                morph_part(p, &[], &mut verts);
-                let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("vertices"),
-                    contents: bytemuck::cast_slice(&verts),
-                    usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                });
-                let colors = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("colors"),
-                    contents: bytemuck::cast_slice(&p.colors),
-                    usage: wgpu::BufferUsages::VERTEX,
-                });
-                let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("indices"),
-                    contents: bytemuck::cast_slice(&p.indices),
-                    usage: wgpu::BufferUsages::INDEX,
-                });
-                let uniform = device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("model"),
-                    size: std::mem::size_of::<ModelUniform>() as u64,
-                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                });
-                let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("model"),
-                    layout: &model_layout,
-                    entries: &[wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: uniform.as_entire_binding(),
-                    }],
-                });
-                GpuPart {
-                    vertices,
-                    colors,
-                    indices,
-                    index_count: p.indices.len() as u32,
-                    uniform,
-                    bind_group,
-                    morphed: !p.targets.is_empty(),
-                }
-            })
-            .collect();
+        let (device, queue, adapter_name) = setup::open_device(&config)?;
+        let (pipeline, globals_layout, model_layout) = setup::build_pipeline(&device, config.msaa);
+        let (globals, globals_bind) = setup::create_globals(&device, &globals_layout);
+        let parts = setup::upload_parts(&device, &rig, &model_layout);
         // Keep only drawable parts on the CPU side too, in the same order.
         let mut rig = rig;
         rig.parts.retain(|p| !p.indices.is_empty());
-
-        let size = wgpu::Extent3d {
-            width: config.width,
-            height: config.height,
-            depth_or_array_layers: 1,
-        };
-        let texture = |label, samples, format, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size,
-                mip_level_count: 1,
-                sample_count: samples,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
-        let color_target = texture(
-            "color",
-            1,
-            COLOR_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        );
-        let msaa_target = (config.msaa > 1).then(|| {
-            texture(
-                "color-msaa",
-                config.msaa,
-                COLOR_FORMAT,
-                wgpu::TextureUsages::RENDER_ATTACHMENT,
-            )
-        });
-        let depth_target = texture(
-            "depth",
-            config.msaa,
-            DEPTH_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        );
-        let padded_row = (config.width * 4).div_ceil(ROW_ALIGN) * ROW_ALIGN;
-        let slots = (0..RING)
-            .map(|_| Slot {
-                buffer: device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("readback"),
-                    size: padded_row as u64 * config.height as u64,
-                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                }),
-                submission: None,
-                frame: 0,
-            })
-            .collect();
+        let (color_target, msaa_target, depth_target) = setup::create_targets(&device, &config);
+        let (slots, padded_row) = setup::create_readback_slots(&device, &config);
         let shape_map = ShapeMap::new(&rig.shape_names);
         let rig_weights = vec![0.0; rig.shape_names.len()];
         Ok(Renderer {

@@ -1,31 +1,22 @@
-//! Frame sinks: PNG files named `frame_000000.png` (frame k at t = k / fps),
-//! encoded and written on worker threads while the renderer draws the next
-//! frames.
+//! The PNG frame sink: files named `frame_000000.png` (frame k at
+//! t = k / fps), encoded and written on worker threads while the renderer
+//! draws the next frames.
 //!
 //! PNGs use fast DEFLATE with the Up filter: measured here at about 0.7 ms
 //! per 512×512 frame against 36 ms at the default level, for files about a
 //! third larger. Each file is written under a temporary name and renamed,
 //! so a file with the final name is always complete.
 
+use super::atomic::write_atomic;
+use super::{FrameSink, SinkError};
 use crate::render::Frame;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ExtendedColorType, ImageEncoder};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
-
-#[derive(Debug, thiserror::Error)]
-pub enum SinkError {
-    #[error("{path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("PNG encoding failed: {0}")]
-    Encode(String),
-}
 
 /// File name of frame `k`.
 pub fn frame_name(k: u64) -> String {
@@ -46,41 +37,22 @@ pub fn encode_png(frame: &Frame) -> Result<Vec<u8>, SinkError> {
     Ok(out)
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder
-/// and a rename, so readers never see a partial file under `path`.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SinkError> {
-    write_atomic_with(path, |w| w.write_all(bytes))
+/// Frame `k` is already in `dir` under its final name (complete, since
+/// frames are written under a temporary name and renamed).
+pub fn frame_exists(dir: &Path, k: u64) -> bool {
+    dir.join(frame_name(k)).is_file()
 }
 
-/// Writes `path` through a temporary file and a rename like
-/// [`write_atomic`], with the content produced by `write` into a buffered
-/// writer (for outputs too large to hold in memory).
-pub fn write_atomic_with(
-    path: &Path,
-    write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
-) -> Result<(), SinkError> {
-    let io = |source| SinkError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".partial");
-    let tmp = PathBuf::from(tmp);
-    let result = std::fs::File::create(&tmp).and_then(|f| {
-        let mut w = std::io::BufWriter::new(f);
-        write(&mut w)?;
-        use std::io::Write;
-        w.flush()?;
-        w.get_ref().sync_data()
-    });
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(e));
+/// Removes `frame_*.png.partial` left by a render that was killed outright.
+pub fn remove_stale_partials(dir: &Path) {
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with("frame_") && name.ends_with(".png.partial") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
     }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
 }
 
 /// Time spent by the workers (summed over threads).
@@ -129,6 +101,7 @@ impl PngSink {
                     let result = encode_png(&frame).and_then(|png| {
                         let t1 = Instant::now();
                         write_atomic(&dir.join(frame_name(k)), &png)
+                            .map_err(SinkError::from)
                             .map(|_| (t1 - t0, t1.elapsed(), png.len()))
                     });
                     let Ok(mut s) = shared.lock() else { return };
@@ -177,6 +150,10 @@ impl PngSink {
 
     /// Waits for every queued frame to be written.
     pub fn finish(mut self) -> Result<SinkTimes, SinkError> {
+        self.close()
+    }
+
+    fn close(&mut self) -> Result<SinkTimes, SinkError> {
         self.sender = None;
         for w in self.workers.drain(..) {
             let _ = w.join();
@@ -185,6 +162,23 @@ impl PngSink {
             return Err(e);
         }
         Ok(self.shared.lock().map(|s| s.times).unwrap_or_default())
+    }
+}
+
+impl FrameSink for PngSink {
+    fn push(&mut self, k: u64, frame: Frame) -> Result<(), SinkError> {
+        PngSink::push(self, k, frame)
+    }
+
+    /// Every frame queued so far is written whole.
+    fn finish(mut self: Box<Self>) -> Result<(), SinkError> {
+        self.close().map(|_| ())
+    }
+
+    /// Frames already queued are still written whole (never half a file
+    /// under a final name); errors are dropped.
+    fn abandon(mut self: Box<Self>) {
+        let _ = self.close();
     }
 }
 

@@ -5,12 +5,34 @@
 //! initial model for `scripts/compare-hmmlearn.py`. A benchmark to read,
 //! not a test: nothing here asserts.
 
-use crate::cli::{corpus_options, utterance_units, BenchModelArgs, Failure};
-use crate::eval::paper_configs;
-use crate::model::hmm::{baum_welch_step_with, initialise, HmmParams, Obs, VarianceCentre};
-use crate::model::{cluster_segments, pose_point, train, vq, SynthParams, TrainParams};
+use super::args::CorpusArgs;
+use super::common::load_model;
+use super::exit::{bad, bad_input, Failure};
+use clap::Args;
+use headmotion::corpus::utterance_units;
+use headmotion::eval::protocol::paper_configs;
+use headmotion::model::hmm::{baum_welch_step_with, initialise, HmmParams, Obs, VarianceCentre};
+use headmotion::model::{cluster_segments, pose_point, train, vq, SynthParams, TrainParams};
+use headmotion::sink::write_atomic;
 use std::fmt::Write as _;
+use std::path::PathBuf;
 use std::time::Instant;
+
+#[derive(Args, Debug)]
+pub struct BenchModelArgs {
+    /// Corpus folders.
+    #[arg(default_value = "../shared/data/headmotion")]
+    pub corpus: Vec<PathBuf>,
+    /// Baum–Welch iterations to time.
+    #[arg(long, default_value_t = 10)]
+    pub iterations: usize,
+    /// Write one cluster's sequences, initial model and log-likelihoods
+    /// here, for scripts/compare-hmmlearn.py.
+    #[arg(long)]
+    pub dump: Option<PathBuf>,
+    #[command(flatten)]
+    pub corpus_args: CorpusArgs,
+}
 
 fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     let mut best = f64::INFINITY;
@@ -25,9 +47,9 @@ fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 }
 
 pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
-    let options = corpus_options(&a.corpus_args);
-    let (load_s, takes) = best_of(1, || crate::corpus::load_corpus(&a.corpus, &options));
-    let takes = takes.map_err(|e| Failure::BadInput(e.to_string()))?;
+    let options = a.corpus_args.options();
+    let (load_s, takes) = best_of(1, || headmotion::corpus::load_corpus(&a.corpus, &options));
+    let takes = takes.map_err(bad_input)?;
     let audio_s: f64 = takes.iter().map(|t| t.frames() as f64 / 120.0).sum();
     println!(
         "corpus: {} takes, {audio_s:.1} s of audio, loaded with features in {load_s:.2} s",
@@ -35,16 +57,16 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
     );
 
     // Features on one core.
-    let audios: Vec<crate::audio::Audio> = takes
+    let audios: Vec<headmotion::audio::Audio> = takes
         .iter()
-        .map(|t| crate::audio::read_wav_file(&t.audio_path))
+        .map(|t| headmotion::audio::read_wav_file(&t.audio_path))
         .collect::<Result<_, _>>()
-        .map_err(|e| Failure::BadInput(e.to_string()))?;
+        .map_err(bad_input)?;
     let seconds: f64 = audios.iter().map(|a| a.duration()).sum();
     let (feat_s, _) = best_of(3, || {
         audios
             .iter()
-            .map(|au| crate::prosody::analyse(au, &options.pitch).len())
+            .map(|au| headmotion::prosody::analyse(au, &options.pitch).len())
             .sum::<usize>()
     });
     println!(
@@ -76,29 +98,29 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
     println!("train: all eight configurations in {total:.2} s (on all cores)");
 
     // Synthesis of 60 s including features, with the bundled model.
-    let model = crate::cli::load_model(None)?;
+    let model = load_model(None)?;
     let longest = audios
         .iter()
         .max_by(|x, y| x.duration().total_cmp(&y.duration()))
-        .ok_or_else(|| Failure::BadInput("no audio".into()))?;
-    let minute = crate::audio::Audio {
+        .ok_or_else(|| bad("no audio"))?;
+    let minute = headmotion::audio::Audio {
         rate: longest.rate,
         samples: (0..longest.rate as usize * 60)
             .map(|i| longest.samples[i % longest.samples.len()])
             .collect(),
     };
-    let params = crate::pipeline::PerformanceParams {
+    let params = headmotion::perform::PerformanceParams {
         synth: SynthParams::from_model(&model, 1),
-        face: crate::face::animate::FaceParams::default(),
+        face: headmotion::face::animate::FaceParams::default(),
         motion_scale: 1.0,
         keys: Vec::new(),
-        split: crate::corpus::CorpusOptions::default(),
+        segment: Default::default(),
     };
     let (synth_s, poses) = best_of(5, || {
-        let p = crate::prosody::analyse(&minute, &params.split.pitch);
-        crate::pipeline::head_motion(&model, &p, &params)
+        let p = headmotion::prosody::analyse(&minute, &options.pitch);
+        headmotion::perform::head_motion(&model, &p, &params)
     });
-    let poses = poses.map_err(Failure::BadInput)?;
+    let poses = poses.map_err(bad_input)?;
     println!(
         "synth: 60 s of audio ({} Hz) to {} poses in {synth_s:.3} s including features",
         minute.rate,
@@ -106,7 +128,7 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
     );
 
     // Baum–Welch on the largest cluster of the default configuration.
-    let config = crate::model::ModelConfig::default();
+    let config = headmotion::model::ModelConfig::default();
     let points: Vec<[f64; 3]> = units
         .iter()
         .flat_map(|u| u.poses.iter().map(pose_point))
@@ -133,9 +155,8 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
     };
     // A floor too small to bind, so the updates are plain maximum likelihood
     // (as hmmlearn's).
-    let floor = [1e-10; crate::prosody::DIM];
-    let init =
-        initialise(&seqs, &hmm_params, &floor).map_err(|e| Failure::BadInput(e.to_string()))?;
+    let floor = [1e-10; headmotion::prosody::DIM];
+    let init = initialise(&seqs, &hmm_params, &floor).map_err(bad_input)?;
     let iterations = a.iterations;
     let run_bw = |centre| {
         best_of(3, || {
@@ -160,7 +181,7 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
     );
     if let Some(dir) = &a.dump {
         std::fs::create_dir_all(dir)
-            .map_err(|e| Failure::BadInput(format!("{}: cannot create: {e}", dir.display())))?;
+            .map_err(|e| bad(format!("{}: cannot create: {e}", dir.display())))?;
         let mut csv = String::from("sequence,f0,energy,d_f0,d_energy,dd_f0,dd_energy\n");
         for (i, s) in seqs.iter().enumerate() {
             for o in s.iter() {
@@ -171,8 +192,7 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
                 csv.push('\n');
             }
         }
-        let write =
-            |name: &str, text: &str| crate::sink::write_atomic(&dir.join(name), text.as_bytes());
+        let write = |name: &str, text: &str| write_atomic(&dir.join(name), text.as_bytes());
         write("sequences.csv", &csv)?;
         write(
             "initial.json",

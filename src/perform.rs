@@ -1,9 +1,11 @@
-//! Audio to a performance: the head track synthesized from the prosody (or
-//! read from a file), the face animated from the same audio, the user's
-//! controls applied (motion intensity, key poses), all at 120 frames/s. The
-//! result is plain data that `render`, `synth` and `export` sample at their
-//! own frame rate, so a frame depends only on the inputs, the seed and its
-//! index.
+//! Audio or a track to a performance: the head track synthesized from the
+//! prosody (or read from a file), the face animated from the same audio, the
+//! user's controls applied (motion intensity, key poses), all at 120
+//! frames/s. Takes prosody and/or a [`Track`], a model and checked
+//! [`PerformanceParams`]; gives a [`Performance`] (a track with 46 weights
+//! and gaze, plus warnings as data) that `render`, `synth` and `export`
+//! sample at their own frame rate, so a frame depends only on the inputs,
+//! the seed and its index.
 //!
 //! Key poses are honoured in two steps: the decoding is constrained so the
 //! frames around the key time take the cluster whose mean is nearest the key
@@ -11,14 +13,27 @@
 //! smooth correction (a raised-cosine blend, 0.5 s each side) that makes the
 //! head pass through the key exactly at its time.
 
-use crate::corpus::{split_utterances, CorpusOptions};
 use crate::face::animate::{animate, FaceParams};
 use crate::model::hmm::Obs;
 use crate::model::{Model, SynthParams};
 use crate::motion::{quat_exp, quat_log, Pose};
-use crate::prosody::Prosody;
+use crate::params::{check_range, RangeError};
+use crate::prosody::{split_utterances, Prosody, SegmentParams};
 use crate::track::Track;
 use glam::Quat;
+
+/// Why a performance cannot be made.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PerformError {
+    #[error(transparent)]
+    Range(#[from] RangeError),
+    #[error("key pose at {time:.3} s is after the end of the audio ({duration:.3} s)")]
+    KeyAfterEnd { time: f64, duration: f64 },
+    #[error("key poses shape synthesized motion; they cannot be used with a given track")]
+    KeysWithTrack,
+    #[error("nothing to animate: give an audio file or a track")]
+    NothingToAnimate,
+}
 
 /// A pose the head must pass through.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,23 +46,19 @@ pub struct Key {
 pub const KEY_BLEND_S: f64 = 0.5;
 
 impl Key {
-    /// Parses `TIME:PITCH,YAW,ROLL` (seconds, degrees).
-    pub fn parse(s: &str) -> Result<Key, String> {
-        let err = || format!("--key {s}: expected TIME:PITCH,YAW,ROLL, e.g. 2.5:10,-20,0");
-        let (t, angles) = s.split_once(':').ok_or_else(err)?;
-        let time: f64 = t.trim().parse().map_err(|_| err())?;
-        let v: Vec<f32> = angles
-            .split(',')
-            .map(|a| a.trim().parse::<f32>())
-            .collect::<Result<_, _>>()
-            .map_err(|_| err())?;
-        if v.len() != 3 || !time.is_finite() || time < 0.0 || v.iter().any(|a| !a.is_finite()) {
-            return Err(err());
+    /// A key pose; the time must be finite and >= 0 s and the angles finite.
+    pub fn new(time: f64, pose: Pose) -> Result<Key, RangeError> {
+        if !(time.is_finite() && time >= 0.0) {
+            return Err(RangeError::new("key time", time, "a time >= 0 s"));
         }
-        Ok(Key {
-            time,
-            pose: Pose::new(v[0], v[1], v[2]),
-        })
+        if !pose.is_finite() {
+            return Err(RangeError::new(
+                "key pose",
+                format!("{},{},{}", pose.pitch, pose.yaw, pose.roll),
+                "finite angles in degrees",
+            ));
+        }
+        Ok(Key { time, pose })
     }
 }
 
@@ -60,7 +71,30 @@ pub struct PerformanceParams {
     /// the head still; 1 as synthesized).
     pub motion_scale: f32,
     pub keys: Vec<Key>,
-    pub split: CorpusOptions,
+    /// How the audio is cut into utterances before decoding.
+    pub segment: SegmentParams,
+}
+
+impl PerformanceParams {
+    /// Checks the controls: motion scale 0..=5, blinks 0..=120 per minute,
+    /// gaze spread 0..=20 degrees, mouth gain 0..=3.
+    pub fn check(&self) -> Result<(), RangeError> {
+        check_range("motion_scale", self.motion_scale as f64, 0.0..=5.0, "")?;
+        check_range(
+            "blinks_per_minute",
+            self.face.blinks_per_minute,
+            0.0..=120.0,
+            "",
+        )?;
+        check_range(
+            "gaze_spread",
+            self.face.gaze_spread_deg,
+            0.0..=20.0,
+            " degrees",
+        )?;
+        check_range("mouth_gain", self.face.mouth_gain as f64, 0.0..=3.0, "")?;
+        Ok(())
+    }
 }
 
 /// A performance at the prosody frame rate: one pose, 46 weights and a gaze
@@ -87,18 +121,18 @@ pub fn head_motion(
     model: &Model,
     prosody: &Prosody,
     params: &PerformanceParams,
-) -> Result<Vec<Pose>, String> {
+) -> Result<Vec<Pose>, PerformError> {
     let rate = prosody.frame_rate;
     let duration = prosody.len().saturating_sub(1) as f64 / rate;
     for k in &params.keys {
         if k.time > duration + 1e-9 {
-            return Err(format!(
-                "--key at {:.3} s is after the end of the audio ({duration:.3} s)",
-                k.time
-            ));
+            return Err(PerformError::KeyAfterEnd {
+                time: k.time,
+                duration,
+            });
         }
     }
-    let ranges = split_utterances(prosody, &params.split);
+    let ranges = split_utterances(prosody, &params.segment);
     let units: Vec<Vec<Obs>> = ranges
         .iter()
         .map(|r| prosody.observations(r.clone()))
@@ -152,7 +186,7 @@ pub fn perform(
     model: &Model,
     prosody: Prosody,
     params: &PerformanceParams,
-) -> Result<Performance, String> {
+) -> Result<Performance, PerformError> {
     let mut warnings = Vec::new();
     let poses = if prosody.voiced_fraction() < MIN_VOICED_FRACTION && params.keys.is_empty() {
         warnings.push(format!(
@@ -202,59 +236,49 @@ pub fn with_face(track: Track, prosody: &Prosody, params: &PerformanceParams) ->
     }
 }
 
-/// Reads a head track for rendering: the track CSV as it is; BVH and Live
-/// Link Face (with its ARKit blendshape curves) relative to their mean pose.
-pub fn read_track_file(path: &std::path::Path, options: &CorpusOptions) -> Result<Track, String> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: cannot read: {e}"))?;
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
-    let header = text.lines().next().unwrap_or("");
-    let track = read_track_inner(&text, &name, &ext, header, options)?;
-    if track.duration() > crate::track::MAX_DURATION_S {
-        return Err(format!(
-            "{name}: the track lasts {:.0} s, past the 24-hour limit",
-            track.duration()
-        ));
-    }
-    Ok(track)
+/// What a performance is made from: the audio's prosody, a given track,
+/// or both (a track without weights then gets the face from the audio).
+pub enum Source {
+    Audio(Prosody),
+    Track(Track),
+    TrackWithAudio(Track, Prosody),
 }
 
-fn read_track_inner(
-    text: &str,
-    name: &str,
-    ext: &str,
-    header: &str,
-    options: &CorpusOptions,
-) -> Result<Track, String> {
-    let relative = |motion: crate::corpus::Motion| -> Track {
-        let mean_inv = crate::motion::mean_quat(&motion.rotations).inverse();
-        Track {
-            poses: motion
-                .rotations
-                .iter()
-                .map(|q| Pose::from_quat(mean_inv * *q))
-                .collect(),
-            times: motion.times,
-            ..Default::default()
-        }
+/// The performance of `source`: synthesized from the audio by `model`, or
+/// the given track scaled by the motion intensity (and given a face from the
+/// audio when it has none).
+pub fn perform_source(
+    model: &Model,
+    source: Source,
+    params: &PerformanceParams,
+) -> Result<Performance, PerformError> {
+    params.check()?;
+    let (track, prosody) = match source {
+        Source::Audio(prosody) => return perform(model, prosody, params),
+        Source::Track(track) => (track, None),
+        Source::TrackWithAudio(track, prosody) => (track, Some(prosody)),
     };
-    if ext == "csv" && header.contains("HeadYaw") {
-        let motion = crate::corpus::read_livelink(text, name).map_err(|e| e.to_string())?;
-        let mut track = relative(motion);
-        track.weights = crate::corpus::livelink_weights(text, name).map_err(|e| e.to_string())?;
-        Ok(track)
-    } else if ext == "csv" {
-        Track::read(text.as_bytes(), name).map_err(|e| e.to_string())
-    } else if ext == "bvh" {
-        let motion = crate::corpus::bvh::read_bvh(text, name, &options.head_joint)
-            .map_err(|e| e.to_string())?;
-        Ok(relative(motion))
-    } else {
-        Err(format!(
-            "{name}: unknown track format (expected .csv or .bvh)"
-        ))
+    if !params.keys.is_empty() {
+        return Err(PerformError::KeysWithTrack);
     }
+    let mut warnings = Vec::new();
+    if !track.unknown_columns.is_empty() {
+        warnings.push(format!(
+            "ignoring columns that name no shape: {}",
+            track.unknown_columns.join(", ")
+        ));
+    }
+    let mut track = track;
+    for pose in &mut track.poses {
+        *pose = Pose::from_quat(scale_rotation(pose.to_quat(), params.motion_scale));
+    }
+    let (track, prosody) = match prosody {
+        Some(p) => (with_face(track, &p, params), p),
+        None => (track, Prosody::default()),
+    };
+    Ok(Performance {
+        prosody,
+        track,
+        warnings,
+    })
 }

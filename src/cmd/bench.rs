@@ -3,49 +3,26 @@
 //! frame of each stage, and peak resident memory. A benchmark to read, not a
 //! test: nothing here asserts.
 
-use crate::cli::{load_head, BenchArgs, Failure};
-use crate::face::shape_index;
-use crate::motion::Pose;
-use crate::render::{Background, FrameInput, RenderConfig, Renderer};
-use crate::sink::PngSink;
+use super::common::load_head;
+use super::exit::{bad, Failure};
+use clap::Args;
+use headmotion::render::bench::moving_frame;
+use headmotion::render::{Background, RenderConfig, Renderer};
+use headmotion::sink::PngSink;
+use std::path::PathBuf;
 use std::time::Instant;
 
-/// A moving head at time `t`: slow turns, speech-like jaw, blinks.
-pub fn moving_frame(t: f64) -> FrameInput {
-    let tau = std::f64::consts::TAU;
-    let s = |f: f64, phase: f64| (tau * f * t + phase).sin() as f32;
-    let mut input = FrameInput {
-        pose: Pose::new(8.0 * s(0.41, 0.5), 18.0 * s(0.23, 0.0), 5.0 * s(0.31, 1.3)),
-        gaze: (6.0 * s(0.17, 0.2), 3.0 * s(0.13, 0.9)),
-        ..Default::default()
-    };
-    let set = |input: &mut FrameInput, name: &str, v: f32| {
-        if let Some(i) = shape_index(name) {
-            input.weights[i] = v.clamp(0.0, 1.0);
-        }
-    };
-    set(&mut input, "AU26_JawDrop", 0.5 + 0.5 * s(3.1, 0.0));
-    set(&mut input, "AU25_LipsPart", 0.5 + 0.5 * s(2.3, 0.4));
-    set(
-        &mut input,
-        "AU12_LipCornerPuller_L",
-        0.3 + 0.3 * s(0.2, 0.0),
-    );
-    set(
-        &mut input,
-        "AU12_LipCornerPuller_R",
-        0.3 + 0.3 * s(0.2, 0.0),
-    );
-    // A 150 ms blink every 2.7 s.
-    let phase = (t % 2.7) / 0.15;
-    let blink = if phase < 1.0 {
-        (phase * std::f64::consts::PI).sin() as f32
-    } else {
-        0.0
-    };
-    set(&mut input, "AU45_Blink_L", blink);
-    set(&mut input, "AU45_Blink_R", blink);
-    input
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Frames per configuration.
+    #[arg(long, default_value_t = 1200)]
+    pub frames: u64,
+    /// Folder for the frames (default: a temporary folder, removed after).
+    #[arg(long)]
+    pub output: Option<PathBuf>,
+    /// Only these configurations, e.g. `512`, `512-msaa4`, `1080p`.
+    #[arg(long, value_delimiter = ',', default_value = "512,512-msaa4,1080p")]
+    pub configs: Vec<String>,
 }
 
 /// Peak resident memory of this process in MiB (Linux), if known.
@@ -56,7 +33,7 @@ pub fn peak_rss_mib() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-pub fn bench(a: BenchArgs) -> Result<(), Failure> {
+pub fn run(a: BenchArgs) -> Result<(), Failure> {
     let rig = load_head(None)?;
     println!(
         "rig: bundled head, {} triangles; {} frames per configuration; PNG written to disk",
@@ -81,14 +58,13 @@ pub fn bench(a: BenchArgs) -> Result<(), Failure> {
             "1080p" => (1920, 1080, 1),
             "1080p-msaa4" => (1920, 1080, 4),
             other => {
-                return Err(Failure::BadInput(format!(
+                return Err(bad(format!(
                 "--configs: unknown configuration `{other}` (512, 512-msaa4, 1080p, 1080p-msaa4)"
             )))
             }
         };
         let dir = root.join(name);
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| Failure::BadInput(format!("{}: {e}", dir.display())))?;
+        std::fs::create_dir_all(&dir).map_err(|e| bad(format!("{}: {e}", dir.display())))?;
         let config = RenderConfig {
             width,
             height,

@@ -9,80 +9,15 @@
 //! one at 16 kHz around the few best peaks only. Every parameter is in
 //! physical terms (Hz, ms, dB) so it does not depend on one corpus's rates.
 
+pub mod params;
+pub mod score;
+
 use crate::audio::Audio;
+pub use params::{apply_overrides, PitchParamError, PitchParams};
+pub use score::{score, PitchScores};
 
 /// Analysis rate of the fine pass; the coarse pass runs at half of it.
 pub const ANALYSIS_RATE: u32 = 16_000;
-
-/// Tracker parameters. The defaults were tuned on six Keele speakers (f1–f3,
-/// m1–m3) and checked once on the other four (see `headmotion pitch-eval`).
-#[derive(Clone, Debug, PartialEq)]
-pub struct PitchParams {
-    /// Lowest F0 searched, Hz. 50 covers low male voices.
-    pub min_f0_hz: f64,
-    /// Highest F0 searched, Hz. 500 covers children and high female voices.
-    pub max_f0_hz: f64,
-    /// Frames per second of the output (120: one value per video frame).
-    pub frame_rate: f64,
-    /// Length of each of the two correlated segments, ms.
-    pub correlation_window_ms: f64,
-    /// Correlation peaks below this (0..1) are not candidates.
-    pub candidate_threshold: f64,
-    /// Peaks kept per frame after the coarse pass.
-    pub max_candidates: usize,
-    /// Bias toward short periods (fights halving), as a fraction of the
-    /// correlation at the longest lag: cost = 1 − r·(1 − w·lag/max_lag).
-    pub lag_weight: f64,
-    /// Cost per unit of |ln(f₁/f₂)| between consecutive voiced frames.
-    pub frequency_weight: f64,
-    /// Extra cost of an octave jump between consecutive frames (on top of
-    /// the frequency cost of the remainder).
-    pub octave_jump_cost: f64,
-    /// Fixed cost of a voiced↔unvoiced switch.
-    pub voicing_switch_cost: f64,
-    /// Cost of a switch against the energy trend (voicing onset while the
-    /// energy falls, offset while it rises), per unit of amplitude ratio.
-    pub voicing_switch_energy: f64,
-    /// Added to the unvoiced cost (> 0 favours voiced).
-    pub voicing_bias: f64,
-    /// Frames quieter than this, dB below the reference level of the
-    /// input, are pushed toward unvoiced.
-    pub silence_db: f64,
-    /// Percentile of the frame energies taken as the reference level (100
-    /// = the loudest frame; lower is robust to a single loud burst).
-    pub reference_percentile: f64,
-    /// The fine correlation is also measured this far before and after the
-    /// frame centre and the best kept, so frames at voicing onsets and
-    /// offsets (half of a centred window in silence) are still seen as
-    /// periodic, ms (0 = centred only).
-    pub edge_shift_ms: f64,
-    /// Second pass: only F0 within this many octaves of the first pass's
-    /// median voiced F0 (0 = one pass over the whole range).
-    pub speaker_range_octaves: f64,
-}
-
-impl Default for PitchParams {
-    fn default() -> Self {
-        PitchParams {
-            min_f0_hz: 50.0,
-            max_f0_hz: 500.0,
-            frame_rate: 120.0,
-            correlation_window_ms: 15.0,
-            candidate_threshold: 0.3,
-            max_candidates: 6,
-            lag_weight: 0.45,
-            frequency_weight: 0.8,
-            octave_jump_cost: 0.3,
-            voicing_switch_cost: 0.3,
-            voicing_switch_energy: 0.3,
-            voicing_bias: -0.1,
-            silence_db: 28.0,
-            reference_percentile: 100.0,
-            edge_shift_ms: 6.0,
-            speaker_range_octaves: 1.0,
-        }
-    }
-}
 
 /// Per-frame output of the tracker.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -552,7 +487,7 @@ fn decide(out: Frames, params: &PitchParams) -> PitchTrack {
     } = out;
     // The level quiet frames are measured against (100th percentile: the
     // loudest frame).
-    let loudest = crate::prosody::percentile(&energy, params.reference_percentile) as f64;
+    let loudest = crate::stats::percentile(&energy, params.reference_percentile) as f64;
     let mut unvoiced_cost = Vec::with_capacity(energy.len());
     for (j, frame) in candidates.iter_mut().enumerate() {
         // Quiet frames: voicing made expensive in proportion to how far
@@ -666,151 +601,6 @@ fn choose_path(
         state = back[j][state];
     }
     f0
-}
-
-/// Sets parameters from `name=value` pairs (the field names above), for
-/// experiments from the command line.
-pub fn apply_overrides(params: &mut PitchParams, spec: &str) -> Result<(), String> {
-    for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let (name, value) = item
-            .split_once('=')
-            .ok_or_else(|| format!("`{item}` is not NAME=VALUE"))?;
-        let v: f64 = value
-            .trim()
-            .parse()
-            .ok()
-            .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| format!("`{item}`: not a finite number"))?;
-        let slot = match name.trim() {
-            "min_f0_hz" => &mut params.min_f0_hz,
-            "max_f0_hz" => &mut params.max_f0_hz,
-            "correlation_window_ms" => &mut params.correlation_window_ms,
-            "candidate_threshold" => &mut params.candidate_threshold,
-            "lag_weight" => &mut params.lag_weight,
-            "frequency_weight" => &mut params.frequency_weight,
-            "octave_jump_cost" => &mut params.octave_jump_cost,
-            "voicing_switch_cost" => &mut params.voicing_switch_cost,
-            "voicing_switch_energy" => &mut params.voicing_switch_energy,
-            "voicing_bias" => &mut params.voicing_bias,
-            "silence_db" => &mut params.silence_db,
-            "reference_percentile" => &mut params.reference_percentile,
-            "edge_shift_ms" => &mut params.edge_shift_ms,
-            "speaker_range_octaves" => &mut params.speaker_range_octaves,
-            "max_candidates" => {
-                params.max_candidates = v.max(1.0) as usize;
-                continue;
-            }
-            other => return Err(format!("unknown pitch parameter `{other}`")),
-        };
-        *slot = v;
-    }
-    params.validate()
-}
-
-impl PitchParams {
-    /// Checks ranges; the message names the parameter and the valid range.
-    pub fn validate(&self) -> Result<(), String> {
-        if !(20.0..=2000.0).contains(&self.min_f0_hz)
-            || !(self.min_f0_hz * 1.5..=2000.0).contains(&self.max_f0_hz)
-        {
-            return Err(format!(
-                "F0 range {}..{} Hz: expected 20 <= min, 1.5 * min <= max <= 2000",
-                self.min_f0_hz, self.max_f0_hz
-            ));
-        }
-        if !(2.0..=50.0).contains(&self.correlation_window_ms) {
-            return Err(format!(
-                "correlation_window_ms {}: expected 2..50",
-                self.correlation_window_ms
-            ));
-        }
-        if !(1.0..=100.0).contains(&self.reference_percentile) {
-            return Err(format!(
-                "reference_percentile {}: expected 1..100",
-                self.reference_percentile
-            ));
-        }
-        if !(0.0..=20.0).contains(&self.edge_shift_ms)
-            || !(0.0..=4.0).contains(&self.speaker_range_octaves)
-        {
-            return Err("edge_shift_ms expected 0..20, speaker_range_octaves 0..4".into());
-        }
-        if !(1.0..=1000.0).contains(&self.frame_rate) {
-            return Err(format!("frame rate {}: expected 1..1000", self.frame_rate));
-        }
-        Ok(())
-    }
-}
-
-/// Pitch-tracking scores against a reference, counted over frames.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PitchScores {
-    /// Frames scored (reference not uncertain).
-    pub frames: usize,
-    /// Voiced in both.
-    pub both_voiced: usize,
-    /// Of those, |f − f_ref| / f_ref > 20 %.
-    pub gross_errors: usize,
-    /// Voiced/unvoiced disagreements.
-    pub voicing_errors: usize,
-    /// Of those, voiced in the reference only.
-    pub missed_voicing: usize,
-}
-
-impl PitchScores {
-    pub fn add(&mut self, o: &PitchScores) {
-        self.frames += o.frames;
-        self.both_voiced += o.both_voiced;
-        self.gross_errors += o.gross_errors;
-        self.voicing_errors += o.voicing_errors;
-        self.missed_voicing += o.missed_voicing;
-    }
-    /// Gross pitch error, %.
-    pub fn gpe(&self) -> f64 {
-        100.0 * self.gross_errors as f64 / self.both_voiced.max(1) as f64
-    }
-    /// Voicing decision error, %.
-    pub fn vde(&self) -> f64 {
-        100.0 * self.voicing_errors as f64 / self.frames.max(1) as f64
-    }
-    /// Voicing misses (reference voiced, estimate not), % of frames.
-    pub fn missed_pct(&self) -> f64 {
-        100.0 * self.missed_voicing as f64 / self.frames.max(1) as f64
-    }
-    /// F0 frame error, %.
-    pub fn ffe(&self) -> f64 {
-        100.0 * (self.voicing_errors + self.gross_errors) as f64 / self.frames.max(1) as f64
-    }
-}
-
-/// Scores `f0` (frames at `frame_rate`) against reference `(time_s, f0_hz)`
-/// rows: f0 > 0 voiced, 0 unvoiced, negative uncertain (skipped). Each
-/// reference time takes the nearest frame.
-pub fn score(f0: &[f32], frame_rate: f64, reference: &[(f64, f64)]) -> PitchScores {
-    let mut s = PitchScores::default();
-    for &(t, f_ref) in reference {
-        if f_ref < 0.0 {
-            continue;
-        }
-        let j = (t * frame_rate).round();
-        let est = if j >= 0.0 && (j as usize) < f0.len() {
-            f0[j as usize] as f64
-        } else {
-            0.0
-        };
-        s.frames += 1;
-        let (rv, ev) = (f_ref > 0.0, est > 0.0);
-        if rv != ev {
-            s.voicing_errors += 1;
-            s.missed_voicing += rv as usize;
-        } else if rv {
-            s.both_voiced += 1;
-            if ((est - f_ref) / f_ref).abs() > 0.2 {
-                s.gross_errors += 1;
-            }
-        }
-    }
-    s
 }
 
 #[cfg(test)]

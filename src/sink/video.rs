@@ -5,10 +5,24 @@
 //! size works) with BT.709 limited-range coefficients; transparent pixels
 //! are composited over black.
 
+use super::{FrameSink, SinkError};
 use crate::render::Frame;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
+
+/// Why a video could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum VideoError {
+    #[error("video output needs ffmpeg, which is not on PATH: install it (Debian: apt-get install ffmpeg), or write YUV4MPEG2 to standard output for another encoder")]
+    NoFfmpeg,
+    #[error("cannot start ffmpeg: {0}")]
+    Spawn(std::io::Error),
+    #[error("{}: {message}", path.display())]
+    Encoder { path: PathBuf, message: String },
+    #[error("standard output: {0}")]
+    Stdout(std::io::Error),
+}
 
 /// Where the frames go.
 pub enum VideoSink {
@@ -57,12 +71,9 @@ impl VideoSink {
         height: u32,
         fps: f64,
         audio: Option<&Path>,
-    ) -> Result<VideoSink, String> {
+    ) -> Result<VideoSink, VideoError> {
         if !ffmpeg_available() {
-            return Err(
-                "--video needs ffmpeg, which is not on PATH: install it (Debian: apt-get install ffmpeg), or use `--video -` to pipe YUV4MPEG2 to another encoder"
-                    .into(),
-            );
+            return Err(VideoError::NoFfmpeg);
         }
         // `clip.mp4` is written as `clip.partial.mp4` (ffmpeg picks the
         // container from the extension) and renamed when complete.
@@ -105,9 +116,7 @@ impl VideoSink {
         .stdin(Stdio::piped())
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
-        let mut child = cmd
-            .spawn()
-            .map_err(|e| format!("cannot start ffmpeg: {e}"))?;
+        let mut child = cmd.spawn().map_err(VideoError::Spawn)?;
         let stdin = child.stdin.take();
         Ok(VideoSink::Ffmpeg {
             child,
@@ -129,13 +138,19 @@ impl VideoSink {
     }
 
     /// Sends one frame (frames must come in order).
-    pub fn push(&mut self, frame: &Frame) -> Result<(), String> {
+    pub fn push(&mut self, frame: &Frame) -> Result<(), VideoError> {
         match self {
-            VideoSink::Ffmpeg { stdin, out, .. } => stdin
-                .as_mut()
-                .ok_or_else(|| format!("{}: ffmpeg's input is closed", out.display()))?
-                .write_all(&frame.rgba)
-                .map_err(|e| format!("{}: ffmpeg stopped reading frames ({e})", out.display())),
+            VideoSink::Ffmpeg { stdin, out, .. } => {
+                let encoder = |message: String| VideoError::Encoder {
+                    path: out.clone(),
+                    message,
+                };
+                stdin
+                    .as_mut()
+                    .ok_or_else(|| encoder("ffmpeg's input is closed".into()))?
+                    .write_all(&frame.rgba)
+                    .map_err(|e| encoder(format!("ffmpeg stopped reading frames ({e})")))
+            }
             VideoSink::Y4m {
                 out,
                 header_written,
@@ -143,7 +158,7 @@ impl VideoSink {
                 height,
                 fps,
             } => {
-                let io = |e: std::io::Error| format!("standard output: {e}");
+                let io = VideoError::Stdout;
                 if !*header_written {
                     writeln!(
                         out,
@@ -161,7 +176,7 @@ impl VideoSink {
 
     /// Closes the stream, waits for the encoder and gives the file its
     /// final name.
-    pub fn finish(self) -> Result<(), String> {
+    pub fn finish(self) -> Result<(), VideoError> {
         match self {
             VideoSink::Ffmpeg {
                 child,
@@ -170,24 +185,25 @@ impl VideoSink {
                 partial,
             } => {
                 drop(stdin);
-                let name = out.display();
+                let encoder = |message: String| VideoError::Encoder {
+                    path: out.clone(),
+                    message,
+                };
                 let output = child
                     .wait_with_output()
-                    .map_err(|e| format!("{name}: ffmpeg: {e}"))?;
+                    .map_err(|e| encoder(format!("ffmpeg: {e}")))?;
                 if !output.status.success() {
                     let _ = std::fs::remove_file(&partial);
                     let msg = String::from_utf8_lossy(&output.stderr);
                     let first = msg.lines().next().unwrap_or("no message");
-                    return Err(format!(
-                        "{name}: ffmpeg failed ({}): {first}",
+                    return Err(encoder(format!(
+                        "ffmpeg failed ({}): {first}",
                         output.status
-                    ));
+                    )));
                 }
-                std::fs::rename(&partial, &out).map_err(|e| format!("{name}: {e}"))
+                std::fs::rename(&partial, &out).map_err(|e| encoder(e.to_string()))
             }
-            VideoSink::Y4m { mut out, .. } => {
-                out.flush().map_err(|e| format!("standard output: {e}"))
-            }
+            VideoSink::Y4m { mut out, .. } => out.flush().map_err(VideoError::Stdout),
         }
     }
 
@@ -205,6 +221,20 @@ impl VideoSink {
             let _ = child.wait();
             let _ = std::fs::remove_file(partial);
         }
+    }
+}
+
+impl FrameSink for VideoSink {
+    fn push(&mut self, _k: u64, frame: Frame) -> Result<(), SinkError> {
+        VideoSink::push(self, &frame).map_err(SinkError::from)
+    }
+
+    fn finish(self: Box<Self>) -> Result<(), SinkError> {
+        VideoSink::finish(*self).map_err(SinkError::from)
+    }
+
+    fn abandon(self: Box<Self>) {
+        VideoSink::abandon(*self)
     }
 }
 

@@ -6,7 +6,7 @@
 //! frame. Each joint's rotation is the product of its rotation channels in
 //! the order listed (`Zrotation Xrotation Yrotation` means Rz·Rx·Ry).
 
-use super::{CorpusError, Motion};
+use super::{read_text, FormatError, Motion};
 use glam::{Quat, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,8 +37,10 @@ fn local_rotation(joint: &Joint, values: &[f32]) -> Quat {
 /// Reads `text` and returns the global rotation of the joint named `head`
 /// (case-insensitive) per frame, plus the jaw opening in degrees (rotation
 /// about X of a child joint named `jaw`, if there is one).
-pub fn read_bvh(text: &str, name: &str, head: &str) -> Result<Motion, CorpusError> {
-    let err = |message: String| CorpusError::new(name, message);
+pub fn read_bvh(reader: impl std::io::Read, name: &str, head: &str) -> Result<Motion, FormatError> {
+    let text = read_text(reader, name)?;
+    let text = text.as_str();
+    let err = |message: String| FormatError::new(name, message);
     let mut tokens = text.split_whitespace().peekable();
     let mut joints: Vec<Joint> = Vec::new();
     let mut stack: Vec<Option<usize>> = Vec::new();
@@ -138,7 +140,7 @@ pub fn read_bvh(text: &str, name: &str, head: &str) -> Result<Motion, CorpusErro
         .ok_or_else(|| {
             let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
             err(format!(
-                "no joint named `{head}` (joints: {}); choose one with --head-joint",
+                "no joint named `{head}` (joints: {}); name the head joint to use",
                 names.join(", ")
             ))
         })?;
@@ -147,7 +149,7 @@ pub fn read_bvh(text: &str, name: &str, head: &str) -> Result<Motion, CorpusErro
         .position(|j| j.parent == Some(head_idx) && j.name.eq_ignore_ascii_case("jaw"));
 
     // MOTION section.
-    let mut header = |label: &str| -> Result<String, CorpusError> {
+    let mut header = |label: &str| -> Result<String, FormatError> {
         for part in label.split(' ') {
             let t = tokens
                 .next()
@@ -173,8 +175,12 @@ pub fn read_bvh(text: &str, name: &str, head: &str) -> Result<Motion, CorpusErro
         return Err(err("MOTION: 0 frames".into()));
     }
     let mut values = vec![0f32; channel_count];
-    let mut times = Vec::with_capacity(frames);
-    let mut rotations = Vec::with_capacity(frames);
+    // Sized from the text there is, not from the header's claim: every
+    // value takes at least two bytes, so a file saying `Frames: 4000000000`
+    // over two lines reserves nothing large.
+    let room = frames.min(text.len() / (2 * channel_count.max(1)) + 1);
+    let mut times = Vec::with_capacity(room);
+    let mut rotations = Vec::with_capacity(room);
     let mut jaw = Vec::new();
     let mut chain = Vec::new();
     let mut j = Some(head_idx);
@@ -253,7 +259,7 @@ mod tests {
             };
             let (r, h) = (value("Y", 20.0), value("X", 10.0));
             let bvh = two_joint_bvh(order, &[[r[0], r[1], r[2], h[0], h[1], h[2]]]);
-            let m = read_bvh(&bvh, "t.bvh", "head").unwrap();
+            let m = read_bvh(bvh.as_bytes(), "t.bvh", "head").unwrap();
             let want = Quat::from_rotation_y(20f32.to_radians())
                 * Quat::from_rotation_x(10f32.to_radians());
             assert!(m.rotations[0].angle_between(want) < 1e-3, "{order}");
@@ -268,7 +274,7 @@ mod tests {
             "Zrotation Xrotation Yrotation",
             &[[30.0, 40.0, 50.0, 0.0, 0.0, 0.0]],
         );
-        let m = read_bvh(&bvh, "t.bvh", "Head").unwrap();
+        let m = read_bvh(bvh.as_bytes(), "t.bvh", "Head").unwrap();
         let want = Quat::from_rotation_z(30f32.to_radians())
             * Quat::from_rotation_x(40f32.to_radians())
             * Quat::from_rotation_y(50f32.to_radians());
@@ -278,28 +284,40 @@ mod tests {
     #[test]
     fn bad_bvh_files_say_what_is_wrong() {
         let good = two_joint_bvh("Zrotation Xrotation Yrotation", &[[0.0; 6], [1.0; 6]]);
-        let e = read_bvh(&good, "t.bvh", "neck").unwrap_err().to_string();
+        let e = read_bvh(good.as_bytes(), "t.bvh", "neck")
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("no joint named `neck`") && e.contains("Hips, Head"),
             "{e}"
         );
-        let e = read_bvh(&good.replace("Xrotation", "Wrotation"), "t.bvh", "head")
-            .unwrap_err()
-            .to_string();
+        let e = read_bvh(
+            good.replace("Xrotation", "Wrotation").as_bytes(),
+            "t.bvh",
+            "head",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("unknown channel `Wrotation`"), "{e}");
-        let e = read_bvh(&good.replace("1 1 1 1 1 1", "1 1 1 1 1"), "t.bvh", "head")
-            .unwrap_err()
-            .to_string();
+        let e = read_bvh(
+            good.replace("1 1 1 1 1 1", "1 1 1 1 1").as_bytes(),
+            "t.bvh",
+            "head",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("file ends early"), "{e}");
         let e = read_bvh(
-            &good.replace("1 1 1 1 1 1", "1 1 1 nan 1 1 1"),
+            good.replace("1 1 1 1 1 1", "1 1 1 nan 1 1 1").as_bytes(),
             "t.bvh",
             "head",
         )
         .unwrap_err()
         .to_string();
         assert!(e.contains("not a finite number"), "{e}");
-        let e = read_bvh("hello", "t.bvh", "head").unwrap_err().to_string();
+        let e = read_bvh("hello".as_bytes(), "t.bvh", "head")
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("t.bvh: not a BVH"), "{e}");
     }
 }

@@ -1,0 +1,355 @@
+//! Flag groups shared by several commands, and the value parsers that check
+//! a flag's text before anything else runs (no file is opened and the GPU is
+//! not touched until every value has been accepted).
+
+use clap::{Args, ValueEnum};
+use headmotion::face::names::{arkit_targets, shape_index};
+use headmotion::face::SHAPE_COUNT;
+use headmotion::formats::ReadOptions;
+use headmotion::model::hmm::Topology;
+use headmotion::model::{ModelConfig, SynthOverrides};
+use headmotion::motion::Pose;
+use headmotion::perform::Key;
+use headmotion::render::{Background, RenderConfig};
+use std::path::PathBuf;
+
+// ---------------------------------------------------------------------------
+// Value parsers: each returns the checked value or says what was expected.
+
+/// `WIDTHxHEIGHT`, both at least 1.
+pub fn size(s: &str) -> Result<(u32, u32), String> {
+    let err = || "expected WIDTHxHEIGHT, e.g. 512x512".to_string();
+    let lower = s.to_ascii_lowercase();
+    let (w, h) = lower.split_once('x').ok_or_else(err)?;
+    let w: u32 = w.trim().parse().map_err(|_| err())?;
+    let h: u32 = h.trim().parse().map_err(|_| err())?;
+    if w == 0 || h == 0 {
+        return Err("width and height must be at least 1 (WIDTHxHEIGHT)".into());
+    }
+    Ok((w, h))
+}
+
+/// `transparent` or an sRGB colour `#rrggbb`.
+pub fn background(s: &str) -> Result<Background, String> {
+    if s.eq_ignore_ascii_case("transparent") {
+        return Ok(Background::Transparent);
+    }
+    let hex = s.strip_prefix('#').unwrap_or(s);
+    let err = || "expected `transparent` or a colour #rrggbb".to_string();
+    if hex.len() != 6 || !hex.chars().all(|c| c.is_ascii_hexdigit()) {
+        return Err(err());
+    }
+    let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).map_err(|_| err());
+    Ok(Background::Solid([byte(0)?, byte(2)?, byte(4)?]))
+}
+
+/// Multisample anti-aliasing: 1 or 4.
+pub fn msaa(s: &str) -> Result<u32, String> {
+    match s.trim() {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        _ => Err("expected 1 (off) or 4".into()),
+    }
+}
+
+/// A finite number of degrees.
+pub fn degrees(s: &str) -> Result<f32, String> {
+    s.trim()
+        .parse::<f32>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| "expected a finite number of degrees".into())
+}
+
+/// Frames per second in (0, 10000].
+pub fn fps(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite() && *v > 0.0 && *v <= 10_000.0)
+        .ok_or_else(|| "expected a number of frames per second in (0, 10000]".into())
+}
+
+/// `YAW,PITCH` in degrees.
+pub fn gaze(s: &str) -> Result<(f32, f32), String> {
+    let err = || "expected YAW,PITCH in degrees, e.g. 10,-5".to_string();
+    let (a, b) = s.split_once(',').ok_or_else(err)?;
+    let a = degrees(a).map_err(|_| err())?;
+    let b = degrees(b).map_err(|_| err())?;
+    Ok((a, b))
+}
+
+/// `NAME=VALUE,...`: canonical, short or ARKit shape names, finite values.
+pub fn weights(s: &str) -> Result<[f32; SHAPE_COUNT], String> {
+    let mut w = [0f32; SHAPE_COUNT];
+    for item in s.split(',').map(str::trim).filter(|i| !i.is_empty()) {
+        let (name, value) = item
+            .split_once('=')
+            .ok_or_else(|| format!("`{item}` is not NAME=VALUE"))?;
+        let value: f32 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f32| v.is_finite())
+            .ok_or_else(|| format!("`{item}`: the value is not a finite number"))?;
+        let targets: Vec<(usize, f32)> = match shape_index(name) {
+            Some(i) => vec![(i, 1.0)],
+            None => arkit_targets(name).collect(),
+        };
+        if targets.is_empty() {
+            return Err(format!(
+                "unknown shape `{}` (run `headmotion info` for the names)",
+                name.trim()
+            ));
+        }
+        for (i, gain) in targets {
+            w[i] = value * gain;
+        }
+    }
+    Ok(w)
+}
+
+/// `TIME:PITCH,YAW,ROLL` (seconds, degrees).
+pub fn key(s: &str) -> Result<Key, String> {
+    let err = || "expected TIME:PITCH,YAW,ROLL, e.g. 2.5:10,-20,0".to_string();
+    let (t, angles) = s.split_once(':').ok_or_else(err)?;
+    let time: f64 = t.trim().parse().map_err(|_| err())?;
+    let v: Vec<f32> = angles
+        .split(',')
+        .map(|a| a.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| err())?;
+    if v.len() != 3 {
+        return Err(err());
+    }
+    Key::new(time, Pose::new(v[0], v[1], v[2])).map_err(|_| err())
+}
+
+/// A frame range `A..B` (inclusive) or `A..` (to the end).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FrameRange {
+    pub first: u64,
+    pub last: Option<u64>,
+    /// As given, for messages.
+    pub text: String,
+}
+
+pub fn frame_range(s: &str) -> Result<FrameRange, String> {
+    let err = || "expected A..B (inclusive) or A..".to_string();
+    let (a, b) = s.split_once("..").ok_or_else(err)?;
+    let first: u64 = a.trim().parse().map_err(|_| err())?;
+    let last: Option<u64> = if b.trim().is_empty() {
+        None
+    } else {
+        Some(b.trim().parse().map_err(|_| err())?)
+    };
+    if last.is_some_and(|l| l < first) {
+        return Err("the first frame is after the last".into());
+    }
+    Ok(FrameRange {
+        first,
+        last,
+        text: s.to_string(),
+    })
+}
+
+impl FrameRange {
+    /// (first, last) inside a clip of `count` frames.
+    pub fn within(&self, count: u64) -> Result<(u64, u64), String> {
+        let last = self.last.unwrap_or(count.saturating_sub(1));
+        if last >= count || self.first > last {
+            return Err(format!(
+                "--frames {}: the clip has frames 0..{} ({count} frames)",
+                self.text,
+                count.saturating_sub(1)
+            ));
+        }
+        Ok((self.first, last))
+    }
+}
+
+/// Pitch tracker overrides `NAME=VALUE,...`, checked.
+pub fn pitch_params(s: &str) -> Result<headmotion::pitch::PitchParams, String> {
+    let mut p = headmotion::pitch::PitchParams::default();
+    headmotion::pitch::apply_overrides(&mut p, s).map_err(|e| e.to_string())?;
+    Ok(p)
+}
+
+// ---------------------------------------------------------------------------
+// Flag groups.
+
+/// How progress is reported.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ProgressKind {
+    /// A bar on standard error (only on a terminal).
+    Bar,
+    /// One JSON object per line on standard error.
+    Json,
+    /// Nothing.
+    None,
+}
+
+/// HMM topology.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TopologyArg {
+    /// Left to right.
+    #[value(alias = "left-to-right")]
+    Lr,
+    /// Every state reaches every state.
+    #[value(alias = "eg")]
+    Ergodic,
+}
+
+impl From<TopologyArg> for Topology {
+    fn from(t: TopologyArg) -> Topology {
+        match t {
+            TopologyArg::Lr => Topology::Lr,
+            TopologyArg::Ergodic => Topology::Ergodic,
+        }
+    }
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct CorpusArgs {
+    /// BVH joint that is the head (case-insensitive).
+    #[arg(long, default_value = "head")]
+    pub head_joint: String,
+    /// TRC marker the others are centred on.
+    #[arg(long, default_value = "nose")]
+    pub marker: String,
+}
+
+impl CorpusArgs {
+    pub fn options(&self) -> headmotion::corpus::CorpusOptions {
+        headmotion::corpus::CorpusOptions {
+            read: ReadOptions {
+                head_joint: self.head_joint.clone(),
+                reference_marker: self.marker.clone(),
+            },
+            ..Default::default()
+        }
+    }
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct SynthOptionArgs {
+    /// Key poses per second before squad smoothing (default: the model's).
+    #[arg(long)]
+    pub keyframe_rate: Option<f64>,
+    /// Uniform noise amplitude per angle, degrees (default: the model's).
+    #[arg(long)]
+    pub noise: Option<f64>,
+    /// Exponent on the bigram (default: the model's).
+    #[arg(long)]
+    pub grammar_weight: Option<f64>,
+    /// Log-score added per cluster change; negative = fewer changes
+    /// (default: the model's).
+    #[arg(long, allow_hyphen_values = true)]
+    pub insertion_penalty: Option<f64>,
+}
+
+impl SynthOptionArgs {
+    pub fn overrides(&self) -> SynthOverrides {
+        SynthOverrides {
+            keyframe_rate: self.keyframe_rate,
+            noise_deg: self.noise,
+            grammar_weight: self.grammar_weight,
+            insertion_penalty: self.insertion_penalty,
+        }
+    }
+}
+
+/// The model's structure (the paper's K, S, M and topology).
+#[derive(Args, Debug, Clone)]
+pub struct ModelArgs {
+    /// K: pose clusters (LBG codebook size).
+    #[arg(long, default_value_t = 16)]
+    pub clusters: usize,
+    /// S: states per cluster HMM.
+    #[arg(long, default_value_t = 3)]
+    pub states: usize,
+    /// M: Gaussians per state.
+    #[arg(long, default_value_t = 2)]
+    pub mixtures: usize,
+    #[arg(long, value_enum, default_value = "lr")]
+    pub topology: TopologyArg,
+}
+
+impl ModelArgs {
+    /// The checked configuration.
+    pub fn config(&self) -> Result<ModelConfig, super::exit::Failure> {
+        let config = ModelConfig {
+            clusters: self.clusters,
+            states: self.states,
+            mixtures: self.mixtures,
+            topology: self.topology.into(),
+        };
+        config.validate()?;
+        Ok(config)
+    }
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ViewArgs {
+    /// Output size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "512x512", value_parser = size)]
+    pub size: (u32, u32),
+    /// `transparent` (alpha = coverage) or an sRGB colour `#rrggbb`.
+    #[arg(long, default_value = "#282c34", value_parser = background)]
+    pub background: Background,
+    /// Multisample anti-aliasing: 1 (off) or 4.
+    #[arg(long, default_value = "1", value_parser = msaa)]
+    pub msaa: u32,
+    /// Rig: .glb/.gltf, a folder with neutral.obj and shape OBJs, or one
+    /// .obj. Default: the bundled 46-blendshape head.
+    #[arg(long)]
+    pub head: Option<PathBuf>,
+}
+
+impl ViewArgs {
+    pub fn render_config(&self) -> RenderConfig {
+        RenderConfig {
+            width: self.size.0,
+            height: self.size.1,
+            msaa: self.msaa,
+            background: self.background,
+        }
+    }
+}
+
+/// What shapes a performance: the head track's source and the controls.
+#[derive(Args, Debug, Clone)]
+pub struct PerformArgs {
+    /// Render this head track instead of synthesizing one: track CSV
+    /// (optionally with weight and gaze columns), Live Link Face CSV (its
+    /// ARKit curves drive the face), BVH (joint `--head-joint`) or TRC.
+    #[arg(long)]
+    pub track: Option<PathBuf>,
+    /// BVH joint that is the head, for `--track X.bvh`.
+    #[arg(long, default_value = "head")]
+    pub head_joint: String,
+    /// Head-motion model (default: the bundled model).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Seed of every random choice (noise, blinks, gaze).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Head-motion intensity: 0 keeps the head still, 1 as synthesized.
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub motion_scale: f32,
+    /// A pose the head passes through, TIME:PITCH,YAW,ROLL (seconds,
+    /// degrees); repeat for more.
+    #[arg(long = "key", allow_hyphen_values = true, value_parser = key)]
+    pub keys: Vec<Key>,
+    /// Mean blinks per minute (0: none).
+    #[arg(long, default_value_t = 20.0)]
+    pub blinks_per_minute: f64,
+    /// Spread of gaze shifts in degrees (0: eyes on the camera).
+    #[arg(long, default_value_t = 3.0)]
+    pub gaze_spread: f64,
+    /// Scales the mouth animation (0: closed).
+    #[arg(long, default_value_t = 1.0)]
+    pub mouth_gain: f32,
+    #[command(flatten)]
+    pub synth: SynthOptionArgs,
+}

@@ -1,0 +1,116 @@
+//! What several commands share: loading the model and the rig, building the
+//! performance from the flags, warnings about the rig, progress reports.
+
+use super::args::PerformArgs;
+use super::exit::{bad_input, Failure};
+use headmotion::face::{Rig, SHAPE_COUNT, SHAPE_NAMES};
+use headmotion::formats::ReadOptions;
+use headmotion::model::{Model, SynthParams};
+use headmotion::perform::{perform_source, PerformanceParams, Source};
+use headmotion::render::Renderer;
+use headmotion::track::Track;
+use std::path::Path;
+
+/// Loads `--model` or the bundled model.
+pub fn load_model(path: Option<&Path>) -> Result<Model, Failure> {
+    match path {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| Failure::BadInput(format!("{}: cannot read: {e}", p.display())))?;
+            Model::from_json(&text).map_err(|e| Failure::BadInput(format!("{}: {e}", p.display())))
+        }
+        None => Model::bundled().map_err(|e| Failure::Runtime(format!("bundled model: {e}"))),
+    }
+}
+
+/// Loads `--head` or the bundled head.
+pub fn load_head(path: Option<&Path>) -> Result<Rig, Failure> {
+    match path {
+        Some(_) => headmotion::face::bundled::load_head(path).map_err(bad_input),
+        None => {
+            headmotion::face::bundled::bundled_head().map_err(|e| Failure::Runtime(e.to_string()))
+        }
+    }
+}
+
+/// The performance to render, synthesize or export: the given track, or
+/// one synthesized from the audio (head from the model, face from the
+/// audio). Warnings are printed with the file they concern.
+pub fn build_track(audio: Option<&Path>, p: &PerformArgs) -> Result<Track, Failure> {
+    let model = load_model(p.model.as_deref())?;
+    let synthesis = model.synthesis.with_overrides(&p.synth.overrides())?;
+    let params = PerformanceParams {
+        synth: SynthParams::new(&synthesis, p.seed),
+        face: headmotion::face::animate::FaceParams {
+            seed: p.seed,
+            blinks_per_minute: p.blinks_per_minute,
+            mouth_gain: p.mouth_gain,
+            gaze_spread_deg: p.gaze_spread,
+        },
+        motion_scale: p.motion_scale,
+        keys: p.keys.clone(),
+        segment: Default::default(),
+    };
+    params.check()?;
+    if p.track.is_some() && !params.keys.is_empty() {
+        return Err(Failure::BadInput(
+            "--key shapes synthesized motion; it cannot be used with --track".into(),
+        ));
+    }
+    if audio.is_none() && p.track.is_none() {
+        return Err(Failure::BadInput(
+            "nothing to animate: give an AUDIO file, or --track FILE".into(),
+        ));
+    }
+    // The audio is streamed through the analysis, never held whole.
+    let pitch = headmotion::pitch::PitchParams::default();
+    let prosody = audio
+        .map(|path| headmotion::prosody::analyse_wav_file(path, &pitch).map_err(bad_input))
+        .transpose()?;
+    let read = ReadOptions {
+        head_joint: p.head_joint.clone(),
+        ..Default::default()
+    };
+    let track = p
+        .track
+        .as_deref()
+        .map(|path| headmotion::formats::read_track(path, &read).map_err(bad_input))
+        .transpose()?;
+    let (source, about) = match (track, prosody) {
+        (Some(t), Some(pr)) => (Source::TrackWithAudio(t, pr), p.track.as_deref()),
+        (Some(t), None) => (Source::Track(t), p.track.as_deref()),
+        (None, Some(pr)) => (Source::Audio(pr), audio),
+        (None, None) => unreachable!("checked above"),
+    };
+    let performance = perform_source(&model, source, &params).map_err(|e| match e {
+        headmotion::perform::PerformError::Range(r) => r.into(),
+        headmotion::perform::PerformError::KeyAfterEnd { .. } => {
+            Failure::BadInput(format!("--key: {e}"))
+        }
+        other => bad_input(other),
+    })?;
+    for w in &performance.warnings {
+        eprintln!(
+            "headmotion: warning: {}: {w}",
+            about.map(|p| p.display().to_string()).unwrap_or_default()
+        );
+    }
+    Ok(performance.track)
+}
+
+/// Warns when the rig lacks some of the 46 shapes.
+pub fn warn_missing(renderer: &Renderer) {
+    let missing = renderer.missing_shapes();
+    if !missing.is_empty() && missing.len() < SHAPE_COUNT {
+        let names: Vec<&str> = missing.iter().map(|i| SHAPE_NAMES[*i]).collect();
+        eprintln!(
+            "headmotion: warning: the rig lacks {} of the 46 shapes; they are ignored: {}",
+            missing.len(),
+            names.join(", ")
+        );
+    } else if missing.len() == SHAPE_COUNT {
+        eprintln!(
+            "headmotion: warning: the rig has none of the 46 shapes; only the head pose moves it"
+        );
+    }
+}

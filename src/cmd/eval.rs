@@ -1,0 +1,72 @@
+//! `headmotion eval`: models evaluated on corpora (the paper's protocol,
+//! cross-validation, baselines, coupling, the mouth against the real jaw);
+//! writes `report.md` and PNG plots of the held-out takes.
+
+use super::args::{CorpusArgs, ModelArgs, SynthOptionArgs};
+use super::exit::{bad, bad_input, Failure};
+use clap::Args;
+use headmotion::eval::{evaluate, plot::plot_angles, report, EvalSettings};
+use headmotion::model::SynthDefaults;
+use headmotion::sink::write_atomic;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// Corpus folders.
+    #[arg(required = true)]
+    pub corpus: Vec<PathBuf>,
+    /// Report folder (report.md and PNG plots).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Only the default configuration (K=16 S=3 M=2 LR) instead of the
+    /// paper's eight, for the 80/20 protocol.
+    #[arg(long)]
+    pub quick: bool,
+    #[command(flatten)]
+    pub corpus_args: CorpusArgs,
+    #[command(flatten)]
+    pub synth: SynthOptionArgs,
+    /// Seed for noise and baselines.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Configuration for the cross-validations.
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+pub fn run(a: EvalArgs) -> Result<(), Failure> {
+    let started = std::time::Instant::now();
+    let settings = EvalSettings {
+        synthesis: SynthDefaults::default().with_overrides(&a.synth.overrides())?,
+        seed: a.seed,
+        quick: a.quick,
+        cross_validation: a.model.config()?,
+    };
+    std::fs::create_dir_all(&a.output).map_err(|e| {
+        bad(format!(
+            "{}: cannot create the report folder: {e}",
+            a.output.display()
+        ))
+    })?;
+    let takes =
+        headmotion::corpus::load_corpus(&a.corpus, &a.corpus_args.options()).map_err(bad_input)?;
+    let evaluation = evaluate(&takes, &settings, &mut |line| {
+        eprintln!("headmotion: eval: {line}")
+    })
+    .map_err(bad_input)?;
+    for t in &evaluation.leave_one_take_out {
+        let name = t.name.rsplit('/').next().unwrap_or(&t.name);
+        let path = a.output.join(format!("loto-{name}.png"));
+        plot_angles(
+            &path,
+            &t.real,
+            &t.synthesized,
+            headmotion::prosody::FRAME_RATE,
+        )
+        .map_err(bad_input)?;
+    }
+    let md = report::markdown(&evaluation, &settings, started.elapsed().as_secs_f64());
+    write_atomic(&a.output.join("report.md"), md.as_bytes())?;
+    println!("{md}");
+    Ok(())
+}

@@ -1,0 +1,78 @@
+//! `headmotion export`: the animation for other tools, as glTF (the rig with
+//! one animation) or BVH (head and jaw).
+
+use super::args::PerformArgs;
+use super::common::{build_track, load_head};
+use super::exit::{bad_input, Failure};
+use clap::Args;
+use headmotion::export::{animated_glb, bvh};
+use headmotion::face::bundled::{BUNDLED_HEAD, BUNDLED_HEAD_NAME};
+use headmotion::sink::write_atomic;
+use std::path::PathBuf;
+
+/// Keys per second in (0, 1000].
+fn key_rate(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite() && *v > 0.0 && *v <= 1000.0)
+        .ok_or_else(|| "expected (0, 1000] keys per second".into())
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// Speech WAV to animate (or give --track).
+    pub audio: Option<PathBuf>,
+    /// `.glb` (the head with its 46 morph targets, camera and one
+    /// animation) or `.bvh` (neck, head and jaw).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Animation keys per second.
+    #[arg(long, default_value = "120", allow_hyphen_values = true, value_parser = key_rate)]
+    pub fps: f64,
+    /// Rig to export with the animation (.glb; default: the bundled head).
+    #[arg(long)]
+    pub head: Option<PathBuf>,
+    #[command(flatten)]
+    pub perform: PerformArgs,
+}
+
+pub fn run(a: ExportArgs) -> Result<(), Failure> {
+    let ext = a
+        .output
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if ext != "glb" && ext != "bvh" {
+        return Err(Failure::BadInput(format!(
+            "{}: expected a .glb or .bvh output",
+            a.output.display()
+        )));
+    }
+    let track = build_track(a.audio.as_deref(), &a.perform)?;
+    let bytes = if ext == "glb" {
+        let (rig, name) = match &a.head {
+            Some(p) => {
+                // Check it loads as a rig first, for a clear error.
+                load_head(Some(p))?;
+                (
+                    std::fs::read(p).map_err(|e| {
+                        Failure::BadInput(format!("{}: cannot read: {e}", p.display()))
+                    })?,
+                    p.display().to_string(),
+                )
+            }
+            None => (BUNDLED_HEAD.to_vec(), BUNDLED_HEAD_NAME.to_string()),
+        };
+        animated_glb(&rig, &name, &track, a.fps).map_err(bad_input)?
+    } else {
+        if a.head.is_some() {
+            return Err(Failure::BadInput(
+                "--head applies to .glb exports; BVH has its own skeleton".into(),
+            ));
+        }
+        bvh(&track, a.fps).into_bytes()
+    };
+    write_atomic(&a.output, &bytes)?;
+    Ok(())
+}

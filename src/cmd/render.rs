@@ -1,0 +1,230 @@
+//! `headmotion render`: speech (or a given track) animated and rendered to
+//! PNG frames and/or a video. The command checks the flags, builds the
+//! performance, opens the sinks and hands them to the library's render loop;
+//! it reports progress and the outcome.
+
+use super::args::{self, FrameRange, PerformArgs, ProgressKind, ViewArgs};
+use super::common::{build_track, load_head, warn_missing};
+use super::exit::{bad, Failure};
+use clap::Args;
+use headmotion::render::Renderer;
+use headmotion::sink::png::{frame_exists, remove_stale_partials};
+use headmotion::sink::{render_frames, FrameSink, PngSink, VideoSink};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// Speech WAV: drives the head and face, and is muxed into --video.
+    pub audio: Option<PathBuf>,
+    /// Output folder for frame_000000.png, frame_000001.png, ...
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Frames per second.
+    #[arg(long, default_value = "120", allow_hyphen_values = true, value_parser = args::fps)]
+    pub fps: f64,
+    /// Render only frames A to B inclusive (`A..B`, or `A..` to the end).
+    #[arg(long, value_parser = args::frame_range)]
+    pub frames: Option<FrameRange>,
+    /// Keep frames already in the output folder; render only the missing.
+    #[arg(long)]
+    pub resume: bool,
+    /// Also encode a video: a file (through ffmpeg, audio muxed in), or `-`
+    /// for YUV4MPEG2 on standard output.
+    #[arg(long)]
+    pub video: Option<PathBuf>,
+    /// Progress report: `bar` (on a terminal), `json` (one object per line
+    /// on standard error) or `none`.
+    #[arg(long, value_enum, default_value = "bar")]
+    pub progress: ProgressKind,
+    /// No progress bar or summary.
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// PNG encoder threads (default: the number of cores).
+    #[arg(long)]
+    pub workers: Option<usize>,
+    #[command(flatten)]
+    pub perform: PerformArgs,
+    #[command(flatten)]
+    pub view: ViewArgs,
+}
+
+/// Progress reporting for long commands.
+enum Progress {
+    Bar(indicatif::ProgressBar),
+    Json { total: u64, done: u64, every: u64 },
+    Silent,
+}
+
+impl Progress {
+    fn new(kind: ProgressKind, quiet: bool, total: u64) -> Progress {
+        match (kind, quiet) {
+            (_, true) | (ProgressKind::None, _) => Progress::Silent,
+            (ProgressKind::Json, _) => {
+                eprintln!("{}", serde_json::json!({"event": "start", "frames": total}));
+                Progress::Json {
+                    total,
+                    done: 0,
+                    every: (total / 100).max(1),
+                }
+            }
+            (ProgressKind::Bar, _) => {
+                let bar = indicatif::ProgressBar::new(total);
+                bar.set_style(
+                    indicatif::ProgressStyle::with_template(
+                        "{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}",
+                    )
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
+                Progress::Bar(bar)
+            }
+        }
+    }
+
+    fn inc(&mut self) {
+        match self {
+            Progress::Bar(b) => b.inc(1),
+            Progress::Json { total, done, every } => {
+                *done += 1;
+                if (*done).is_multiple_of(*every) || *done == *total {
+                    eprintln!(
+                        "{}",
+                        serde_json::json!({"event": "progress", "done": *done, "total": *total})
+                    );
+                }
+            }
+            Progress::Silent => {}
+        }
+    }
+
+    fn finish(&self, summary: serde_json::Value, text: String) {
+        match self {
+            Progress::Bar(b) => {
+                b.finish_and_clear();
+                eprintln!("{text}");
+            }
+            Progress::Json { .. } => {
+                let mut v = summary;
+                v["event"] = "done".into();
+                eprintln!("{v}");
+            }
+            Progress::Silent => {}
+        }
+    }
+
+    fn is_json(&self) -> bool {
+        matches!(self, Progress::Json { .. })
+    }
+}
+
+pub fn run(a: RenderArgs) -> Result<(), Failure> {
+    let json = a.progress == ProgressKind::Json && !a.quiet;
+    let result = render(a);
+    if json {
+        if let Err(Failure::BadInput(m) | Failure::Runtime(m)) = &result {
+            eprintln!("{}", serde_json::json!({"event": "error", "message": m}));
+        }
+    }
+    result
+}
+
+fn render(a: RenderArgs) -> Result<(), Failure> {
+    let config = a.view.render_config();
+    if a.output.is_none() && a.video.is_none() {
+        return Err(bad("give -o DIR for PNG frames and/or --video OUT"));
+    }
+    if a.resume && a.output.is_none() {
+        return Err(bad("--resume continues a PNG sequence: give -o DIR"));
+    }
+    if a.video.is_some() && (a.resume || a.frames.is_some()) {
+        return Err(bad(
+            "--video encodes the whole clip in one pass; render chunks (--frames, --resume) as PNGs and encode them afterwards",
+        ));
+    }
+    let track = build_track(a.audio.as_deref(), &a.perform)?;
+    let count = track.frame_count(a.fps);
+    let (first, last) = match &a.frames {
+        Some(r) => r.within(count).map_err(bad)?,
+        None => (0, count - 1),
+    };
+    if let Some(dir) = &a.output {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            bad(format!(
+                "{}: cannot create the output folder: {e}",
+                dir.display()
+            ))
+        })?;
+        remove_stale_partials(dir);
+    }
+    let todo: Vec<u64> = (first..=last)
+        .filter(|k| !(a.resume && a.output.as_ref().is_some_and(|d| frame_exists(d, *k))))
+        .collect();
+    let rig = load_head(a.view.head.as_deref())?;
+    let mut renderer = Renderer::new(rig, config)?;
+    warn_missing(&renderer);
+    let workers = a.workers.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(2)
+    });
+    let total = todo.len() as u64;
+    let to_stdout = a.video.as_deref() == Some(Path::new("-"));
+    let mut progress = Progress::new(
+        a.progress,
+        a.quiet || to_stdout && a.progress == ProgressKind::Bar,
+        total,
+    );
+    let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
+    match &a.video {
+        Some(_) if to_stdout => sinks.push(Box::new(VideoSink::y4m_stdout(
+            config.width,
+            config.height,
+            a.fps,
+        ))),
+        Some(v) => sinks.push(Box::new(VideoSink::ffmpeg(
+            v,
+            config.width,
+            config.height,
+            a.fps,
+            a.audio.as_deref(),
+        )?)),
+        None => {}
+    }
+    if let Some(d) = &a.output {
+        sinks.push(Box::new(PngSink::new(d, workers)));
+    }
+    let start = Instant::now();
+    let outcome = render_frames(&mut renderer, &track, a.fps, &todo, sinks, &mut |_| {
+        progress.inc()
+    })?;
+    let written = outcome.written;
+    if outcome.interrupted {
+        let message = format!(
+            "interrupted: {written} of {total} frames written whole; run the same command with --resume to finish"
+        );
+        if progress.is_json() {
+            eprintln!(
+                "{}",
+                serde_json::json!({"event": "interrupted", "written": written, "total": total})
+            );
+        }
+        return Err(Failure::Interrupted(message));
+    }
+    let secs = start.elapsed().as_secs_f64();
+    let skipped = last - first + 1 - total;
+    let place = match (&a.output, &a.video) {
+        (Some(d), Some(v)) => format!("{} and {}", d.display(), v.display()),
+        (Some(d), None) => d.display().to_string(),
+        (None, Some(v)) => v.display().to_string(),
+        (None, None) => String::new(),
+    };
+    progress.finish(
+        serde_json::json!({"frames": total, "skipped": skipped, "first": first, "last": last, "seconds": secs}),
+        format!(
+            "headmotion: wrote {total} frames ({first}..={last}{}) to {place} in {secs:.2} s ({:.1} frames/s)",
+            if skipped > 0 { format!(", {skipped} already there") } else { String::new() },
+            total as f64 / secs.max(1e-9)
+        ),
+    );
+    Ok(())
+}

@@ -1,0 +1,63 @@
+//! `headmotion synth`: the performance of a speech recording as a track:
+//! CSV (pose, 46 weights, gaze) or JSON, at any frame rate.
+
+use super::args::{self, PerformArgs};
+use super::common::build_track;
+use super::exit::Failure;
+use clap::Args;
+use headmotion::formats::track_csv::TrackCsvWriter;
+use headmotion::sink::{write_output, write_output_with};
+use headmotion::track::Track;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct SynthArgs {
+    pub audio: PathBuf,
+    /// Track to write: `.csv` (pose, 46 weights, gaze) or `.json`; `-` for
+    /// CSV on standard output.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Frames per second of the track.
+    #[arg(long, default_value = "120", allow_hyphen_values = true, value_parser = args::fps)]
+    pub fps: f64,
+    /// Only the head pose columns.
+    #[arg(long)]
+    pub head_only: bool,
+    #[command(flatten)]
+    pub perform: PerformArgs,
+}
+
+pub fn run(a: SynthArgs) -> Result<(), Failure> {
+    let full = build_track(Some(&a.audio), &a.perform)?;
+    let with_face = !a.head_only && !full.weights.is_empty();
+    let json = a
+        .output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    if json {
+        let mut track = Track::default();
+        for (t, f) in full.frames(a.fps) {
+            track.times.push(t);
+            track.poses.push(f.pose);
+            if with_face {
+                track.weights.push(f.weights);
+                track.gaze.push(f.gaze);
+            }
+        }
+        return Ok(write_output(&a.output, track.to_json().as_bytes())?);
+    }
+    // CSV rows are written as they are sampled, so an hour of audio never
+    // holds its text in memory.
+    Ok(write_output_with(&a.output, |w| {
+        let mut csv = TrackCsvWriter::new(w, with_face, with_face)?;
+        for (t, f) in full.frames(a.fps) {
+            let (weights, gaze) = if with_face {
+                (Some(&f.weights), Some(f.gaze))
+            } else {
+                (None, None)
+            };
+            csv.row(t, &f.pose, weights, gaze)?;
+        }
+        csv.finish().map(|_| ())
+    })?)
+}

@@ -1,0 +1,427 @@
+//! glTF 2.0 / GLB rigs, read in named steps: [`parse`] (pre-checks, the
+//! parser, the buffers), [`walk_nodes`] (world transforms and ancestry),
+//! [`find_pivot`] (the neck), [`read_primitive`] for every triangle
+//! primitive (geometry, colours, morph targets, what moves it), and
+//! [`find_camera`].
+
+use super::checks::{check_accessor, check_kind, check_primitive_accessors, Kind};
+use super::{bbox_centre, default_pivot, invalid, sparse_target, RigError};
+use crate::face::{parts_bounds, Attach, Camera, Part, Rig};
+use glam::{Mat3, Mat4, Vec3};
+use std::path::Path;
+
+/// Loads a glTF rig from bytes; `path` names it in errors and is the base
+/// for external buffers.
+pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
+    let (document, buffers) = parse(bytes, path)?;
+    let scene = document
+        .default_scene()
+        .or_else(|| document.scenes().next())
+        .ok_or_else(|| invalid(path, "no scene"))?;
+    let visits = walk_nodes(&scene, path)?;
+    let pivot_node = find_pivot(&visits);
+    let mut parts = Vec::new();
+    let mut shape_names: Vec<String> = Vec::new();
+    for v in &visits {
+        let Some(mesh) = v.node.mesh() else { continue };
+        let under_pivot = match pivot_node {
+            Some((pi, _)) => v.ancestors.contains(&pi) || v.node.index() == pi,
+            None => true,
+        };
+        for (pi, prim) in mesh.primitives().enumerate() {
+            if prim.mode() != gltf::mesh::Mode::Triangles {
+                continue;
+            }
+            let context = PrimitiveContext {
+                path,
+                buffers: &buffers,
+                visit: v,
+                mesh: &mesh,
+                under_pivot,
+                label: format!(
+                    "mesh {} ('{}') primitive {pi}",
+                    mesh.index(),
+                    mesh.name().unwrap_or("")
+                ),
+            };
+            parts.push(read_primitive(&context, &prim, &mut shape_names)?);
+        }
+    }
+    if parts.iter().all(|p| p.indices.is_empty()) {
+        return Err(invalid(path, "no mesh with triangles in the scene"));
+    }
+    let (lo, hi) = parts_bounds(&parts);
+    let pivot = pivot_node
+        .map(|(_, p)| p)
+        .unwrap_or_else(|| default_pivot(lo, hi));
+    let camera = find_camera(&visits).unwrap_or_else(|| Rig::framing_camera(lo, hi));
+    Ok(Rig {
+        parts,
+        shape_names,
+        pivot,
+        camera,
+    })
+}
+
+/// The document and its buffers. The gltf crate does part of the GLB length
+/// arithmetic unchecked and indexes accessors unchecked in its validation:
+/// both are checked first.
+fn parse(bytes: &[u8], path: &Path) -> Result<(gltf::Document, Vec<Vec<u8>>), RigError> {
+    let json = if bytes.starts_with(b"glTF") {
+        crate::face::glb::read_chunks(bytes)
+            .map_err(|m| invalid(path, format!("not a valid glTF file: {m}")))?
+            .json
+    } else {
+        bytes
+    };
+    check_primitive_accessors(json)
+        .map_err(|m| invalid(path, format!("not a valid glTF file: {m}")))?;
+    // Last line of defence against panics inside the parser on malformed
+    // documents the checks above do not anticipate.
+    let parsed = std::panic::catch_unwind(|| gltf::Gltf::from_slice(bytes)).map_err(|_| {
+        invalid(
+            path,
+            "not a valid glTF file: the glTF parser failed on malformed content",
+        )
+    })?;
+    let gltf = parsed.map_err(|e| invalid(path, format!("not a valid glTF file: {e}")))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let gltf::Gltf { document, blob } = gltf;
+    let buffers = gltf::import_buffers(&document, Some(base), blob)
+        .map_err(|e| invalid(path, format!("buffer: {e}")))?;
+    Ok((document, buffers.into_iter().map(|b| b.0).collect()))
+}
+
+/// A node with its world transform and the indices of its ancestors.
+struct Visit<'a> {
+    node: gltf::Node<'a>,
+    world: Mat4,
+    ancestors: Vec<usize>,
+}
+
+/// Every node of the scene, in index order, with world transforms; cycles,
+/// absurd depths and non-finite transforms are errors.
+fn walk_nodes<'a>(scene: &gltf::Scene<'a>, path: &Path) -> Result<Vec<Visit<'a>>, RigError> {
+    let mut visits = Vec::new();
+    let mut stack: Vec<(gltf::Node, Mat4, Vec<usize>)> = scene
+        .nodes()
+        .map(|n| (n, Mat4::IDENTITY, Vec::new()))
+        .collect();
+    let mut guard = 0usize;
+    while let Some((node, parent, ancestors)) = stack.pop() {
+        guard += 1;
+        if guard > 100_000 || ancestors.contains(&node.index()) {
+            return Err(invalid(path, "node hierarchy has a cycle or is too deep"));
+        }
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        if !world.is_finite() {
+            return Err(invalid(
+                path,
+                format!("node {} has a non-finite transform", node.index()),
+            ));
+        }
+        let mut child_ancestors = ancestors.clone();
+        child_ancestors.push(node.index());
+        for child in node.children() {
+            stack.push((child, world, child_ancestors.clone()));
+        }
+        visits.push(Visit {
+            node,
+            world,
+            ancestors,
+        });
+    }
+    visits.sort_by_key(|v| v.node.index());
+    Ok(visits)
+}
+
+/// The neck pivot (node index, world position): a pivot-named node that is
+/// an ancestor of (or is) a mesh node with morph targets; else any
+/// pivot-named node.
+fn find_pivot(visits: &[Visit]) -> Option<(usize, Vec3)> {
+    let is_pivot_name = |n: &str| {
+        let n = n.to_ascii_lowercase();
+        n == "headpivot" || n == "neck" || n == "head" || n == "head_pivot"
+    };
+    let morph_node = visits.iter().find(|v| {
+        v.node
+            .mesh()
+            .is_some_and(|m| m.primitives().any(|p| p.morph_targets().next().is_some()))
+    });
+    visits
+        .iter()
+        .filter(|v| v.node.name().is_some_and(is_pivot_name))
+        .find(|v| {
+            morph_node.is_some_and(|m| {
+                m.node.index() == v.node.index() || m.ancestors.contains(&v.node.index())
+            })
+        })
+        .or_else(|| {
+            visits
+                .iter()
+                .find(|v| v.node.name().is_some_and(is_pivot_name))
+        })
+        .map(|v| (v.node.index(), v.world.transform_point3(Vec3::ZERO)))
+}
+
+/// The first perspective camera node with sane settings.
+fn find_camera(visits: &[Visit]) -> Option<Camera> {
+    visits
+        .iter()
+        .find_map(|v| {
+            let cam = v.node.camera()?;
+            let (yfov, znear, zfar) = match cam.projection() {
+                gltf::camera::Projection::Perspective(p) => (p.yfov(), p.znear(), p.zfar()),
+                gltf::camera::Projection::Orthographic(_) => return None,
+            };
+            let (_, rotation, position) = v.world.to_scale_rotation_translation();
+            let far = zfar.unwrap_or(znear * 1e4);
+            Some(Camera {
+                position,
+                rotation: rotation.normalize(),
+                yfov,
+                znear,
+                zfar: far,
+            })
+        })
+        .filter(|c| {
+            c.yfov > 0.0
+                && c.yfov < 3.1
+                && c.znear > 0.0
+                && c.zfar > c.znear
+                && c.position.is_finite()
+        })
+}
+
+/// What one primitive is read with.
+struct PrimitiveContext<'a> {
+    path: &'a Path,
+    buffers: &'a [Vec<u8>],
+    visit: &'a Visit<'a>,
+    mesh: &'a gltf::Mesh<'a>,
+    under_pivot: bool,
+    /// "mesh 0 ('Face') primitive 1", for messages.
+    label: String,
+}
+
+impl PrimitiveContext<'_> {
+    fn error(&self, what: impl std::fmt::Display) -> RigError {
+        invalid(self.path, format!("{} {what}", self.label))
+    }
+}
+
+/// One triangle primitive as a part in rig space: its accessors checked,
+/// geometry and colours read, morph targets added to `shape_names`, and
+/// what moves it (an eye, the head, nothing).
+fn read_primitive(
+    c: &PrimitiveContext,
+    prim: &gltf::Primitive,
+    shape_names: &mut Vec<String>,
+) -> Result<Part, RigError> {
+    check_primitive(c, prim)?;
+    let world = c.visit.world;
+    let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
+    let reader = prim.reader(|b| c.buffers.get(b.index()).map(|d| d.as_slice()));
+    let positions: Vec<Vec3> = reader
+        .read_positions()
+        .ok_or_else(|| c.error(": no POSITION attribute"))?
+        .map(|p| world.transform_point3(Vec3::from(p)))
+        .collect();
+    let count = positions.len();
+    if positions.iter().any(|p| !p.is_finite()) {
+        return Err(c.error(": NaN or infinite vertex positions"));
+    }
+    let indices: Vec<u32> = match reader.read_indices() {
+        Some(ix) => ix.into_u32().collect(),
+        None => (0..count as u32).collect(),
+    };
+    if !indices.len().is_multiple_of(3) {
+        return Err(c.error(format!(
+            ": index count {} is not a multiple of 3",
+            indices.len()
+        )));
+    }
+    if let Some(bad) = indices.iter().find(|&&i| i as usize >= count) {
+        return Err(c.error(format!(
+            ": index {bad} out of range (the mesh has {count} vertices)"
+        )));
+    }
+    let normals: Vec<Vec3> = match reader.read_normals() {
+        Some(n) => n
+            .map(|n| (normal_matrix * Vec3::from(n)).normalize_or(Vec3::Y))
+            .collect(),
+        None => crate::face::mesh_normals(&positions, &indices),
+    };
+    if normals.len() != count {
+        return Err(c.error(format!(": {} normals for {count} vertices", normals.len())));
+    }
+    let colors = read_colors(prim, &reader, count);
+    if colors.len() != count {
+        return Err(c.error(format!(": {} colours for {count} vertices", colors.len())));
+    }
+    let targets = read_targets(c, &reader, count, normal_matrix, shape_names)?;
+    let node_name = c.visit.node.name().unwrap_or("").to_string();
+    let mesh_name = c.mesh.name().unwrap_or("").to_string();
+    let is_eye = [&node_name, &mesh_name]
+        .iter()
+        .any(|n| n.to_ascii_lowercase().contains("eye"));
+    let attach = if is_eye && targets.is_empty() {
+        Attach::Eye {
+            centre: bbox_centre(&positions),
+        }
+    } else if c.under_pivot {
+        Attach::Head
+    } else {
+        Attach::Static
+    };
+    Ok(Part {
+        name: if node_name.is_empty() {
+            mesh_name
+        } else {
+            node_name
+        },
+        attach,
+        positions,
+        normals,
+        colors,
+        indices,
+        targets,
+    })
+}
+
+/// Checks every accessor the primitive will be read through.
+fn check_primitive(c: &PrimitiveContext, prim: &gltf::Primitive) -> Result<(), RigError> {
+    for (semantic, accessor) in prim.attributes() {
+        let kind = match semantic {
+            gltf::Semantic::Positions | gltf::Semantic::Normals => Kind::Vec3F32,
+            gltf::Semantic::Colors(_) => Kind::Color,
+            _ => Kind::Any,
+        };
+        check_kind(&accessor, kind)
+            .and_then(|_| check_accessor(&accessor, c.buffers))
+            .map_err(|m| c.error(format!("{semantic:?}: {m}")))?;
+    }
+    if let Some(a) = prim.indices() {
+        check_kind(&a, Kind::Index)
+            .and_then(|_| check_accessor(&a, c.buffers))
+            .map_err(|m| c.error(format!("indices: {m}")))?;
+    }
+    let count = prim
+        .get(&gltf::Semantic::Positions)
+        .map_or(0, |a| a.count());
+    let names = target_names(c.mesh);
+    for (ti, target) in prim.morph_targets().enumerate() {
+        let name = target_name(&names, c.mesh, ti);
+        for a in [target.positions(), target.normals()].into_iter().flatten() {
+            check_kind(&a, Kind::Vec3F32)
+                .and_then(|_| check_accessor(&a, c.buffers))
+                .map_err(|m| c.error(format!("target '{name}': {m}")))?;
+            if a.count() != count {
+                return Err(c.error(format!(
+                    "target '{name}': {} vertices, the mesh has {count}",
+                    a.count()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Vertex colours (COLOR_0 times the base colour factor), or the base
+/// colour for every vertex.
+fn read_colors<'a, 's, F>(
+    prim: &gltf::Primitive,
+    reader: &gltf::mesh::Reader<'a, 's, F>,
+    count: usize,
+) -> Vec<[u8; 4]>
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    let base_color = prim.material().pbr_metallic_roughness().base_color_factor();
+    match reader.read_colors(0) {
+        Some(c) => c
+            .into_rgba_f32()
+            .map(|c| {
+                let q = |x: f32, f: f32| ((x * f).clamp(0.0, 1.0) * 255.0).round() as u8;
+                [
+                    q(c[0], base_color[0]),
+                    q(c[1], base_color[1]),
+                    q(c[2], base_color[2]),
+                    255,
+                ]
+            })
+            .collect(),
+        None => {
+            let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+            vec![[q(base_color[0]), q(base_color[1]), q(base_color[2]), 255]; count]
+        }
+    }
+}
+
+/// The primitive's morph targets as sparse targets in rig space; each
+/// target's name is added to `shape_names` if new.
+fn read_targets<'a, 's, F>(
+    c: &PrimitiveContext,
+    reader: &gltf::mesh::Reader<'a, 's, F>,
+    count: usize,
+    normal_matrix: Mat3,
+    shape_names: &mut Vec<String>,
+) -> Result<Vec<crate::face::PartTarget>, RigError>
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    let linear = Mat3::from_mat4(c.visit.world);
+    let names = target_names(c.mesh);
+    let mut targets = Vec::new();
+    for (ti, (dpos, dnrm, _)) in reader.read_morph_targets().enumerate() {
+        let name = target_name(&names, c.mesh, ti);
+        let shape = match shape_names.iter().position(|n| *n == name) {
+            Some(i) => i,
+            None => {
+                shape_names.push(name.clone());
+                shape_names.len() - 1
+            }
+        };
+        let dpos: Vec<Vec3> = match dpos {
+            Some(it) => it.map(|d| linear * Vec3::from(d)).collect(),
+            None => vec![Vec3::ZERO; count],
+        };
+        let dnrm: Vec<Vec3> = match dnrm {
+            Some(it) => it.map(|d| normal_matrix * Vec3::from(d)).collect(),
+            None => vec![Vec3::ZERO; count],
+        };
+        if dpos.len() != count || dnrm.len() != count {
+            return Err(c.error(format!("target '{name}': wrong length")));
+        }
+        if dpos.iter().chain(&dnrm).any(|d| !d.is_finite()) {
+            return Err(c.error(format!("target '{name}': NaN or infinite values")));
+        }
+        targets.push(sparse_target(shape, &dpos, &dnrm));
+    }
+    Ok(targets)
+}
+
+/// Target `ti`'s name: from `targetNames`, else the mesh name and index.
+fn target_name(names: &[String], mesh: &gltf::Mesh, ti: usize) -> String {
+    names.get(ti).cloned().unwrap_or_else(|| {
+        let base = match mesh.name() {
+            Some(n) if !n.is_empty() => n,
+            _ => "target",
+        };
+        format!("{base}{ti}")
+    })
+}
+
+fn target_names(mesh: &gltf::Mesh) -> Vec<String> {
+    mesh.extras()
+        .as_ref()
+        .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok())
+        .and_then(|v| {
+            v.get("targetNames")?.as_array().map(|a| {
+                a.iter()
+                    .map(|s| s.as_str().unwrap_or("").to_string())
+                    .collect()
+            })
+        })
+        .unwrap_or_default()
+}

@@ -1,0 +1,180 @@
+//! OBJ rigs: a folder with `neutral.obj` and one `<ShapeName>.obj` per
+//! shape (the same vertices in the same order in every file), or one `.obj`
+//! without shapes. Vertex colours written as `v x y z r g b` are read.
+
+use super::{bbox_centre, default_pivot, invalid, sparse_target, RigError};
+use crate::face::{parts_bounds, Attach, Part, Rig};
+use glam::Vec3;
+use std::path::{Path, PathBuf};
+
+pub(super) fn load_obj_set(dir: &Path) -> Result<Rig, RigError> {
+    let neutral = dir.join("neutral.obj");
+    if !neutral.is_file() {
+        return Err(invalid(dir, "an OBJ blendshape folder needs neutral.obj"));
+    }
+    let mut shapes: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| invalid(dir, format!("cannot list: {e}")))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj"))
+                && p.file_name().is_some_and(|n| n != "neutral.obj")
+        })
+        .collect();
+    shapes.sort();
+    load_obj_files(&neutral, &shapes)
+}
+
+struct ObjModel {
+    name: String,
+    positions: Vec<Vec3>,
+    normals: Option<Vec<Vec3>>,
+    colors: Option<Vec<[u8; 4]>>,
+    indices: Vec<u32>,
+}
+
+fn read_obj(path: &Path) -> Result<Vec<ObjModel>, RigError> {
+    let opts = tobj::LoadOptions {
+        single_index: true,
+        triangulate: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, _) =
+        tobj::load_obj(path, &opts).map_err(|e| invalid(path, format!("cannot read OBJ: {e}")))?;
+    let mut out = Vec::new();
+    for m in models {
+        let mesh = m.mesh;
+        let positions: Vec<Vec3> = mesh
+            .positions
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect();
+        if positions.iter().any(|p| !p.is_finite()) {
+            return Err(invalid(
+                path,
+                format!("object '{}': NaN or infinite vertex positions", m.name),
+            ));
+        }
+        let count = positions.len();
+        if let Some(bad) = mesh.indices.iter().find(|&&i| i as usize >= count) {
+            return Err(invalid(
+                path,
+                format!("object '{}': index {bad} out of range", m.name),
+            ));
+        }
+        let normals = (mesh.normals.len() == positions.len() * 3).then(|| {
+            mesh.normals
+                .chunks_exact(3)
+                .map(|c| Vec3::new(c[0], c[1], c[2]).normalize_or(Vec3::Y))
+                .collect()
+        });
+        let colors = (mesh.vertex_color.len() == positions.len() * 3).then(|| {
+            let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+            mesh.vertex_color
+                .chunks_exact(3)
+                .map(|c| [q(c[0]), q(c[1]), q(c[2]), 255])
+                .collect()
+        });
+        out.push(ObjModel {
+            name: m.name,
+            positions,
+            normals,
+            colors,
+            indices: mesh.indices,
+        });
+    }
+    if out.iter().all(|m| m.indices.is_empty()) {
+        return Err(invalid(path, "no faces"));
+    }
+    Ok(out)
+}
+
+/// Loads a neutral OBJ and shape OBJs (same vertices, same order).
+pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigError> {
+    let base = read_obj(neutral)?;
+    let mut parts: Vec<Part> = base
+        .iter()
+        .map(|m| {
+            let normals = m
+                .normals
+                .clone()
+                .unwrap_or_else(|| crate::face::mesh_normals(&m.positions, &m.indices));
+            let colors = m
+                .colors
+                .clone()
+                .unwrap_or_else(|| vec![[200, 130, 100, 255]; m.positions.len()]);
+            let is_eye = m.name.to_ascii_lowercase().contains("eye");
+            Part {
+                name: m.name.clone(),
+                attach: if is_eye {
+                    Attach::Eye {
+                        centre: bbox_centre(&m.positions),
+                    }
+                } else {
+                    Attach::Head
+                },
+                positions: m.positions.clone(),
+                normals,
+                colors,
+                indices: m.indices.clone(),
+                targets: Vec::new(),
+            }
+        })
+        .collect();
+    let mut shape_names = Vec::new();
+    for shape_path in shapes {
+        let name = shape_path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("shape")
+            .to_string();
+        let models = read_obj(shape_path)?;
+        if models.len() != base.len() {
+            return Err(invalid(
+                shape_path,
+                format!("{} objects, neutral.obj has {}", models.len(), base.len()),
+            ));
+        }
+        let shape = shape_names.len();
+        shape_names.push(name);
+        for (k, (m, b)) in models.iter().zip(&base).enumerate() {
+            if m.positions.len() != b.positions.len() {
+                return Err(invalid(
+                    shape_path,
+                    format!(
+                        "object '{}' has {} vertices, the neutral has {}",
+                        m.name,
+                        m.positions.len(),
+                        b.positions.len()
+                    ),
+                ));
+            }
+            let dpos: Vec<Vec3> = m
+                .positions
+                .iter()
+                .zip(&b.positions)
+                .map(|(a, b)| *a - *b)
+                .collect();
+            let shape_normals = m
+                .normals
+                .clone()
+                .unwrap_or_else(|| crate::face::mesh_normals(&m.positions, &b.indices));
+            let dnrm: Vec<Vec3> = shape_normals
+                .iter()
+                .zip(&parts[k].normals)
+                .map(|(a, b)| *a - *b)
+                .collect();
+            let t = sparse_target(shape, &dpos, &dnrm);
+            if !t.indices.is_empty() {
+                parts[k].targets.push(t);
+            }
+        }
+    }
+    let (lo, hi) = parts_bounds(&parts);
+    Ok(Rig {
+        parts,
+        shape_names,
+        pivot: default_pivot(lo, hi),
+        camera: Rig::framing_camera(lo, hi),
+    })
+}

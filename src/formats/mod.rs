@@ -1,0 +1,213 @@
+//! Motion file formats, one reader each, all over `io::Read` and all with
+//! the same error: BVH (`bvh`), TRC markers (`trc`), Live Link Face CSV
+//! (`livelink`) and the project's own track CSV (`track_csv`, which also
+//! writes). One dispatcher picks the reader by extension and, for CSV, by the
+//! header, for both uses:
+//!
+//! - corpora ([`read_motion`]): global head orientation per sample, for
+//!   training and evaluation;
+//! - rendering ([`read_track`]): a [`Track`] to play, the track CSV as it
+//!   is, the others relative to the take's mean orientation.
+//!
+//! Readers size what they allocate from the data they have read, never from
+//! a count a header claims.
+
+pub mod bvh;
+pub mod livelink;
+pub mod track_csv;
+pub mod trc;
+
+use crate::motion::{mean_quat, Pose};
+use crate::track::{Track, MAX_DURATION_S};
+use glam::Quat;
+use std::io::Read;
+use std::path::Path;
+
+/// A problem with one motion file: the file's name and what is wrong.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{name}: {message}")]
+pub struct FormatError {
+    pub name: String,
+    pub message: String,
+}
+
+impl FormatError {
+    pub fn new(name: &str, message: String) -> Self {
+        FormatError {
+            name: name.to_string(),
+            message,
+        }
+    }
+}
+
+/// Head motion as read from a file, before resampling.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Motion {
+    /// Seconds from the start of the WAV, increasing.
+    pub times: Vec<f64>,
+    /// Global head orientation per sample, DESIGN.md axes.
+    pub rotations: Vec<Quat>,
+    /// Jaw opening per sample where the source has it: degrees of jaw-joint
+    /// rotation (BVH) or ARKit `JawOpen` 0..1 (Live Link Face).
+    pub jaw: Option<Vec<f32>>,
+}
+
+/// Choices the readers need from the user.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReadOptions {
+    /// BVH joint whose global orientation is the head (case-insensitive).
+    pub head_joint: String,
+    /// TRC marker the others are centred on (case-insensitive).
+    pub reference_marker: String,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        ReadOptions {
+            head_joint: "head".into(),
+            reference_marker: "nose".into(),
+        }
+    }
+}
+
+/// The formats the dispatcher knows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Bvh,
+    Trc,
+    LiveLink,
+    TrackCsv,
+}
+
+/// Reads all of `reader` as UTF-8 text.
+pub(crate) fn read_text(mut reader: impl Read, name: &str) -> Result<String, FormatError> {
+    let mut bytes = Vec::new();
+    reader
+        .read_to_end(&mut bytes)
+        .map_err(|e| FormatError::new(name, format!("cannot read: {e}")))?;
+    String::from_utf8(bytes).map_err(|e| FormatError::new(name, format!("not UTF-8 text ({e})")))
+}
+
+/// The format of a file from its extension and, for CSV, its first line.
+pub fn detect(name: &str, extension: &str, first_line: &str) -> Result<Format, FormatError> {
+    match extension.to_ascii_lowercase().as_str() {
+        "bvh" => Ok(Format::Bvh),
+        "trc" => Ok(Format::Trc),
+        "csv" if first_line.contains("HeadYaw") => Ok(Format::LiveLink),
+        "csv" if first_line.contains("time_s") => Ok(Format::TrackCsv),
+        "csv" => Err(FormatError::new(
+            name,
+            "CSV is neither a track (time_s,pitch_deg,...) nor Live Link Face (HeadYaw,...)".into(),
+        )),
+        _ => Err(FormatError::new(
+            name,
+            "unknown motion format (expected .bvh, .csv or .trc)".into(),
+        )),
+    }
+}
+
+/// A file's bytes, its name for messages and its format.
+fn open(path: &Path) -> Result<(Vec<u8>, String, Format), FormatError> {
+    let name = path.display().to_string();
+    let extension = path
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    // Unknown extensions are refused before the file is read.
+    if !matches!(
+        extension.to_ascii_lowercase().as_str(),
+        "bvh" | "trc" | "csv"
+    ) {
+        detect(&name, &extension, "")?;
+    }
+    let bytes =
+        std::fs::read(path).map_err(|e| FormatError::new(&name, format!("cannot read: {e}")))?;
+    let first_line = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)])
+        .lines()
+        .next()
+        .unwrap_or("")
+        .to_string();
+    let format = detect(&name, &extension, &first_line)?;
+    Ok((bytes, name, format))
+}
+
+/// Reads any supported motion file for a corpus: the global head
+/// orientation per sample (and the jaw where the format has it).
+pub fn read_motion(path: &Path, options: &ReadOptions) -> Result<Motion, FormatError> {
+    let (bytes, name, format) = open(path)?;
+    let data = bytes.as_slice();
+    match format {
+        Format::Bvh => bvh::read_bvh(data, &name, &options.head_joint),
+        Format::Trc => trc::read_trc(data, &name, &options.reference_marker),
+        Format::LiveLink => livelink::read_livelink(data, &name).map(|take| take.motion),
+        Format::TrackCsv => {
+            let track = track_csv::read_track_csv(data, &name)?;
+            Ok(Motion {
+                rotations: track.poses.iter().map(|p| p.to_quat()).collect(),
+                times: track.times,
+                jaw: None,
+            })
+        }
+    }
+}
+
+/// A track relative to its mean orientation (how takes are played back:
+/// speakers hold their heads differently, the motion about it is what
+/// matters).
+fn relative(motion: Motion) -> Track {
+    let mean_inv = mean_quat(&motion.rotations).inverse();
+    Track {
+        poses: motion
+            .rotations
+            .iter()
+            .map(|q| Pose::from_quat(mean_inv * *q))
+            .collect(),
+        times: motion.times,
+        ..Default::default()
+    }
+}
+
+/// Reads a head track to render: the track CSV as it is (with its weight
+/// and gaze columns); BVH, TRC and Live Link Face relative to their mean
+/// pose, Live Link Face with its ARKit curves as weights. At most 24 hours.
+pub fn read_track(path: &Path, options: &ReadOptions) -> Result<Track, FormatError> {
+    let (bytes, name, format) = open(path)?;
+    let data = bytes.as_slice();
+    let track = match format {
+        Format::TrackCsv => track_csv::read_track_csv(data, &name)?,
+        Format::LiveLink => {
+            let take = livelink::read_livelink(data, &name)?;
+            let mut track = relative(take.motion);
+            track.weights = take.weights;
+            track
+        }
+        Format::Bvh => relative(bvh::read_bvh(data, &name, &options.head_joint)?),
+        Format::Trc => relative(trc::read_trc(data, &name, &options.reference_marker)?),
+    };
+    if track.duration() > MAX_DURATION_S {
+        return Err(FormatError::new(
+            &name,
+            format!(
+                "the track lasts {:.0} s, past the 24-hour limit",
+                track.duration()
+            ),
+        ));
+    }
+    Ok(track)
+}
+
+/// Checks that sample times increase strictly.
+pub(crate) fn check_increasing(times: &[f64], name: &str) -> Result<(), FormatError> {
+    if let Some(i) = times.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(FormatError::new(
+            name,
+            format!(
+                "sample {}: time {:.4} s does not increase (previous {:.4} s)",
+                i + 1,
+                times[i + 1],
+                times[i]
+            ),
+        ));
+    }
+    Ok(())
+}

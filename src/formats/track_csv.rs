@@ -1,0 +1,309 @@
+//! The project's track CSV: a header naming at least
+//! `time_s,pitch_deg,yaw_deg,roll_deg` (any order; angles in the DESIGN.md
+//! convention), optionally blendshape weight columns named by shape
+//! (canonical, short or ARKit names) and `gaze_yaw_deg,gaze_pitch_deg`;
+//! times strictly increasing, at any rate. Read and written with the `csv`
+//! crate, so quoted fields, a byte-order mark and CRLF line ends are fine;
+//! lines starting with `#` are comments.
+
+use super::FormatError;
+use crate::face::names::{arkit_targets, shape_index};
+use crate::face::{SHAPE_COUNT, SHAPE_NAMES};
+use crate::motion::Pose;
+use crate::track::{Track, MAX_DURATION_S};
+use std::io::{Read, Write};
+
+enum Column {
+    Time,
+    Pitch,
+    Yaw,
+    Roll,
+    GazeYaw,
+    GazePitch,
+    Shapes(Vec<(usize, f32)>),
+    Ignored,
+}
+
+/// Reads a track CSV; `name` (usually the path) appears in errors, with
+/// the line number where a line is at fault.
+pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatError> {
+    let invalid = |message: String| FormatError::new(name, message);
+    let at = |line: u64, message: String| FormatError::new(name, format!("line {line}: {message}"));
+    let mut csv = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_reader(reader);
+    let mut records = csv.records();
+    let mut track = Track::default();
+    let (header_line, header) = loop {
+        match records.next() {
+            None => {
+                return Err(invalid(
+                    "empty file: expected a header `time_s,pitch_deg,yaw_deg,roll_deg`".into(),
+                ))
+            }
+            Some(Ok(r)) if r.iter().all(str::is_empty) => {}
+            Some(Ok(r)) => break (r.position().map_or(1, |p| p.line()), r),
+            Some(Err(e)) => return Err(invalid(format!("cannot read: {e}"))),
+        }
+    };
+    let columns: Vec<Column> = header
+        .iter()
+        .map(|c| {
+            match c
+                .trim_start_matches('\u{feff}')
+                .to_ascii_lowercase()
+                .as_str()
+            {
+                "time_s" | "time" => Column::Time,
+                "pitch_deg" | "pitch" => Column::Pitch,
+                "yaw_deg" | "yaw" => Column::Yaw,
+                "roll_deg" | "roll" => Column::Roll,
+                "gaze_yaw_deg" => Column::GazeYaw,
+                "gaze_pitch_deg" => Column::GazePitch,
+                _ => {
+                    if let Some(i) = shape_index(c) {
+                        Column::Shapes(vec![(i, 1.0)])
+                    } else {
+                        let mapped: Vec<_> = arkit_targets(c).collect();
+                        if mapped.is_empty() {
+                            track.unknown_columns.push(c.to_string());
+                            Column::Ignored
+                        } else {
+                            Column::Shapes(mapped)
+                        }
+                    }
+                }
+            }
+        })
+        .collect();
+    type IsColumn = fn(&Column) -> bool;
+    let required: [(IsColumn, &str); 4] = [
+        (|c| matches!(c, Column::Time), "time_s"),
+        (|c| matches!(c, Column::Pitch), "pitch_deg"),
+        (|c| matches!(c, Column::Yaw), "yaw_deg"),
+        (|c| matches!(c, Column::Roll), "roll_deg"),
+    ];
+    for (want, label) in required {
+        if !columns.iter().any(want) {
+            return Err(at(
+                header_line,
+                format!(
+                    "no `{label}` column (the header must name time_s,pitch_deg,yaw_deg,roll_deg)"
+                ),
+            ));
+        }
+    }
+    let has_shapes = columns.iter().any(|c| matches!(c, Column::Shapes(_)));
+    let has_gaze = columns
+        .iter()
+        .any(|c| matches!(c, Column::GazeYaw | Column::GazePitch));
+    for record in records {
+        let record = record.map_err(|e| invalid(format!("cannot read: {e}")))?;
+        let line_no = record.position().map_or(0, |p| p.line());
+        if record.iter().all(str::is_empty) {
+            continue;
+        }
+        if record.len() != columns.len() {
+            return Err(at(
+                line_no,
+                format!("{} fields, the header has {}", record.len(), columns.len()),
+            ));
+        }
+        let mut time = 0.0f64;
+        let mut pose = Pose::NEUTRAL;
+        let mut weights = [0f32; SHAPE_COUNT];
+        let mut gaze = (0f32, 0f32);
+        for (field, column) in record.iter().zip(&columns) {
+            if matches!(column, Column::Ignored) {
+                continue;
+            }
+            let v: f64 = field
+                .parse()
+                .map_err(|_| at(line_no, format!("`{field}` is not a number")))?;
+            if !v.is_finite() {
+                return Err(at(line_no, format!("`{field}` is not a finite number")));
+            }
+            match column {
+                Column::Time => time = v,
+                Column::Pitch => pose.pitch = v as f32,
+                Column::Yaw => pose.yaw = v as f32,
+                Column::Roll => pose.roll = v as f32,
+                Column::GazeYaw => gaze.0 = v as f32,
+                Column::GazePitch => gaze.1 = v as f32,
+                Column::Shapes(targets) => {
+                    for (s, gain) in targets {
+                        weights[*s] += v as f32 * gain;
+                    }
+                }
+                Column::Ignored => {}
+            }
+        }
+        if time < 0.0 {
+            return Err(at(line_no, format!("negative time {time}")));
+        }
+        if time > MAX_DURATION_S {
+            return Err(at(
+                line_no,
+                format!("time {time} s is past {MAX_DURATION_S} s (24 hours)"),
+            ));
+        }
+        if let Some(&prev) = track.times.last() {
+            if time <= prev {
+                return Err(at(
+                    line_no,
+                    format!("time {time} is not after the previous {prev} (times must increase)"),
+                ));
+            }
+        }
+        track.times.push(time);
+        track.poses.push(pose);
+        if has_shapes {
+            track.weights.push(weights);
+        }
+        if has_gaze {
+            track.gaze.push(gaze);
+        }
+    }
+    if track.times.is_empty() {
+        return Err(invalid("no samples after the header".into()));
+    }
+    Ok(track)
+}
+
+/// Writes a track CSV row by row (so an hour of frames is never held as
+/// text): the pose columns, then the 46 shapes (canonical names) and the
+/// gaze columns when asked for.
+pub struct TrackCsvWriter<W: Write> {
+    csv: csv::Writer<W>,
+    weights: bool,
+    gaze: bool,
+    row: Vec<String>,
+}
+
+impl<W: Write> TrackCsvWriter<W> {
+    /// Writes the header.
+    pub fn new(w: W, weights: bool, gaze: bool) -> std::io::Result<Self> {
+        let mut csv = csv::WriterBuilder::new().from_writer(w);
+        let mut header = vec!["time_s", "pitch_deg", "yaw_deg", "roll_deg"];
+        if weights {
+            header.extend(SHAPE_NAMES);
+        }
+        if gaze {
+            header.extend(["gaze_yaw_deg", "gaze_pitch_deg"]);
+        }
+        csv.write_record(&header)?;
+        Ok(TrackCsvWriter {
+            csv,
+            weights,
+            gaze,
+            row: Vec::new(),
+        })
+    }
+
+    /// One row: time 5 decimals, angles and weights 4, gaze 3. Weights and
+    /// gaze are written when the header has them (zeros when `None`).
+    pub fn row(
+        &mut self,
+        t: f64,
+        p: &Pose,
+        weights: Option<&[f32; SHAPE_COUNT]>,
+        gaze: Option<(f32, f32)>,
+    ) -> std::io::Result<()> {
+        self.row.clear();
+        self.row.push(format!("{t:.5}"));
+        self.row
+            .extend([p.pitch, p.yaw, p.roll].map(|v| format!("{v:.4}")));
+        if self.weights {
+            let zero = [0f32; SHAPE_COUNT];
+            self.row
+                .extend(weights.unwrap_or(&zero).iter().map(|v| format!("{v:.4}")));
+        }
+        if self.gaze {
+            let (y, p) = gaze.unwrap_or((0.0, 0.0));
+            self.row.extend([format!("{y:.3}"), format!("{p:.3}")]);
+        }
+        self.csv.write_record(&self.row)?;
+        Ok(())
+    }
+
+    /// Flushes and gives the writer back.
+    pub fn finish(self) -> std::io::Result<W> {
+        self.csv
+            .into_inner()
+            .map_err(|e| std::io::Error::other(e.to_string()))
+    }
+}
+
+/// Writes a whole track (its weights and gaze columns when it has them).
+pub fn write_track_csv(track: &Track, w: impl Write) -> std::io::Result<()> {
+    let mut out = TrackCsvWriter::new(w, !track.weights.is_empty(), !track.gaze.is_empty())?;
+    for (i, (t, p)) in track.times.iter().zip(&track.poses).enumerate() {
+        out.row(*t, p, track.weights.get(i), track.gaze.get(i).copied())?;
+    }
+    out.finish().map(|_| ())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(s: &str) -> Result<Track, FormatError> {
+        read_track_csv(s.as_bytes(), "test.csv")
+    }
+
+    #[test]
+    fn reads_and_round_trips() {
+        let t = read("time_s,pitch_deg,yaw_deg,roll_deg\n0.0,1.5,-3.25,0.5\n0.5,2,3,4\n").unwrap();
+        assert_eq!(t.times, vec![0.0, 0.5]);
+        assert_eq!(t.poses[0], Pose::new(1.5, -3.25, 0.5));
+        let mut out = Vec::new();
+        write_track_csv(&t, &mut out).unwrap();
+        let back = read(std::str::from_utf8(&out).unwrap()).unwrap();
+        assert_eq!(back, t);
+    }
+
+    #[test]
+    fn weight_columns_by_any_name() {
+        let t = read(
+            "time_s,yaw_deg,pitch_deg,roll_deg,JawDrop,eyeBlinkLeft,whatever\n0,0,0,0,0.5,1,3\n",
+        )
+        .unwrap();
+        let jaw = shape_index("AU26_JawDrop").unwrap();
+        let blink = shape_index("AU45_Blink_L").unwrap();
+        assert_eq!(t.weights[0][jaw], 0.5);
+        assert_eq!(t.weights[0][blink], 1.0);
+        assert_eq!(t.unknown_columns, vec!["whatever".to_string()]);
+    }
+
+    #[test]
+    fn quoting_byte_order_mark_crlf_and_comments_read_the_same() {
+        let plain = read("time_s,pitch_deg,yaw_deg,roll_deg\n0,1,2,3\n0.5,2,3,4\n").unwrap();
+        for text in [
+            "\u{feff}time_s,pitch_deg,yaw_deg,roll_deg\n0,1,2,3\n0.5,2,3,4\n",
+            "time_s,pitch_deg,yaw_deg,roll_deg\r\n0,1,2,3\r\n0.5,2,3,4\r\n",
+            "\"time_s\",\"pitch_deg\",yaw_deg,roll_deg\n\"0\",1,2,3\n0.5,\"2\",3,4\n",
+            "# a comment\ntime_s,pitch_deg,yaw_deg,roll_deg\n\n0,1,2,3\n# another\n0.5,2,3,4\n",
+        ] {
+            assert_eq!(read(text).unwrap(), plain, "{text:?}");
+        }
+    }
+
+    #[test]
+    fn bad_tracks_name_the_line() {
+        let e = read("time_s,pitch_deg,yaw_deg,roll_deg\n0,0,0,0\n0,1,1,1\n").unwrap_err();
+        assert!(e.to_string().contains("line 3"), "{e}");
+        let e = read("time_s,pitch_deg,yaw_deg\n0,0,0\n").unwrap_err();
+        assert!(e.to_string().contains("roll_deg"), "{e}");
+        let e = read("time_s,pitch_deg,yaw_deg,roll_deg\n0,NaN,0,0\n").unwrap_err();
+        assert!(e.to_string().contains("finite"), "{e}");
+        let e = read("").unwrap_err();
+        assert!(e.to_string().contains("empty"), "{e}");
+        let e = read("time_s,pitch_deg,yaw_deg,roll_deg\n0,x,0,0\n").unwrap_err();
+        assert!(e.to_string().contains("not a number"), "{e}");
+        let e = read("time_s,pitch_deg,yaw_deg,roll_deg\n0,\"unterminated,0,0\n").unwrap_err();
+        assert!(e.to_string().starts_with("test.csv: "), "{e}");
+    }
+}

@@ -1,0 +1,102 @@
+//! Atomic file output: every file the program writes goes through a
+//! temporary name in the same folder and a rename, so a file under its final
+//! name is always complete, and a failure leaves no partial file behind.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// A file that could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {source}", path.display())]
+pub struct WriteError {
+    pub path: PathBuf,
+    pub source: std::io::Error,
+}
+
+/// The temporary name `path` is written under: `path.partial`.
+pub fn partial_path(path: &Path) -> PathBuf {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".partial");
+    PathBuf::from(tmp)
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder
+/// and a rename, so readers never see a partial file under `path`.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    write_atomic_with(path, |w| w.write_all(bytes))
+}
+
+/// Writes `path` through a temporary file and a rename like
+/// [`write_atomic`], with the content produced by `write` into a buffered
+/// writer (for outputs too large to hold in memory).
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), WriteError> {
+    let io = |source| WriteError {
+        path: path.to_path_buf(),
+        source,
+    };
+    let tmp = partial_path(path);
+    let result = std::fs::File::create(&tmp).and_then(|f| {
+        let mut w = std::io::BufWriter::new(f);
+        write(&mut w)?;
+        w.flush()?;
+        w.get_ref().sync_data()
+    });
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io(e));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io(e)
+    })
+}
+
+/// Writes `bytes` to `path` atomically, or to standard output for `-`. A
+/// reader of standard output that stopped early (`| head`) is not an error.
+pub fn write_output(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    write_output_with(path, |w| w.write_all(bytes))
+}
+
+/// [`write_atomic_with`], or the same content to standard output for `-`.
+pub fn write_output_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), WriteError> {
+    if path.as_os_str() != "-" {
+        return write_atomic_with(path, write);
+    }
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    match write(&mut out).and_then(|_| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.map_err(|source| WriteError {
+            path: PathBuf::from("standard output"),
+            source,
+        }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_write_leaves_neither_file_nor_partial() {
+        let dir = std::env::temp_dir().join(format!("headmotion-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("out.txt");
+        let e = write_atomic_with(&path, |w| {
+            w.write_all(b"half")?;
+            Err(std::io::Error::other("disk on fire"))
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("out.txt") && e.to_string().contains("disk on fire"));
+        assert!(!path.exists() && !partial_path(&path).exists());
+        write_atomic(&path, b"whole").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"whole");
+        assert!(!partial_path(&path).exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
