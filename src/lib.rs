@@ -5,14 +5,15 @@
 //!
 //! - foundations: `random` (counter-based seeded randomness), `stats`
 //!   (means, percentiles, correlation, CCA), `params` (the range error every
-//!   stage returns), `interrupt` (clean stops on SIGINT/SIGTERM);
+//!   stage returns), `shapes` (the 46 blendshape names and the name map),
+//!   `interrupt` (clean stops on SIGINT/SIGTERM);
 //! - `audio` (WAV decoding, mono mix, resampling) → `pitch` (F0 tracker) →
 //!   `prosody` (features at 120 frames/s, utterances);
 //! - `motion` (pose convention, quaternions, squad) → `model` (codebook,
 //!   cluster HMMs, bigram, decoding, training);
 //! - `track` (poses, weights and gaze over time) → `formats` (BVH, TRC, Live
 //!   Link Face, track CSV) → `corpus` (takes for training);
-//! - `face` (the 46 shapes, face animation from audio, rigs, morphing) →
+//! - `face` (face animation from audio, rigs, morphing) →
 //!   `perform` (audio or a track → a performance);
 //! - `render` (wgpu, the only GPU code) → `sink` (PNG, video, the render
 //!   loop, atomic files) → `export` (glTF, BVH) → `eval` (protocols, plots)
@@ -46,6 +47,7 @@ pub mod pitch;
 pub mod prosody;
 pub mod random;
 pub mod render;
+pub mod shapes;
 pub mod sink;
 pub mod stats;
 pub mod track;

@@ -3,8 +3,8 @@
 //! (`formats`). Sampled at any video rate: poses by slerp, weights and gaze
 //! linearly, frame k at t = k / fps. Also written as column-wise JSON.
 
-use crate::face::names::{SHAPE_COUNT, SHAPE_NAMES};
 use crate::motion::{slerp, Pose};
+use crate::shapes::{SHAPE_COUNT, SHAPE_NAMES};
 
 /// Everything that varies per video frame: the head pose, the 46 weights
 /// and the gaze. What a track gives at one time and the renderer draws.

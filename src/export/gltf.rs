@@ -19,7 +19,7 @@ pub fn split_glb(bytes: &[u8], name: &str) -> Result<(Value, Vec<u8>), ExportErr
     if !bytes.starts_with(b"glTF") {
         return Err(err("not a GLB file (export needs a binary .glb rig)"));
     }
-    let chunks = crate::face::glb::read_chunks(bytes).map_err(|m| err(&m))?;
+    let chunks = crate::face::glb::read_chunks(bytes).map_err(|m| err(&m.0))?;
     let doc: Value =
         serde_json::from_slice(chunks.json).map_err(|e| err(&format!("bad JSON chunk: {e}")))?;
     if doc["buffers"]

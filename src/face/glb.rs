@@ -16,17 +16,28 @@ fn u32_at(bytes: &[u8], i: usize) -> Option<u32> {
         .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
 }
 
+/// What is wrong with a GLB container, in words.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct GlbError(pub String);
+
+impl From<&str> for GlbError {
+    fn from(s: &str) -> Self {
+        GlbError(s.to_string())
+    }
+}
+
 /// Splits GLB bytes into their JSON and BIN chunks, with every length
 /// checked (the gltf crate does some of this arithmetic unchecked).
-pub fn read_chunks(bytes: &[u8]) -> Result<GlbChunks<'_>, String> {
+pub fn read_chunks(bytes: &[u8]) -> Result<GlbChunks<'_>, GlbError> {
     if !bytes.starts_with(b"glTF") {
         return Err("not a GLB file (no glTF magic)".into());
     }
     let declared = u32_at(bytes, 8).ok_or("truncated GLB header")?;
     if declared < 12 {
-        return Err(format!(
+        return Err(GlbError(format!(
             "the GLB header declares {declared} bytes, less than the header itself"
-        ));
+        )));
     }
     let json_len = u32_at(bytes, 12).ok_or("truncated GLB header")? as usize;
     if u32_at(bytes, 16) != Some(0x4E4F_534A) {

@@ -13,10 +13,12 @@ pub mod animate;
 pub mod bundled;
 pub mod glb;
 pub mod load;
-pub mod names;
 
+/// The 46 shape names (a foundation module; re-exported here, where rigs
+/// and the face animation use them).
+pub use crate::shapes as names;
+pub use crate::shapes::{shape_index, SHAPE_COUNT, SHAPE_NAMES};
 use glam::{Mat4, Quat, Vec3};
-pub use names::{shape_index, SHAPE_COUNT, SHAPE_NAMES};
 
 /// What moves a part.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -320,4 +320,15 @@ mod tests {
             .to_string();
         assert!(e.starts_with("t.bvh: not a BVH"), "{e}");
     }
+
+    #[test]
+    fn a_frame_count_the_file_does_not_hold_is_an_error_not_an_allocation() {
+        let good = two_joint_bvh("Zrotation Xrotation Yrotation", &[[0.0; 6]; 2]);
+        let lying = good.replace("Frames: 2", "Frames: 4000000000");
+        assert_ne!(lying, good);
+        let e = read_bvh(lying.as_bytes(), "t.bvh", "head")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("file ends early"), "{e}");
+    }
 }

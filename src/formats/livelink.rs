@@ -7,9 +7,9 @@
 //! canonical weights through the ARKit name map.
 
 use super::{check_increasing, FormatError, Motion};
-use crate::face::names::arkit_targets;
-use crate::face::SHAPE_COUNT;
 use crate::motion::Pose;
+use crate::shapes::arkit_targets;
+use crate::shapes::SHAPE_COUNT;
 use std::io::Read;
 
 /// One Live Link Face take: the head motion and the face weights per row.
@@ -139,7 +139,7 @@ pub fn read_livelink(reader: impl Read, name: &str) -> Result<LiveLinkTake, Form
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::face::names::shape_index;
+    use crate::shapes::shape_index;
 
     const TAKE: &str = "Timecode,BlendShapeCount,JawOpen,EyeBlinkLeft,HeadYaw,HeadPitch,HeadRoll\n\
         00:00:01:00.000,52,0.5,1,0.1,0,0\n\

@@ -7,9 +7,9 @@
 //! lines starting with `#` are comments.
 
 use super::FormatError;
-use crate::face::names::{arkit_targets, shape_index};
-use crate::face::{SHAPE_COUNT, SHAPE_NAMES};
 use crate::motion::Pose;
+use crate::shapes::{arkit_targets, shape_index};
+use crate::shapes::{SHAPE_COUNT, SHAPE_NAMES};
 use crate::track::{Track, MAX_DURATION_S};
 use std::io::{Read, Write};
 
