@@ -46,7 +46,8 @@ pub fn plot_angles(path: &Path, real: &[Pose], synth: &[Pose], rate: f64) -> Res
     let panels = root.split_evenly((3, 1));
     let n = real.len().min(synth.len()).max(2);
     let seconds = (n - 1) as f64 / rate;
-    let angles: [(&str, fn(&Pose) -> f32); 3] = [
+    type Angle = fn(&Pose) -> f32;
+    let angles: [(&str, Angle); 3] = [
         ("pitch", |p| p.pitch),
         ("yaw", |p| p.yaw),
         ("roll", |p| p.roll),
