@@ -4,42 +4,117 @@
 //! (gaze) and the morph weights of every morphed mesh, keyed at the output
 //! rate with LINEAR interpolation. Blender, three.js and other glTF tools
 //! play it as it is.
+//!
+//! The document is read into and written from the `gltf-json` types (re-
+//! exported by the `gltf` crate), so everything else in the rig — materials,
+//! extras, extensions, cameras — passes through as it was.
 
 use super::ExportError;
-use crate::face::glb::GlbBuilder;
 use crate::face::ShapeMap;
 use crate::motion::gaze_quat;
 use crate::track::Track;
+use gj::validation::{Checked::Valid, USize64};
 use glam::Quat;
-use serde_json::{json, Value};
+use gltf::json as gj;
+use std::borrow::Cow;
 
-/// Splits GLB bytes into the JSON document and the binary chunk.
-pub fn split_glb(bytes: &[u8], name: &str) -> Result<(Value, Vec<u8>), ExportError> {
+/// Splits GLB bytes into the glTF document and the binary chunk.
+pub fn split_glb(bytes: &[u8], name: &str) -> Result<(gj::Root, Vec<u8>), ExportError> {
     let err = |m: &str| ExportError::new(name, m);
     if !bytes.starts_with(b"glTF") {
         return Err(err("not a GLB file (export needs a binary .glb rig)"));
     }
     let chunks = crate::face::glb::read_chunks(bytes).map_err(|m| err(&m.0))?;
-    let doc: Value =
-        serde_json::from_slice(chunks.json).map_err(|e| err(&format!("bad JSON chunk: {e}")))?;
-    if doc["buffers"]
-        .as_array()
-        .is_some_and(|b| b.iter().any(|x| x.get("uri").is_some()))
-    {
+    let root =
+        gj::Root::from_slice(chunks.json).map_err(|e| err(&format!("bad JSON chunk: {e}")))?;
+    if root.buffers.iter().any(|b| b.uri.is_some()) {
         return Err(err(
             "the rig refers to external buffers; export needs a self-contained .glb",
         ));
     }
-    Ok((doc, chunks.bin.unwrap_or_default().to_vec()))
+    Ok((root, chunks.bin.unwrap_or_default().to_vec()))
 }
 
-fn node_rotation(node: &Value) -> Quat {
-    match node["rotation"].as_array() {
-        Some(r) if r.len() == 4 => {
-            let f = |i: usize| r[i].as_f64().unwrap_or(0.0) as f32;
-            Quat::from_xyzw(f(0), f(1), f(2), f(3)).normalize()
+fn node_rotation(node: &gj::Node) -> Quat {
+    node.rotation
+        .map(|r| Quat::from_array(r.0).normalize())
+        .unwrap_or(Quat::IDENTITY)
+}
+
+/// Appends accessors (tightly packed, 4-byte aligned) to the binary chunk.
+struct Keys<'a> {
+    root: &'a mut gj::Root,
+    bin: &'a mut Vec<u8>,
+}
+
+impl Keys<'_> {
+    fn accessor(
+        &mut self,
+        bytes: &[u8],
+        count: usize,
+        type_: gj::accessor::Type,
+        bounds: Option<(f32, f32)>,
+    ) -> gj::Index<gj::Accessor> {
+        while !self.bin.len().is_multiple_of(4) {
+            self.bin.push(0);
         }
-        _ => Quat::IDENTITY,
+        let view = self.root.push(gj::buffer::View {
+            buffer: gj::Index::new(0),
+            byte_length: USize64::from(bytes.len()),
+            byte_offset: Some(USize64::from(self.bin.len())),
+            byte_stride: None,
+            name: None,
+            target: None,
+            extensions: None,
+            extras: Default::default(),
+        });
+        self.bin.extend_from_slice(bytes);
+        self.root.push(gj::Accessor {
+            buffer_view: Some(view),
+            byte_offset: None,
+            count: USize64::from(count),
+            component_type: Valid(gj::accessor::GenericComponentType(
+                gj::accessor::ComponentType::F32,
+            )),
+            extensions: None,
+            extras: Default::default(),
+            type_: Valid(type_),
+            min: bounds.map(|(lo, _)| serde_json::json!([lo])),
+            max: bounds.map(|(_, hi)| serde_json::json!([hi])),
+            name: None,
+            normalized: false,
+            sparse: None,
+        })
+    }
+
+    /// Key times (with the bounds glTF requires of animation inputs).
+    fn times(&mut self, data: &[f32]) -> gj::Index<gj::Accessor> {
+        let lo = data.iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = data.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        self.accessor(
+            bytemuck::cast_slice(data),
+            data.len(),
+            gj::accessor::Type::Scalar,
+            Some((lo, hi)),
+        )
+    }
+
+    fn rotations(&mut self, data: &[[f32; 4]]) -> gj::Index<gj::Accessor> {
+        self.accessor(
+            bytemuck::cast_slice(data),
+            data.len(),
+            gj::accessor::Type::Vec4,
+            None,
+        )
+    }
+
+    fn weights(&mut self, data: &[f32]) -> gj::Index<gj::Accessor> {
+        self.accessor(
+            bytemuck::cast_slice(data),
+            data.len(),
+            gj::accessor::Type::Scalar,
+            None,
+        )
     }
 }
 
@@ -50,16 +125,12 @@ pub fn animated_glb(
     track: &Track,
     fps: f64,
 ) -> Result<Vec<u8>, ExportError> {
-    let (mut doc, bin) = split_glb(rig_glb, rig_name)?;
-    let mut b = GlbBuilder {
-        bin,
-        buffer_views: doc["bufferViews"].as_array().cloned().unwrap_or_default(),
-        accessors: doc["accessors"].as_array().cloned().unwrap_or_default(),
-    };
+    let (mut root, mut bin) = split_glb(rig_glb, rig_name)?;
     let samples: Vec<_> = track.frames(fps).collect();
     let times: Vec<f32> = samples.iter().map(|(t, _)| *t as f32).collect();
-    let nodes = doc["nodes"].as_array().cloned().unwrap_or_default();
-    let name_of = |n: &Value| n["name"].as_str().unwrap_or("").to_ascii_lowercase();
+    let nodes = root.nodes.clone();
+    let meshes = root.meshes.clone();
+    let name_of = |n: &gj::Node| n.name.as_deref().unwrap_or("").to_ascii_lowercase();
     let pivot = ["headpivot", "neck", "head"]
         .iter()
         .find_map(|want| nodes.iter().position(|n| name_of(n) == *want))
@@ -69,15 +140,21 @@ pub fn animated_glb(
                 "no node named HeadPivot, neck or head to carry the head rotation",
             )
         })?;
-    let time_acc = b.scalars(&times);
-    let mut channels = Vec::new();
-    let mut samplers = Vec::new();
-    let mut add = |node: usize, path: &str, output: usize| {
-        samplers.push(json!({ "input": time_acc, "output": output, "interpolation": "LINEAR" }));
-        channels.push(
-            json!({ "sampler": samplers.len() - 1, "target": { "node": node, "path": path } }),
-        );
+    if root.buffers.is_empty() {
+        root.buffers.push(gj::Buffer {
+            byte_length: USize64(0),
+            name: None,
+            uri: None,
+            extensions: None,
+            extras: Default::default(),
+        });
+    }
+    let mut keys = Keys {
+        root: &mut root,
+        bin: &mut bin,
     };
+    let time_acc = keys.times(&times);
+    let mut channels: Vec<(usize, gj::animation::Property, gj::Index<gj::Accessor>)> = Vec::new();
     // Head pose on the pivot (composed with its rest rotation).
     let rest = node_rotation(&nodes[pivot]);
     let mut prev = Quat::IDENTITY;
@@ -92,11 +169,11 @@ pub fn animated_glb(
             q.to_array()
         })
         .collect();
-    let out = b.vec4(&rotations);
-    add(pivot, "rotation", out);
+    let out = keys.rotations(&rotations);
+    channels.push((pivot, gj::animation::Property::Rotation, out));
     // Gaze on the eye nodes.
     for (i, n) in nodes.iter().enumerate() {
-        if name_of(n).contains("eye") && n.get("mesh").is_some() {
+        if name_of(n).contains("eye") && n.mesh.is_some() {
             let rest = node_rotation(n);
             let r: Vec<[f32; 4]> = samples
                 .iter()
@@ -106,23 +183,16 @@ pub fn animated_glb(
                         .to_array()
                 })
                 .collect();
-            let out = b.vec4(&r);
-            add(i, "rotation", out);
+            let out = keys.rotations(&r);
+            channels.push((i, gj::animation::Property::Rotation, out));
         }
     }
     // Morph weights on every node whose mesh has named targets.
-    let meshes = doc["meshes"].as_array().cloned().unwrap_or_default();
     for (i, n) in nodes.iter().enumerate() {
-        let Some(m) = n["mesh"].as_u64().and_then(|m| meshes.get(m as usize)) else {
+        let Some(m) = n.mesh.and_then(|m| meshes.get(m.value())) else {
             continue;
         };
-        let Some(names) = m["extras"]["targetNames"].as_array() else {
-            continue;
-        };
-        let names: Vec<String> = names
-            .iter()
-            .map(|v| v.as_str().unwrap_or("").to_string())
-            .collect();
+        let names = target_names(m);
         if names.is_empty() {
             continue;
         }
@@ -133,13 +203,70 @@ pub fn animated_glb(
             map.apply(&f.weights, &mut row);
             flat.extend_from_slice(&row);
         }
-        let out = b.scalars(&flat);
-        add(i, "weights", out);
+        let out = keys.weights(&flat);
+        channels.push((i, gj::animation::Property::MorphTargetWeights, out));
     }
-    let animations = doc["animations"].as_array().cloned().unwrap_or_default();
-    let mut animations = animations;
-    animations.push(json!({ "name": "headmotion", "channels": channels, "samplers": samplers }));
-    doc["animations"] = Value::Array(animations);
-    doc["asset"]["generator"] = json!("headmotion export");
-    Ok(b.finish(doc))
+    let mut animation = gj::Animation {
+        extensions: None,
+        extras: Default::default(),
+        channels: Vec::new(),
+        name: Some("headmotion".into()),
+        samplers: Vec::new(),
+    };
+    for (node, property, output) in channels {
+        animation.samplers.push(gj::animation::Sampler {
+            extensions: None,
+            extras: Default::default(),
+            input: time_acc,
+            interpolation: Valid(gj::animation::Interpolation::Linear),
+            output,
+        });
+        animation.channels.push(gj::animation::Channel {
+            sampler: gj::Index::new(animation.samplers.len() as u32 - 1),
+            target: gj::animation::Target {
+                extensions: None,
+                extras: Default::default(),
+                node: gj::Index::new(node as u32),
+                path: Valid(property),
+            },
+            extensions: None,
+            extras: Default::default(),
+        });
+    }
+    root.animations.push(animation);
+    root.asset.generator = Some("headmotion export".into());
+    while !bin.len().is_multiple_of(4) {
+        bin.push(0);
+    }
+    root.buffers[0].byte_length = USize64::from(bin.len());
+    let json = root
+        .to_vec()
+        .map_err(|e| ExportError::new(rig_name, &format!("cannot write the glTF JSON: {e}")))?;
+    gltf::binary::Glb {
+        header: gltf::binary::Header {
+            magic: *b"glTF",
+            version: 2,
+            length: 0,
+        },
+        json: Cow::Owned(json),
+        bin: Some(Cow::Owned(bin)),
+    }
+    .to_vec()
+    .map_err(|e| ExportError::new(rig_name, &format!("cannot write the GLB: {e}")))
+}
+
+/// A mesh's morph-target names from `extras.targetNames` (the convention
+/// of Blender and three.js).
+fn target_names(mesh: &gj::Mesh) -> Vec<String> {
+    mesh.extras
+        .as_ref()
+        .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok())
+        .and_then(|v| {
+            v.get("targetNames")?.as_array().map(|a| {
+                a.iter()
+                    .map(|s| s.as_str().unwrap_or("").to_string())
+                    .collect()
+            })
+        })
+        .unwrap_or_default()
 }
