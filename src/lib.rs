@@ -6,7 +6,8 @@
 //! - foundations: `random` (counter-based seeded randomness), `stats`
 //!   (means, percentiles, correlation, CCA), `params` (the range error every
 //!   stage returns), `shapes` (the 46 blendshape names and the name map),
-//!   `interrupt` (clean stops on SIGINT/SIGTERM);
+//!   `text` (line numbers for CSV records), `interrupt` (clean stops on
+//!   SIGINT/SIGTERM);
 //! - `audio` (WAV decoding, mono mix, resampling) → `pitch` (F0 tracker) →
 //!   `prosody` (features at 120 frames/s, utterances);
 //! - `motion` (pose convention, quaternions, squad) → `model` (codebook,
@@ -50,4 +51,5 @@ pub mod render;
 pub mod shapes;
 pub mod sink;
 pub mod stats;
+pub mod text;
 pub mod track;

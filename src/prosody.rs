@@ -91,27 +91,34 @@ impl Prosody {
     /// Writes the features CSV: `time_s,f0_hz,energy_db` (the tracker's raw
     /// F0, 0 on unvoiced frames), then `voicing,f0_filled_hz,d_f0,dd_f0,
     /// d_energy_db,dd_energy_db` (derivatives per second).
-    pub fn write_csv(&self, mut w: impl Write) -> std::io::Result<()> {
-        writeln!(
-            w,
-            "time_s,f0_hz,energy_db,voicing,f0_filled_hz,d_f0,dd_f0,d_energy_db,dd_energy_db"
-        )?;
+    pub fn write_csv(&self, w: impl Write) -> std::io::Result<()> {
+        let mut csv = csv::Writer::from_writer(w);
+        csv.write_record([
+            "time_s",
+            "f0_hz",
+            "energy_db",
+            "voicing",
+            "f0_filled_hz",
+            "d_f0",
+            "dd_f0",
+            "d_energy_db",
+            "dd_energy_db",
+        ])?;
         for j in 0..self.len() {
-            writeln!(
-                w,
-                "{:.5},{:.2},{:.2},{:.3},{:.2},{:.2},{:.2},{:.2},{:.2}",
-                j as f64 / self.frame_rate,
-                self.f0_hz[j],
-                self.energy_db[j],
-                self.strength[j],
-                self.f0_filled[j],
-                self.d_f0[j],
-                self.dd_f0[j],
-                self.d_energy[j],
-                self.dd_energy[j]
-            )?;
+            let two = |v: f32| format!("{v:.2}");
+            csv.write_record([
+                format!("{:.5}", j as f64 / self.frame_rate),
+                two(self.f0_hz[j]),
+                two(self.energy_db[j]),
+                format!("{:.3}", self.strength[j]),
+                two(self.f0_filled[j]),
+                two(self.d_f0[j]),
+                two(self.dd_f0[j]),
+                two(self.d_energy[j]),
+                two(self.dd_energy[j]),
+            ])?;
         }
-        Ok(())
+        csv.flush()
     }
 }
 

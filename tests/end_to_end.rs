@@ -329,3 +329,53 @@ fn exports_and_bad_requests() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to animate"));
 }
+
+/// A track CSV with a byte-order mark, CRLF line ends, quoted fields and
+/// comments exports exactly like the plain file.
+#[test]
+fn track_csv_dialects_export_like_the_plain_file() {
+    let dir = common::scratch("e2e-csv-dialects");
+    let plain =
+        "time_s,pitch_deg,yaw_deg,roll_deg,JawDrop\n0,0,0,0,0\n0.5,4,-10,2,0.5\n1,0,5,0,0\n";
+    let dialects = [
+        ("plain.csv", plain.to_string()),
+        (
+            "bom-crlf.csv",
+            format!("\u{feff}{}", plain.replace('\n', "\r\n")),
+        ),
+        (
+            "quoted.csv",
+            plain
+                .replace("time_s,", "\"time_s\",")
+                .replace("0.5,4", "\"0.5\",\"4\""),
+        ),
+        (
+            "comments.csv",
+            format!("# exported by hand\n{plain}# end\n"),
+        ),
+    ];
+    let mut outputs = Vec::new();
+    for (name, text) in &dialects {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        let out = dir.join(format!("{name}.bvh"));
+        let o = common::run(&[
+            "export",
+            "--track",
+            path.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--fps",
+            "30",
+        ]);
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        outputs.push(std::fs::read(&out).unwrap());
+    }
+    for (i, (name, _)) in dialects.iter().enumerate() {
+        assert_eq!(outputs[i], outputs[0], "{name} differs from the plain file");
+    }
+}

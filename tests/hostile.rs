@@ -448,6 +448,21 @@ fn bad_tracks_bvh_livelink_and_models_are_refused() {
         ),
         ("empty.csv", String::new(), "empty"),
         (
+            "unterminated-quote.csv",
+            format!("{head}\n0,0,0,0\n1,\"0,0,0\n"),
+            "unterminated-quote.csv",
+        ),
+        (
+            "crlf-short-row.csv",
+            format!("{head}\r\n0,0,0,0\r\n1,0,0\r\n"),
+            "line 3",
+        ),
+        (
+            "lying-frame-count.bvh",
+            bvh_head.to_string() + "Frames: 4000000000\nFrame Time: 0.1\n0 0 0\n0 0 0\n",
+            "ends early",
+        ),
+        (
             "huge-time.csv",
             format!("{head}\n0,0,0,0\n1e308,0,0,0\n"),
             "24 hours",

@@ -1,8 +1,6 @@
 //! Writes the bundled assets: the head (`assets/head.glb`, or the path
 //! given) and the sample head track (`assets/sample-track.csv`, beside it).
 
-use std::fmt::Write as _;
-
 fn main() -> anyhow::Result<()> {
     let out = std::env::args()
         .nth(1)
@@ -23,7 +21,6 @@ fn main() -> anyhow::Result<()> {
     );
     // The sample track: 4 s at 30 samples/s of the benchmark's moving head
     // (turns, speech-like jaw, blinks, gaze), resampled to 120 fps on render.
-    let mut csv = String::from("time_s,pitch_deg,yaw_deg,roll_deg,gaze_yaw_deg,gaze_pitch_deg");
     let shapes = [
         "AU26_JawDrop",
         "AU25_LipsPart",
@@ -32,24 +29,31 @@ fn main() -> anyhow::Result<()> {
         "AU45_Blink_L",
         "AU45_Blink_R",
     ];
-    for s in shapes {
-        write!(csv, ",{s}")?;
-    }
-    csv.push('\n');
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    let mut header = vec![
+        "time_s",
+        "pitch_deg",
+        "yaw_deg",
+        "roll_deg",
+        "gaze_yaw_deg",
+        "gaze_pitch_deg",
+    ];
+    header.extend(shapes);
+    csv.write_record(&header)?;
     for i in 0..=120 {
         let t = i as f64 / 30.0;
         let f = headmotion::render::bench::moving_frame(t);
-        write!(
-            csv,
-            "{t:.5},{:.4},{:.4},{:.4},{:.4},{:.4}",
-            f.pose.pitch, f.pose.yaw, f.pose.roll, f.gaze.0, f.gaze.1
-        )?;
+        let mut row = vec![format!("{t:.5}")];
+        row.extend(
+            [f.pose.pitch, f.pose.yaw, f.pose.roll, f.gaze.0, f.gaze.1].map(|v| format!("{v:.4}")),
+        );
         for s in shapes {
             let k = headmotion::face::shape_index(s).expect("known shape");
-            write!(csv, ",{:.4}", f.weights[k])?;
+            row.push(format!("{:.4}", f.weights[k]));
         }
-        csv.push('\n');
+        csv.write_record(&row)?;
     }
+    let csv = csv.into_inner()?;
     let track = dir.join("sample-track.csv");
     std::fs::write(&track, csv)?;
     eprintln!("{}: 4 s sample track", track.display());

@@ -14,7 +14,6 @@ use headmotion::eval::protocol::paper_configs;
 use headmotion::model::hmm::{baum_welch_step_with, initialise, HmmParams, Obs, VarianceCentre};
 use headmotion::model::{cluster_segments, pose_point, train, vq, SynthParams, TrainParams};
 use headmotion::sink::write_atomic;
-use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -182,18 +181,27 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
     if let Some(dir) = &a.dump {
         std::fs::create_dir_all(dir)
             .map_err(|e| bad(format!("{}: cannot create: {e}", dir.display())))?;
-        let mut csv = String::from("sequence,f0,energy,d_f0,d_energy,dd_f0,dd_energy\n");
-        for (i, s) in seqs.iter().enumerate() {
-            for o in s.iter() {
-                let _ = write!(csv, "{i}");
-                for v in o {
-                    let _ = write!(csv, ",{v:e}");
+        headmotion::sink::write_atomic_with(&dir.join("sequences.csv"), |w| {
+            let mut csv = csv::Writer::from_writer(w);
+            csv.write_record([
+                "sequence",
+                "f0",
+                "energy",
+                "d_f0",
+                "d_energy",
+                "dd_f0",
+                "dd_energy",
+            ])?;
+            for (i, s) in seqs.iter().enumerate() {
+                for o in s.iter() {
+                    let mut row = vec![i.to_string()];
+                    row.extend(o.iter().map(|v| format!("{v:e}")));
+                    csv.write_record(&row)?;
                 }
-                csv.push('\n');
             }
-        }
+            csv.flush()
+        })?;
         let write = |name: &str, text: &str| write_atomic(&dir.join(name), text.as_bytes());
-        write("sequences.csv", &csv)?;
         write(
             "initial.json",
             &serde_json::to_string_pretty(&init).unwrap_or_default(),

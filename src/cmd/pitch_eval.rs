@@ -5,7 +5,7 @@
 use super::args;
 use super::exit::{bad, bad_input, Failure};
 use clap::Args;
-use headmotion::pitch::{score, track_pitch, PitchParams, PitchScores};
+use headmotion::pitch::{read_reference, score, track_pitch, PitchParams, PitchScores};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -25,28 +25,11 @@ pub struct PitchEvalArgs {
     pub pitch: PitchParams,
 }
 
-/// Reads `time_s,f0_hz` rows.
+/// The reference rows of `path`.
 fn read_f0_reference(path: &Path) -> Result<Vec<(f64, f64)>, Failure> {
-    let text = std::fs::read_to_string(path)
+    let file = std::fs::File::open(path)
         .map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
-    let mut rows = Vec::new();
-    for (i, line) in text.lines().enumerate().skip(1) {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let mut it = line.split(',').map(|v| v.trim().parse::<f64>());
-        match (it.next(), it.next()) {
-            (Some(Ok(t)), Some(Ok(f))) if t.is_finite() && f.is_finite() => rows.push((t, f)),
-            _ => {
-                return Err(bad(format!(
-                    "{}: line {}: expected time_s,f0_hz numbers",
-                    path.display(),
-                    i + 1
-                )))
-            }
-        }
-    }
-    Ok(rows)
+    read_reference(std::io::BufReader::new(file), &path.display().to_string()).map_err(bad_input)
 }
 
 pub fn run(a: PitchEvalArgs) -> Result<(), Failure> {

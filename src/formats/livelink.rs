@@ -10,6 +10,7 @@ use super::{check_increasing, FormatError, Motion};
 use crate::motion::Pose;
 use crate::shapes::arkit_targets;
 use crate::shapes::SHAPE_COUNT;
+use crate::text::LineCounter;
 use std::io::Read;
 
 /// One Live Link Face take: the head motion and the face weights per row.
@@ -24,6 +25,7 @@ pub struct LiveLinkTake {
 /// line ends are accepted).
 pub fn read_livelink(reader: impl Read, name: &str) -> Result<LiveLinkTake, FormatError> {
     let err = |message: String| FormatError::new(name, message);
+    let (reader, lines) = LineCounter::wrap(reader);
     let mut csv = csv::ReaderBuilder::new()
         .has_headers(true)
         .flexible(true)
@@ -60,12 +62,17 @@ pub fn read_livelink(reader: impl Read, name: &str) -> Result<LiveLinkTake, Form
     let mut rotations = Vec::new();
     let mut jaw = Vec::new();
     let mut weights = Vec::new();
-    for record in csv.records() {
-        let record = record.map_err(|e| err(format!("cannot read: {e}")))?;
-        let line = record.position().map_or(0, |p| p.line());
+    let mut record = csv::StringRecord::new();
+    loop {
+        match csv.read_record(&mut record) {
+            Ok(true) => {}
+            Ok(false) => break,
+            Err(e) => return Err(err(format!("cannot read: {e}"))),
+        }
         if record.iter().all(str::is_empty) {
             continue;
         }
+        let line = lines.line_of(&csv);
         let num = |c: usize, what: &str| -> Result<f32, FormatError> {
             record
                 .get(c)

@@ -122,9 +122,11 @@ fn open(path: &Path) -> Result<(Vec<u8>, String, Format), FormatError> {
     }
     let bytes =
         std::fs::read(path).map_err(|e| FormatError::new(&name, format!("cannot read: {e}")))?;
-    let first_line = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)])
+    // The header: the first line that is neither blank nor a `#` comment.
+    let first_line = String::from_utf8_lossy(&bytes[..bytes.len().min(64 * 1024)])
         .lines()
-        .next()
+        .map(|l| l.trim_start_matches('\u{feff}').trim())
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
         .unwrap_or("")
         .to_string();
     let format = detect(&name, &extension, &first_line)?;

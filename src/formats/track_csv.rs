@@ -10,6 +10,7 @@ use super::FormatError;
 use crate::motion::Pose;
 use crate::shapes::{arkit_targets, shape_index};
 use crate::shapes::{SHAPE_COUNT, SHAPE_NAMES};
+use crate::text::LineCounter;
 use crate::track::{Track, MAX_DURATION_S};
 use std::io::{Read, Write};
 
@@ -24,31 +25,42 @@ enum Column {
     Ignored,
 }
 
+/// A record that is empty or a `#` comment line.
+fn is_blank_or_comment(r: &csv::StringRecord) -> bool {
+    r.iter().all(str::is_empty)
+        || r.get(0)
+            .is_some_and(|f| f.trim_start_matches('\u{feff}').starts_with('#'))
+}
+
 /// Reads a track CSV; `name` (usually the path) appears in errors, with
 /// the line number where a line is at fault.
 pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatError> {
     let invalid = |message: String| FormatError::new(name, message);
     let at = |line: u64, message: String| FormatError::new(name, format!("line {line}: {message}"));
+    let (reader, lines) = LineCounter::wrap(reader);
     let mut csv = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
-        .comment(Some(b'#'))
         .trim(csv::Trim::All)
         .from_reader(reader);
-    let mut records = csv.records();
     let mut track = Track::default();
-    let (header_line, header) = loop {
-        match records.next() {
-            None => {
-                return Err(invalid(
-                    "empty file: expected a header `time_s,pitch_deg,yaw_deg,roll_deg`".into(),
-                ))
+    let mut record = csv::StringRecord::new();
+    let mut next = |record: &mut csv::StringRecord| -> Result<Option<u64>, FormatError> {
+        loop {
+            match csv.read_record(record) {
+                Ok(false) => return Ok(None),
+                Ok(true) if is_blank_or_comment(record) => {}
+                Ok(true) => return Ok(Some(lines.line_of(&csv))),
+                Err(e) => return Err(invalid(format!("cannot read: {e}"))),
             }
-            Some(Ok(r)) if r.iter().all(str::is_empty) => {}
-            Some(Ok(r)) => break (r.position().map_or(1, |p| p.line()), r),
-            Some(Err(e)) => return Err(invalid(format!("cannot read: {e}"))),
         }
     };
+    let Some(header_line) = next(&mut record)? else {
+        return Err(invalid(
+            "empty file: expected a header `time_s,pitch_deg,yaw_deg,roll_deg`".into(),
+        ));
+    };
+    let header = record.clone();
     let columns: Vec<Column> = header
         .iter()
         .map(|c| {
@@ -100,12 +112,7 @@ pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatErro
     let has_gaze = columns
         .iter()
         .any(|c| matches!(c, Column::GazeYaw | Column::GazePitch));
-    for record in records {
-        let record = record.map_err(|e| invalid(format!("cannot read: {e}")))?;
-        let line_no = record.position().map_or(0, |p| p.line());
-        if record.iter().all(str::is_empty) {
-            continue;
-        }
+    while let Some(line_no) = next(&mut record)? {
         if record.len() != columns.len() {
             return Err(at(
                 line_no,

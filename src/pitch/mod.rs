@@ -14,7 +14,7 @@ pub mod score;
 
 use crate::audio::Audio;
 pub use params::{apply_overrides, PitchParamError, PitchParams};
-pub use score::{score, PitchScores};
+pub use score::{read_reference, score, PitchScores, ReferenceError};
 
 /// Analysis rate of the fine pass; the coarse pass runs at half of it.
 pub const ANALYSIS_RATE: u32 = 16_000;

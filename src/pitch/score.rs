@@ -1,6 +1,6 @@
 //! Scores of a pitch track against a reference (the Keele database's
 //! laryngograph F0): gross pitch error, voicing decision error and F0 frame
-//! error, counted over frames.
+//! error, counted over frames; and the reader of reference files.
 
 /// Pitch-tracking scores against a reference, counted over frames.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -71,4 +71,55 @@ pub fn score(f0: &[f32], frame_rate: f64, reference: &[(f64, f64)]) -> PitchScor
         }
     }
     s
+}
+
+/// A reference F0 file that cannot be read.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{name}: {message}")]
+pub struct ReferenceError {
+    pub name: String,
+    pub message: String,
+}
+
+/// Reads a reference F0 CSV: a header, then `time_s,f0_hz` rows (f0 > 0
+/// voiced, 0 unvoiced, negative uncertain); quoted fields, a byte-order mark
+/// and CRLF line ends are accepted.
+pub fn read_reference(
+    reader: impl std::io::Read,
+    name: &str,
+) -> Result<Vec<(f64, f64)>, ReferenceError> {
+    let err = |message: String| ReferenceError {
+        name: name.to_string(),
+        message,
+    };
+    let (reader, lines) = crate::text::LineCounter::wrap(reader);
+    let mut csv = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(reader);
+    let mut rows = Vec::new();
+    let mut record = csv::StringRecord::new();
+    loop {
+        match csv.read_record(&mut record) {
+            Ok(true) => {}
+            Ok(false) => break,
+            Err(e) => return Err(err(format!("cannot read: {e}"))),
+        }
+        if record.iter().all(str::is_empty) {
+            continue;
+        }
+        let line = lines.line_of(&csv);
+        let number = |i: usize| {
+            record
+                .get(i)
+                .and_then(|v| v.parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+        };
+        match (number(0), number(1)) {
+            (Some(t), Some(f)) => rows.push((t, f)),
+            _ => return Err(err(format!("line {line}: expected time_s,f0_hz numbers"))),
+        }
+    }
+    Ok(rows)
 }
