@@ -29,7 +29,9 @@ pub fn bvh(data: &[u8]) {
 pub fn csv(data: &[u8]) {
     if let Ok(track) = crate::formats::track_csv::read_track_csv(data, "fuzz.csv") {
         let _ = track.sample(0.5);
-        let _ = track.frame_count(120.0);
+        if let Ok(rate) = crate::track::FrameRate::whole(120) {
+            let _ = track.frame_count(rate);
+        }
     }
     let text = String::from_utf8_lossy(data);
     let _ = crate::formats::livelink::read_livelink(text.as_bytes(), "fuzz.csv");

@@ -41,7 +41,30 @@ fn one_line(e: &clap::Error) -> String {
         .to_string()
 }
 
+/// Mesa's Vulkan loader complains on standard error ("XDG_RUNTIME_DIR is
+/// invalid or not set") when the variable names no folder, as under cron,
+/// CI runners and containers. The program sets up its own private one then,
+/// so its standard error holds only its own messages. Runs first, before any
+/// thread exists (setting a variable is not thread-safe).
+fn ensure_runtime_dir() {
+    let usable = std::env::var_os("XDG_RUNTIME_DIR")
+        .map(std::path::PathBuf::from)
+        .is_some_and(|p| p.is_absolute() && p.is_dir());
+    if usable {
+        return;
+    }
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    let uid = std::fs::metadata("/proc/self").map_or(0, |m| m.uid());
+    let dir = std::env::temp_dir().join(format!("headmotion-runtime-{uid}"));
+    let made = std::fs::create_dir_all(&dir)
+        .and_then(|_| std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)));
+    if made.is_ok() {
+        std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    }
+}
+
 fn main() {
+    ensure_runtime_dir();
     let cli = match cmd::Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => match e.kind() {

@@ -4,7 +4,86 @@
 //! linearly, frame k at t = k / fps. Also written as column-wise JSON.
 
 use crate::motion::{slerp, Pose};
+use crate::params::RangeError;
 use crate::shapes::{SHAPE_COUNT, SHAPE_NAMES};
+
+/// A frame rate as an exact fraction, frames per second = `num / den`:
+/// film and NTSC rates (24000/1001 and friends) are not decimals, and a
+/// frame's time must be exactly k · den / num for video, exports and audio
+/// to agree.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct FrameRate {
+    num: u64,
+    den: u64,
+}
+
+impl FrameRate {
+    /// The highest rate accepted, frames per second.
+    pub const MAX: f64 = 10_000.0;
+
+    /// `num / den` frames per second, reduced; both at least 1 and the rate
+    /// at most [`FrameRate::MAX`].
+    pub fn new(num: u64, den: u64) -> Result<FrameRate, RangeError> {
+        let rate = num as f64 / den.max(1) as f64;
+        if num == 0 || den == 0 || rate > Self::MAX || den > 1_000_000 {
+            return Err(RangeError::new(
+                "frame rate",
+                format!("{num}/{den}"),
+                "a rate in (0, 10000] frames per second",
+            ));
+        }
+        let g = gcd(num, den);
+        Ok(FrameRate {
+            num: num / g,
+            den: den / g,
+        })
+    }
+
+    /// A whole number of frames per second.
+    pub fn whole(fps: u32) -> Result<FrameRate, RangeError> {
+        FrameRate::new(fps as u64, 1)
+    }
+
+    pub fn num(&self) -> u64 {
+        self.num
+    }
+
+    pub fn den(&self) -> u64 {
+        self.den
+    }
+
+    /// Frames per second as a number.
+    pub fn as_f64(&self) -> f64 {
+        self.num as f64 / self.den as f64
+    }
+
+    /// The time of frame `k`, seconds: k · den / num.
+    pub fn time_of(&self, k: u64) -> f64 {
+        (k as f64 * self.den as f64) / self.num as f64
+    }
+
+    /// The length of one frame, seconds.
+    pub fn frame_time(&self) -> f64 {
+        self.den as f64 / self.num as f64
+    }
+}
+
+impl std::fmt::Display for FrameRate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.den == 1 {
+            write!(f, "{}", self.num)
+        } else {
+            write!(f, "{}/{}", self.num, self.den)
+        }
+    }
+}
+
+fn gcd(mut a: u64, mut b: u64) -> u64 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a.max(1)
+}
 
 /// Everything that varies per video frame: the head pose, the 46 weights
 /// and the gaze. What a track gives at one time and the renderer draws.
@@ -52,15 +131,16 @@ impl Track {
 
     /// Number of video frames at `fps` covering the track: frames 0 to
     /// floor(duration · fps) inclusive.
-    pub fn frame_count(&self, fps: f64) -> u64 {
-        ((self.duration() * fps + 1e-9).floor() as u64).saturating_add(1)
+    pub fn frame_count(&self, fps: FrameRate) -> u64 {
+        let frames = self.duration() * fps.num as f64 / fps.den as f64;
+        ((frames + 1e-9).floor() as u64).saturating_add(1)
     }
 
     /// Every video frame at `fps`: (t = k / fps, its frame input), for
     /// k in 0..frame_count(fps).
-    pub fn frames(&self, fps: f64) -> impl Iterator<Item = (f64, FrameInput)> + '_ {
+    pub fn frames(&self, fps: FrameRate) -> impl Iterator<Item = (f64, FrameInput)> + '_ {
         (0..self.frame_count(fps)).map(move |k| {
-            let t = k as f64 / fps;
+            let t = fps.time_of(k);
             (t, self.sample(t))
         })
     }
@@ -156,13 +236,30 @@ mod tests {
     use super::*;
 
     #[test]
+    fn frame_rates_are_exact_fractions() {
+        let ntsc = FrameRate::new(48000, 2002).unwrap();
+        assert_eq!((ntsc.num(), ntsc.den()), (24000, 1001));
+        assert_eq!(ntsc.to_string(), "24000/1001");
+        assert_eq!(ntsc.time_of(24000), 1001.0);
+        // 10 s at 24000/1001: frames 0..=239 (frame 240 is at 10.01 s).
+        let t = Track {
+            times: vec![0.0, 10.0],
+            poses: vec![Pose::NEUTRAL; 2],
+            ..Default::default()
+        };
+        assert_eq!(t.frame_count(ntsc), 240);
+        assert_eq!(t.frame_count(FrameRate::whole(24).unwrap()), 241);
+        assert!(FrameRate::new(0, 1).is_err() && FrameRate::new(20_001, 2).is_err());
+    }
+
+    #[test]
     fn resampling_slerps_and_holds() {
         let t = Track {
             times: vec![0.0, 1.0],
             poses: vec![Pose::NEUTRAL, Pose::new(0.0, 20.0, 0.0)],
             ..Default::default()
         };
-        assert_eq!(t.frame_count(120.0), 121);
+        assert_eq!(t.frame_count(FrameRate::whole(120).unwrap()), 121);
         let mid = t.sample(0.5).pose;
         assert!((mid.yaw - 10.0).abs() < 1e-3, "{mid:?}");
         assert_eq!(t.sample(-1.0).pose, Pose::NEUTRAL);

@@ -339,3 +339,26 @@ fn bad_flag_values_are_refused_before_any_input_is_opened() {
     }
     assert!(!out.exists(), "no output after a refused flag");
 }
+
+/// Run as a pipeline or cron job would, without a usable XDG_RUNTIME_DIR,
+/// a successful render says nothing on standard error.
+#[test]
+fn no_driver_messages_without_a_runtime_dir() {
+    if !common::gpu_available() {
+        return;
+    }
+    let dir = common::scratch("cli-runtime-dir");
+    let out = dir.join("still.png");
+    for value in [None, Some("/nonexistent/runtime"), Some("relative")] {
+        let mut cmd = Command::new(common::bin());
+        cmd.args(["still", "-o", out.to_str().unwrap(), "--size", "64x64"]);
+        match value {
+            Some(v) => cmd.env("XDG_RUNTIME_DIR", v),
+            None => cmd.env_remove("XDG_RUNTIME_DIR"),
+        };
+        let o = cmd.output().unwrap();
+        assert!(o.status.success(), "{value:?}: {}", stderr(&o));
+        assert_eq!(stderr(&o), "", "{value:?}: standard error must stay empty");
+        assert!(out.is_file());
+    }
+}

@@ -379,3 +379,91 @@ fn track_csv_dialects_export_like_the_plain_file() {
         assert_eq!(outputs[i], outputs[0], "{name} differs from the plain file");
     }
 }
+
+/// Film and NTSC rates are exact fractions end to end: the Y4M header and
+/// the MP4 carry 24000/1001 (also when asked for as 23.976), the frame
+/// count is floor(duration · 24000/1001) + 1, and the BVH frame time is
+/// 1001/24000 s.
+#[test]
+fn ntsc_rates_are_exact_in_video_and_exports() {
+    if !common::gpu_available() {
+        return;
+    }
+    let dir = common::scratch("e2e-ntsc");
+    let track = dir.join("two-seconds.csv");
+    std::fs::write(
+        &track,
+        "time_s,pitch_deg,yaw_deg,roll_deg\n0,0,0,0\n2,0,10,0\n",
+    )
+    .unwrap();
+    let t = track.to_str().unwrap();
+    // 2 s at 23.976 frames/s: frames 0..=47 (frame 48 is at 2.002 s).
+    for rate in ["24000/1001", "23.976"] {
+        let o = ok(&[
+            "render",
+            "--track",
+            t,
+            "--video",
+            "-",
+            "--size",
+            "32x32",
+            "--fps",
+            rate,
+            "--progress",
+            "none",
+        ]);
+        let header_end = o.stdout.iter().position(|b| *b == b'\n').unwrap();
+        let header = String::from_utf8_lossy(&o.stdout[..header_end]);
+        assert!(header.contains(" F24000:1001 "), "{rate}: {header}");
+        assert_eq!(
+            (o.stdout.len() - header_end - 1) / (6 + 32 * 32 * 3),
+            48,
+            "{rate}"
+        );
+    }
+    let bvh = dir.join("a.bvh");
+    ok(&[
+        "export",
+        "--track",
+        t,
+        "-o",
+        bvh.to_str().unwrap(),
+        "--fps",
+        "23.976",
+    ]);
+    let text = std::fs::read_to_string(&bvh).unwrap();
+    assert!(
+        text.contains("Frames: 48\nFrame Time: 0.04170833\n"),
+        "{text:.300}"
+    );
+    if !headmotion::sink::video::ffmpeg_available() {
+        eprintln!("skipped the MP4 half: ffmpeg is not installed");
+        return;
+    }
+    let mp4 = dir.join("ntsc.mp4");
+    ok(&[
+        "render",
+        "--track",
+        t,
+        "--video",
+        mp4.to_str().unwrap(),
+        "--size",
+        "32x32",
+        "--fps",
+        "23.976",
+        "--progress",
+        "none",
+    ]);
+    let probe = Command::new("ffprobe")
+        .args(["-v", "error", "-select_streams", "v:0", "-show_entries"])
+        .args([
+            "stream=r_frame_rate,avg_frame_rate,nb_frames",
+            "-of",
+            "csv=p=0",
+        ])
+        .arg(&mp4)
+        .output()
+        .unwrap();
+    let info = String::from_utf8_lossy(&probe.stdout);
+    assert_eq!(info.trim(), "24000/1001,24000/1001,48", "{info}");
+}

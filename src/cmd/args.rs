@@ -11,6 +11,7 @@ use headmotion::model::{ModelConfig, SynthOverrides};
 use headmotion::motion::Pose;
 use headmotion::perform::Key;
 use headmotion::render::{Background, RenderConfig};
+use headmotion::track::FrameRate;
 use std::path::PathBuf;
 
 // ---------------------------------------------------------------------------
@@ -61,13 +62,46 @@ pub fn degrees(s: &str) -> Result<f32, String> {
         .ok_or_else(|| "expected a finite number of degrees".into())
 }
 
-/// Frames per second in (0, 10000].
-pub fn fps(s: &str) -> Result<f64, String> {
-    s.trim()
-        .parse::<f64>()
-        .ok()
-        .filter(|v| v.is_finite() && *v > 0.0 && *v <= 10_000.0)
-        .ok_or_else(|| "expected a number of frames per second in (0, 10000]".into())
+/// A frame rate: a whole number (`24`, `120`), an exact fraction
+/// (`24000/1001`), or a decimal. The NTSC decimals `23.976`, `29.97`,
+/// `47.952`, `59.94` and `119.88` mean the 1001 fractions editors expect;
+/// other decimals are taken exactly (`12.5` = 25/2).
+pub fn fps(s: &str) -> Result<FrameRate, String> {
+    let err = || {
+        "expected frames per second in (0, 10000]: a number (24, 29.97) or a fraction (24000/1001)"
+            .to_string()
+    };
+    let s = s.trim();
+    let (num, den) = if let Some((n, d)) = s.split_once('/') {
+        let n: u64 = n.trim().parse().map_err(|_| err())?;
+        let d: u64 = d.trim().parse().map_err(|_| err())?;
+        (n, d)
+    } else {
+        let ntsc = [
+            ("23.976", 24_000),
+            ("23.98", 24_000),
+            ("29.97", 30_000),
+            ("47.952", 48_000),
+            ("59.94", 60_000),
+            ("119.88", 120_000),
+        ];
+        if let Some((_, n)) = ntsc.iter().find(|(d, _)| *d == s) {
+            (*n, 1001)
+        } else {
+            let (whole, frac) = s.split_once('.').unwrap_or((s, ""));
+            if whole.is_empty() && frac.is_empty()
+                || !whole.chars().all(|c| c.is_ascii_digit())
+                || !frac.chars().all(|c| c.is_ascii_digit())
+                || frac.len() > 6
+            {
+                return Err(err());
+            }
+            let den = 10u64.pow(frac.len() as u32);
+            let num = format!("{whole}{frac}").parse::<u64>().map_err(|_| err())?;
+            (num, den)
+        }
+    };
+    FrameRate::new(num, den).map_err(|_| err())
 }
 
 /// `YAW,PITCH` in degrees.
@@ -352,4 +386,31 @@ pub struct PerformArgs {
     pub mouth_gain: f32,
     #[command(flatten)]
     pub synth: SynthOptionArgs,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_rates_parse_to_exact_fractions() {
+        for (text, num, den) in [
+            ("120", 120, 1),
+            ("24", 24, 1),
+            ("24000/1001", 24_000, 1001),
+            ("30000/1001", 30_000, 1001),
+            ("60000/1001", 60_000, 1001),
+            ("23.976", 24_000, 1001),
+            ("29.97", 30_000, 1001),
+            ("59.94", 60_000, 1001),
+            ("12.5", 25, 2),
+            ("25.0", 25, 1),
+        ] {
+            let r = fps(text).unwrap();
+            assert_eq!((r.num(), r.den()), (num, den), "{text}");
+        }
+        for bad in ["0", "-1", "x", "1/0", "20000", "", ".", "1e3", "24/"] {
+            assert!(fps(bad).is_err(), "{bad}");
+        }
+    }
 }

@@ -1,22 +1,22 @@
 //! `headmotion export`: the animation for other tools, as glTF (the rig with
 //! one animation) or BVH (head and jaw).
 
-use super::args::PerformArgs;
+use super::args::{self, PerformArgs};
 use super::common::{build_track, load_head};
 use super::exit::{bad_input, Failure};
 use clap::Args;
 use headmotion::export::{animated_glb, bvh};
 use headmotion::face::bundled::{BUNDLED_HEAD, BUNDLED_HEAD_NAME};
 use headmotion::sink::write_atomic;
+use headmotion::track::FrameRate;
 use std::path::PathBuf;
 
-/// Keys per second in (0, 1000].
-fn key_rate(s: &str) -> Result<f64, String> {
-    s.trim()
-        .parse::<f64>()
+/// Keys per second in (0, 1000], as [`args::fps`] reads rates.
+fn key_rate(s: &str) -> Result<FrameRate, String> {
+    args::fps(s)
         .ok()
-        .filter(|v| v.is_finite() && *v > 0.0 && *v <= 1000.0)
-        .ok_or_else(|| "expected (0, 1000] keys per second".into())
+        .filter(|r| r.as_f64() <= 1000.0)
+        .ok_or_else(|| "expected (0, 1000] keys per second (24, 29.97, 24000/1001)".into())
 }
 
 #[derive(Args, Debug)]
@@ -29,7 +29,7 @@ pub struct ExportArgs {
     pub output: PathBuf,
     /// Animation keys per second.
     #[arg(long, default_value = "120", allow_hyphen_values = true, value_parser = key_rate)]
-    pub fps: f64,
+    pub fps: FrameRate,
     /// Rig to export with the animation (.glb; default: the bundled head).
     #[arg(long)]
     pub head: Option<PathBuf>,

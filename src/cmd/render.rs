@@ -22,7 +22,7 @@ pub struct RenderArgs {
     pub output: Option<PathBuf>,
     /// Frames per second.
     #[arg(long, default_value = "120", allow_hyphen_values = true, value_parser = args::fps)]
-    pub fps: f64,
+    pub fps: headmotion::track::FrameRate,
     /// Render only frames A to B inclusive (`A..B`, or `A..` to the end).
     #[arg(long, value_parser = args::frame_range)]
     pub frames: Option<FrameRange>,

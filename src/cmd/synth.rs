@@ -19,7 +19,7 @@ pub struct SynthArgs {
     pub output: PathBuf,
     /// Frames per second of the track.
     #[arg(long, default_value = "120", allow_hyphen_values = true, value_parser = args::fps)]
-    pub fps: f64,
+    pub fps: headmotion::track::FrameRate,
     /// Only the head pose columns.
     #[arg(long)]
     pub head_only: bool,

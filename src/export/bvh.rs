@@ -5,7 +5,7 @@
 
 use crate::face::bundled::{JAW_DROP_DEG, JAW_JOINT, MOUTH_STRETCH_DEG, PIVOT};
 use crate::face::shape_index;
-use crate::track::Track;
+use crate::track::{FrameRate, Track};
 use glam::EulerRot;
 
 /// Jaw angle of the canonical weights, degrees (+X opens).
@@ -15,7 +15,7 @@ pub fn jaw_degrees(weights: &[f32; crate::face::SHAPE_COUNT]) -> f32 {
 }
 
 /// The BVH text of `track` at `fps`.
-pub fn bvh(track: &Track, fps: f64) -> String {
+pub fn bvh(track: &Track, fps: FrameRate) -> String {
     let samples: Vec<_> = track.frames(fps).collect();
     let cm = |v: f32| v * 100.0;
     let jaw = JAW_JOINT - PIVOT;
@@ -40,7 +40,7 @@ pub fn bvh(track: &Track, fps: f64) -> String {
     s += &format!(
         "MOTION\nFrames: {}\nFrame Time: {:.8}\n",
         samples.len(),
-        1.0 / fps
+        fps.frame_time()
     );
     for (_, f) in &samples {
         // R = Rz(a)·Rx(b)·Ry(c): glam's intrinsic ZXY.

@@ -12,7 +12,7 @@
 use super::ExportError;
 use crate::face::ShapeMap;
 use crate::motion::gaze_quat;
-use crate::track::Track;
+use crate::track::{FrameRate, Track};
 use gj::validation::{Checked::Valid, USize64};
 use glam::Quat;
 use gltf::json as gj;
@@ -123,7 +123,7 @@ pub fn animated_glb(
     rig_glb: &[u8],
     rig_name: &str,
     track: &Track,
-    fps: f64,
+    fps: FrameRate,
 ) -> Result<Vec<u8>, ExportError> {
     let (mut root, mut bin) = split_glb(rig_glb, rig_name)?;
     let samples: Vec<_> = track.frames(fps).collect();

@@ -32,7 +32,7 @@ mod tests {
     use crate::face::bundled::{BUNDLED_HEAD, JAW_DROP_DEG};
     use crate::face::shape_index;
     use crate::motion::{gaze_quat, Pose};
-    use crate::track::Track;
+    use crate::track::{FrameRate, Track};
     use glam::Quat;
     use std::path::Path;
 
@@ -53,7 +53,7 @@ mod tests {
     #[test]
     fn bvh_export_reads_back_as_the_same_head_rotation() {
         let track = test_track();
-        let text = bvh(&track, 30.0);
+        let text = bvh(&track, FrameRate::whole(30).unwrap());
         let motion = crate::formats::bvh::read_bvh(text.as_bytes(), "export.bvh", "head").unwrap();
         assert_eq!(motion.rotations.len(), 31);
         for (i, q) in motion.rotations.iter().enumerate() {
@@ -71,7 +71,13 @@ mod tests {
     #[test]
     fn glb_export_carries_pose_gaze_and_weights() {
         let track = test_track();
-        let bytes = animated_glb(BUNDLED_HEAD, "head.glb", &track, 30.0).unwrap();
+        let bytes = animated_glb(
+            BUNDLED_HEAD,
+            "head.glb",
+            &track,
+            FrameRate::whole(30).unwrap(),
+        )
+        .unwrap();
         let (doc, buffers, _) = ::gltf::import_slice(&bytes).unwrap();
         let anim = doc.animations().next().unwrap();
         let mut seen = (false, false, false);

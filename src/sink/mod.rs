@@ -18,7 +18,7 @@ pub use png::{encode_png, frame_name, PngSink};
 pub use video::{VideoError, VideoSink};
 
 use crate::render::{Frame, RenderError, Renderer};
-use crate::track::Track;
+use crate::track::{FrameRate, Track};
 
 /// A frame that could not be stored.
 #[derive(Debug, thiserror::Error)]
@@ -59,7 +59,7 @@ pub struct LoopOutcome {
     pub interrupted: bool,
 }
 
-/// Renders `frames` of `track` at `fps` (frame k at t = k / fps) into every
+/// Renders `frames` of `track` at `fps` (frame k at t = k · den / num) into every
 /// sink; `on_frame` is called after each frame with its number. On a stop
 /// signal the frames in flight are completed and the sinks finished (PNG) or
 /// abandoned (a video cut short is removed); on an error every sink is
@@ -67,7 +67,7 @@ pub struct LoopOutcome {
 pub fn render_frames(
     renderer: &mut Renderer,
     track: &Track,
-    fps: f64,
+    fps: FrameRate,
     frames: &[u64],
     mut sinks: Vec<Box<dyn FrameSink>>,
     on_frame: &mut dyn FnMut(u64),
@@ -76,7 +76,7 @@ pub fn render_frames(
     let inputs = frames
         .iter()
         .take_while(|_| !crate::interrupt::requested())
-        .map(|&k| (k, track.sample(k as f64 / fps)));
+        .map(|&k| (k, track.sample(fps.time_of(k))));
     let mut written = 0u64;
     let result = renderer.render_sequence(inputs, |k, frame| -> Result<(), LoopError> {
         // Every sink but the last gets a copy.

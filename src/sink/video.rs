@@ -7,6 +7,7 @@
 
 use super::{FrameSink, SinkError};
 use crate::render::Frame;
+use crate::track::FrameRate;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
@@ -39,17 +40,8 @@ pub enum VideoSink {
         header_written: bool,
         width: u32,
         height: u32,
-        fps: (u64, u64),
+        fps: FrameRate,
     },
-}
-
-/// A frame rate as a fraction (YUV4MPEG2 wants one).
-pub fn fps_fraction(fps: f64) -> (u64, u64) {
-    if (fps - fps.round()).abs() < 1e-9 {
-        (fps.round() as u64, 1)
-    } else {
-        ((fps * 1000.0).round() as u64, 1000)
-    }
 }
 
 /// Whether `ffmpeg` can be run.
@@ -69,7 +61,7 @@ impl VideoSink {
         out: &Path,
         width: u32,
         height: u32,
-        fps: f64,
+        fps: FrameRate,
         audio: Option<&Path>,
     ) -> Result<VideoSink, VideoError> {
         if !ffmpeg_available() {
@@ -85,7 +77,7 @@ impl VideoSink {
         cmd.args(["-hide_banner", "-loglevel", "error", "-y"])
             .args(["-f", "rawvideo", "-pix_fmt", "rgba"])
             .args(["-s", &format!("{width}x{height}")])
-            .args(["-framerate", &format!("{fps}")])
+            .args(["-framerate", &fps.to_string()])
             .args(["-i", "pipe:0"]);
         if let Some(a) = audio {
             cmd.arg("-i").arg(a);
@@ -127,13 +119,13 @@ impl VideoSink {
     }
 
     /// YUV4MPEG2 on standard output.
-    pub fn y4m_stdout(width: u32, height: u32, fps: f64) -> VideoSink {
+    pub fn y4m_stdout(width: u32, height: u32, fps: FrameRate) -> VideoSink {
         VideoSink::Y4m {
             out: Box::new(std::io::BufWriter::new(std::io::stdout())),
             header_written: false,
             width,
             height,
-            fps: fps_fraction(fps),
+            fps,
         }
     }
 
@@ -163,7 +155,8 @@ impl VideoSink {
                     writeln!(
                         out,
                         "YUV4MPEG2 W{width} H{height} F{}:{} Ip A1:1 C444 XCOLORRANGE=LIMITED",
-                        fps.0, fps.1
+                        fps.num(),
+                        fps.den()
                     )
                     .map_err(io)?;
                     *header_written = true;
@@ -277,7 +270,5 @@ mod tests {
             rgba: vec![255, 0, 0, 255],
         });
         assert_eq!(red, vec![63, 102, 240]);
-        assert_eq!(fps_fraction(120.0), (120, 1));
-        assert_eq!(fps_fraction(29.97), (29970, 1000));
     }
 }
