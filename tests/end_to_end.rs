@@ -467,3 +467,142 @@ fn ntsc_rates_are_exact_in_video_and_exports() {
     let info = String::from_utf8_lossy(&probe.stdout);
     assert_eq!(info.trim(), "24000/1001,24000/1001,48", "{info}");
 }
+
+fn probe_streams(path: &Path) -> String {
+    let o = Command::new("ffprobe")
+        .args([
+            "-v",
+            "error",
+            "-show_entries",
+            "stream=codec_type,codec_name",
+        ])
+        .args([
+            "-show_entries",
+            "stream_tags=alpha_mode",
+            "-of",
+            "compact=p=0",
+        ])
+        .arg(path)
+        .output()
+        .unwrap();
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Video outputs are checked before a frame is drawn (exit 2, one line, no
+/// frames), missing folders are created, and the container follows the
+/// extension: H.264 + AAC in .mp4 and .mkv, VP9 + Opus in .webm (with alpha
+/// on a transparent background), ProRes 4444 in .mov with alpha.
+#[test]
+fn video_outputs_are_checked_first_and_follow_the_extension() {
+    if !common::gpu_available() {
+        return;
+    }
+    let dir = common::scratch("e2e-containers");
+    let wav = short_sample(&dir);
+    let w = wav.to_str().unwrap();
+    let frames = dir.join("frames");
+    let f = frames.to_str().unwrap();
+    for (video, needle) in [
+        (dir.join("clip.avi"), "unsupported video container `.avi`"),
+        (
+            PathBuf::from("/proc/headmotion/clip.mp4"),
+            "cannot write the video",
+        ),
+    ] {
+        let v = video.to_str().unwrap();
+        let o = run(&["render", w, "-o", f, "--video", v, "--size", "32x32", "-q"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{v}: {err}");
+        assert_eq!(err.lines().count(), 1, "{v}: {err}");
+        assert!(err.contains(v) && err.contains(needle), "{v}: {err}");
+        assert!(!frames.exists(), "{v}: frames rendered before the check");
+    }
+    if !headmotion::sink::video::ffmpeg_available() {
+        eprintln!("skipped the encoding half: ffmpeg is not installed");
+        return;
+    }
+    for (name, background, want) in [
+        ("new/folder/clip.mp4", "#282c34", vec!["h264", "aac"]),
+        ("clip.mkv", "#282c34", vec!["h264", "aac"]),
+        (
+            "clip.webm",
+            "transparent",
+            vec!["vp9", "opus", "alpha_mode=1"],
+        ),
+        ("clip.mov", "transparent", vec!["prores", "pcm_s16le"]),
+    ] {
+        let out = dir.join(name);
+        ok(&[
+            "render",
+            w,
+            "--video",
+            out.to_str().unwrap(),
+            "--size",
+            "32x32",
+            "--background",
+            background,
+            "-q",
+        ]);
+        let streams = probe_streams(&out);
+        for codec in want {
+            assert!(streams.contains(codec), "{name}: no {codec} in {streams}");
+        }
+        let partial = headmotion::sink::video::partial_video_path(&out);
+        assert!(!partial.exists(), "{name}: temporary file left");
+    }
+}
+
+/// When ffmpeg fails, its own words are in the one error line (exit 3), and
+/// neither the video, its temporary file nor any frame of the run is left.
+#[test]
+fn a_failing_encoder_reports_its_reason_and_leaves_nothing() {
+    if !common::gpu_available() {
+        return;
+    }
+    let dir = common::scratch("e2e-bad-encoder");
+    let bin = dir.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let fake = bin.join("ffmpeg");
+    // Answers -version, then reads a little and dies like a broken build.
+    std::fs::write(
+        &fake,
+        "#!/bin/sh\n[ \"$1\" = -version ] && exit 0\nhead -c 100000 >/dev/null\necho 'Unknown encoder libx264' >&2\nexit 1\n",
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let track = dir.join("t.csv");
+    std::fs::write(
+        &track,
+        "time_s,pitch_deg,yaw_deg,roll_deg\n0,0,0,0\n2,0,10,0\n",
+    )
+    .unwrap();
+    let frames = dir.join("frames");
+    let video = dir.join("clip.mp4");
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let o = Command::new(common::bin())
+        .args([
+            "render",
+            "--track",
+            track.to_str().unwrap(),
+            "-o",
+            frames.to_str().unwrap(),
+        ])
+        .args(["--video", video.to_str().unwrap(), "--size", "64x64", "-q"])
+        .env("PATH", path)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("Unknown encoder libx264"), "{err}");
+    assert!(!video.exists());
+    assert!(!headmotion::sink::video::partial_video_path(&video).exists());
+    let left = std::fs::read_dir(&frames).map_or(0, |d| d.count());
+    assert_eq!(left, 0, "frames of the failed run were left behind");
+}

@@ -88,7 +88,12 @@ impl From<WriteError> for Failure {
 
 impl From<VideoError> for Failure {
     fn from(e: VideoError) -> Self {
-        Failure::Runtime(e.to_string())
+        match e {
+            VideoError::Unsupported { .. } | VideoError::Unwritable { .. } => {
+                Failure::BadInput(e.to_string())
+            }
+            _ => Failure::Runtime(e.to_string()),
+        }
     }
 }
 

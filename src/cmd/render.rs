@@ -7,9 +7,11 @@ use super::args::{self, FrameRange, PerformArgs, ProgressKind, ViewArgs};
 use super::common::{build_track, load_head, warn_missing};
 use super::exit::{bad, Failure};
 use clap::Args;
+use headmotion::render::Background;
 use headmotion::render::Renderer;
 use headmotion::sink::png::{frame_exists, remove_stale_partials};
-use headmotion::sink::{render_frames, FrameSink, PngSink, VideoSink};
+use headmotion::sink::video::{ffmpeg_available, prepare_output, VideoSettings};
+use headmotion::sink::{render_frames, FrameSink, PngSink, VideoError, VideoSink};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -141,6 +143,14 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
             "--video encodes the whole clip in one pass; render chunks (--frames, --resume) as PNGs and encode them afterwards",
         ));
     }
+    let to_stdout = a.video.as_deref() == Some(Path::new("-"));
+    // A video that cannot be made fails now, before any frame is drawn.
+    if let Some(v) = a.video.as_deref().filter(|_| !to_stdout) {
+        prepare_output(v)?;
+        if !ffmpeg_available() {
+            return Err(VideoError::NoFfmpeg.into());
+        }
+    }
     let track = build_track(a.audio.as_deref(), &a.perform)?;
     let count = track.frame_count(a.fps);
     let (first, last) = match &a.frames {
@@ -168,7 +178,6 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
             .unwrap_or(2)
     });
     let total = todo.len() as u64;
-    let to_stdout = a.video.as_deref() == Some(Path::new("-"));
     let mut progress = Progress::new(
         a.progress,
         a.quiet || to_stdout && a.progress == ProgressKind::Bar,
@@ -183,10 +192,13 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
         ))),
         Some(v) => sinks.push(Box::new(VideoSink::ffmpeg(
             v,
-            config.width,
-            config.height,
-            a.fps,
-            a.audio.as_deref(),
+            &VideoSettings {
+                width: config.width,
+                height: config.height,
+                fps: a.fps,
+                audio: a.audio.as_deref(),
+                alpha: config.background == Background::Transparent,
+            },
         )?)),
         None => {}
     }
@@ -194,9 +206,23 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
         sinks.push(Box::new(PngSink::new(d, workers)));
     }
     let start = Instant::now();
-    let outcome = render_frames(&mut renderer, &track, a.fps, &todo, sinks, &mut |_| {
+    let mut pushed = Vec::new();
+    let outcome = render_frames(&mut renderer, &track, a.fps, &todo, sinks, &mut |k| {
+        pushed.push(k);
         progress.inc()
-    })?;
+    });
+    let outcome = match outcome {
+        Ok(o) => o,
+        Err(e) => {
+            // A failed render leaves no frames of its own behind.
+            if let Some(dir) = &a.output {
+                for k in pushed {
+                    let _ = std::fs::remove_file(dir.join(headmotion::sink::frame_name(k)));
+                }
+            }
+            return Err(e.into());
+        }
+    };
     let written = outcome.written;
     if outcome.interrupted {
         let message = format!(

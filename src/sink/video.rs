@@ -1,16 +1,21 @@
 //! Video output, the second frame sink beside PNG files: frames piped in
-//! order to the system `ffmpeg` (H.264 in MP4, the WAV muxed in, both
-//! starting at t = 0), or written as YUV4MPEG2 to standard output for any
-//! encoder. YUV4MPEG2 here is 4:4:4 (no chroma subsampling, so any frame
-//! size works) with BT.709 limited-range coefficients; transparent pixels
-//! are composited over black.
+//! order to the system `ffmpeg`, the audio muxed in, both starting at t = 0,
+//! in the container the file name asks for ([`Container`]); or written as
+//! YUV4MPEG2 to standard output for any encoder. YUV4MPEG2 here is 4:4:4 (no
+//! chroma subsampling, so any frame size works) with BT.709 limited-range
+//! coefficients; transparent pixels are composited over black.
+//!
+//! The output is checked before a frame is rendered ([`Container::for_path`],
+//! [`prepare_output`]); ffmpeg writes under a temporary name that is renamed
+//! when it succeeds and removed on any failure, and its own error lines are
+//! part of the message.
 
 use super::{FrameSink, SinkError};
 use crate::render::Frame;
 use crate::track::FrameRate;
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, Command, Stdio};
+use std::process::{Child, ChildStderr, ChildStdin, Command, Stdio};
 
 /// Why a video could not be made.
 #[derive(Debug, thiserror::Error)]
@@ -21,8 +26,144 @@ pub enum VideoError {
     Spawn(std::io::Error),
     #[error("{}: {message}", path.display())]
     Encoder { path: PathBuf, message: String },
+    #[error("{}: unsupported video container `{extension}` (supported: .mp4 and .mov H.264 + AAC, .mkv H.264 + AAC, .webm VP9 + Opus; .mov or .webm with a transparent background keep the alpha: ProRes 4444, VP9 with alpha)", path.display())]
+    Unsupported { path: PathBuf, extension: String },
+    #[error("{}: cannot write the video here: {source}", path.display())]
+    Unwritable {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("standard output: {0}")]
     Stdout(std::io::Error),
+}
+
+/// The containers (and codecs) video files are written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Container {
+    /// `.mp4`: H.264 (yuv420p, BT.709) + AAC, fast start.
+    Mp4,
+    /// `.mov`: H.264 + AAC; with alpha, ProRes 4444 (yuva444p10le) + PCM,
+    /// the format compositing tools read.
+    Mov,
+    /// `.mkv`: H.264 + AAC.
+    Mkv,
+    /// `.webm`: VP9 + Opus; with alpha, VP9 yuva420p.
+    Webm,
+}
+
+impl Container {
+    /// The container `path`'s extension names.
+    pub fn for_path(path: &Path) -> Result<Container, VideoError> {
+        let extension = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
+        match extension.as_str() {
+            "mp4" | "m4v" => Ok(Container::Mp4),
+            "mov" => Ok(Container::Mov),
+            "mkv" => Ok(Container::Mkv),
+            "webm" => Ok(Container::Webm),
+            _ => Err(VideoError::Unsupported {
+                path: path.to_path_buf(),
+                extension: if extension.is_empty() {
+                    "(none)".into()
+                } else {
+                    format!(".{extension}")
+                },
+            }),
+        }
+    }
+
+    /// ffmpeg's arguments for the video (and audio) streams; `alpha` keeps
+    /// the transparency where the container can.
+    fn codec_args(&self, alpha: bool, audio: bool) -> Vec<&'static str> {
+        const H264: [&str; 14] = [
+            "-vf",
+            "pad=ceil(iw/2)*2:ceil(ih/2)*2,scale=out_color_matrix=bt709:out_range=tv,format=yuv420p",
+            "-c:v",
+            "libx264",
+            "-preset",
+            "veryfast",
+            "-crf",
+            "18",
+            "-colorspace",
+            "bt709",
+            "-color_primaries",
+            "bt709",
+            "-color_trc",
+            "bt709",
+        ];
+        let mut args: Vec<&str> = match (self, alpha) {
+            (Container::Mov, true) => vec![
+                "-c:v",
+                "prores_ks",
+                "-profile:v",
+                "4444",
+                "-pix_fmt",
+                "yuva444p10le",
+                "-alpha_bits",
+                "16",
+            ],
+            (Container::Webm, _) => vec![
+                "-c:v",
+                "libvpx-vp9",
+                "-pix_fmt",
+                if alpha { "yuva420p" } else { "yuv420p" },
+                "-crf",
+                "24",
+                "-b:v",
+                "0",
+                "-deadline",
+                "realtime",
+                "-cpu-used",
+                "8",
+                "-row-mt",
+                "1",
+            ],
+            _ => H264.to_vec(),
+        };
+        if audio {
+            args.extend(match (self, alpha) {
+                (Container::Mov, true) => ["-c:a", "pcm_s16le"].as_slice(),
+                (Container::Webm, _) => ["-c:a", "libopus", "-b:a", "160k"].as_slice(),
+                _ => ["-c:a", "aac", "-b:a", "192k"].as_slice(),
+            });
+        }
+        if matches!(self, Container::Mp4 | Container::Mov) {
+            args.extend(["-movflags", "+faststart"]);
+        }
+        args
+    }
+}
+
+/// The temporary name ffmpeg writes `out` under: `clip.partial.mp4` (ffmpeg
+/// picks the container from the extension).
+pub fn partial_video_path(out: &Path) -> PathBuf {
+    out.with_extension(match out.extension() {
+        Some(e) => format!("partial.{}", e.to_string_lossy()),
+        None => "partial".into(),
+    })
+}
+
+/// Checks a video output before anything is rendered: a known container,
+/// the parent folders created, the folder writable (by creating and
+/// removing the temporary file).
+pub fn prepare_output(out: &Path) -> Result<Container, VideoError> {
+    let container = Container::for_path(out)?;
+    let unwritable = |source| VideoError::Unwritable {
+        path: out.to_path_buf(),
+        source,
+    };
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(unwritable)?;
+    }
+    if out.is_dir() {
+        return Err(unwritable(std::io::Error::other("it is a folder")));
+    }
+    let partial = partial_video_path(out);
+    std::fs::File::create(&partial).map_err(unwritable)?;
+    let _ = std::fs::remove_file(&partial);
+    Ok(container)
 }
 
 /// Where the frames go.
@@ -30,6 +171,7 @@ pub enum VideoSink {
     Ffmpeg {
         child: Child,
         stdin: Option<ChildStdin>,
+        stderr: Option<ChildStderr>,
         /// The final name, and the temporary one ffmpeg writes (renamed on
         /// success, so a file under the final name is always complete).
         out: PathBuf,
@@ -54,65 +196,68 @@ pub fn ffmpeg_available() -> bool {
         .is_ok_and(|s| s.success())
 }
 
+/// The last few lines ffmpeg wrote to standard error, joined on one line.
+fn last_lines(text: &str) -> String {
+    let lines: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect();
+    let tail = &lines[lines.len().saturating_sub(3)..];
+    if tail.is_empty() {
+        "no message".into()
+    } else {
+        tail.join(" | ")
+    }
+}
+
+/// Settings of an ffmpeg video.
+#[derive(Clone, Copy, Debug)]
+pub struct VideoSettings<'a> {
+    pub width: u32,
+    pub height: u32,
+    pub fps: FrameRate,
+    /// Audio to mux in from t = 0.
+    pub audio: Option<&'a Path>,
+    /// Keep the alpha channel (a transparent background) where the
+    /// container can.
+    pub alpha: bool,
+}
+
 impl VideoSink {
-    /// Starts `ffmpeg` writing `out` (format from its extension, H.264 for
-    /// .mp4/.mov/.mkv), with `audio` muxed in when given.
-    pub fn ffmpeg(
-        out: &Path,
-        width: u32,
-        height: u32,
-        fps: FrameRate,
-        audio: Option<&Path>,
-    ) -> Result<VideoSink, VideoError> {
+    /// Starts `ffmpeg` writing `out` in the container its extension names
+    /// (checked as [`prepare_output`] does), with the audio muxed in.
+    pub fn ffmpeg(out: &Path, settings: &VideoSettings) -> Result<VideoSink, VideoError> {
+        let container = prepare_output(out)?;
         if !ffmpeg_available() {
             return Err(VideoError::NoFfmpeg);
         }
-        // `clip.mp4` is written as `clip.partial.mp4` (ffmpeg picks the
-        // container from the extension) and renamed when complete.
-        let partial = out.with_extension(match out.extension() {
-            Some(e) => format!("partial.{}", e.to_string_lossy()),
-            None => "partial".into(),
-        });
+        let partial = partial_video_path(out);
         let mut cmd = Command::new("ffmpeg");
         cmd.args(["-hide_banner", "-loglevel", "error", "-y"])
             .args(["-f", "rawvideo", "-pix_fmt", "rgba"])
-            .args(["-s", &format!("{width}x{height}")])
-            .args(["-framerate", &fps.to_string()])
+            .args(["-s", &format!("{}x{}", settings.width, settings.height)])
+            .args(["-framerate", &settings.fps.to_string()])
             .args(["-i", "pipe:0"]);
-        if let Some(a) = audio {
+        if let Some(a) = settings.audio {
             cmd.arg("-i").arg(a);
         }
         cmd.args(["-map", "0:v"]);
-        if audio.is_some() {
-            cmd.args(["-map", "1:a", "-c:a", "aac", "-b:a", "192k"]);
+        if settings.audio.is_some() {
+            cmd.args(["-map", "1:a"]);
         }
-        cmd.args([
-            "-vf",
-            "pad=ceil(iw/2)*2:ceil(ih/2)*2,scale=out_color_matrix=bt709:out_range=tv,format=yuv420p",
-            "-c:v",
-            "libx264",
-            "-preset",
-            "veryfast",
-            "-crf",
-            "18",
-            "-colorspace",
-            "bt709",
-            "-color_primaries",
-            "bt709",
-            "-color_trc",
-            "bt709",
-            "-movflags",
-            "+faststart",
-        ])
-        .arg(&partial)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped());
+        cmd.args(container.codec_args(settings.alpha, settings.audio.is_some()))
+            .arg(&partial)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
         let mut child = cmd.spawn().map_err(VideoError::Spawn)?;
         let stdin = child.stdin.take();
+        let stderr = child.stderr.take();
         Ok(VideoSink::Ffmpeg {
             child,
             stdin,
+            stderr,
             out: out.to_path_buf(),
             partial,
         })
@@ -132,16 +277,37 @@ impl VideoSink {
     /// Sends one frame (frames must come in order).
     pub fn push(&mut self, frame: &Frame) -> Result<(), VideoError> {
         match self {
-            VideoSink::Ffmpeg { stdin, out, .. } => {
+            VideoSink::Ffmpeg {
+                child,
+                stdin,
+                stderr,
+                out,
+                partial,
+            } => {
                 let encoder = |message: String| VideoError::Encoder {
                     path: out.clone(),
                     message,
                 };
-                stdin
-                    .as_mut()
-                    .ok_or_else(|| encoder("ffmpeg's input is closed".into()))?
-                    .write_all(&frame.rgba)
-                    .map_err(|e| encoder(format!("ffmpeg stopped reading frames ({e})")))
+                let Some(pipe) = stdin.as_mut() else {
+                    return Err(encoder("ffmpeg's input is closed".into()));
+                };
+                if let Err(e) = pipe.write_all(&frame.rgba) {
+                    // ffmpeg stopped: its own words say why.
+                    *stdin = None;
+                    let mut text = String::new();
+                    if let Some(mut err) = stderr.take() {
+                        let _ = err.read_to_string(&mut text);
+                    }
+                    let _ = child.wait();
+                    let _ = std::fs::remove_file(&*partial);
+                    let why = if text.trim().is_empty() {
+                        format!("stopped reading frames ({e})")
+                    } else {
+                        last_lines(&text)
+                    };
+                    return Err(encoder(format!("ffmpeg failed: {why}")));
+                }
+                Ok(())
             }
             VideoSink::Y4m {
                 out,
@@ -172,8 +338,9 @@ impl VideoSink {
     pub fn finish(self) -> Result<(), VideoError> {
         match self {
             VideoSink::Ffmpeg {
-                child,
+                mut child,
                 stdin,
+                stderr,
                 out,
                 partial,
             } => {
@@ -182,19 +349,28 @@ impl VideoSink {
                     path: out.clone(),
                     message,
                 };
-                let output = child
-                    .wait_with_output()
-                    .map_err(|e| encoder(format!("ffmpeg: {e}")))?;
-                if !output.status.success() {
+                let mut text = String::new();
+                if let Some(mut err) = stderr {
+                    let _ = err.read_to_string(&mut text);
+                }
+                let status = match child.wait() {
+                    Ok(s) => s,
+                    Err(e) => {
+                        let _ = std::fs::remove_file(&partial);
+                        return Err(encoder(format!("ffmpeg: {e}")));
+                    }
+                };
+                if !status.success() {
                     let _ = std::fs::remove_file(&partial);
-                    let msg = String::from_utf8_lossy(&output.stderr);
-                    let first = msg.lines().next().unwrap_or("no message");
                     return Err(encoder(format!(
-                        "ffmpeg failed ({}): {first}",
-                        output.status
+                        "ffmpeg failed ({status}): {}",
+                        last_lines(&text)
                     )));
                 }
-                std::fs::rename(&partial, &out).map_err(|e| encoder(e.to_string()))
+                std::fs::rename(&partial, &out).map_err(|e| {
+                    let _ = std::fs::remove_file(&partial);
+                    encoder(e.to_string())
+                })
             }
             VideoSink::Y4m { mut out, .. } => out.flush().map_err(VideoError::Stdout),
         }
