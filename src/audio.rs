@@ -1,12 +1,19 @@
-//! Audio input: WAV decoding (8/16/24/32-bit integer PCM and 32-bit float,
-//! any channel count, 8 to 192 kHz), mixing to mono, and resampling to the
-//! analysis rate, so later stages see one mono `f32` signal at a known rate.
+//! Audio input: any common audio file decoded in blocks, mixed to mono, and
+//! resampled to the analysis rate, so later stages see one mono `f32`
+//! signal at a known rate. WAV (8/16/24/32-bit integer PCM and 32-bit float,
+//! any channel count, 8 to 192 kHz) is read by `hound`, whose header checks
+//! give the precise messages the robustness tests pin; FLAC, MP3, Ogg
+//! Vorbis, M4A/AAC and ALAC, AIFF, CAF and Matroska audio are decoded by
+//! `symphonia` (pure Rust). Both stream: memory stays flat on an hour of
+//! audio. [`AudioStream::open`] picks the decoder from the file's first
+//! bytes, not its name.
 //!
 //! Resampling is band-limited: a Hann-windowed sinc with 16 zero crossings
 //! each side, its cut-off at the lower Nyquist frequency (a little below,
 //! 0.95, so the transition band stays out of the pass band).
 
 use std::io::{Read, Seek};
+use std::path::Path;
 
 /// Rates outside this range are refused as not plausible speech audio.
 pub const MIN_RATE: u32 = 8_000;
@@ -164,6 +171,260 @@ impl<R: Read> WavStream<R> {
             .map(|frame| frame.iter().sum::<f32>() / channels as f32)
             .collect())
     }
+}
+
+/// Any supported audio file read in blocks of mono samples.
+pub enum AudioStream {
+    Wav(WavStream<std::io::BufReader<std::fs::File>>),
+    Decoded(DecodedStream),
+}
+
+impl AudioStream {
+    /// Opens `path`: WAV (RIFF/RF64 and WAVE magic) through `hound`,
+    /// everything else through `symphonia`.
+    pub fn open(path: &Path) -> Result<AudioStream, AudioError> {
+        let name = path.display().to_string();
+        let mut magic = [0u8; 12];
+        let n = std::fs::File::open(path)
+            .and_then(|mut f| {
+                let mut n = 0;
+                while n < magic.len() {
+                    let k = f.read(&mut magic[n..])?;
+                    if k == 0 {
+                        break;
+                    }
+                    n += k;
+                }
+                Ok(n)
+            })
+            .map_err(|e| AudioError::Invalid {
+                name: name.clone(),
+                message: format!("cannot open: {e}"),
+            })?;
+        let riff = n >= 4 && (&magic[..4] == b"RIFF" || &magic[..4] == b"RF64");
+        let wav_name = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("wav") || e.eq_ignore_ascii_case("wave"));
+        // A .wav that is not RIFF still goes to hound, for its message.
+        if riff || wav_name {
+            return WavStream::open(path).map(AudioStream::Wav);
+        }
+        DecodedStream::open(path).map(AudioStream::Decoded)
+    }
+
+    /// The sample rate, Hz.
+    pub fn rate(&self) -> u32 {
+        match self {
+            AudioStream::Wav(w) => w.rate(),
+            AudioStream::Decoded(d) => d.rate,
+        }
+    }
+
+    /// Up to `max_frames` mono samples; empty at the end.
+    pub fn next_block(&mut self, max_frames: usize) -> Result<Vec<f32>, AudioError> {
+        match self {
+            AudioStream::Wav(w) => w.next_block(max_frames),
+            AudioStream::Decoded(d) => d.next_block(max_frames),
+        }
+    }
+}
+
+/// A compressed or non-WAV audio file decoded by `symphonia`, packet by
+/// packet, mixed to mono.
+pub struct DecodedStream {
+    format: Box<dyn symphonia::core::formats::FormatReader>,
+    decoder: Box<dyn symphonia::core::codecs::Decoder>,
+    track: u32,
+    rate: u32,
+    name: String,
+    /// Decoded mono samples not yet handed out.
+    pending: std::collections::VecDeque<f32>,
+    /// Leading samples still to drop (encoder delay).
+    skip: usize,
+    done: bool,
+}
+
+impl DecodedStream {
+    /// Probes the container, picks its first audio track and opens the
+    /// decoder; unsupported containers and codecs are named in the error.
+    pub fn open(path: &Path) -> Result<DecodedStream, AudioError> {
+        use symphonia::core::codecs::{DecoderOptions, CODEC_TYPE_NULL};
+        use symphonia::core::formats::FormatOptions;
+        use symphonia::core::io::MediaSourceStream;
+        use symphonia::core::meta::MetadataOptions;
+        use symphonia::core::probe::Hint;
+        let name = path.display().to_string();
+        let invalid = |message: String| AudioError::Invalid {
+            name: name.clone(),
+            message,
+        };
+        let file = std::fs::File::open(path).map_err(|e| invalid(format!("cannot open: {e}")))?;
+        let mss = MediaSourceStream::new(Box::new(file), Default::default());
+        let mut hint = Hint::new();
+        if let Some(ext) = path.extension().and_then(|e| e.to_str()) {
+            hint.with_extension(ext);
+        }
+        let probed = symphonia::default::get_probe()
+            .format(
+                &hint,
+                mss,
+                // Gapless: the encoder's priming and padding samples are
+                // trimmed where the file says how many (LAME/Xing headers),
+                // so compressed speech lines up with the original in time.
+                &FormatOptions {
+                    enable_gapless: true,
+                    ..Default::default()
+                },
+                &MetadataOptions::default(),
+            )
+            .map_err(|_| {
+                invalid(
+                    "not a readable audio file (headmotion reads WAV, FLAC, MP3, Ogg Vorbis, M4A/AAC/ALAC, AIFF, CAF and Matroska audio)"
+                        .into(),
+                )
+            })?;
+        let format = probed.format;
+        let track = format
+            .tracks()
+            .iter()
+            .find(|t| {
+                t.codec_params.codec != CODEC_TYPE_NULL && t.codec_params.sample_rate.is_some()
+            })
+            .ok_or_else(|| invalid("no audio track in the file".into()))?;
+        let codec = track.codec_params.codec;
+        let decoder = symphonia::default::get_codecs()
+            .make(&track.codec_params, &DecoderOptions::default())
+            .map_err(|_| {
+                let what = symphonia::default::get_codecs()
+                    .get_codec(codec)
+                    .map(|d| d.short_name.to_string())
+                    .unwrap_or_else(|| codec_name(codec));
+                invalid(format!(
+                    "the audio is {what}, which headmotion cannot decode (convert it to WAV, FLAC or MP3)"
+                ))
+            })?;
+        let rate = track.codec_params.sample_rate.unwrap_or(0);
+        // AAC carries one frame (1024 samples) of encoder delay that the MP4
+        // reader neither reports nor trims; where a reader knows the delay
+        // (MP3's LAME header) it trims the packets itself.
+        let delay = match track.codec_params.delay {
+            None if codec == symphonia::core::codecs::CODEC_TYPE_AAC => 1024,
+            _ => 0,
+        };
+        if !(MIN_RATE..=MAX_RATE).contains(&rate) {
+            return Err(invalid(format!(
+                "sample rate {rate} Hz is outside {MIN_RATE}..{MAX_RATE} Hz"
+            )));
+        }
+        Ok(DecodedStream {
+            track: track.id,
+            format,
+            decoder,
+            rate,
+            name,
+            pending: Default::default(),
+            skip: delay,
+            done: false,
+        })
+    }
+
+    /// Up to `max_frames` mono samples; empty at the end.
+    pub fn next_block(&mut self, max_frames: usize) -> Result<Vec<f32>, AudioError> {
+        use symphonia::core::audio::SampleBuffer;
+        use symphonia::core::errors::Error;
+        while self.pending.len() < max_frames && !self.done {
+            let packet = match self.format.next_packet() {
+                Ok(p) => p,
+                Err(Error::IoError(e)) if e.kind() == std::io::ErrorKind::UnexpectedEof => {
+                    self.done = true;
+                    break;
+                }
+                Err(Error::ResetRequired) => {
+                    self.done = true;
+                    break;
+                }
+                Err(e) => {
+                    return Err(AudioError::Invalid {
+                        name: self.name.clone(),
+                        message: format!("cannot read the audio: {e}"),
+                    })
+                }
+            };
+            if packet.track_id() != self.track {
+                continue;
+            }
+            let decoded = match self.decoder.decode(&packet) {
+                Ok(d) => d,
+                // A damaged packet is skipped, as players do.
+                Err(Error::DecodeError(_)) => continue,
+                Err(e) => {
+                    return Err(AudioError::Invalid {
+                        name: self.name.clone(),
+                        message: format!("cannot decode the audio: {e}"),
+                    })
+                }
+            };
+            let spec = *decoded.spec();
+            let channels = spec.channels.count().max(1);
+            let mut buffer = SampleBuffer::<f32>::new(decoded.capacity() as u64, spec);
+            buffer.copy_interleaved_ref(decoded);
+            let frames = buffer.samples().len() / channels;
+            // Gapless trimming the container asks for, then any delay left.
+            let start = (packet.trim_start() as usize).min(frames);
+            let end = frames.saturating_sub(packet.trim_end() as usize).max(start);
+            let drop = self.skip.min(end - start);
+            self.skip -= drop;
+            let kept = &buffer.samples()[(start + drop) * channels..end * channels];
+            for frame in kept.chunks_exact(channels) {
+                let v = frame.iter().sum::<f32>() / channels as f32;
+                self.pending.push_back(if v.is_finite() { v } else { 0.0 });
+            }
+        }
+        let n = max_frames.min(self.pending.len());
+        Ok(self.pending.drain(..n).collect())
+    }
+}
+
+/// A codec's name for messages when symphonia does not know it.
+fn codec_name(codec: symphonia::core::codecs::CodecType) -> String {
+    use symphonia::core::codecs::{
+        CODEC_TYPE_DCA, CODEC_TYPE_EAC3, CODEC_TYPE_OPUS, CODEC_TYPE_SPEEX, CODEC_TYPE_WAVPACK,
+    };
+    let known = [
+        (CODEC_TYPE_OPUS, "Opus"),
+        (CODEC_TYPE_EAC3, "E-AC-3"),
+        (CODEC_TYPE_DCA, "DTS"),
+        (CODEC_TYPE_SPEEX, "Speex"),
+        (CODEC_TYPE_WAVPACK, "WavPack"),
+    ];
+    known
+        .iter()
+        .find(|(c, _)| *c == codec)
+        .map(|(_, n)| n.to_string())
+        .unwrap_or_else(|| format!("an unsupported codec ({codec})"))
+}
+
+/// Reads a whole audio file of any supported format, mixed to mono.
+pub fn read_audio_file(path: &Path) -> Result<Audio, AudioError> {
+    let mut stream = AudioStream::open(path)?;
+    let mut samples = Vec::new();
+    loop {
+        let block = stream.next_block(1 << 16)?;
+        if block.is_empty() {
+            break;
+        }
+        samples.extend_from_slice(&block);
+    }
+    if samples.is_empty() {
+        return Err(AudioError::Invalid {
+            name: path.display().to_string(),
+            message: "no samples: nothing to animate".into(),
+        });
+    }
+    Ok(Audio {
+        rate: stream.rate(),
+        samples,
+    })
 }
 
 /// Decodes a WAV stream and mixes it to mono (mean of the channels, full

@@ -14,7 +14,7 @@
 //! heads; the model learns the motion about it), cut into utterances at
 //! pauses. Takes become the model's training units here.
 
-use crate::audio::read_wav_file;
+use crate::audio::read_audio_file;
 use crate::formats::{read_motion, FormatError, Motion, ReadOptions};
 use crate::model::Utterance;
 use crate::motion::{mean_quat, slerp, Pose};
@@ -120,7 +120,7 @@ pub fn load_take(
     source: &str,
     options: &CorpusOptions,
 ) -> Result<Take, CorpusError> {
-    let audio = read_wav_file(wav).map_err(|e| CorpusError {
+    let audio = read_audio_file(wav).map_err(|e| CorpusError {
         name: wav.display().to_string(),
         message: strip_name(&e.to_string(), &wav.display().to_string()),
     })?;

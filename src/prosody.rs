@@ -229,14 +229,15 @@ pub fn analyse(audio: &Audio, params: &PitchParams) -> Prosody {
     from_pitch(track_pitch(audio, params), params)
 }
 
-/// Full analysis of a WAV file, streamed: the file is read in blocks and
-/// only a few seconds of signal are held at a time, so memory grows with
-/// the number of frames alone.
+/// Full analysis of an audio file (any format [`crate::audio::AudioStream`]
+/// reads), streamed: the file is read in blocks and only a few seconds of
+/// signal are held at a time, so memory grows with the number of frames
+/// alone.
 pub fn analyse_wav_file(
     path: &std::path::Path,
     params: &PitchParams,
 ) -> Result<Prosody, crate::audio::AudioError> {
-    let mut stream = crate::audio::WavStream::open(path)?;
+    let mut stream = crate::audio::AudioStream::open(path)?;
     let mut analyzer = crate::pitch::Analyzer::new(stream.rate(), params);
     let mut samples = 0u64;
     loop {

@@ -58,7 +58,7 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
     // Features on one core.
     let audios: Vec<headmotion::audio::Audio> = takes
         .iter()
-        .map(|t| headmotion::audio::read_wav_file(&t.audio_path))
+        .map(|t| headmotion::audio::read_audio_file(&t.audio_path))
         .collect::<Result<_, _>>()
         .map_err(bad_input)?;
     let seconds: f64 = audios.iter().map(|a| a.duration()).sum();

@@ -21,7 +21,7 @@ fn key_rate(s: &str) -> Result<FrameRate, String> {
 
 #[derive(Args, Debug)]
 pub struct ExportArgs {
-    /// Speech WAV to animate (or give --track).
+    /// Speech to animate: WAV, FLAC, MP3, Ogg, M4A, AIFF or CAF (or give --track).
     pub audio: Option<PathBuf>,
     /// `.glb` (the head with its 46 morph targets, camera and one
     /// animation) or `.bvh` (neck, head and jaw).

@@ -1,4 +1,4 @@
-//! `headmotion features`: the prosodic features of a WAV at 120 frames/s
+//! `headmotion features`: the prosodic features of speech at 120 frames/s
 //! as CSV (F0, energy, voicing, filled F0, derivatives).
 
 use super::args;
@@ -10,6 +10,7 @@ use std::path::PathBuf;
 
 #[derive(Args, Debug)]
 pub struct FeaturesArgs {
+    /// Speech: WAV, FLAC, MP3, Ogg Vorbis, M4A, AIFF or CAF.
     pub audio: PathBuf,
     /// Output CSV (`-` for standard output).
     #[arg(short, long)]

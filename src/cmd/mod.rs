@@ -47,7 +47,7 @@ pub enum Command {
     Info(info::InfoArgs),
     /// Measure rendering speed by stage (a benchmark, not a test).
     Bench(bench::BenchArgs),
-    /// Prosodic features of a WAV at 120 frames/s (F0, energy, derivatives).
+    /// Prosodic features of speech at 120 frames/s (F0, energy, derivatives).
     Features(features::FeaturesArgs),
     /// Score the pitch tracker on a folder of X.wav + X.f0.csv references
     /// (e.g. the Keele database): GPE, VDE, FFE and speed.

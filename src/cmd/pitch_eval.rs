@@ -57,7 +57,7 @@ pub fn run(a: PitchEvalArgs) -> Result<(), Failure> {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
         let reference = read_f0_reference(&wav.with_file_name(format!("{stem}.f0.csv")))?;
-        let audio = headmotion::audio::read_wav_file(wav).map_err(bad_input)?;
+        let audio = headmotion::audio::read_audio_file(wav).map_err(bad_input)?;
         let start = Instant::now();
         let track = track_pitch(&audio, params);
         busy += start.elapsed().as_secs_f64();

@@ -17,7 +17,8 @@ use std::time::Instant;
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// Speech WAV: drives the head and face, and is muxed into --video.
+    /// Speech (WAV, FLAC, MP3, Ogg, M4A, AIFF, CAF): drives the head and face,
+    /// and is muxed into --video.
     pub audio: Option<PathBuf>,
     /// Output folder for frame_000000.png, frame_000001.png, ...
     #[arg(short, long)]

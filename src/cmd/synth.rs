@@ -12,6 +12,7 @@ use std::path::PathBuf;
 
 #[derive(Args, Debug)]
 pub struct SynthArgs {
+    /// Speech: WAV, FLAC, MP3, Ogg Vorbis, M4A, AIFF or CAF.
     pub audio: PathBuf,
     /// Track to write: `.csv` (pose, 46 weights, gaze) or `.json`; `-` for
     /// CSV on standard output.

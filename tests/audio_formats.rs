@@ -1,0 +1,172 @@
+//! Audio files of every supported format, made from the bundled sample by
+//! ffmpeg (skipped with a message without it): lossless ones give exactly
+//! the WAV's performance, lossy ones nearly the same (mouth curve r >= 0.9
+//! at lag 0, so encoder delays are trimmed), and formats that cannot be read
+//! are one clear error line with exit 2.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::run;
+
+fn sample() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sample.wav")
+}
+
+fn ffmpeg(args: &[&str], out: &Path) -> bool {
+    Command::new("ffmpeg")
+        .args(["-v", "error", "-y", "-i"])
+        .arg(sample())
+        .args(args)
+        .arg(out)
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// The jaw-drop column of `synth`'s CSV for `audio`.
+fn jaw(audio: &Path, dir: &Path) -> Vec<f64> {
+    let out = dir.join(format!(
+        "{}.csv",
+        audio.file_name().unwrap().to_string_lossy()
+    ));
+    let o = run(&[
+        "synth",
+        audio.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success(),
+        "{}: {}",
+        audio.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let mut csv = csv::Reader::from_path(&out).unwrap();
+    let column = csv
+        .headers()
+        .unwrap()
+        .iter()
+        .position(|h| h == "AU26_JawDrop")
+        .unwrap();
+    csv.records()
+        .map(|r| r.unwrap()[column].parse().unwrap())
+        .collect()
+}
+
+fn pearson(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let ma = a.iter().sum::<f64>() / n as f64;
+    let mb = b.iter().sum::<f64>() / n as f64;
+    let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        ab += (x - ma) * (y - mb);
+        aa += (x - ma) * (x - ma);
+        bb += (y - mb) * (y - mb);
+    }
+    ab / (aa * bb).sqrt()
+}
+
+#[test]
+fn every_format_gives_the_wav_performance() {
+    if !headmotion::sink::video::ffmpeg_available() {
+        eprintln!("skipped: ffmpeg is not installed (it makes the test files)");
+        return;
+    }
+    let dir = common::scratch("audio-formats");
+    let wav = jaw(&sample(), &dir);
+    let lossless: [(&str, &[&str]); 5] = [
+        ("flac", &[]),
+        ("aiff", &[]),
+        ("caf", &[]),
+        ("wav-float.wav", &["-c:a", "pcm_f32le"]),
+        ("alac.m4a", &["-c:a", "alac"]),
+    ];
+    for (name, args) in lossless {
+        let file = dir.join(if name.contains('.') {
+            name.to_string()
+        } else {
+            format!("speech.{name}")
+        });
+        assert!(ffmpeg(args, &file), "ffmpeg could not make {name}");
+        let got = jaw(&file, &dir);
+        assert_eq!(got.len(), wav.len(), "{name}");
+        let worst = got
+            .iter()
+            .zip(&wav)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-3, "{name}: differs from the WAV by {worst}");
+    }
+    let lossy: [(&str, &[&str]); 5] = [
+        ("speech.mp3", &["-b:a", "128k"]),
+        (
+            "stereo-44k.mp3",
+            &["-ac", "2", "-ar", "44100", "-b:a", "192k"],
+        ),
+        ("speech.ogg", &["-c:a", "libvorbis", "-q:a", "5"]),
+        ("speech.m4a", &["-c:a", "aac", "-b:a", "128k"]),
+        ("speech.mka", &["-c:a", "flac"]),
+    ];
+    for (name, args) in lossy {
+        let file = dir.join(name);
+        assert!(ffmpeg(args, &file), "ffmpeg could not make {name}");
+        let got = jaw(&file, &dir);
+        // The start is aligned (r at lag 0 below); the end may carry up to
+        // one codec frame of padding (AAC: 1024 samples, 46 ms here).
+        assert!(
+            got.len().abs_diff(wav.len()) <= 6,
+            "{name}: {} frames, the WAV {}",
+            got.len(),
+            wav.len()
+        );
+        let r = pearson(&got, &wav);
+        assert!(r >= 0.9, "{name}: mouth curve r = {r:.3} against the WAV");
+    }
+}
+
+#[test]
+fn formats_that_cannot_be_read_are_one_clear_line() {
+    if !headmotion::sink::video::ffmpeg_available() {
+        eprintln!("skipped: ffmpeg is not installed (it makes the test files)");
+        return;
+    }
+    let dir = common::scratch("audio-unreadable");
+    let opus = dir.join("speech.opus");
+    assert!(ffmpeg(&["-c:a", "libopus"], &opus));
+    let silent_video = dir.join("no-audio.mp4");
+    let made = Command::new("ffmpeg")
+        .args([
+            "-v",
+            "error",
+            "-y",
+            "-f",
+            "lavfi",
+            "-i",
+            "testsrc=d=1:s=64x64",
+        ])
+        .arg(&silent_video)
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(made);
+    let junk = dir.join("junk.mp3");
+    std::fs::write(&junk, b"this is not audio at all, just text").unwrap();
+    for (file, needle) in [
+        (&opus, "Opus"),
+        (&silent_video, "no audio track"),
+        (&junk, "not a readable audio file"),
+    ] {
+        let out = dir.join("out.csv");
+        let o = run(&["synth", file.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{}: {err}", file.display());
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains(file.to_str().unwrap()) && err.contains(needle),
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+}
