@@ -324,7 +324,25 @@ fn exports_and_bad_requests() {
     }
     let o = run(&["export", w, "-o", dir.join("a.fbx").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains(".glb or .bvh"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains(".glb, .bvh or .csv"));
+    // A Live Link Face take: the app's header, one row per key, and it
+    // plays back as a track.
+    let take = dir.join("take.csv");
+    ok(&["export", w, "-o", take.to_str().unwrap(), "--fps", "60"]);
+    let text = std::fs::read_to_string(&take).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    assert!(header.starts_with("Timecode,BlendshapeCount,EyeBlinkLeft,EyeLookDownLeft,"));
+    assert!(header.ends_with(",HeadYaw,HeadPitch,HeadRoll,LeftEyeYaw,LeftEyePitch,LeftEyeRoll,RightEyeYaw,RightEyePitch,RightEyeRoll"));
+    assert_eq!(lines.count(), 91); // 1.5 s at 60 keys/s: 0..=90
+    let bvh = dir.join("from-take.bvh");
+    ok(&[
+        "export",
+        "--track",
+        take.to_str().unwrap(),
+        "-o",
+        bvh.to_str().unwrap(),
+    ]);
     let o = run(&["render", "-o", dir.join("x").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to animate"));

@@ -5,7 +5,7 @@ use super::args::{self, PerformArgs};
 use super::common::{build_track, load_head};
 use super::exit::{bad_input, Failure};
 use clap::Args;
-use headmotion::export::{animated_glb, bvh};
+use headmotion::export::{animated_glb, bvh, livelink_csv};
 use headmotion::face::bundled::{BUNDLED_HEAD, BUNDLED_HEAD_NAME};
 use headmotion::sink::write_atomic;
 use headmotion::track::FrameRate;
@@ -24,7 +24,8 @@ pub struct ExportArgs {
     /// Speech to animate: WAV, FLAC, MP3, Ogg, M4A, AIFF or CAF (or give --track).
     pub audio: Option<PathBuf>,
     /// `.glb` (the head with its 46 morph targets, camera and one
-    /// animation) or `.bvh` (neck, head and jaw).
+    /// animation), `.bvh` (neck, head and jaw) or `.csv` (a Live Link Face
+    /// take: 52 ARKit curves, head and eye angles, for Unreal).
     #[arg(short, long)]
     pub output: PathBuf,
     /// Animation keys per second.
@@ -43,10 +44,15 @@ pub fn run(a: ExportArgs) -> Result<(), Failure> {
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
-    if ext != "glb" && ext != "bvh" {
+    if !matches!(ext.as_str(), "glb" | "bvh" | "csv") {
         return Err(Failure::BadInput(format!(
-            "{}: expected a .glb or .bvh output",
+            "{}: expected a .glb, .bvh or .csv (Live Link Face) output",
             a.output.display()
+        )));
+    }
+    if a.head.is_some() && ext != "glb" {
+        return Err(Failure::BadInput(format!(
+            "--head applies to .glb exports; .{ext} has its own skeleton or none"
         )));
     }
     let track = build_track(a.audio.as_deref(), &a.perform)?;
@@ -65,12 +71,10 @@ pub fn run(a: ExportArgs) -> Result<(), Failure> {
             None => (BUNDLED_HEAD.to_vec(), BUNDLED_HEAD_NAME.to_string()),
         };
         animated_glb(&rig, &name, &track, a.fps).map_err(bad_input)?
+    } else if ext == "csv" {
+        livelink_csv(&track, a.fps)
+            .map_err(|e| Failure::BadInput(format!("{}: {e}", a.output.display())))?
     } else {
-        if a.head.is_some() {
-            return Err(Failure::BadInput(
-                "--head applies to .glb exports; BVH has its own skeleton".into(),
-            ));
-        }
         bvh(&track, a.fps).into_bytes()
     };
     write_atomic(&a.output, &bytes)?;

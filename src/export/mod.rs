@@ -1,13 +1,16 @@
 //! Animation exports for other tools, from a performance's track: glTF
-//! (`gltf`, the rig with one animation) and BVH (`bvh`, head and jaw).
+//! (`gltf`, the rig with one animation), BVH (`bvh`, head and jaw) and Live
+//! Link Face CSV (`livelink`, ARKit curves and head angles for Unreal).
 //! Takes a [`Track`](crate::track::Track) and a key rate; gives the file's
 //! bytes (the command writes them atomically).
 
 pub mod bvh;
 pub mod gltf;
+pub mod livelink;
 
 pub use self::bvh::{bvh, jaw_degrees};
 pub use self::gltf::{animated_glb, split_glb};
+pub use self::livelink::livelink_csv;
 
 /// A rig that cannot carry the exported animation.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
