@@ -5,7 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-/tmp}"
+if [ ! -x target/release/headmotion ]; then
+  echo "sample: building headmotion (the first build takes about 3 minutes on 2 cores; cargo shows its progress)" >&2
+fi
+cargo build --release --bin headmotion
 video=()
 command -v ffmpeg >/dev/null && video=(--video out/sample.mp4)
-cargo run --release --quiet -- render assets/sample.wav -o out/sample "${video[@]}" "$@"
+target/release/headmotion render assets/sample.wav -o out/sample "${video[@]}" "$@"

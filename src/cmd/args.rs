@@ -159,7 +159,8 @@ pub fn key(s: &str) -> Result<Key, String> {
     Key::new(time, Pose::new(v[0], v[1], v[2])).map_err(|_| err())
 }
 
-/// A frame range `A..B` (inclusive) or `A..` (to the end).
+/// A frame range `A..B` or `A-B` (inclusive; the second is how render farms
+/// write chunks), or `A..` (to the end).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct FrameRange {
     pub first: u64,
@@ -169,8 +170,11 @@ pub struct FrameRange {
 }
 
 pub fn frame_range(s: &str) -> Result<FrameRange, String> {
-    let err = || "expected A..B (inclusive) or A..".to_string();
-    let (a, b) = s.split_once("..").ok_or_else(err)?;
+    let err = || "expected A..B or A-B (inclusive), or A.. to the end".to_string();
+    let (a, b) = s
+        .split_once("..")
+        .or_else(|| s.split_once('-'))
+        .ok_or_else(err)?;
     let first: u64 = a.trim().parse().map_err(|_| err())?;
     let last: Option<u64> = if b.trim().is_empty() {
         None
@@ -411,6 +415,23 @@ mod tests {
         }
         for bad in ["0", "-1", "x", "1/0", "20000", "", ".", "1e3", "24/"] {
             assert!(fps(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn frame_ranges_in_both_spellings() {
+        for (text, first, last) in [
+            ("0..239", 0, Some(239)),
+            ("0-239", 0, Some(239)),
+            ("240-479", 240, Some(479)),
+            ("5..", 5, None),
+            ("5-", 5, None),
+        ] {
+            let r = frame_range(text).unwrap();
+            assert_eq!((r.first, r.last), (first, last), "{text}");
+        }
+        for bad in ["9..3", "9-3", "x", "-3", "1..2..3"] {
+            assert!(frame_range(bad).is_err(), "{bad}");
         }
     }
 }
