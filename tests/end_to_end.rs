@@ -624,3 +624,93 @@ fn a_failing_encoder_reports_its_reason_and_leaves_nothing() {
     let left = std::fs::read_dir(&frames).map_or(0, |d| d.count());
     assert_eq!(left, 0, "frames of the failed run were left behind");
 }
+
+/// Several inputs in one run: one folder (and one video) per input named
+/// by its stem, a list file, progress events that name the file, a bad input
+/// reported while the rest go on, and refusals of outputs that would collide.
+#[test]
+fn batches_render_synthesize_and_report_each_input() {
+    if !common::gpu_available() {
+        return;
+    }
+    let dir = common::scratch("e2e-batch");
+    let first = short_sample(&dir);
+    let second = dir.join("second.wav");
+    std::fs::copy(&first, &second).unwrap();
+    let (a, b) = (first.to_str().unwrap(), second.to_str().unwrap());
+    let out = dir.join("frames");
+    let o = out.to_str().unwrap();
+    let video = dir.join("videos/{stem}.mp4");
+    let mut args = vec![
+        "render",
+        a,
+        b,
+        "-o",
+        o,
+        "--size",
+        "32x32",
+        "--progress",
+        "json",
+    ];
+    let with_video = headmotion::sink::video::ffmpeg_available();
+    if with_video {
+        args.extend(["--video", video.to_str().unwrap()]);
+    }
+    let run_ = ok(&args);
+    for stem in ["short", "second"] {
+        assert_eq!(
+            std::fs::read_dir(out.join(stem)).unwrap().count(),
+            181,
+            "{stem}"
+        );
+        if with_video {
+            assert!(dir.join(format!("videos/{stem}.mp4")).is_file(), "{stem}");
+        }
+    }
+    let events: Vec<serde_json::Value> = String::from_utf8_lossy(&run_.stderr)
+        .lines()
+        .filter(|l| l.starts_with('{'))
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    for file in [a, b] {
+        assert!(
+            events
+                .iter()
+                .any(|e| e["event"] == "done" && e["file"] == file),
+            "no done event for {file}"
+        );
+    }
+    // A list with a bad entry: the others are done, the run says which failed.
+    let list = dir.join("lines.txt");
+    std::fs::write(&list, "# dialogue\nshort.wav\n\nmissing.wav\nsecond.wav\n").unwrap();
+    let tracks = dir.join("tracks/{stem}.csv");
+    let o = run(&[
+        "synth",
+        "--list",
+        list.to_str().unwrap(),
+        "-o",
+        tracks.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("missing.wav"), "{err}");
+    assert!(err.contains("2 of 3 files done; 1 failed"), "{err}");
+    assert!(dir.join("tracks/short.csv").is_file() && dir.join("tracks/second.csv").is_file());
+    // Outputs that would collide are refused before anything runs.
+    let flat = dir.join("one.csv");
+    let o = run(&["synth", a, b, "-o", flat.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("{stem}"));
+    let twin = dir.join("twin");
+    std::fs::create_dir_all(&twin).unwrap();
+    std::fs::copy(&first, twin.join("short.wav")).unwrap();
+    let o = run(&[
+        "synth",
+        a,
+        twin.join("short.wav").to_str().unwrap(),
+        "-o",
+        tracks.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("share the name `short`"));
+}

@@ -33,69 +33,102 @@ pub fn load_head(path: Option<&Path>) -> Result<Rig, Failure> {
     }
 }
 
-/// The performance to render, synthesize or export: the given track, or
-/// one synthesized from the audio (head from the model, face from the
-/// audio). Warnings are printed with the file they concern.
-pub fn build_track(audio: Option<&Path>, p: &PerformArgs) -> Result<Track, Failure> {
-    let model = load_model(p.model.as_deref())?;
-    let synthesis = model.synthesis.with_overrides(&p.synth.overrides())?;
-    let params = PerformanceParams {
-        synth: SynthParams::new(&synthesis, p.seed),
-        face: headmotion::face::animate::FaceParams {
-            seed: p.seed,
-            blinks_per_minute: p.blinks_per_minute,
-            mouth_gain: p.mouth_gain,
-            gaze_spread_deg: p.gaze_spread,
-        },
-        motion_scale: p.motion_scale,
-        keys: p.keys.clone(),
-        segment: Default::default(),
-    };
-    params.check()?;
-    if p.track.is_some() && !params.keys.is_empty() {
-        return Err(Failure::BadInput(
-            "--key shapes synthesized motion; it cannot be used with --track".into(),
-        ));
-    }
-    if audio.is_none() && p.track.is_none() {
-        return Err(Failure::BadInput(
-            "nothing to animate: give an AUDIO file, or --track FILE".into(),
-        ));
-    }
-    // The audio is streamed through the analysis, never held whole.
-    let pitch = headmotion::pitch::PitchParams::default();
-    let prosody = audio
-        .map(|path| headmotion::prosody::analyse_wav_file(path, &pitch).map_err(bad_input))
-        .transpose()?;
-    let read = ReadOptions {
-        head_joint: p.head_joint.clone(),
-        ..Default::default()
-    };
-    let track = p
-        .track
-        .as_deref()
-        .map(|path| headmotion::formats::read_track(path, &read).map_err(bad_input))
-        .transpose()?;
-    let (source, about) = match (track, prosody) {
-        (Some(t), Some(pr)) => (Source::TrackWithAudio(t, pr), p.track.as_deref()),
-        (Some(t), None) => (Source::Track(t), p.track.as_deref()),
-        (None, Some(pr)) => (Source::Audio(pr), audio),
-        (None, None) => unreachable!("checked above"),
-    };
-    let performance = perform_source(&model, source, &params).map_err(|e| match e {
-        headmotion::perform::PerformError::Range(r) => r.into(),
-        headmotion::perform::PerformError::KeyAfterEnd { .. } => {
-            Failure::BadInput(format!("--key: {e}"))
+/// The model and the checked controls, loaded once and used for every
+/// input of a batch.
+pub struct Performer {
+    model: Model,
+    params: PerformanceParams,
+    track: Option<std::path::PathBuf>,
+    read: ReadOptions,
+}
+
+impl Performer {
+    /// Loads the model and checks the controls of `p`.
+    pub fn new(p: &PerformArgs) -> Result<Performer, Failure> {
+        let model = load_model(p.model.as_deref())?;
+        let synthesis = model.synthesis.with_overrides(&p.synth.overrides())?;
+        let params = PerformanceParams {
+            synth: SynthParams::new(&synthesis, p.seed),
+            face: headmotion::face::animate::FaceParams {
+                seed: p.seed,
+                blinks_per_minute: p.blinks_per_minute,
+                mouth_gain: p.mouth_gain,
+                gaze_spread_deg: p.gaze_spread,
+            },
+            motion_scale: p.motion_scale,
+            keys: p.keys.clone(),
+            segment: Default::default(),
+        };
+        params.check()?;
+        if p.track.is_some() && !params.keys.is_empty() {
+            return Err(Failure::BadInput(
+                "--key shapes synthesized motion; it cannot be used with --track".into(),
+            ));
         }
-        other => bad_input(other),
-    })?;
-    for w in &performance.warnings {
-        eprintln!(
-            "headmotion: warning: {}: {w}",
-            about.map(|p| p.display().to_string()).unwrap_or_default()
-        );
+        Ok(Performer {
+            model,
+            params,
+            track: p.track.clone(),
+            read: ReadOptions {
+                head_joint: p.head_joint.clone(),
+                ..Default::default()
+            },
+        })
     }
-    Ok(performance.track)
+
+    /// The performance of `audio` (and/or the `--track`): the given track,
+    /// or one synthesized from the audio (head from the model, face from the
+    /// audio). Warnings are printed with the file they concern.
+    pub fn perform(&self, audio: Option<&Path>) -> Result<Track, Failure> {
+        if audio.is_none() && self.track.is_none() {
+            return Err(Failure::BadInput(
+                "nothing to animate: give an AUDIO file, or --track FILE".into(),
+            ));
+        }
+        // The audio is streamed through the analysis, never held whole.
+        let pitch = headmotion::pitch::PitchParams::default();
+        let prosody = audio
+            .map(|path| headmotion::prosody::analyse_wav_file(path, &pitch).map_err(bad_input))
+            .transpose()?;
+        let track = self
+            .track
+            .as_deref()
+            .map(|path| headmotion::formats::read_track(path, &self.read).map_err(bad_input))
+            .transpose()?;
+        let (source, about) = match (track, prosody) {
+            (Some(t), Some(pr)) => (Source::TrackWithAudio(t, pr), self.track.as_deref()),
+            (Some(t), None) => (Source::Track(t), self.track.as_deref()),
+            (None, Some(pr)) => (Source::Audio(pr), audio),
+            (None, None) => unreachable!("checked above"),
+        };
+        let performance =
+            perform_source(&self.model, source, &self.params).map_err(|e| match e {
+                headmotion::perform::PerformError::Range(r) => r.into(),
+                headmotion::perform::PerformError::KeyAfterEnd { .. } => {
+                    Failure::BadInput(format!("--key: {e}"))
+                }
+                other => bad_input(other),
+            })?;
+        for w in &performance.warnings {
+            eprintln!(
+                "headmotion: warning: {}: {w}",
+                about.map(|p| p.display().to_string()).unwrap_or_default()
+            );
+        }
+        Ok(performance.track)
+    }
+}
+
+/// Creates the folders an output file goes into (not for `-`).
+pub fn create_parent(output: &Path) -> Result<(), Failure> {
+    match output.parent() {
+        Some(dir) if output.as_os_str() != "-" && !dir.as_os_str().is_empty() => {
+            std::fs::create_dir_all(dir).map_err(|e| {
+                Failure::BadInput(format!("{}: cannot create the folder: {e}", dir.display()))
+            })
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Warns when the rig lacks some of the 46 shapes.

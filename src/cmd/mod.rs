@@ -6,6 +6,7 @@
 //! here; the library never sees a flag.
 
 pub mod args;
+pub mod batch;
 pub mod bench;
 pub mod bench_model;
 pub mod common;

@@ -4,7 +4,8 @@
 //! it reports progress and the outcome.
 
 use super::args::{self, FrameRange, PerformArgs, ProgressKind, ViewArgs};
-use super::common::{build_track, load_head, warn_missing};
+use super::batch;
+use super::common::{load_head, warn_missing, Performer};
 use super::exit::{bad, Failure};
 use clap::Args;
 use headmotion::render::Background;
@@ -18,8 +19,14 @@ use std::time::Instant;
 #[derive(Args, Debug)]
 pub struct RenderArgs {
     /// Speech (WAV, FLAC, MP3, Ogg, M4A, AIFF, CAF): drives the head and face,
-    /// and is muxed into --video.
-    pub audio: Option<PathBuf>,
+    /// and is muxed into --video. Several files make a batch: each renders
+    /// into DIR/STEM/ (or the `-o` path with `{stem}` replaced) and
+    /// `--video` must name `{stem}`.
+    pub audio: Vec<PathBuf>,
+    /// A file listing more inputs, one path per line (blank lines and `#`
+    /// comments skipped; relative paths from the list's folder).
+    #[arg(long)]
+    pub list: Option<PathBuf>,
     /// Output folder for frame_000000.png, frame_000001.png, ...
     #[arg(short, long)]
     pub output: Option<PathBuf>,
@@ -55,20 +62,41 @@ pub struct RenderArgs {
 /// Progress reporting for long commands.
 enum Progress {
     Bar(indicatif::ProgressBar),
-    Json { total: u64, done: u64, every: u64 },
+    Json {
+        total: u64,
+        done: u64,
+        every: u64,
+        /// The input, in a batch.
+        file: Option<String>,
+    },
     Silent,
 }
 
+/// A JSON event, with the batch input it concerns.
+fn event(mut v: serde_json::Value, file: &Option<String>) -> serde_json::Value {
+    if let Some(f) = file {
+        v["file"] = f.clone().into();
+    }
+    v
+}
+
 impl Progress {
-    fn new(kind: ProgressKind, quiet: bool, total: u64) -> Progress {
+    fn new(kind: ProgressKind, quiet: bool, total: u64, file: Option<String>) -> Progress {
         match (kind, quiet) {
             (_, true) | (ProgressKind::None, _) => Progress::Silent,
             (ProgressKind::Json, _) => {
-                eprintln!("{}", serde_json::json!({"event": "start", "frames": total}));
+                eprintln!(
+                    "{}",
+                    event(
+                        serde_json::json!({"event": "start", "frames": total}),
+                        &file
+                    )
+                );
                 Progress::Json {
                     total,
                     done: 0,
                     every: (total / 100).max(1),
+                    file,
                 }
             }
             (ProgressKind::Bar, _) => {
@@ -87,13 +115,17 @@ impl Progress {
     fn inc(&mut self) {
         match self {
             Progress::Bar(b) => b.inc(1),
-            Progress::Json { total, done, every } => {
+            Progress::Json {
+                total,
+                done,
+                every,
+                file,
+            } => {
                 *done += 1;
                 if (*done).is_multiple_of(*every) || *done == *total {
-                    eprintln!(
-                        "{}",
-                        serde_json::json!({"event": "progress", "done": *done, "total": *total})
-                    );
+                    let v =
+                        serde_json::json!({"event": "progress", "done": *done, "total": *total});
+                    eprintln!("{}", event(v, file));
                 }
             }
             Progress::Silent => {}
@@ -106,10 +138,10 @@ impl Progress {
                 b.finish_and_clear();
                 eprintln!("{text}");
             }
-            Progress::Json { .. } => {
+            Progress::Json { file, .. } => {
                 let mut v = summary;
                 v["event"] = "done".into();
-                eprintln!("{v}");
+                eprintln!("{}", event(v, file));
             }
             Progress::Silent => {}
         }
@@ -122,7 +154,7 @@ impl Progress {
 
 pub fn run(a: RenderArgs) -> Result<(), Failure> {
     let json = a.progress == ProgressKind::Json && !a.quiet;
-    let result = render(a);
+    let result = render_all(&a, json);
     if json {
         if let Err(Failure::BadInput(m) | Failure::Runtime(m)) = &result {
             eprintln!("{}", serde_json::json!({"event": "error", "message": m}));
@@ -131,8 +163,16 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
     result
 }
 
-fn render(a: RenderArgs) -> Result<(), Failure> {
-    let config = a.view.render_config();
+/// What one render of a batch writes.
+struct Job<'a> {
+    audio: Option<&'a Path>,
+    output: Option<PathBuf>,
+    video: Option<PathBuf>,
+    /// The input's name in progress events, in a batch.
+    file: Option<String>,
+}
+
+fn render_all(a: &RenderArgs, json: bool) -> Result<(), Failure> {
     if a.output.is_none() && a.video.is_none() {
         return Err(bad("give -o DIR for PNG frames and/or --video OUT"));
     }
@@ -144,21 +184,79 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
             "--video encodes the whole clip in one pass; render chunks (--frames, --resume) as PNGs and encode them afterwards",
         ));
     }
-    let to_stdout = a.video.as_deref() == Some(Path::new("-"));
+    let inputs = batch::inputs(&a.audio, a.list.as_deref())?;
+    let performer = Performer::new(&a.perform)?;
+    let mut renderer = None;
+    if inputs.len() <= 1 {
+        let job = Job {
+            audio: inputs.first().map(PathBuf::as_path),
+            output: a.output.clone(),
+            video: a.video.clone(),
+            file: None,
+        };
+        return render(a, &job, &performer, &mut renderer);
+    }
+    if a.perform.track.is_some() {
+        return Err(bad(
+            "--track renders one given track: give one AUDIO file with it",
+        ));
+    }
+    match a.video.as_deref() {
+        Some(v) if v == Path::new("-") => {
+            return Err(bad(
+                "--video - streams one clip: give one AUDIO file, or name one video per input with {stem}",
+            ))
+        }
+        Some(v) => batch::check_outputs(&inputs, v, "--video")?,
+        None => batch::check_stems(&inputs)?,
+    }
+    batch::run_all(&inputs, a.quiet, |input| {
+        let stem = batch::stem(input);
+        let job = Job {
+            audio: Some(input),
+            output: a.output.as_ref().map(|d| {
+                if d.to_string_lossy().contains("{stem}") {
+                    batch::expand(d, &stem)
+                } else {
+                    d.join(&stem)
+                }
+            }),
+            video: a.video.as_ref().map(|v| batch::expand(v, &stem)),
+            file: Some(input.display().to_string()),
+        };
+        let result = render(a, &job, &performer, &mut renderer);
+        if json {
+            if let Err(Failure::BadInput(m) | Failure::Runtime(m)) = &result {
+                let v = serde_json::json!({"event": "error", "message": m});
+                eprintln!("{}", event(v, &job.file));
+            }
+        }
+        result
+    })
+}
+
+fn render(
+    a: &RenderArgs,
+    job: &Job,
+    performer: &Performer,
+    renderer: &mut Option<Renderer>,
+) -> Result<(), Failure> {
+    let config = a.view.render_config();
+    let to_stdout = job.video.as_deref() == Some(Path::new("-"));
     // A video that cannot be made fails now, before any frame is drawn.
-    if let Some(v) = a.video.as_deref().filter(|_| !to_stdout) {
+    if let Some(v) = job.video.as_deref().filter(|_| !to_stdout) {
         prepare_output(v)?;
         if !ffmpeg_available() {
             return Err(VideoError::NoFfmpeg.into());
         }
     }
-    let track = build_track(a.audio.as_deref(), &a.perform)?;
+    let track = performer.perform(job.audio)?;
     let count = track.frame_count(a.fps);
     let (first, last) = match &a.frames {
         Some(r) => r.within(count).map_err(bad)?,
         None => (0, count - 1),
     };
-    if let Some(dir) = &a.output {
+    if let Some(dir) = &job.output {
         std::fs::create_dir_all(dir).map_err(|e| {
             bad(format!(
                 "{}: cannot create the output folder: {e}",
@@ -168,11 +266,18 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
         remove_stale_partials(dir);
     }
     let todo: Vec<u64> = (first..=last)
-        .filter(|k| !(a.resume && a.output.as_ref().is_some_and(|d| frame_exists(d, *k))))
+        .filter(|k| !(a.resume && job.output.as_ref().is_some_and(|d| frame_exists(d, *k))))
         .collect();
-    let rig = load_head(a.view.head.as_deref())?;
-    let mut renderer = Renderer::new(rig, config)?;
-    warn_missing(&renderer);
+    // One renderer for the whole batch.
+    let renderer = match renderer {
+        Some(r) => r,
+        None => {
+            let rig = load_head(a.view.head.as_deref())?;
+            let r = Renderer::new(rig, config)?;
+            warn_missing(&r);
+            renderer.insert(r)
+        }
+    };
     let workers = a.workers.unwrap_or_else(|| {
         std::thread::available_parallelism()
             .map(|n| n.get())
@@ -183,9 +288,10 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
         a.progress,
         a.quiet || to_stdout && a.progress == ProgressKind::Bar,
         total,
+        job.file.clone(),
     );
     let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
-    match &a.video {
+    match &job.video {
         Some(_) if to_stdout => sinks.push(Box::new(VideoSink::y4m_stdout(
             config.width,
             config.height,
@@ -197,18 +303,18 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
                 width: config.width,
                 height: config.height,
                 fps: a.fps,
-                audio: a.audio.as_deref(),
+                audio: job.audio,
                 alpha: config.background == Background::Transparent,
             },
         )?)),
         None => {}
     }
-    if let Some(d) = &a.output {
+    if let Some(d) = &job.output {
         sinks.push(Box::new(PngSink::new(d, workers)));
     }
     let start = Instant::now();
     let mut pushed = Vec::new();
-    let outcome = render_frames(&mut renderer, &track, a.fps, &todo, sinks, &mut |k| {
+    let outcome = render_frames(renderer, &track, a.fps, &todo, sinks, &mut |k| {
         pushed.push(k);
         progress.inc()
     });
@@ -216,7 +322,7 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
         Ok(o) => o,
         Err(e) => {
             // A failed render leaves no frames of its own behind.
-            if let Some(dir) = &a.output {
+            if let Some(dir) = &job.output {
                 for k in pushed {
                     let _ = std::fs::remove_file(dir.join(headmotion::sink::frame_name(k)));
                 }
@@ -239,7 +345,7 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
     }
     let secs = start.elapsed().as_secs_f64();
     let skipped = last - first + 1 - total;
-    let place = match (&a.output, &a.video) {
+    let place = match (&job.output, &job.video) {
         (Some(d), Some(v)) => format!("{} and {}", d.display(), v.display()),
         (Some(d), None) => d.display().to_string(),
         (None, Some(v)) => v.display().to_string(),

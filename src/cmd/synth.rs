@@ -2,20 +2,27 @@
 //! CSV (pose, 46 weights, gaze) or JSON, at any frame rate.
 
 use super::args::{self, PerformArgs};
-use super::common::build_track;
+use super::batch;
+use super::common::{create_parent, Performer};
 use super::exit::Failure;
 use clap::Args;
 use headmotion::formats::track_csv::TrackCsvWriter;
 use headmotion::sink::{write_output, write_output_with};
 use headmotion::track::Track;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
 pub struct SynthArgs {
-    /// Speech: WAV, FLAC, MP3, Ogg Vorbis, M4A, AIFF or CAF.
-    pub audio: PathBuf,
+    /// Speech: WAV, FLAC, MP3, Ogg Vorbis, M4A, AIFF or CAF. Several files
+    /// make a batch; `-o` then names `{stem}`.
+    #[arg(required_unless_present = "list")]
+    pub audio: Vec<PathBuf>,
+    /// A file listing more inputs, one path per line (blank lines and `#`
+    /// comments skipped; relative paths from the list's folder).
+    #[arg(long)]
+    pub list: Option<PathBuf>,
     /// Track to write: `.csv` (pose, 46 weights, gaze) or `.json`; `-` for
-    /// CSV on standard output.
+    /// CSV on standard output; `{stem}` is replaced by each input's name.
     #[arg(short, long)]
     pub output: PathBuf,
     /// Frames per second of the track.
@@ -29,10 +36,27 @@ pub struct SynthArgs {
 }
 
 pub fn run(a: SynthArgs) -> Result<(), Failure> {
-    let full = build_track(Some(&a.audio), &a.perform)?;
+    let inputs = batch::inputs(&a.audio, a.list.as_deref())?;
+    let performer = Performer::new(&a.perform)?;
+    if inputs.len() == 1 {
+        return synth(&a, &inputs[0], &a.output, &performer);
+    }
+    batch::check_outputs(&inputs, &a.output, "-o")?;
+    batch::run_all(&inputs, false, |input| {
+        synth(
+            &a,
+            input,
+            &batch::expand(&a.output, &batch::stem(input)),
+            &performer,
+        )
+    })
+}
+
+fn synth(a: &SynthArgs, audio: &Path, output: &Path, performer: &Performer) -> Result<(), Failure> {
+    let full = performer.perform(Some(audio))?;
+    create_parent(output)?;
     let with_face = !a.head_only && !full.weights.is_empty();
-    let json = a
-        .output
+    let json = output
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
     if json {
@@ -45,11 +69,11 @@ pub fn run(a: SynthArgs) -> Result<(), Failure> {
                 track.gaze.push(f.gaze);
             }
         }
-        return Ok(write_output(&a.output, track.to_json().as_bytes())?);
+        return Ok(write_output(output, track.to_json().as_bytes())?);
     }
     // CSV rows are written as they are sampled, so an hour of audio never
     // holds its text in memory.
-    Ok(write_output_with(&a.output, |w| {
+    Ok(write_output_with(output, |w| {
         let mut csv = TrackCsvWriter::new(w, with_face, with_face)?;
         for (t, f) in full.frames(a.fps) {
             let (weights, gaze) = if with_face {
