@@ -4,8 +4,11 @@
 # With --test-tools, also what the optional tests use: Blender with numpy
 # (the glTF importer needs it) for the convention cross-checks, ffmpeg
 # (and ffprobe) for the video tests, and procps (kill) for the interruption
-# test. Those tests skip, saying so, when the tools are absent.
+# test, and openjd-cli (Open Job Description, in a venv at target/tools/)
+# for the render-farm template test. Those tests skip, saying so, when the
+# tools are absent.
 set -euo pipefail
+cd "$(dirname "$0")/.."
 have_lavapipe() {
     # grep without -q reads all of ldconfig's output (with -q, ldconfig can
     # die of SIGPIPE and pipefail reports the pipeline as failed).
@@ -20,6 +23,7 @@ if [ "${1:-}" = "--test-tools" ]; then
     command -v ffmpeg >/dev/null || packages+=(ffmpeg)
     # tests/robustness.rs signals a render with the kill program (procps).
     [ -x /usr/bin/kill ] || [ -x /bin/kill ] || packages+=(procps)
+    python3 -c 'import venv, ensurepip' 2>/dev/null || packages+=(python3-venv)
 fi
 if [ "${#packages[@]}" -gt 0 ]; then
     echo "setup: installing ${packages[*]}" >&2
@@ -27,4 +31,9 @@ if [ "${#packages[@]}" -gt 0 ]; then
     [ "$(id -u)" -ne 0 ] && sudo="sudo"
     $sudo apt-get update -qq
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${packages[@]}" >/dev/null
+fi
+if [ "${1:-}" = "--test-tools" ] && [ ! -x target/tools/bin/openjd ]; then
+    echo "setup: installing openjd-cli into target/tools" >&2
+    python3 -m venv target/tools
+    target/tools/bin/pip install -q --disable-pip-version-check 'openjd-cli==0.8.0'
 fi
