@@ -362,3 +362,41 @@ fn no_driver_messages_without_a_runtime_dir() {
         assert!(out.is_file());
     }
 }
+
+/// `info` speaks plain words (no debug formatting) and lists how a rig's
+/// own shape names map to the canonical set, and what maps to nothing.
+#[test]
+fn info_reports_the_rig_and_its_name_mapping_in_words() {
+    let o = run(&["info"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for debug in ["Vec3(", "{", "Some(", "Eye {"] {
+        assert!(
+            !text.contains(debug),
+            "debug formatting `{debug}` in: {text}"
+        );
+    }
+    assert!(
+        text.contains("all 46 canonical shapes are present"),
+        "{text}"
+    );
+    assert!(text.contains("turns with the gaze"), "{text}");
+    // An OBJ set named the ARKit way, with one shape of its own.
+    let dir = common::scratch("cli-info");
+    let tri = "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n";
+    let moved = "v 0 0.01 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n";
+    std::fs::write(dir.join("neutral.obj"), tri).unwrap();
+    for name in ["jawOpen", "eyeBlinkLeft", "wobble"] {
+        std::fs::write(dir.join(format!("{name}.obj")), moved).unwrap();
+    }
+    let o = run(&["info", "--head", dir.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(text.contains("jawOpen -> AU26_JawDrop"), "{text}");
+    assert!(text.contains("eyeBlinkLeft -> AU45_Blink_L"), "{text}");
+    assert!(
+        text.contains("match no canonical name (1), never driven: wobble"),
+        "{text}"
+    );
+    assert!(text.contains("the rig lacks (44 of 46)"), "{text}");
+}

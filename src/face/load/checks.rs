@@ -90,8 +90,25 @@ pub(super) fn check_kind(a: &gltf::Accessor, kind: Kind) -> Result<(), CheckErro
             Kind::Index => "SCALAR of u8, u16 or u32",
             Kind::Any => "",
         };
+        let dims_name = match dims {
+            N::Scalar => "SCALAR",
+            N::Vec2 => "VEC2",
+            N::Vec3 => "VEC3",
+            N::Vec4 => "VEC4",
+            N::Mat2 => "MAT2",
+            N::Mat3 => "MAT3",
+            N::Mat4 => "MAT4",
+        };
+        let type_name = match ty {
+            D::I8 => "i8",
+            D::U8 => "u8",
+            D::I16 => "i16",
+            D::U16 => "u16",
+            D::U32 => "u32",
+            D::F32 => "float",
+        };
         Err(CheckError(format!(
-            "accessor {} is {dims:?} of {ty:?}, expected {want}",
+            "accessor {} is {dims_name} of {type_name}, expected {want}",
             a.index()
         )))
     }

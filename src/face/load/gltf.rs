@@ -299,7 +299,7 @@ fn check_primitive(c: &PrimitiveContext, prim: &gltf::Primitive) -> Result<(), R
         };
         check_kind(&accessor, kind)
             .and_then(|_| check_accessor(&accessor, c.buffers))
-            .map_err(|m| c.error(format!("{semantic:?}: {m}")))?;
+            .map_err(|m| c.error(format!("{}: {m}", semantic.to_string())))?;
     }
     if let Some(a) = prim.indices() {
         check_kind(&a, Kind::Index)
