@@ -2,7 +2,8 @@
 //! resampled to the analysis rate, so later stages see one mono `f32`
 //! signal at a known rate. WAV (8/16/24/32-bit integer PCM and 32-bit float,
 //! any channel count, 8 to 192 kHz) is read by `hound`, whose header checks
-//! give the precise messages the robustness tests pin; FLAC, MP3, Ogg
+//! give the precise messages the robustness tests pin; WAV encodings hound
+//! does not decode (A-law, µ-law, ADPCM, 64-bit float), FLAC, MP3, Ogg
 //! Vorbis, M4A/AAC and ALAC, AIFF, CAF and Matroska audio are decoded by
 //! `symphonia` (pure Rust). Both stream: memory stays flat on an hour of
 //! audio. [`AudioStream::open`] picks the decoder from the file's first
@@ -23,6 +24,10 @@ pub const MAX_RATE: u32 = 192_000;
 pub enum AudioError {
     #[error("{name}: {message}")]
     Invalid { name: String, message: String },
+    /// A well-formed file in an encoding this reader does not decode (WAV:
+    /// A-law, µ-law, ADPCM, 64-bit float); another decoder may.
+    #[error("{name}: {message}")]
+    Unsupported { name: String, message: String },
 }
 
 /// Mono audio.
@@ -72,11 +77,16 @@ impl<R: Read> WavStream<R> {
             name: name.to_string(),
             message,
         };
-        let wav = hound::WavReader::new(reader).map_err(|e| {
-            invalid(match e {
-                hound::Error::Unsupported => "not a readable WAV file: the encoding is not supported (A-law, µ-law, ADPCM and other compressed formats are not; convert to PCM)".to_string(),
-                e => format!("not a readable WAV file: {e} (headmotion reads 8/16/24/32-bit integer PCM and 32-bit float)"),
-            })
+        let wav = hound::WavReader::new(reader).map_err(|e| match e {
+            hound::Error::Unsupported => AudioError::Unsupported {
+                name: name.to_string(),
+                message: "not a readable WAV file: the encoding is not supported (A-law, µ-law, ADPCM and other compressed formats are not; convert to PCM)".to_string(),
+            },
+            hound::Error::FormatError(m) if m.contains("fmt") => AudioError::Unsupported {
+                name: name.to_string(),
+                message: format!("not a readable WAV file: {m} (headmotion reads PCM, float, A-law and µ-law WAV, and ADPCM when its header is complete)"),
+            },
+            e => invalid(format!("not a readable WAV file: {e} (headmotion reads 8/16/24/32-bit integer PCM and 32-bit float)")),
         })?;
         let spec = wav.spec();
         if spec.channels == 0 {
@@ -94,10 +104,13 @@ impl<R: Read> WavStream<R> {
                 Some(1.0 / (1u64 << (bits - 1)) as f32)
             }
             (format, bits) => {
-                return Err(invalid(format!(
-                    "unsupported sample format: {bits}-bit {} (expected 8/16/24/32-bit integer or 32-bit float)",
-                    if format == hound::SampleFormat::Float { "float" } else { "integer" }
-                )))
+                return Err(AudioError::Unsupported {
+                    name: name.to_string(),
+                    message: format!(
+                        "unsupported sample format: {bits}-bit {} (expected 8/16/24/32-bit integer or 32-bit float)",
+                        if format == hound::SampleFormat::Float { "float" } else { "integer" }
+                    ),
+                })
             }
         };
         let announced = wav.len() as u64;
@@ -207,7 +220,16 @@ impl AudioStream {
             .is_some_and(|e| e.eq_ignore_ascii_case("wav") || e.eq_ignore_ascii_case("wave"));
         // A .wav that is not RIFF still goes to hound, for its message.
         if riff || wav_name {
-            return WavStream::open(path).map(AudioStream::Wav);
+            return match WavStream::open(path) {
+                Ok(w) => Ok(AudioStream::Wav(w)),
+                // Encodings hound does not decode (A-law, µ-law, ADPCM,
+                // 64-bit float) go to symphonia; if it cannot either, hound's
+                // message stands.
+                Err(e @ AudioError::Unsupported { .. }) => DecodedStream::open(path)
+                    .map(AudioStream::Decoded)
+                    .map_err(|_| e),
+                Err(e) => Err(e),
+            };
         }
         DecodedStream::open(path).map(AudioStream::Decoded)
     }

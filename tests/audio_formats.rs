@@ -1,5 +1,6 @@
 //! Audio files of every supported format, made from the bundled sample by
-//! ffmpeg (skipped with a message without it): lossless ones give exactly
+//! ffmpeg (skipped with a message without it; WAV encodings `hound` does not
+//! decode, A-law, µ-law, ADPCM and 64-bit float, go to `symphonia`): lossless ones give exactly
 //! the WAV's performance, lossy ones nearly the same (mouth curve r >= 0.9
 //! at lag 0, so encoder delays are trimmed), and formats that cannot be read
 //! are one clear error line with exit 2.
@@ -100,7 +101,11 @@ fn every_format_gives_the_wav_performance() {
             .fold(0.0, f64::max);
         assert!(worst < 1e-3, "{name}: differs from the WAV by {worst}");
     }
-    let lossy: [(&str, &[&str]); 5] = [
+    let lossy: [(&str, &[&str]); 9] = [
+        ("alaw.wav", &["-c:a", "pcm_alaw"]),
+        ("mulaw.wav", &["-c:a", "pcm_mulaw"]),
+        ("adpcm.wav", &["-c:a", "adpcm_ms"]),
+        ("float64.wav", &["-c:a", "pcm_f64le"]),
         ("speech.mp3", &["-b:a", "128k"]),
         (
             "stereo-44k.mp3",
