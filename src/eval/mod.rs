@@ -8,6 +8,7 @@
 //! the command writes the files.
 
 pub mod metrics;
+pub mod naturalness;
 pub mod plot;
 pub mod protocol;
 pub mod report;
@@ -58,6 +59,63 @@ pub struct Evaluation {
     pub leave_one_source_out: Vec<(String, Vec<TakeScores>)>,
     /// (take, r, r after 100 ms smoothing) for takes with a real jaw.
     pub mouth: Vec<(String, f64, f64)>,
+    pub naturalness: Naturalness,
+}
+
+/// How well 2 s windows of motion pass for real (leave one take out).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Naturalness {
+    /// Balanced accuracy of telling real from synthesized windows (0.5:
+    /// indistinguishable).
+    pub synthesized: f64,
+    /// The same for the model driven by another take's audio.
+    pub mismatched: f64,
+    /// The same for the real motion played backwards (a floor: reversal
+    /// keeps every window statistic but the energy coupling).
+    pub reversed: f64,
+    /// Median over takes of synthesized / real standard deviation, per
+    /// axis (pitch, yaw, roll).
+    pub spread_ratio: [f64; 3],
+    /// Median over takes of (synthesized pitch / roll spread) / (real pitch
+    /// / roll spread): 1 when nodding and tilting are balanced as in life.
+    pub pitch_roll_balance: f64,
+}
+
+/// The naturalness scores of a leave-one-take-out run.
+pub fn naturalness(loto: &[TakeScores], rate: f64) -> Naturalness {
+    use naturalness::{axis_spread, leave_one_take_out, median, TakeMotion};
+    let reversed: Vec<Vec<crate::motion::Pose>> = loto
+        .iter()
+        .map(|t| t.real.iter().rev().copied().collect())
+        .collect();
+    let score = |candidates: Vec<&[crate::motion::Pose]>| {
+        let takes: Vec<TakeMotion> = loto
+            .iter()
+            .zip(candidates)
+            .map(|(t, candidate)| TakeMotion {
+                real: &t.real,
+                candidate,
+                energy_db: &t.energy_db,
+            })
+            .collect();
+        leave_one_take_out(&takes, rate)
+    };
+    let mut ratio = [Vec::new(), Vec::new(), Vec::new()];
+    let mut balance = Vec::new();
+    for t in loto {
+        let (r, s) = (axis_spread(&t.real), axis_spread(&t.synthesized));
+        for a in 0..3 {
+            ratio[a].push(s[a] / r[a].max(1e-9));
+        }
+        balance.push((s[0] / s[2].max(1e-9)) / (r[0] / r[2].max(1e-9)));
+    }
+    Naturalness {
+        synthesized: score(loto.iter().map(|t| t.synthesized.as_slice()).collect()),
+        mismatched: score(loto.iter().map(|t| t.mismatched.as_slice()).collect()),
+        reversed: score(reversed.iter().map(|r| r.as_slice()).collect()),
+        spread_ratio: [median(&ratio[0]), median(&ratio[1]), median(&ratio[2])],
+        pitch_roll_balance: median(&balance),
+    }
 }
 
 /// Runs every protocol on `takes`; `progress` hears a line as each
@@ -121,6 +179,7 @@ pub fn evaluate(
     };
     let loto = leave_one_take_out(takes, &tp, &params)?;
     let loso = leave_one_source_out(takes, &tp, &params)?;
+    let natural = naturalness(&loto, crate::prosody::FRAME_RATE);
     Ok(Evaluation {
         takes: takes.len(),
         utterances: units.len(),
@@ -133,6 +192,7 @@ pub fn evaluate(
         leave_one_take_out: loto,
         leave_one_source_out: loso,
         mouth: mouth_correlations(takes),
+        naturalness: natural,
     })
 }
 

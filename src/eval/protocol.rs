@@ -111,9 +111,13 @@ pub struct TakeScores {
     pub spread_synth: f64,
     pub speed_real: f64,
     pub speed_synth: f64,
-    /// The take's real motion and the synthesized one, for plots.
+    /// The take's real motion, the synthesized one and the one made from
+    /// mismatched audio, and the take's speech energy (dB): for plots and
+    /// the naturalness classifier.
     pub real: Vec<Pose>,
     pub synthesized: Vec<Pose>,
+    pub mismatched: Vec<Pose>,
+    pub energy_db: Vec<f32>,
 }
 
 /// Trains on `train_takes`, synthesizes each of `test_takes` from its own
@@ -160,6 +164,8 @@ fn cross_validate(
             speed_synth: mean_std(&angular_speed(&own, rate)).0,
             real: take.poses.clone(),
             synthesized: own,
+            mismatched: mis,
+            energy_db: take.prosody.energy_db.clone(),
         });
     }
     Ok(out)

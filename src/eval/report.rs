@@ -84,6 +84,18 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
         "mean over takes",
         &summarise(&e.leave_one_take_out),
     );
+    let n = &e.naturalness;
+    let _ = writeln!(
+        md,
+        "\n### Does it pass for real? ({cv}, leave one take out)\n\nA logistic regression on 2 s windows (1 s apart) of head motion — per-axis spread and range, speed mean, spread and 90th percentile, acceleration per unit speed, the share of motion below 1 Hz, speed–energy correlation — trained to tell real from candidate windows on all other takes and tested on the held-out take. Balanced accuracy: 50 % means indistinguishable.\n\n| candidate | balanced accuracy |\n|---|---|\n| synthesized from the take's own audio | {:.1} % |\n| synthesized from another take's audio | {:.1} % |\n| the real motion played backwards | {:.1} % |\n\nSpread ratio synthesized / real, median over takes: pitch {:.2}, yaw {:.2}, roll {:.2}; pitch/roll balance (synthesized pitch/roll over real pitch/roll) {:.2}.",
+        100.0 * n.synthesized,
+        100.0 * n.mismatched,
+        100.0 * n.reversed,
+        n.spread_ratio[0],
+        n.spread_ratio[1],
+        n.spread_ratio[2],
+        n.pitch_roll_balance
+    );
     let _ = writeln!(md, "\n## Leave one source out ({cv})\n");
     let _ = writeln!(
         md,
