@@ -20,6 +20,9 @@ pub const HOP_S: f64 = 1.0;
 /// Number of features per window.
 pub const FEATURES: usize = 12;
 
+/// The features of one window.
+pub type Window = [f64; FEATURES];
+
 /// The features of one window of poses (with the speech energy, dB, over
 /// the same frames).
 pub fn window_features(poses: &[Pose], energy_db: &[f32], rate: f64) -> [f64; FEATURES] {
@@ -166,7 +169,7 @@ pub struct TakeMotion<'a> {
 /// Balanced accuracy (0..1) of telling real from candidate windows, each
 /// take's windows classified by a model trained on the other takes'.
 pub fn leave_one_take_out(takes: &[TakeMotion], rate: f64) -> f64 {
-    let feats: Vec<(Vec<[f64; FEATURES]>, Vec<[f64; FEATURES]>)> = takes
+    let feats: Vec<(Vec<Window>, Vec<Window>)> = takes
         .iter()
         .map(|t| {
             (
