@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 if [ ! -x target/release/headmotion ]; then
-  echo "sample: building headmotion (the first build takes about 3 minutes on 2 cores; cargo shows its progress)" >&2
+  echo "sample: building headmotion (the first build takes about 4 to 5 minutes on 2 cores; cargo shows its progress)" >&2
 fi
 cargo build --release --bin headmotion
 video=()
