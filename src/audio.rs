@@ -426,36 +426,15 @@ fn codec_name(codec: symphonia::core::codecs::CodecType) -> String {
         .unwrap_or_else(|| format!("an unsupported codec ({codec})"))
 }
 
-/// Reads a whole audio file of any supported format, mixed to mono.
-pub fn read_audio_file(path: &Path) -> Result<Audio, AudioError> {
-    let mut stream = AudioStream::open(path)?;
+/// All the blocks `next_block` gives, as one signal; none is an error.
+fn collect(
+    rate: u32,
+    name: &str,
+    mut next_block: impl FnMut(usize) -> Result<Vec<f32>, AudioError>,
+) -> Result<Audio, AudioError> {
     let mut samples = Vec::new();
     loop {
-        let block = stream.next_block(1 << 16)?;
-        if block.is_empty() {
-            break;
-        }
-        samples.extend_from_slice(&block);
-    }
-    if samples.is_empty() {
-        return Err(AudioError::Invalid {
-            name: path.display().to_string(),
-            message: "no samples: nothing to animate".into(),
-        });
-    }
-    Ok(Audio {
-        rate: stream.rate(),
-        samples,
-    })
-}
-
-/// Decodes a WAV stream and mixes it to mono (mean of the channels, full
-/// scale = ±1). `name` (usually the path) appears in errors.
-pub fn read_wav(reader: impl Read + Seek, name: &str) -> Result<Audio, AudioError> {
-    let mut stream = WavStream::new(reader, name)?;
-    let mut samples = Vec::new();
-    loop {
-        let block = stream.next_block(1 << 16)?;
+        let block = next_block(1 << 16)?;
         if block.is_empty() {
             break;
         }
@@ -467,10 +446,22 @@ pub fn read_wav(reader: impl Read + Seek, name: &str) -> Result<Audio, AudioErro
             message: "no samples: nothing to animate".into(),
         });
     }
-    Ok(Audio {
-        rate: stream.rate,
-        samples,
-    })
+    Ok(Audio { rate, samples })
+}
+
+/// Reads a whole audio file of any supported format, mixed to mono.
+pub fn read_audio_file(path: &Path) -> Result<Audio, AudioError> {
+    let mut stream = AudioStream::open(path)?;
+    let rate = stream.rate();
+    collect(rate, &path.display().to_string(), |n| stream.next_block(n))
+}
+
+/// Decodes a WAV stream and mixes it to mono (mean of the channels, full
+/// scale = ±1). `name` (usually the path) appears in errors.
+pub fn read_wav(reader: impl Read + Seek, name: &str) -> Result<Audio, AudioError> {
+    let mut stream = WavStream::new(reader, name)?;
+    let rate = stream.rate;
+    collect(rate, name, |n| stream.next_block(n))
 }
 
 /// Reads a WAV file.

@@ -81,6 +81,21 @@ impl LineCounter {
     }
 }
 
+/// Reads the next record that is not empty (blank lines); its line number,
+/// or `None` at the end.
+pub fn next_record<R: Read>(
+    csv: &mut csv::Reader<R>,
+    lines: &LineCounter,
+    record: &mut csv::StringRecord,
+) -> Result<Option<u64>, csv::Error> {
+    while csv.read_record(record)? {
+        if !record.iter().all(str::is_empty) {
+            return Ok(Some(lines.line_of(csv)));
+        }
+    }
+    Ok(None)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

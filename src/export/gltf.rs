@@ -192,7 +192,7 @@ pub fn animated_glb(
         let Some(m) = n.mesh.and_then(|m| meshes.get(m.value())) else {
             continue;
         };
-        let names = target_names(m);
+        let names = crate::face::glb::target_names(&m.extras);
         if names.is_empty() {
             continue;
         }
@@ -253,20 +253,4 @@ pub fn animated_glb(
     }
     .to_vec()
     .map_err(|e| ExportError::new(rig_name, &format!("cannot write the GLB: {e}")))
-}
-
-/// A mesh's morph-target names from `extras.targetNames` (the convention
-/// of Blender and three.js).
-fn target_names(mesh: &gj::Mesh) -> Vec<String> {
-    mesh.extras
-        .as_ref()
-        .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok())
-        .and_then(|v| {
-            v.get("targetNames")?.as_array().map(|a| {
-                a.iter()
-                    .map(|s| s.as_str().unwrap_or("").to_string())
-                    .collect()
-            })
-        })
-        .unwrap_or_default()
 }

@@ -61,6 +61,22 @@ pub fn read_chunks(bytes: &[u8]) -> Result<GlbChunks<'_>, GlbError> {
     Ok(GlbChunks { json, bin })
 }
 
+/// Morph-target names from a mesh's `extras.targetNames` (the convention
+/// of Blender and three.js); empty when there are none.
+pub fn target_names(extras: &Option<Box<serde_json::value::RawValue>>) -> Vec<String> {
+    extras
+        .as_ref()
+        .and_then(|raw| serde_json::from_str::<Value>(raw.get()).ok())
+        .and_then(|v| {
+            v.get("targetNames")?.as_array().map(|a| {
+                a.iter()
+                    .map(|s| s.as_str().unwrap_or("").to_string())
+                    .collect()
+            })
+        })
+        .unwrap_or_default()
+}
+
 /// glTF component types.
 pub const FLOAT: u32 = 5126;
 pub const UNSIGNED_INT: u32 = 5125;

@@ -63,16 +63,9 @@ pub fn read_livelink(reader: impl Read, name: &str) -> Result<LiveLinkTake, Form
     let mut jaw = Vec::new();
     let mut weights = Vec::new();
     let mut record = csv::StringRecord::new();
-    loop {
-        match csv.read_record(&mut record) {
-            Ok(true) => {}
-            Ok(false) => break,
-            Err(e) => return Err(err(format!("cannot read: {e}"))),
-        }
-        if record.iter().all(str::is_empty) {
-            continue;
-        }
-        let line = lines.line_of(&csv);
+    while let Some(line) = crate::text::next_record(&mut csv, &lines, &mut record)
+        .map_err(|e| err(format!("cannot read: {e}")))?
+    {
         let num = |c: usize, what: &str| -> Result<f32, FormatError> {
             record
                 .get(c)

@@ -100,16 +100,9 @@ pub fn read_reference(
         .from_reader(reader);
     let mut rows = Vec::new();
     let mut record = csv::StringRecord::new();
-    loop {
-        match csv.read_record(&mut record) {
-            Ok(true) => {}
-            Ok(false) => break,
-            Err(e) => return Err(err(format!("cannot read: {e}"))),
-        }
-        if record.iter().all(str::is_empty) {
-            continue;
-        }
-        let line = lines.line_of(&csv);
+    while let Some(line) = crate::text::next_record(&mut csv, &lines, &mut record)
+        .map_err(|e| err(format!("cannot read: {e}")))?
+    {
         let number = |i: usize| {
             record
                 .get(i)

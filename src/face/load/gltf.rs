@@ -413,15 +413,5 @@ fn target_name(names: &[String], mesh: &gltf::Mesh, ti: usize) -> String {
 }
 
 fn target_names(mesh: &gltf::Mesh) -> Vec<String> {
-    mesh.extras()
-        .as_ref()
-        .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok())
-        .and_then(|v| {
-            v.get("targetNames")?.as_array().map(|a| {
-                a.iter()
-                    .map(|s| s.as_str().unwrap_or("").to_string())
-                    .collect()
-            })
-        })
-        .unwrap_or_default()
+    crate::face::glb::target_names(mesh.extras())
 }
