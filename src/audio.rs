@@ -249,6 +249,20 @@ impl AudioStream {
             AudioStream::Decoded(d) => d.next_block(max_frames),
         }
     }
+
+    /// Hands every block of the rest of the stream to `f`, in order;
+    /// returns the number of samples.
+    pub fn for_each_block(&mut self, mut f: impl FnMut(&[f32])) -> Result<u64, AudioError> {
+        let mut samples = 0u64;
+        loop {
+            let block = self.next_block(1 << 16)?;
+            if block.is_empty() {
+                return Ok(samples);
+            }
+            samples += block.len() as u64;
+            f(&block);
+        }
+    }
 }
 
 /// A compressed or non-WAV audio file decoded by `symphonia`, packet by

@@ -239,15 +239,7 @@ pub fn analyse_wav_file(
 ) -> Result<Prosody, crate::audio::AudioError> {
     let mut stream = crate::audio::AudioStream::open(path)?;
     let mut analyzer = crate::pitch::Analyzer::new(stream.rate(), params);
-    let mut samples = 0u64;
-    loop {
-        let block = stream.next_block(1 << 16)?;
-        if block.is_empty() {
-            break;
-        }
-        samples += block.len() as u64;
-        analyzer.push(&block);
-    }
+    let samples = stream.for_each_block(|block| analyzer.push(block))?;
     if samples == 0 {
         return Err(crate::audio::AudioError::Invalid {
             name: path.display().to_string(),

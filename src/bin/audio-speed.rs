@@ -19,14 +19,7 @@ fn main() -> anyhow::Result<()> {
     for path in std::env::args().skip(1) {
         let start = std::time::Instant::now();
         let mut stream = headmotion::audio::AudioStream::open(std::path::Path::new(&path))?;
-        let mut samples = 0u64;
-        loop {
-            let block = stream.next_block(1 << 16)?;
-            if block.is_empty() {
-                break;
-            }
-            samples += block.len() as u64;
-        }
+        let samples = stream.for_each_block(|_| {})?;
         let secs = start.elapsed().as_secs_f64();
         let audio = samples as f64 / stream.rate() as f64;
         println!(

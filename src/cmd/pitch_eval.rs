@@ -32,6 +32,19 @@ fn read_f0_reference(path: &Path) -> Result<Vec<(f64, f64)>, Failure> {
     read_reference(std::io::BufReader::new(file), &path.display().to_string()).map_err(bad_input)
 }
 
+/// One table row: label, frames, GPE, VDE (missed + false), FFE.
+fn row(label: &str, s: &PitchScores) {
+    println!(
+        "| {label} | {} | {:.2} | {:.2} ({:.2} + {:.2}) | {:.2} |",
+        s.frames,
+        s.gpe(),
+        s.vde(),
+        s.missed_pct(),
+        s.vde() - s.missed_pct(),
+        s.ffe()
+    );
+}
+
 pub fn run(a: PitchEvalArgs) -> Result<(), Failure> {
     let params = &a.pitch;
     let mut wavs: Vec<PathBuf> = std::fs::read_dir(&a.folder)
@@ -73,28 +86,14 @@ pub fn run(a: PitchEvalArgs) -> Result<(), Failure> {
             tuning.add(&s);
         }
         all.add(&s);
-        println!(
-            "| {stem}{} | {} | {:.2} | {:.2} ({:.2} + {:.2}) | {:.2} |",
-            if is_held { " (held out)" } else { "" },
-            s.frames,
-            s.gpe(),
-            s.vde(),
-            s.missed_pct(),
-            s.vde() - s.missed_pct(),
-            s.ffe()
+        row(
+            &format!("{stem}{}", if is_held { " (held out)" } else { "" }),
+            &s,
         );
     }
     for (name, s) in [("tuning", tuning), ("held out", held), ("all", all)] {
         if s.frames > 0 {
-            println!(
-                "| **{name}** | {} | {:.2} | {:.2} ({:.2} + {:.2}) | {:.2} |",
-                s.frames,
-                s.gpe(),
-                s.vde(),
-                s.missed_pct(),
-                s.vde() - s.missed_pct(),
-                s.ffe()
-            );
+            row(&format!("**{name}**"), &s);
         }
     }
     println!(
