@@ -15,7 +15,7 @@
 //! pauses. Takes become the model's training units here.
 
 use crate::audio::read_audio_file;
-use crate::formats::{read_motion, FormatError, Motion, ReadOptions};
+use crate::formats::{read_motion, FormatError, Motion, ReadOptions, Torso};
 use crate::model::Utterance;
 use crate::motion::{mean_quat, slerp, Pose};
 use crate::pitch::PitchParams;
@@ -27,11 +27,26 @@ use std::path::{Path, PathBuf};
 pub type CorpusError = FormatError;
 
 /// How takes are read and cut.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct CorpusOptions {
     pub read: ReadOptions,
     pub segment: SegmentParams,
     pub pitch: PitchParams,
+}
+
+impl Default for CorpusOptions {
+    /// BVH heads relative to the chest: a speaker's torso sway is not head
+    /// motion to learn.
+    fn default() -> Self {
+        CorpusOptions {
+            read: ReadOptions {
+                torso: Torso::Auto,
+                ..Default::default()
+            },
+            segment: SegmentParams::default(),
+            pitch: PitchParams::default(),
+        }
+    }
 }
 
 /// One take, ready for training or evaluation.
@@ -70,10 +85,12 @@ fn strip_name(message: &str, name: &str) -> String {
 pub fn utterance_units(takes: &[Take]) -> Vec<Utterance> {
     takes
         .iter()
-        .flat_map(|t| {
+        .enumerate()
+        .flat_map(|(i, t)| {
             t.utterances.iter().map(move |r| Utterance {
                 obs: t.prosody.observations(r.clone()),
                 poses: t.poses[r.clone()].to_vec(),
+                take: i,
             })
         })
         .collect()

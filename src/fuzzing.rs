@@ -22,7 +22,12 @@ pub fn wav(data: &[u8]) {
 /// The BVH reader.
 pub fn bvh(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
-    let _ = crate::formats::bvh::read_bvh(text.as_bytes(), "fuzz.bvh", "head");
+    let _ = crate::formats::bvh::read_bvh(
+        text.as_bytes(),
+        "fuzz.bvh",
+        "head",
+        &crate::formats::Torso::Global,
+    );
 }
 
 /// The text readers: track CSV, Live Link Face CSV (angles and curves), TRC.

@@ -161,8 +161,9 @@ pub fn head_motion(
         0.0
     };
     let path = model.decode_units(&refs, &params.synth.network, Some(&bias));
+    let energy: Vec<f32> = units.iter().flat_map(|u| u.iter().map(|o| o[1])).collect();
     let mut quats: Vec<Quat> = model
-        .poses_from_path(&path, &params.synth)
+        .poses_from_path(&path, &energy, &params.synth)
         .iter()
         .map(|p| scale_rotation(p.to_quat(), params.motion_scale))
         .collect();

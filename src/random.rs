@@ -14,6 +14,7 @@ pub enum Stream {
     BigramPath = 4,
     Blinks = 5,
     Gaze = 6,
+    MotionUnits = 7,
 }
 
 fn mix(mut z: u64) -> u64 {

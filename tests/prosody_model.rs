@@ -174,10 +174,16 @@ fn bundled_model_is_reproduced_by_its_documented_command() {
         "2",
         "--topology",
         "lr",
+        "--method",
+        "units",
         "--keyframe-rate",
-        "3",
+        "6",
         "--noise",
-        "0",
+        "0.2",
+        "--define-style",
+        "calm=livelinkface,styletalk/KristiNoem,styletalk/andrew,styletalk/feifeili_clip3",
+        "--define-style",
+        "lively=beat2,styletalk/Obama,styletalk/reagan,styletalk/feifeili_clip1,styletalk/feifeili_clip2",
     ]);
     assert_eq!(code, 0, "{err}");
     let fresh = std::fs::read_to_string(out).unwrap();
@@ -224,10 +230,86 @@ fn synth_is_deterministic_and_honours_fps_and_seed() {
     let (code, out30, _) = run(&["synth", w, "-o", "-", "--fps", "30"]);
     assert_eq!(code, 0);
     assert_eq!(out30.lines().count(), 1 + 151);
-    // With noise, the seed matters; the same seed repeats.
-    let noisy = |seed: &str| run(&["synth", w, "-o", "-", "--noise", "0.5", "--seed", seed]).1;
+    // The seed chooses the motion units; the same seed repeats.
+    let units = |seed: &str| run(&["synth", w, "-o", "-", "--seed", seed]).1;
+    assert_eq!(units("3"), units("3"));
+    assert_ne!(units("3"), units("4"));
+    // The paper's method: with noise, the seed matters.
+    let noisy = |seed: &str| {
+        run(&[
+            "synth", w, "-o", "-", "--method", "paper", "--noise", "0.5", "--seed", seed,
+        ])
+        .1
+    };
     assert_eq!(noisy("3"), noisy("3"));
     assert_ne!(noisy("3"), noisy("4"));
+    assert_ne!(noisy("3"), units("3"));
+}
+
+/// Per-axis standard deviation (pitch, yaw, roll) of a synthesized CSV.
+fn csv_spread(csv: &str) -> [f64; 3] {
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').take(4).map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let n = rows.len() as f64;
+    std::array::from_fn(|a| {
+        let m = rows.iter().map(|r| r[a + 1]).sum::<f64>() / n;
+        (rows.iter().map(|r| (r[a + 1] - m).powi(2)).sum::<f64>() / n).sqrt()
+    })
+}
+
+#[test]
+fn styles_move_the_head_differently_and_bad_choices_are_refused() {
+    let dir = scratch("styles");
+    let wav = dir.join("voice.wav");
+    write_voice(&wav, 20.0, 16_000);
+    let w = wav.to_str().unwrap();
+    let spread = |style: &str| {
+        let (code, out, err) = run(&["synth", w, "-o", "-", "--style", style]);
+        assert_eq!(code, 0, "{err}");
+        let s = csv_spread(&out);
+        s.iter().map(|v| v * v).sum::<f64>().sqrt()
+    };
+    let (calm, lively) = (spread("calm"), spread("lively"));
+    assert!(
+        lively > 1.3 * calm,
+        "lively {lively:.2}° is not livelier than calm {calm:.2}°"
+    );
+    one_line_error(
+        &["synth", w, "-o", "-", "--style", "sleepy"],
+        "--style sleepy: the model's styles are calm, lively",
+    );
+    one_line_error(
+        &[
+            "synth", w, "-o", "-", "--style", "calm", "--method", "paper",
+        ],
+        "--method paper does not use",
+    );
+    let (code, out, _) = run(&["info", "--model"]);
+    assert_eq!(code, 0);
+    assert!(
+        out.contains("synthesis: method units") && out.contains("style calm: spread"),
+        "{out}"
+    );
+    // A model file from before the motion library: the paper's method,
+    // and no units or styles.
+    let bundled =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/model.json"))
+            .unwrap();
+    let mut old: serde_json::Value = serde_json::from_str(&bundled).unwrap();
+    old["synthesis"].as_object_mut().unwrap().remove("method");
+    old.as_object_mut().unwrap().remove("library");
+    let old_path = dir.join("old.json");
+    write(&old_path, &old.to_string());
+    let o = old_path.to_str().unwrap();
+    let (code, _, err) = run(&["synth", w, "-o", "-", "--model", o]);
+    assert_eq!(code, 0, "{err}");
+    one_line_error(
+        &["synth", w, "-o", "-", "--model", o, "--method", "units"],
+        "this model has no motion library",
+    );
 }
 
 fn write(path: &Path, text: &str) {
@@ -315,6 +397,32 @@ fn bad_corpora_and_models_are_clear_errors() {
             Some(("take.csv", track)),
             &["--clusters", "100"],
             "--clusters 100: expected 2..=64",
+        ),
+        (
+            "style-prefix",
+            Some(2.0),
+            Some(("take.csv", track)),
+            &["--define-style", "calm=nobody"],
+            "--define-style calm=nobody: no take is `nobody`",
+        ),
+        (
+            "style-form",
+            Some(2.0),
+            Some(("take.csv", track)),
+            &["--define-style", "calm"],
+            "expected NAME=TAKE[,TAKE...]",
+        ),
+        (
+            "style-twice",
+            Some(2.0),
+            Some(("take.csv", track)),
+            &[
+                "--define-style",
+                "a=style-twice",
+                "--define-style",
+                "a=style-twice",
+            ],
+            "a style of that name is defined already",
         ),
     ];
     for (name, wav, motion, extra, needle) in cases {

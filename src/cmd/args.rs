@@ -5,9 +5,9 @@
 use clap::{Args, ValueEnum};
 use headmotion::face::names::{arkit_targets, shape_index};
 use headmotion::face::SHAPE_COUNT;
-use headmotion::formats::ReadOptions;
+use headmotion::formats::{ReadOptions, Torso};
 use headmotion::model::hmm::Topology;
-use headmotion::model::{ModelConfig, SynthOverrides};
+use headmotion::model::{Method, ModelConfig, SynthOverrides};
 use headmotion::motion::Pose;
 use headmotion::perform::Key;
 use headmotion::render::{Background, RenderConfig};
@@ -227,6 +227,24 @@ pub enum ProgressKind {
     None,
 }
 
+/// How a decoded path becomes motion.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Real motion snippets of each decoded cluster (this project's).
+    Units,
+    /// Cluster means, key poses, squad and noise (the paper's).
+    Paper,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Method {
+        match m {
+            MethodArg::Units => Method::Units,
+            MethodArg::Paper => Method::Paper,
+        }
+    }
+}
+
 /// HMM topology.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum TopologyArg {
@@ -255,14 +273,84 @@ pub struct CorpusArgs {
     /// TRC marker the others are centred on.
     #[arg(long, default_value = "nose")]
     pub marker: String,
+    /// BVH joint the head's rotation is taken relative to: `auto` (the
+    /// head's first ancestor without `neck` in its name, the chest), `none`
+    /// (the world: torso sway included) or a joint name.
+    #[arg(long, default_value = "auto")]
+    pub torso_joint: String,
+    /// A motion style, NAME=TAKE[,TAKE...]: the takes whose `SOURCE/NAME`
+    /// starts with one of the given prefixes (`beat2`, `styletalk/Obama`);
+    /// repeat for more styles.
+    #[arg(long = "define-style", value_name = "NAME=TAKES")]
+    pub styles: Vec<String>,
 }
 
 impl CorpusArgs {
+    /// The `--define-style` styles over `takes`; a style or prefix that
+    /// matches no take is an error.
+    pub fn styles(
+        &self,
+        takes: &[headmotion::corpus::Take],
+    ) -> Result<Vec<headmotion::model::units::Style>, super::exit::Failure> {
+        let bad = |m: String| super::exit::Failure::BadInput(m);
+        let mut out: Vec<headmotion::model::units::Style> = Vec::new();
+        for spec in &self.styles {
+            let Some((name, prefixes)) = spec.split_once('=') else {
+                return Err(bad(format!(
+                    "--define-style {spec}: expected NAME=TAKE[,TAKE...]"
+                )));
+            };
+            let name = name.trim();
+            if name.is_empty() || out.iter().any(|s| s.name == name) {
+                return Err(bad(format!(
+                    "--define-style {spec}: {}",
+                    if name.is_empty() {
+                        "the style needs a name"
+                    } else {
+                        "a style of that name is defined already"
+                    }
+                )));
+            }
+            let mut indices = Vec::new();
+            for prefix in prefixes.split(',').map(str::trim) {
+                let found: Vec<usize> = takes
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, t)| {
+                        !prefix.is_empty() && format!("{}/{}", t.source, t.name).starts_with(prefix)
+                    })
+                    .map(|(i, _)| i)
+                    .collect();
+                if found.is_empty() {
+                    return Err(bad(format!(
+                        "--define-style {spec}: no take is `{prefix}`… (takes are named SOURCE/NAME, e.g. {}/{})",
+                        takes.first().map_or("", |t| t.source.as_str()),
+                        takes.first().map_or("", |t| t.name.as_str())
+                    )));
+                }
+                indices.extend(found);
+            }
+            indices.sort_unstable();
+            indices.dedup();
+            out.push(headmotion::model::units::Style {
+                name: name.to_string(),
+                takes: indices,
+            });
+        }
+        Ok(out)
+    }
+
     pub fn options(&self) -> headmotion::corpus::CorpusOptions {
+        let torso = match self.torso_joint.to_ascii_lowercase().as_str() {
+            "auto" => Torso::Auto,
+            "none" => Torso::Global,
+            _ => Torso::Joint(self.torso_joint.clone()),
+        };
         headmotion::corpus::CorpusOptions {
             read: ReadOptions {
                 head_joint: self.head_joint.clone(),
                 reference_marker: self.marker.clone(),
+                torso,
             },
             ..Default::default()
         }
@@ -271,6 +359,11 @@ impl CorpusArgs {
 
 #[derive(Args, Debug, Clone)]
 pub struct SynthOptionArgs {
+    /// How the decoded cluster path becomes motion: `units` (real motion
+    /// snippets from the training takes) or `paper` (cluster means, key
+    /// poses, squad and noise, as Busso et al. 2005). Default: the model's.
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
     /// Key poses per second before squad smoothing (default: the model's).
     #[arg(long)]
     pub keyframe_rate: Option<f64>,
@@ -289,6 +382,7 @@ pub struct SynthOptionArgs {
 impl SynthOptionArgs {
     pub fn overrides(&self) -> SynthOverrides {
         SynthOverrides {
+            method: self.method.map(Method::from),
             keyframe_rate: self.keyframe_rate,
             noise_deg: self.noise,
             grammar_weight: self.grammar_weight,
@@ -369,6 +463,10 @@ pub struct PerformArgs {
     /// Head-motion model (default: the bundled model).
     #[arg(long)]
     pub model: Option<PathBuf>,
+    /// Motion style of the model to draw from (`info` lists them; the
+    /// bundled model: `calm`, `lively`). Default: every training take.
+    #[arg(long)]
+    pub style: Option<String>,
     /// Seed of every random choice (noise, blinks, gaze).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,

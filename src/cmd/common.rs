@@ -5,7 +5,7 @@ use super::args::PerformArgs;
 use super::exit::{bad_input, Failure};
 use headmotion::face::{Rig, SHAPE_COUNT, SHAPE_NAMES};
 use headmotion::formats::ReadOptions;
-use headmotion::model::{Model, SynthParams};
+use headmotion::model::{Method, Model, SynthParams};
 use headmotion::perform::{perform_source, PerformanceParams, Source};
 use headmotion::render::Renderer;
 use headmotion::track::Track;
@@ -21,6 +21,53 @@ pub fn load_model(path: Option<&Path>) -> Result<Model, Failure> {
         }
         None => Model::bundled().map_err(|e| Failure::Runtime(format!("bundled model: {e}"))),
     }
+}
+
+/// The index of `--style NAME` in the model's styles; an unknown name,
+/// a model without a motion library or the paper's method is an error
+/// naming what there is.
+pub fn resolve_style(
+    model: &Model,
+    style: Option<&str>,
+    method: Method,
+) -> Result<Option<usize>, Failure> {
+    let Some(name) = style else {
+        return Ok(None);
+    };
+    let Some(lib) = &model.library else {
+        return Err(Failure::BadInput(format!(
+            "--style {name}: this model has no motion library (it was trained by an older headmotion); train it again"
+        )));
+    };
+    if method != Method::Units {
+        return Err(Failure::BadInput(format!(
+            "--style {name}: styles draw on the motion library, which --method paper does not use"
+        )));
+    }
+    match lib.style_index(name) {
+        Some(i) => Ok(Some(i)),
+        None => {
+            let names: Vec<&str> = lib.styles.iter().map(|s| s.name.as_str()).collect();
+            Err(Failure::BadInput(if names.is_empty() {
+                format!("--style {name}: the model has no styles")
+            } else {
+                format!(
+                    "--style {name}: the model's styles are {}",
+                    names.join(", ")
+                )
+            }))
+        }
+    }
+}
+
+/// Checks that `--method units` has a library to draw on.
+pub fn check_method(model: &Model, method: Method) -> Result<(), Failure> {
+    if method == Method::Units && model.library.is_none() {
+        return Err(Failure::BadInput(
+            "--method units: this model has no motion library (it was trained by an older headmotion); train it again or use --method paper".into(),
+        ));
+    }
+    Ok(())
 }
 
 /// Loads `--head` or the bundled head.
@@ -47,8 +94,11 @@ impl Performer {
     pub fn new(p: &PerformArgs) -> Result<Performer, Failure> {
         let model = load_model(p.model.as_deref())?;
         let synthesis = model.synthesis.with_overrides(&p.synth.overrides())?;
+        let mut synth = SynthParams::new(&synthesis, p.seed);
+        check_method(&model, synthesis.method)?;
+        synth.style = resolve_style(&model, p.style.as_deref(), synthesis.method)?;
         let params = PerformanceParams {
-            synth: SynthParams::new(&synthesis, p.seed),
+            synth,
             face: headmotion::face::animate::FaceParams {
                 seed: p.seed,
                 blinks_per_minute: p.blinks_per_minute,

@@ -36,11 +36,12 @@ pub struct EvalArgs {
 
 pub fn run(a: EvalArgs) -> Result<(), Failure> {
     let started = std::time::Instant::now();
-    let settings = EvalSettings {
+    let mut settings = EvalSettings {
         synthesis: SynthDefaults::default().with_overrides(&a.synth.overrides())?,
         seed: a.seed,
         quick: a.quick,
         cross_validation: a.model.config()?,
+        styles: Vec::new(),
     };
     std::fs::create_dir_all(&a.output).map_err(|e| {
         bad(format!(
@@ -50,11 +51,12 @@ pub fn run(a: EvalArgs) -> Result<(), Failure> {
     })?;
     let takes =
         headmotion::corpus::load_corpus(&a.corpus, &a.corpus_args.options()).map_err(bad_input)?;
+    settings.styles = a.corpus_args.styles(&takes)?;
     let evaluation = evaluate(&takes, &settings, &mut |line| {
         eprintln!("headmotion: eval: {line}")
     })
     .map_err(bad_input)?;
-    for t in &evaluation.leave_one_take_out {
+    for t in &evaluation.methods[0].takes {
         let name = t.name.rsplit('/').next().unwrap_or(&t.name);
         let path = a.output.join(format!("loto-{name}.png"));
         plot_angles(

@@ -1,7 +1,8 @@
 //! `headmotion info`: what a rig holds (parts, triangles, shapes) and which
-//! of the 46 canonical shapes it lacks.
+//! of the 46 canonical shapes it lacks; with `--model`, what a head-motion
+//! model holds (structure, synthesis defaults, training takes, styles).
 
-use super::common::load_head;
+use super::common::{load_head, load_model};
 use super::exit::Failure;
 use clap::Args;
 use headmotion::face::{Attach, SHAPE_NAMES};
@@ -12,6 +13,79 @@ pub struct InfoArgs {
     /// Rig to describe (default: the bundled head).
     #[arg(long)]
     pub head: Option<PathBuf>,
+    /// Describe a head-motion model instead (no FILE: the bundled model).
+    #[arg(long, num_args = 0..=1, value_name = "FILE")]
+    pub model: Option<Option<PathBuf>>,
+}
+
+fn describe_model(path: Option<&std::path::Path>) -> Result<(), Failure> {
+    let model = load_model(path)?;
+    let d = &model.synthesis;
+    println!(
+        "model: {}",
+        path.map_or("the bundled model (assets/model.json)".to_string(), |p| p
+            .display()
+            .to_string())
+    );
+    println!("structure: {}", model.config.label());
+    println!(
+        "synthesis: method {}; for the paper's method key poses {}/s, noise ±{}°; grammar weight {}, insertion penalty {}",
+        d.method.name(),
+        d.keyframe_rate,
+        d.noise_deg,
+        d.grammar_weight,
+        d.insertion_penalty
+    );
+    let t = &model.training;
+    println!(
+        "trained on: {} takes, {} utterances, {} frames ({:.1} s)",
+        t.takes.len(),
+        t.utterances,
+        t.frames,
+        t.frames as f64 / headmotion::prosody::FRAME_RATE
+    );
+    let take_name = |i: usize| {
+        t.takes
+            .get(i)
+            .cloned()
+            .unwrap_or_else(|| format!("take {i}"))
+    };
+    match &model.library {
+        None => println!("motion library: none (only --method paper)"),
+        Some(lib) => {
+            let frames: usize = lib
+                .units
+                .iter()
+                .map(|u| u.frames.len().saturating_sub(1))
+                .sum();
+            let s = lib.spread(None);
+            println!(
+                "motion library: {} utterances, {:.1} s at {} frames/s; spread pitch {:.1}°, yaw {:.1}°, roll {:.1}°",
+                lib.units.len(),
+                frames as f64 / lib.rate,
+                lib.rate,
+                s[0],
+                s[1],
+                s[2]
+            );
+            if lib.styles.is_empty() {
+                println!("styles: none");
+            }
+            for (i, style) in lib.styles.iter().enumerate() {
+                let s = lib.spread(Some(i));
+                let names: Vec<String> = style.takes.iter().map(|&k| take_name(k)).collect();
+                println!(
+                    "style {}: spread pitch {:.1}°, yaw {:.1}°, roll {:.1}°; takes {}",
+                    style.name,
+                    s[0],
+                    s[1],
+                    s[2],
+                    names.join(", ")
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 fn mm(v: glam::Vec3) -> String {
@@ -19,6 +93,9 @@ fn mm(v: glam::Vec3) -> String {
 }
 
 pub fn run(a: InfoArgs) -> Result<(), Failure> {
+    if let Some(model) = &a.model {
+        return describe_model(model.as_deref());
+    }
     let rig = load_head(a.head.as_deref())?;
     let (lo, hi) = rig.bounds();
     println!(

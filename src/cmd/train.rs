@@ -41,12 +41,14 @@ pub fn run(a: TrainArgs) -> Result<(), Failure> {
     let start = Instant::now();
     let takes =
         headmotion::corpus::load_corpus(&a.corpus, &a.corpus_args.options()).map_err(bad_input)?;
+    let styles = a.corpus_args.styles(&takes)?;
     let units = headmotion::corpus::utterance_units(&takes);
     let loaded = start.elapsed().as_secs_f64();
     let params = headmotion::model::TrainParams {
         config,
         max_iterations: a.iterations,
         synthesis,
+        styles,
         ..Default::default()
     };
     let names = takes

@@ -14,7 +14,10 @@ pub mod protocol;
 pub mod report;
 
 use crate::corpus::{utterance_units, Take};
-use crate::model::{train, ModelConfig, SynthDefaults, SynthParams, TrainError, TrainParams};
+use crate::model::units::Style;
+use crate::model::{
+    train, Method, ModelConfig, SynthDefaults, SynthParams, TrainError, TrainParams,
+};
 use crate::stats::{cca, mean_std, moving_average, pearson};
 use metrics::pose_rows;
 use protocol::{
@@ -33,6 +36,39 @@ pub struct EvalSettings {
     pub quick: bool,
     /// The configuration of the cross-validations.
     pub cross_validation: ModelConfig,
+    /// Motion styles (takes by index into the evaluated takes).
+    pub styles: Vec<Style>,
+}
+
+/// One way of synthesizing, as the cross-validation compares them.
+#[derive(Clone, Debug)]
+pub struct MethodSettings {
+    pub synthesis: SynthDefaults,
+    /// Index into [`EvalSettings::styles`].
+    pub style: Option<usize>,
+}
+
+impl MethodSettings {
+    /// In words: `units`, `units, style calm`, `paper (key poses 6/s, noise ±0.2°)`.
+    pub fn label(&self, styles: &[Style]) -> String {
+        let d = &self.synthesis;
+        match (d.method, self.style) {
+            (Method::Paper, _) => format!(
+                "paper (key poses {}/s, noise ±{}°)",
+                d.keyframe_rate, d.noise_deg
+            ),
+            (Method::Units, None) => "units".into(),
+            (Method::Units, Some(s)) => format!("units, style {}", styles[s].name),
+        }
+    }
+}
+
+/// Leave-one-take-out results of one method.
+#[derive(Debug)]
+pub struct MethodRow {
+    pub label: String,
+    pub takes: Vec<TakeScores>,
+    pub naturalness: Naturalness,
 }
 
 /// One configuration's row of the 80/20 protocol.
@@ -55,11 +91,13 @@ pub struct Evaluation {
     pub train_utterances: usize,
     pub test_utterances: usize,
     pub paper: Vec<ConfigRow>,
-    pub leave_one_take_out: Vec<TakeScores>,
+    /// Leave one take out, per method: first the chosen settings, then
+    /// the paper's method as published and with the smoothing tuned here,
+    /// motion units, and motion units of each style.
+    pub methods: Vec<MethodRow>,
     pub leave_one_source_out: Vec<(String, Vec<TakeScores>)>,
     /// (take, r, r after 100 ms smoothing) for takes with a real jaw.
     pub mouth: Vec<(String, f64, f64)>,
-    pub naturalness: Naturalness,
 }
 
 /// How well 2 s windows of motion pass for real (leave one take out).
@@ -73,12 +111,17 @@ pub struct Naturalness {
     /// The same for the real motion played backwards (a floor: reversal
     /// keeps every window statistic but the energy coupling).
     pub reversed: f64,
+    /// The same for another take's real motion (the next take's, repeated
+    /// or cut to length): how much real speakers differ.
+    pub other_real: f64,
     /// Median over takes of synthesized / real standard deviation, per
     /// axis (pitch, yaw, roll).
     pub spread_ratio: [f64; 3],
     /// Median over takes of (synthesized pitch / roll spread) / (real pitch
     /// / roll spread): 1 when nodding and tilting are balanced as in life.
     pub pitch_roll_balance: f64,
+    /// Median over takes of synthesized / real mean angular speed.
+    pub speed_ratio: f64,
 }
 
 /// The naturalness scores of a leave-one-take-out run.
@@ -87,6 +130,12 @@ pub fn naturalness(loto: &[TakeScores], rate: f64) -> Naturalness {
     let reversed: Vec<Vec<crate::motion::Pose>> = loto
         .iter()
         .map(|t| t.real.iter().rev().copied().collect())
+        .collect();
+    let other: Vec<Vec<crate::motion::Pose>> = (0..loto.len())
+        .map(|i| {
+            let o = &loto[(i + 1) % loto.len()].real;
+            (0..loto[i].real.len()).map(|j| o[j % o.len()]).collect()
+        })
         .collect();
     let score = |candidates: Vec<&[crate::motion::Pose]>| {
         let takes: Vec<TakeMotion> = loto
@@ -102,7 +151,9 @@ pub fn naturalness(loto: &[TakeScores], rate: f64) -> Naturalness {
     };
     let mut ratio = [Vec::new(), Vec::new(), Vec::new()];
     let mut balance = Vec::new();
+    let mut speed = Vec::new();
     for t in loto {
+        speed.push(t.speed_synth / t.speed_real.max(1e-9));
         let (r, s) = (axis_spread(&t.real), axis_spread(&t.synthesized));
         for a in 0..3 {
             ratio[a].push(s[a] / r[a].max(1e-9));
@@ -113,8 +164,10 @@ pub fn naturalness(loto: &[TakeScores], rate: f64) -> Naturalness {
         synthesized: score(loto.iter().map(|t| t.synthesized.as_slice()).collect()),
         mismatched: score(loto.iter().map(|t| t.mismatched.as_slice()).collect()),
         reversed: score(reversed.iter().map(|r| r.as_slice()).collect()),
+        other_real: score(other.iter().map(|r| r.as_slice()).collect()),
         spread_ratio: [median(&ratio[0]), median(&ratio[1]), median(&ratio[2])],
         pitch_roll_balance: median(&balance),
+        speed_ratio: median(&speed),
     }
 }
 
@@ -175,11 +228,29 @@ pub fn evaluate(
     let tp = TrainParams {
         config: settings.cross_validation,
         synthesis: settings.synthesis,
+        styles: settings.styles.clone(),
         ..Default::default()
     };
-    let loto = leave_one_take_out(takes, &tp, &params)?;
+    let compared = compared_methods(settings);
+    let synth: Vec<SynthParams> = compared
+        .iter()
+        .map(|m| SynthParams {
+            style: m.style,
+            ..SynthParams::new(&m.synthesis, settings.seed)
+        })
+        .collect();
+    let loto = leave_one_take_out(takes, &tp, &synth)?;
+    progress("leave one take out done");
+    let methods = compared
+        .iter()
+        .zip(loto)
+        .map(|(m, takes)| MethodRow {
+            label: m.label(&settings.styles),
+            naturalness: naturalness(&takes, crate::prosody::FRAME_RATE),
+            takes,
+        })
+        .collect();
     let loso = leave_one_source_out(takes, &tp, &params)?;
-    let natural = naturalness(&loto, crate::prosody::FRAME_RATE);
     Ok(Evaluation {
         takes: takes.len(),
         utterances: units.len(),
@@ -189,11 +260,55 @@ pub fn evaluate(
         train_utterances: train_units.len(),
         test_utterances: test.len(),
         paper,
-        leave_one_take_out: loto,
+        methods,
         leave_one_source_out: loso,
         mouth: mouth_correlations(takes),
-        naturalness: natural,
     })
+}
+
+/// The methods leave-one-take-out compares: the chosen settings first,
+/// then (where they differ from it) the paper's method as published (key
+/// poses 6/s, noise ±0.2°) and with the smoothing chosen here earlier (3/s,
+/// no noise), motion units, and motion units of each style.
+pub fn compared_methods(settings: &EvalSettings) -> Vec<MethodSettings> {
+    let base = settings.synthesis;
+    let with = |method, keyframe_rate, noise_deg| SynthDefaults {
+        method,
+        keyframe_rate,
+        noise_deg,
+        ..base
+    };
+    let mut out = vec![MethodSettings {
+        synthesis: base,
+        style: None,
+    }];
+    let mut candidates = vec![
+        MethodSettings {
+            synthesis: with(Method::Paper, 6.0, 0.2),
+            style: None,
+        },
+        MethodSettings {
+            synthesis: with(Method::Paper, 3.0, 0.0),
+            style: None,
+        },
+        MethodSettings {
+            synthesis: with(Method::Units, base.keyframe_rate, base.noise_deg),
+            style: None,
+        },
+    ];
+    for s in 0..settings.styles.len() {
+        candidates.push(MethodSettings {
+            synthesis: with(Method::Units, base.keyframe_rate, base.noise_deg),
+            style: Some(s),
+        });
+    }
+    for c in candidates {
+        let label = c.label(&settings.styles);
+        if !out.iter().any(|o| o.label(&settings.styles) == label) {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// (take, r, r after 100 ms smoothing) for every take with jaw data: the

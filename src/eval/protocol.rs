@@ -67,6 +67,7 @@ pub fn score_split(
         let mis = model.synthesize(&[&fit_length(&other.obs, u.obs.len())], params);
         let big = model.poses_from_path(
             &model.sample_path(u.obs.len(), params.seed + i as u64),
+            &[],
             params,
         );
         d_all.extend(distances(&own, &u.poses));
@@ -121,17 +122,54 @@ pub struct TakeScores {
 }
 
 /// Trains on `train_takes`, synthesizes each of `test_takes` from its own
-/// audio and from `mismatch`'s audio, and scores them.
+/// audio and from `mismatch`'s audio with each of `settings`, and scores
+/// them: one list of take scores per setting. Styles in `train_params`
+/// name takes by their index in `all_takes`.
 fn cross_validate(
+    all_takes: &[&Take],
     train_takes: &[&Take],
     test_takes: &[&Take],
     mismatch: &dyn Fn(&Take) -> Vec<Obs>,
     train_params: &TrainParams,
-    params: &SynthParams,
-) -> Result<Vec<TakeScores>, TrainError> {
+    settings: &[SynthParams],
+) -> Result<Vec<Vec<TakeScores>>, TrainError> {
     let owned: Vec<Take> = train_takes.iter().map(|t| (*t).clone()).collect();
     let units = utterance_units(&owned);
-    let model = train(&units, train_params, vec![])?;
+    // Styles re-indexed to the training takes (a held-out take drops out).
+    let position = |i: usize| {
+        train_takes
+            .iter()
+            .position(|t| std::ptr::eq(*t, all_takes[i]))
+    };
+    let styles = train_params
+        .styles
+        .iter()
+        .map(|s| crate::model::units::Style {
+            name: s.name.clone(),
+            takes: s.takes.iter().filter_map(|&i| position(i)).collect(),
+        })
+        .collect();
+    let model = train(
+        &units,
+        &TrainParams {
+            styles,
+            ..train_params.clone()
+        },
+        vec![],
+    )?;
+    settings
+        .iter()
+        .map(|params| Ok(score_takes(&model, test_takes, mismatch, params)))
+        .collect()
+}
+
+/// Scores `model` on each of `test_takes`.
+fn score_takes(
+    model: &Model,
+    test_takes: &[&Take],
+    mismatch: &dyn Fn(&Take) -> Vec<Obs>,
+    params: &SynthParams,
+) -> Vec<TakeScores> {
     let mut out = Vec::new();
     for take in test_takes {
         let unit_obs: Vec<Vec<Obs>> = take
@@ -168,7 +206,7 @@ fn cross_validate(
             energy_db: take.prosody.energy_db.clone(),
         });
     }
-    Ok(out)
+    out
 }
 
 /// Summary of cross-validation over takes (means over takes).
@@ -199,13 +237,15 @@ pub fn summarise(s: &[TakeScores]) -> CvSummary {
 }
 
 /// Leave-one-take-out over `takes`: every take synthesized by a model that
-/// never saw it; the mismatched control uses the next take's audio.
+/// never saw it, with each of `settings` (one list of take scores per
+/// setting); the mismatched control uses the next take's audio.
 pub fn leave_one_take_out(
     takes: &[Take],
     train_params: &TrainParams,
-    params: &SynthParams,
-) -> Result<Vec<TakeScores>, TrainError> {
-    let mut all = Vec::new();
+    settings: &[SynthParams],
+) -> Result<Vec<Vec<TakeScores>>, TrainError> {
+    let refs: Vec<&Take> = takes.iter().collect();
+    let mut all = vec![Vec::new(); settings.len()];
     for (i, take) in takes.iter().enumerate() {
         let rest: Vec<&Take> = takes
             .iter()
@@ -218,13 +258,10 @@ pub fn leave_one_take_out(
             let o = other.prosody.observations(0..other.prosody.len());
             fit_length(&o, t.frames())
         };
-        all.extend(cross_validate(
-            &rest,
-            &[take],
-            &mismatch,
-            train_params,
-            params,
-        )?);
+        let scores = cross_validate(&refs, &rest, &[take], &mismatch, train_params, settings)?;
+        for (row, s) in all.iter_mut().zip(scores) {
+            row.extend(s);
+        }
     }
     Ok(all)
 }
@@ -236,6 +273,7 @@ pub fn leave_one_source_out(
     train_params: &TrainParams,
     params: &SynthParams,
 ) -> Result<Vec<(String, Vec<TakeScores>)>, TrainError> {
+    let refs: Vec<&Take> = takes.iter().collect();
     let mut sources: Vec<String> = takes.iter().map(|t| t.source.clone()).collect();
     sources.sort();
     sources.dedup();
@@ -250,10 +288,15 @@ pub fn leave_one_source_out(
             let o = other.prosody.observations(0..other.prosody.len());
             fit_length(&o, t.frames())
         };
-        out.push((
-            s.clone(),
-            cross_validate(&rest, &test, &mismatch, train_params, params)?,
-        ));
+        let mut scores = cross_validate(
+            &refs,
+            &rest,
+            &test,
+            &mismatch,
+            train_params,
+            std::slice::from_ref(params),
+        )?;
+        out.push((s.clone(), scores.remove(0)));
     }
     Ok(out)
 }

@@ -1,7 +1,7 @@
 //! The evaluation report: an [`Evaluation`] as Markdown, every score with
 //! its baselines and the settings it was measured with.
 
-use super::protocol::{summarise, CvSummary};
+use super::protocol::summarise;
 use super::{EvalSettings, Evaluation};
 use std::fmt::Write as _;
 
@@ -16,10 +16,11 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
     let _ = writeln!(md, "# headmotion evaluation\n");
     let _ = writeln!(
         md,
-        "Corpus: {} takes, {} utterances, {:.1} s. Synthesis: key poses {}/s, noise ±{}°, grammar weight {}, insertion penalty {}, seed {}.\n",
+        "Corpus: {} takes, {} utterances, {:.1} s. Synthesis: method {}, key poses {}/s, noise ±{}° (the paper's method only), grammar weight {}, insertion penalty {}, seed {}.\n",
         e.takes,
         e.utterances,
         e.seconds,
+        d.method.name(),
         d.keyframe_rate,
         d.noise_deg,
         d.grammar_weight,
@@ -63,15 +64,17 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
         }
     }
     let cv = settings.cross_validation.label();
+    let chosen = &e.methods[0];
     let _ = writeln!(
         md,
-        "\n## Leave one take out ({cv})\n\nEach take synthesized from its own audio by a model trained on the other takes. Coupling: Pearson r between 25 ms energy (dB) and head angular speed, both smoothed over 200 ms; the mismatched track is made from the next take's audio and scored against this take's speech. Spread: RMS over axes of each angle's std. Plots: `loto-TAKE.png` (blue original, orange synthesized; pitch, yaw, roll).\n"
+        "\n## Leave one take out ({cv})\n\nEach take synthesized from its own audio by a model trained on the other takes (its motion library too: a take never supplies its own snippets). Coupling: Pearson r between 25 ms energy (dB) and head angular speed, both smoothed over 200 ms; the mismatched track is made from the next take's audio and scored against this take's speech. Spread: RMS over axes of each angle's std. Plots: `loto-TAKE.png` (blue original, orange synthesized; pitch, yaw, roll). Per take, with {}:\n",
+        chosen.label
     );
     let _ = writeln!(
         md,
         "| take | D̄ ° | CCA | CCA mismatched | coupling real | coupling synth | coupling mismatched | spread real ° | spread synth ° | speed real °/s | speed synth °/s |\n|---|---|---|---|---|---|---|---|---|---|---|"
     );
-    for t in &e.leave_one_take_out {
+    for t in &chosen.takes {
         let _ = writeln!(
             md,
             "| {} | {:.2} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.1} | {:.1} |",
@@ -79,23 +82,48 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
             t.spread_real, t.spread_synth, t.speed_real, t.speed_synth
         );
     }
-    write_summary(
-        &mut md,
-        "mean over takes",
-        &summarise(&e.leave_one_take_out),
-    );
-    let n = &e.naturalness;
     let _ = writeln!(
         md,
-        "\n### Does it pass for real? ({cv}, leave one take out)\n\nA logistic regression on 2 s windows (1 s apart) of head motion — per-axis spread and range, speed mean, spread and 90th percentile, acceleration per unit speed, the share of motion below 1 Hz, speed–energy correlation — trained to tell real from candidate windows on all other takes and tested on the held-out take. Balanced accuracy: 50 % means indistinguishable.\n\n| candidate | balanced accuracy |\n|---|---|\n| synthesized from the take's own audio | {:.1} % |\n| synthesized from another take's audio | {:.1} % |\n| the real motion played backwards | {:.1} % |\n\nSpread ratio synthesized / real, median over takes: pitch {:.2}, yaw {:.2}, roll {:.2}; pitch/roll balance (synthesized pitch/roll over real pitch/roll) {:.2}.",
-        100.0 * n.synthesized,
-        100.0 * n.mismatched,
-        100.0 * n.reversed,
-        n.spread_ratio[0],
-        n.spread_ratio[1],
-        n.spread_ratio[2],
-        n.pitch_roll_balance
+        "\nMeans over takes, per method:\n\n| method | D̄ ° | CCA | CCA mismatched | coupling real / synth / mismatched | spread ratio | speed ratio |\n|---|---|---|---|---|---|---|"
     );
+    for m in &e.methods {
+        let s = summarise(&m.takes);
+        let _ = writeln!(
+            md,
+            "| {} | {:.2} | {:.3} | {:.3} | {:.3} / {:.3} / {:.3} | {:.2} | {:.2} |",
+            m.label,
+            s.d,
+            s.cca,
+            s.cca_mismatched,
+            s.coupling_real,
+            s.coupling_synth,
+            s.coupling_mismatched,
+            s.spread_ratio,
+            s.speed_ratio
+        );
+    }
+    let n0 = &chosen.naturalness;
+    let _ = writeln!(
+        md,
+        "\n### Does it pass for real? ({cv}, leave one take out)\n\nA logistic regression on 2 s windows (1 s apart) of head motion — per-axis spread and range, speed mean, spread and 90th percentile, acceleration per unit speed, the share of motion below 1 Hz, speed–energy correlation — trained to tell real from candidate windows on all other takes and tested on the held-out take. Balanced accuracy: 50 % means indistinguishable. For scale: the real motion played backwards {:.1} %, another take's real motion {:.1} %. Ratios are medians over takes of synthesized / real; balance is (synthesized pitch/roll spread) / (real pitch/roll spread).\n\n| method | real vs synthesized | real vs mismatched audio | spread ratio pitch / yaw / roll | pitch/roll balance | speed ratio |\n|---|---|---|---|---|---|",
+        100.0 * n0.reversed,
+        100.0 * n0.other_real,
+    );
+    for m in &e.methods {
+        let n = &m.naturalness;
+        let _ = writeln!(
+            md,
+            "| {} | {:.1} % | {:.1} % | {:.2} / {:.2} / {:.2} | {:.2} | {:.2} |",
+            m.label,
+            100.0 * n.synthesized,
+            100.0 * n.mismatched,
+            n.spread_ratio[0],
+            n.spread_ratio[1],
+            n.spread_ratio[2],
+            n.pitch_roll_balance,
+            n.speed_ratio
+        );
+    }
     let _ = writeln!(md, "\n## Leave one source out ({cv})\n");
     let _ = writeln!(
         md,
@@ -126,20 +154,4 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
     }
     let _ = writeln!(md, "\nEvaluation took {seconds:.1} s.");
     md
-}
-
-fn write_summary(md: &mut String, label: &str, s: &CvSummary) {
-    let _ = writeln!(
-        md,
-        "\n**{label}**: D̄ {:.2}°, CCA {:.3} vs mismatched {:.3} (gain {:+.3}); coupling real {:.3}, synthesized {:.3}, mismatched {:.3}; spread ratio synth/real {:.2}; angular speed ratio {:.2}.",
-        s.d,
-        s.cca,
-        s.cca_mismatched,
-        s.cca - s.cca_mismatched,
-        s.coupling_real,
-        s.coupling_synth,
-        s.coupling_mismatched,
-        s.spread_ratio,
-        s.speed_ratio
-    );
 }

@@ -57,7 +57,13 @@ mod tests {
     fn bvh_export_reads_back_as_the_same_head_rotation() {
         let track = test_track();
         let text = bvh(&track, FrameRate::whole(30).unwrap());
-        let motion = crate::formats::bvh::read_bvh(text.as_bytes(), "export.bvh", "head").unwrap();
+        let motion = crate::formats::bvh::read_bvh(
+            text.as_bytes(),
+            "export.bvh",
+            "head",
+            &crate::formats::Torso::Global,
+        )
+        .unwrap();
         assert_eq!(motion.rotations.len(), 31);
         for (i, q) in motion.rotations.iter().enumerate() {
             let want = track.sample(i as f64 / 30.0).pose.to_quat();

@@ -6,7 +6,7 @@
 //! frame. Each joint's rotation is the product of its rotation channels in
 //! the order listed (`Zrotation Xrotation Yrotation` means Rz·Rx·Ry).
 
-use super::{read_text, FormatError, Motion};
+use super::{read_text, FormatError, Motion, Torso};
 use glam::{Quat, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,10 +34,16 @@ fn local_rotation(joint: &Joint, values: &[f32]) -> Quat {
     q
 }
 
-/// Reads `text` and returns the global rotation of the joint named `head`
-/// (case-insensitive) per frame, plus the jaw opening in degrees (rotation
-/// about X of a child joint named `jaw`, if there is one).
-pub fn read_bvh(reader: impl std::io::Read, name: &str, head: &str) -> Result<Motion, FormatError> {
+/// Reads `text` and returns the rotation of the joint named `head`
+/// (case-insensitive) per frame, global or relative to a torso joint as
+/// `torso` says, plus the jaw opening in degrees (rotation about X of a
+/// child joint named `jaw`, if there is one).
+pub fn read_bvh(
+    reader: impl std::io::Read,
+    name: &str,
+    head: &str,
+    torso: &Torso,
+) -> Result<Motion, FormatError> {
     let text = read_text(reader, name)?;
     let text = text.as_str();
     let err = |message: String| FormatError::new(name, message);
@@ -182,12 +188,35 @@ pub fn read_bvh(reader: impl std::io::Read, name: &str, head: &str) -> Result<Mo
     let mut times = Vec::with_capacity(room);
     let mut rotations = Vec::with_capacity(room);
     let mut jaw = Vec::new();
-    let mut chain = Vec::new();
+    let mut ancestors = Vec::new();
     let mut j = Some(head_idx);
     while let Some(i) = j {
-        chain.push(i);
+        ancestors.push(i);
         j = joints[i].parent;
     }
+    // The joints whose rotations compose the head's orientation: from the
+    // torso joint (exclusive) down to the head.
+    let torso_at = match torso {
+        Torso::Global => None,
+        Torso::Auto => ancestors
+            .iter()
+            .skip(1)
+            .position(|&i| !joints[i].name.to_ascii_lowercase().contains("neck"))
+            .map(|p| p + 1),
+        Torso::Joint(t) => Some(
+            ancestors
+                .iter()
+                .position(|&i| joints[i].name.eq_ignore_ascii_case(t))
+                .filter(|&p| p > 0)
+                .ok_or_else(|| {
+                    err(format!(
+                        "no joint named `{t}` above `{}` to take the head relative to",
+                        joints[head_idx].name
+                    ))
+                })?,
+        ),
+    };
+    let mut chain: Vec<usize> = ancestors[..torso_at.unwrap_or(ancestors.len())].to_vec();
     chain.reverse();
     for f in 0..frames {
         for (c, v) in values.iter_mut().enumerate() {
@@ -259,7 +288,7 @@ mod tests {
             };
             let (r, h) = (value("Y", 20.0), value("X", 10.0));
             let bvh = two_joint_bvh(order, &[[r[0], r[1], r[2], h[0], h[1], h[2]]]);
-            let m = read_bvh(bvh.as_bytes(), "t.bvh", "head").unwrap();
+            let m = read_bvh(bvh.as_bytes(), "t.bvh", "head", &Torso::Global).unwrap();
             let want = Quat::from_rotation_y(20f32.to_radians())
                 * Quat::from_rotation_x(10f32.to_radians());
             assert!(m.rotations[0].angle_between(want) < 1e-3, "{order}");
@@ -269,12 +298,38 @@ mod tests {
     }
 
     #[test]
+    fn the_head_can_be_taken_relative_to_the_torso() {
+        // Root (the torso here) turns 20° about Y, the head nods 10° on it.
+        let order = "Zrotation Xrotation Yrotation";
+        let bvh = two_joint_bvh(order, &[[0.0, 0.0, 20.0, 0.0, 10.0, 0.0]]);
+        let global = read_bvh(bvh.as_bytes(), "t.bvh", "head", &Torso::Global).unwrap();
+        assert!((Pose::from_quat(global.rotations[0]).yaw - 20.0).abs() < 1e-3);
+        for torso in [Torso::Auto, Torso::Joint("hips".into())] {
+            let m = read_bvh(bvh.as_bytes(), "t.bvh", "head", &torso).unwrap();
+            let p = Pose::from_quat(m.rotations[0]);
+            assert!(
+                p.yaw.abs() < 1e-3 && (p.pitch - 10.0).abs() < 1e-3,
+                "{torso:?} {p:?}"
+            );
+        }
+        let e = read_bvh(
+            bvh.as_bytes(),
+            "t.bvh",
+            "head",
+            &Torso::Joint("head".into()),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("no joint named `head` above `Head`"), "{e}");
+    }
+
+    #[test]
     fn rotation_channels_multiply_in_listed_order() {
         let bvh = two_joint_bvh(
             "Zrotation Xrotation Yrotation",
             &[[30.0, 40.0, 50.0, 0.0, 0.0, 0.0]],
         );
-        let m = read_bvh(bvh.as_bytes(), "t.bvh", "Head").unwrap();
+        let m = read_bvh(bvh.as_bytes(), "t.bvh", "Head", &Torso::Global).unwrap();
         let want = Quat::from_rotation_z(30f32.to_radians())
             * Quat::from_rotation_x(40f32.to_radians())
             * Quat::from_rotation_y(50f32.to_radians());
@@ -284,7 +339,7 @@ mod tests {
     #[test]
     fn bad_bvh_files_say_what_is_wrong() {
         let good = two_joint_bvh("Zrotation Xrotation Yrotation", &[[0.0; 6], [1.0; 6]]);
-        let e = read_bvh(good.as_bytes(), "t.bvh", "neck")
+        let e = read_bvh(good.as_bytes(), "t.bvh", "neck", &Torso::Global)
             .unwrap_err()
             .to_string();
         assert!(
@@ -295,6 +350,7 @@ mod tests {
             good.replace("Xrotation", "Wrotation").as_bytes(),
             "t.bvh",
             "head",
+            &Torso::Global,
         )
         .unwrap_err()
         .to_string();
@@ -303,6 +359,7 @@ mod tests {
             good.replace("1 1 1 1 1 1", "1 1 1 1 1").as_bytes(),
             "t.bvh",
             "head",
+            &Torso::Global,
         )
         .unwrap_err()
         .to_string();
@@ -311,11 +368,12 @@ mod tests {
             good.replace("1 1 1 1 1 1", "1 1 1 nan 1 1 1").as_bytes(),
             "t.bvh",
             "head",
+            &Torso::Global,
         )
         .unwrap_err()
         .to_string();
         assert!(e.contains("not a finite number"), "{e}");
-        let e = read_bvh("hello".as_bytes(), "t.bvh", "head")
+        let e = read_bvh("hello".as_bytes(), "t.bvh", "head", &Torso::Global)
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("t.bvh: not a BVH"), "{e}");
@@ -326,7 +384,7 @@ mod tests {
         let good = two_joint_bvh("Zrotation Xrotation Yrotation", &[[0.0; 6]; 2]);
         let lying = good.replace("Frames: 2", "Frames: 4000000000");
         assert_ne!(lying, good);
-        let e = read_bvh(lying.as_bytes(), "t.bvh", "head")
+        let e = read_bvh(lying.as_bytes(), "t.bvh", "head", &Torso::Global)
             .unwrap_err()
             .to_string();
         assert!(e.contains("file ends early"), "{e}");

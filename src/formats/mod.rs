@@ -59,6 +59,21 @@ pub struct ReadOptions {
     pub head_joint: String,
     /// TRC marker the others are centred on (case-insensitive).
     pub reference_marker: String,
+    /// What BVH head orientations are taken relative to.
+    pub torso: Torso,
+}
+
+/// The frame a BVH head orientation is expressed in.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Torso {
+    /// The world: the head's global orientation, torso sway included.
+    Global,
+    /// The head's nearest ancestor whose name has no `neck` in it (for a
+    /// `spine3 > neck > head` chain, `spine3`): the head relative to the
+    /// chest, as a training corpus wants it.
+    Auto,
+    /// The named joint (case-insensitive), an ancestor of the head.
+    Joint(String),
 }
 
 impl Default for ReadOptions {
@@ -66,6 +81,7 @@ impl Default for ReadOptions {
         ReadOptions {
             head_joint: "head".into(),
             reference_marker: "nose".into(),
+            torso: Torso::Global,
         }
     }
 }
@@ -139,7 +155,7 @@ pub fn read_motion(path: &Path, options: &ReadOptions) -> Result<Motion, FormatE
     let (bytes, name, format) = open(path)?;
     let data = bytes.as_slice();
     match format {
-        Format::Bvh => bvh::read_bvh(data, &name, &options.head_joint),
+        Format::Bvh => bvh::read_bvh(data, &name, &options.head_joint, &options.torso),
         Format::Trc => trc::read_trc(data, &name, &options.reference_marker),
         Format::LiveLink => livelink::read_livelink(data, &name).map(|take| take.motion),
         Format::TrackCsv => {
@@ -183,7 +199,12 @@ pub fn read_track(path: &Path, options: &ReadOptions) -> Result<Track, FormatErr
             track.weights = take.weights;
             track
         }
-        Format::Bvh => relative(bvh::read_bvh(data, &name, &options.head_joint)?),
+        Format::Bvh => relative(bvh::read_bvh(
+            data,
+            &name,
+            &options.head_joint,
+            &options.torso,
+        )?),
         Format::Trc => relative(trc::read_trc(data, &name, &options.reference_marker)?),
     };
     if track.duration() > MAX_DURATION_S {

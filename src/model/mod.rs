@@ -2,7 +2,10 @@
 //! HMM per cluster over the prosody of the frames labelled with it, and a
 //! bigram over cluster labels; synthesis decodes new prosody through that
 //! network (`decode`), takes each frame's cluster mean, smooths it through
-//! key poses by squad, and adds seeded uniform noise.
+//! key poses by squad, and adds seeded uniform noise (`Method::Paper`).
+//! Beyond the paper (`Method::Units`, the default of models trained now):
+//! the decoded path is realised with real motion snippets of each cluster
+//! from the training takes (`units`), optionally of one named style.
 //!
 //! The model file is JSON (`"format": "headmotion-model"`, `"version": 1`),
 //! every field named in the paper's terms; it is checked on load (shapes,
@@ -11,6 +14,7 @@
 pub mod bigram;
 pub mod decode;
 pub mod hmm;
+pub mod units;
 pub mod vq;
 
 use crate::motion::{smooth_keyframes, Pose};
@@ -21,6 +25,7 @@ use bigram::Bigram;
 use decode::{decode, FrameBias, NetworkParams};
 use hmm::{Hmm, HmmParams, Obs, Topology};
 use serde::{Deserialize, Serialize};
+use units::{Library, Style};
 use vq::Cluster;
 
 pub const MODEL_FORMAT: &str = "headmotion-model";
@@ -88,9 +93,34 @@ impl ModelConfig {
     }
 }
 
+/// How a decoded cluster path becomes motion.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// The paper's: cluster means, key poses and squad, uniform noise (what
+    /// a model file without a method means).
+    #[default]
+    Paper,
+    /// Real motion snippets of each cluster from the training takes
+    /// (`units`); needs a model with a motion library.
+    Units,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Paper => "paper",
+            Method::Units => "units",
+        }
+    }
+}
+
 /// Synthesis settings stored with the model as its defaults.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SynthDefaults {
+    /// Path to motion (models written before methods existed: the paper's).
+    #[serde(default)]
+    pub method: Method,
     /// Key poses per second before squad (the paper: 6).
     pub keyframe_rate: f64,
     /// Amplitude of the uniform noise added to each angle, degrees (noise
@@ -103,6 +133,7 @@ pub struct SynthDefaults {
 /// Overrides of a model's synthesis defaults (`None` keeps the model's).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SynthOverrides {
+    pub method: Option<Method>,
     pub keyframe_rate: Option<f64>,
     pub noise_deg: Option<f64>,
     pub grammar_weight: Option<f64>,
@@ -116,6 +147,7 @@ impl SynthDefaults {
     /// settings are built from a model and the user's choices.
     pub fn with_overrides(self, overrides: &SynthOverrides) -> Result<SynthDefaults, RangeError> {
         let d = SynthDefaults {
+            method: overrides.method.unwrap_or(self.method),
             keyframe_rate: overrides.keyframe_rate.unwrap_or(self.keyframe_rate),
             noise_deg: overrides.noise_deg.unwrap_or(self.noise_deg),
             grammar_weight: overrides.grammar_weight.unwrap_or(self.grammar_weight),
@@ -155,8 +187,11 @@ impl SynthDefaults {
 }
 
 impl Default for SynthDefaults {
+    /// Motion units; the paper's smoothing values (key poses 6/s, noise
+    /// ±0.2°) for when the paper's method is asked for.
     fn default() -> Self {
         SynthDefaults {
+            method: Method::Units,
             keyframe_rate: 6.0,
             noise_deg: 0.2,
             grammar_weight: 1.0,
@@ -185,6 +220,9 @@ pub struct Model {
     pub hmms: Vec<Hmm>,
     pub bigram: Bigram,
     pub training: TrainingInfo,
+    /// Real motion for `Method::Units` (absent in older model files).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub library: Option<Library>,
 }
 
 /// One training or test unit: normalised prosody and the poses with it.
@@ -192,6 +230,8 @@ pub struct Model {
 pub struct Utterance {
     pub obs: Vec<Obs>,
     pub poses: Vec<Pose>,
+    /// Index of the take it comes from.
+    pub take: usize,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -223,6 +263,8 @@ pub struct TrainParams {
     pub max_iterations: usize,
     pub variance_floor: f64,
     pub synthesis: SynthDefaults,
+    /// Motion styles: named subsets of the takes (by index).
+    pub styles: Vec<Style>,
 }
 
 impl Default for TrainParams {
@@ -232,6 +274,7 @@ impl Default for TrainParams {
             max_iterations: 20,
             variance_floor: 0.01,
             synthesis: SynthDefaults::default(),
+            styles: Vec::new(),
         }
     }
 }
@@ -394,12 +437,21 @@ pub fn train(
             frames: points.len(),
             iterations,
         },
+        library: Some(Library::build(
+            units,
+            crate::prosody::FRAME_RATE,
+            params.styles.clone(),
+        )),
     })
 }
 
 /// Synthesis settings for one run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SynthParams {
+    pub method: Method,
+    /// Index of the model's motion style to draw from (`Method::Units`);
+    /// `None`: every take.
+    pub style: Option<usize>,
     pub keyframe_rate: f64,
     pub noise_deg: f64,
     pub seed: u64,
@@ -413,6 +465,8 @@ impl SynthParams {
     /// prosody rate of 120 frames/s.
     pub fn new(d: &SynthDefaults, seed: u64) -> Self {
         SynthParams {
+            method: d.method,
+            style: None,
             keyframe_rate: d.keyframe_rate,
             noise_deg: d.noise_deg,
             seed,
@@ -449,8 +503,16 @@ impl Model {
         path
     }
 
-    /// Poses from a cluster path: means, key poses and squad, noise.
-    pub fn poses_from_path(&self, path: &[usize], params: &SynthParams) -> Vec<Pose> {
+    /// Poses from a cluster path, with the normalised speech energy per
+    /// frame (empty: none): library snippets (`Method::Units`, where the
+    /// model has a library), or means, key poses and squad (the paper's);
+    /// then the noise.
+    pub fn poses_from_path(
+        &self,
+        path: &[usize],
+        energy: &[f32],
+        params: &SynthParams,
+    ) -> Vec<Pose> {
         let quats: Vec<glam::Quat> = path
             .iter()
             .map(|&c| {
@@ -458,17 +520,29 @@ impl Model {
                 Pose::new(m[0] as f32, m[1] as f32, m[2] as f32).to_quat()
             })
             .collect();
-        let smooth = if params.keyframe_rate > 0.0 {
-            smooth_keyframes(&quats, params.frame_rate, params.keyframe_rate)
-        } else {
-            quats
+        let smooth = match (&self.library, params.method) {
+            (Some(lib), Method::Units) => units::realise(
+                lib,
+                &smooth_keyframes(&quats, params.frame_rate, units::TARGET_KEY_RATE),
+                energy,
+                params.frame_rate,
+                params.style,
+                params.seed,
+            ),
+            _ if params.keyframe_rate > 0.0 => {
+                smooth_keyframes(&quats, params.frame_rate, params.keyframe_rate)
+            }
+            _ => quats,
         };
         smooth
             .iter()
             .enumerate()
             .map(|(j, q)| {
                 let p = Pose::from_quat(*q);
-                let a = params.noise_deg;
+                let a = match params.method {
+                    Method::Paper => params.noise_deg,
+                    Method::Units => 0.0,
+                };
                 let noise =
                     |s: Stream| ((2.0 * uniform(params.seed, s, j as u64) - 1.0) * a) as f32;
                 Pose::new(
@@ -483,7 +557,8 @@ impl Model {
     /// Synthesises poses for consecutive utterances.
     pub fn synthesize(&self, units: &[&[Obs]], params: &SynthParams) -> Vec<Pose> {
         let path = self.decode_units(units, &params.network, None);
-        self.poses_from_path(&path, params)
+        let energy: Vec<f32> = units.iter().flat_map(|u| u.iter().map(|o| o[1])).collect();
+        self.poses_from_path(&path, &energy, params)
     }
 
     /// A cluster path of `frames` drawn from the bigram and the models' own
@@ -556,6 +631,10 @@ impl Model {
                 self.codebook.len(),
                 self.hmms.len()
             )));
+        }
+        if let Some(lib) = &self.library {
+            lib.validate()
+                .map_err(|e| ModelError(format!("motion library: {e}")))?;
         }
         let stochastic = |v: &[f64], what: &str| -> Result<(), ModelError> {
             if v.iter().any(|x| !x.is_finite() || *x < 0.0) {
@@ -700,7 +779,11 @@ mod tests {
                         })
                     })
                     .collect();
-                Utterance { obs, poses }
+                Utterance {
+                    obs,
+                    poses,
+                    take: u % 3,
+                }
             })
             .collect()
     }
@@ -722,6 +805,21 @@ mod tests {
         let back = Model::from_json(&text).unwrap();
         assert_eq!(back.config, model.config);
         assert_eq!(back.codebook.len(), 4);
+        assert_eq!(back.synthesis.method, Method::Units);
+        let lib = back.library.as_ref().expect("a motion library");
+        assert_eq!(lib.units.len(), units.len());
+        assert_eq!(
+            lib.units[0].frames.len(),
+            150,
+            "600 frames at 120/s kept at 30/s"
+        );
+        // A model file from before methods and libraries: the paper's method.
+        let mut old: serde_json::Value = serde_json::from_str(&text).unwrap();
+        old["synthesis"].as_object_mut().unwrap().remove("method");
+        old.as_object_mut().unwrap().remove("library");
+        let old = Model::from_json(&old.to_string()).unwrap();
+        assert_eq!(old.synthesis.method, Method::Paper);
+        assert!(old.library.is_none());
         let v2 = text.replacen("\"version\": 1", "\"version\": 2", 1);
         assert!(Model::from_json(&v2)
             .unwrap_err()
@@ -750,6 +848,7 @@ mod tests {
         let units = synthetic_units();
         let model = train(&units, &TrainParams::default(), vec![]).unwrap();
         let params = SynthParams {
+            method: Method::Paper,
             noise_deg: 0.0,
             ..SynthParams::from_model(&model, 1)
         };
@@ -775,6 +874,16 @@ mod tests {
             a,
             model.synthesize(&[&test.obs], &SynthParams { seed: 2, ..noisy })
         );
+        // Motion units: real motion from the library, not the paper's
+        // smoothed means; seeded the same way.
+        let units_params = SynthParams {
+            method: Method::Units,
+            ..params
+        };
+        let u = model.synthesize(&[&test.obs], &units_params);
+        assert_eq!(u.len(), test.poses.len());
+        assert!(u != poses, "motion units give the paper's poses");
+        assert!(u == model.synthesize(&[&test.obs], &units_params));
         let path = model.sample_path(500, 3);
         assert_eq!(path.len(), 500);
         assert_eq!(path, model.sample_path(500, 3));
