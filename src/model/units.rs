@@ -103,7 +103,7 @@ mod frames_text {
                     })
             })
             .collect::<Result<_, _>>()?;
-        if values.len() % 4 != 0 {
+        if !values.len().is_multiple_of(4) {
             return Err(serde::de::Error::custom(format!(
                 "{} numbers: frames take four each (pitch, yaw, roll, energy)",
                 values.len()
