@@ -158,6 +158,105 @@ pub fn arkit_targets(name: &str) -> impl Iterator<Item = (usize, f32)> + '_ {
         .filter_map(|(_, canonical, gain)| shape_index(canonical).map(|i| (i, *gain)))
 }
 
+/// The canonical shapes a name drives, with gains, as rigs and users name
+/// them: a canonical name in any of its loose forms ([`shape_index`]), an
+/// ARKit name, or either after folding — the part after the last `.`
+/// (Maya's `blendShape1.mouthsmile_l`), any case, separators dropped, and a
+/// side suffix `Left`, `_L`, `_l`, `-L`, `Right`, `_R`, … read as the side.
+/// A sided name whose unsided form is an ARKit shape drives that shape's
+/// own side only (`browInnerUp_L` → `AU1_InnerBrowRaiser_L`); empty when
+/// nothing matches.
+pub fn shape_targets(name: &str) -> Vec<(usize, f32)> {
+    if let Some(i) = shape_index(name) {
+        return vec![(i, 1.0)];
+    }
+    let exact: Vec<(usize, f32)> = arkit_targets(name.trim()).collect();
+    if !exact.is_empty() {
+        return exact;
+    }
+    let key = fold(name);
+    if key.0.is_empty() {
+        return Vec::new();
+    }
+    for (i, canonical) in SHAPE_NAMES.iter().enumerate() {
+        let lower = canonical.to_ascii_lowercase();
+        if fold(canonical) == key || fold(strip_au(&lower)) == key {
+            return vec![(i, 1.0)];
+        }
+    }
+    let folded: Vec<(usize, f32)> = ARKIT_MAP
+        .iter()
+        .filter(|(arkit, _, _)| fold(arkit) == key)
+        .filter_map(|(_, canonical, gain)| shape_index(canonical).map(|i| (i, *gain)))
+        .collect();
+    if !folded.is_empty() {
+        return folded;
+    }
+    // A side added to an unsided shape: that side's half of it, or all of
+    // it when it has no halves.
+    let Some(side) = key.1 else {
+        return Vec::new();
+    };
+    let unsided: Vec<(usize, f32)> = ARKIT_MAP
+        .iter()
+        .filter(|(arkit, _, _)| fold(arkit) == (key.0.clone(), None))
+        .filter_map(|(_, canonical, gain)| shape_index(canonical).map(|i| (i, *gain)))
+        .collect();
+    let suffix = if side == Side::Left { "_L" } else { "_R" };
+    let own: Vec<(usize, f32)> = unsided
+        .iter()
+        .copied()
+        .filter(|(i, _)| SHAPE_NAMES[*i].ends_with(suffix))
+        .collect();
+    let any_sided = unsided
+        .iter()
+        .any(|(i, _)| SHAPE_NAMES[*i].ends_with("_L") || SHAPE_NAMES[*i].ends_with("_R"));
+    if any_sided {
+        own
+    } else {
+        unsided
+    }
+}
+
+/// The subject's side a shape name carries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Side {
+    Left,
+    Right,
+}
+
+/// A name folded for matching: (stem without separators, side).
+fn fold(name: &str) -> (String, Option<Side>) {
+    let base = name.trim().rsplit('.').next().unwrap_or("");
+    let lower = base.to_ascii_lowercase();
+    let squash = |s: &str| -> String {
+        s.chars()
+            .filter(|c| !matches!(c, '_' | '-' | ' '))
+            .collect()
+    };
+    const SUFFIXES: [(&str, Side); 10] = [
+        ("_left", Side::Left),
+        ("-left", Side::Left),
+        ("left", Side::Left),
+        ("_right", Side::Right),
+        ("-right", Side::Right),
+        ("right", Side::Right),
+        ("_l", Side::Left),
+        ("-l", Side::Left),
+        ("_r", Side::Right),
+        ("-r", Side::Right),
+    ];
+    for (suffix, side) in SUFFIXES {
+        if let Some(stem) = lower.strip_suffix(suffix) {
+            let stem = squash(stem);
+            if !stem.is_empty() {
+                return (stem, Some(side));
+            }
+        }
+    }
+    (squash(&lower), None)
+}
+
 fn split_au(name: &str) -> (&str, &str) {
     if name.starts_with("au") {
         if let Some(pos) = name.find('_') {
@@ -207,6 +306,40 @@ mod tests {
         assert_eq!(shape_index("AU45"), None, "both eyes: ambiguous");
         assert_eq!(shape_index("MouthLeft"), Some(44));
         assert_eq!(shape_index("nonsense"), None);
+    }
+
+    #[test]
+    fn rig_names_match_after_folding_prefix_case_and_side() {
+        let one = |name: &str| -> Vec<&str> {
+            shape_targets(name)
+                .iter()
+                .map(|(i, _)| SHAPE_NAMES[*i])
+                .collect()
+        };
+        // ICT-FaceKit style, Maya style, ARKit, canonical short forms.
+        assert_eq!(one("mouthSmile_L"), ["AU12_LipCornerPuller_L"]);
+        assert_eq!(one("blendShape1.mouthsmile_l"), ["AU12_LipCornerPuller_L"]);
+        assert_eq!(one("mouthSmileRight"), ["AU12_LipCornerPuller_R"]);
+        assert_eq!(one("Head.eyeBlink-R"), ["AU45_Blink_R"]);
+        assert_eq!(one("lipcornerpuller_left"), ["AU12_LipCornerPuller_L"]);
+        assert_eq!(one("jawLeft"), ["AU30_JawSideways_L"]);
+        assert_eq!(one("blendShape1.jawopen"), ["AU26_JawDrop"]);
+        assert_eq!(one("mouth_right"), ["MouthRight"]);
+        // A side on an unsided ARKit shape: that side's half, or all of it.
+        assert_eq!(one("browInnerUp_L"), ["AU1_InnerBrowRaiser_L"]);
+        assert_eq!(one("browInnerUp_R"), ["AU1_InnerBrowRaiser_R"]);
+        assert_eq!(one("cheekPuff_L"), ["AU33_CheekBlow"]);
+        assert_eq!(one("cheekRaiser_R"), ["AU6_CheekRaiser_R"]);
+        // Not shapes here: gaze, the pupils, nonsense, an empty name.
+        for name in [
+            "eyeLookIn_L",
+            "PupilDilate_L",
+            "nonsense",
+            "",
+            "blendShape1.",
+        ] {
+            assert!(one(name).is_empty(), "{name}: {:?}", one(name));
+        }
     }
 
     #[test]

@@ -398,3 +398,300 @@ fn broken_rigs_give_clear_errors() {
     );
     assert!(load_gltf_bytes(&[], Path::new("zero.glb")).is_err());
 }
+
+/// A UV sphere (positions, normals, indices) of `radius` about `centre`.
+fn sphere(
+    centre: Vec3,
+    radius: f32,
+    rings: u32,
+    segments: u32,
+) -> (Vec<Vec3>, Vec<Vec3>, Vec<u32>) {
+    let (mut p, mut n, mut idx) = (Vec::new(), Vec::new(), Vec::new());
+    for r in 0..=rings {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        for s in 0..=segments {
+            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+            let d = Vec3::new(
+                theta.sin() * phi.sin(),
+                theta.cos(),
+                theta.sin() * phi.cos(),
+            );
+            p.push(centre + d * radius);
+            n.push(d);
+        }
+    }
+    let w = segments + 1;
+    for r in 0..rings {
+        for s in 0..segments {
+            let (a, b) = (r * w + s, (r + 1) * w + s);
+            idx.extend_from_slice(&[a, b, a + 1, a + 1, b, b + 1]);
+        }
+    }
+    (p, n, idx)
+}
+
+/// One GLB primitive from plain arrays, coloured `rgba`, with optional
+/// morph targets (position offsets).
+fn glb_primitive(
+    b: &mut headmotion::face::glb::GlbBuilder,
+    mesh: &(Vec<Vec3>, Vec<Vec3>, Vec<u32>),
+    rgba: [u8; 4],
+    material: usize,
+    targets: &[Vec<Vec3>],
+) -> serde_json::Value {
+    let arr = |v: &[Vec3]| v.iter().map(|v| v.to_array()).collect::<Vec<_>>();
+    let pos = b.vec3(&arr(&mesh.0), true);
+    let nrm = b.vec3(&arr(&mesh.1), false);
+    let col = b.rgba8(&vec![rgba; mesh.0.len()]);
+    let idx = b.indices(&mesh.2);
+    let mut prim = serde_json::json!({
+        "attributes": { "POSITION": pos, "NORMAL": nrm, "COLOR_0": col },
+        "indices": idx,
+        "material": material,
+    });
+    if !targets.is_empty() {
+        let t: Vec<_> = targets
+            .iter()
+            .map(|d| serde_json::json!({ "POSITION": b.vec3(&arr(d), true) }))
+            .collect();
+        prim["targets"] = serde_json::json!(t);
+    }
+    prim
+}
+
+fn materials(names: &[&str]) -> serde_json::Value {
+    serde_json::json!(names
+        .iter()
+        .map(
+            |n| serde_json::json!({ "name": n, "pbrMetallicRoughness": { "metallicFactor": 0.0 } })
+        )
+        .collect::<Vec<_>>())
+}
+
+/// A head ball with a morph target, a "tooth" ball in front of it, and a
+/// body ball below: as sibling nodes, or (`merged`) the head and the tooth
+/// as one mesh.
+fn sibling_rig(merged: bool) -> Vec<u8> {
+    let mut b = headmotion::face::glb::GlbBuilder::default();
+    let head = sphere(Vec3::new(0.0, 0.0, 0.0), 0.08, 16, 24);
+    let tooth = sphere(Vec3::new(0.03, -0.02, 0.085), 0.015, 8, 12);
+    let body = sphere(Vec3::new(0.0, -0.2, -0.02), 0.1, 12, 16);
+    let jaw: Vec<Vec3> = head
+        .0
+        .iter()
+        .map(|p| {
+            if p.y < -0.04 {
+                Vec3::new(0.0, -0.01, 0.0)
+            } else {
+                Vec3::ZERO
+            }
+        })
+        .collect();
+    let head_prim = glb_primitive(&mut b, &head, [200, 150, 120, 255], 0, &[jaw.clone()]);
+    let tooth_targets = [vec![Vec3::ZERO; tooth.0.len()]];
+    let tooth_prim = glb_primitive(&mut b, &tooth, [250, 250, 240, 255], 0, &tooth_targets);
+    let body_prim = glb_primitive(&mut b, &body, [60, 60, 140, 255], 0, &[]);
+    let (nodes, meshes, roots) = if merged {
+        (
+            serde_json::json!([
+                { "name": "Head", "mesh": 0 },
+                { "name": "Body", "mesh": 1 },
+            ]),
+            serde_json::json!([
+                { "name": "Head", "primitives": [head_prim, tooth_prim], "extras": { "targetNames": ["jawOpen"] } },
+                { "name": "Body", "primitives": [body_prim] },
+            ]),
+            serde_json::json!([0, 1]),
+        )
+    } else {
+        (
+            serde_json::json!([
+                { "name": "Head", "mesh": 0 },
+                { "name": "Teeth", "mesh": 1 },
+                { "name": "Body", "mesh": 2 },
+            ]),
+            serde_json::json!([
+                { "name": "Head", "primitives": [head_prim], "extras": { "targetNames": ["blendShape1.jawopen"] } },
+                { "name": "Teeth", "primitives": [tooth_prim], "extras": { "targetNames": ["jawOpen"] } },
+                { "name": "Body", "primitives": [body_prim] },
+            ]),
+            serde_json::json!([0, 1, 2]),
+        )
+    };
+    b.finish(serde_json::json!({
+        "asset": { "version": "2.0" },
+        "scene": 0,
+        "scenes": [{ "nodes": roots }],
+        "nodes": nodes,
+        "meshes": meshes,
+        "materials": materials(&["Skin"]),
+    }))
+}
+
+#[test]
+fn sibling_parts_turn_with_the_head_and_the_body_stays() {
+    let path = Path::new("siblings.glb");
+    let split = load_gltf_bytes(&sibling_rig(false), path).unwrap();
+    let attach: Vec<(String, Attach)> = split
+        .parts
+        .iter()
+        .map(|p| (p.name.clone(), p.attach))
+        .collect();
+    assert_eq!(
+        attach,
+        vec![
+            ("Head".to_string(), Attach::Head),
+            ("Teeth".to_string(), Attach::Head),
+            ("Body".to_string(), Attach::Static),
+        ]
+    );
+    // Maya's `blendShape1.` prefix and the plain name both drive the jaw.
+    let map = ShapeMap::new(&split.shape_names);
+    assert!(map
+        .sources
+        .iter()
+        .all(|s| s == &[shape_index("AU26_JawDrop").unwrap()]));
+    // Split and merged render alike with the head turned.
+    let mut merged = load_gltf_bytes(&sibling_rig(true), path).unwrap();
+    merged.pivot = split.pivot;
+    merged.camera = split.camera;
+    let config = RenderConfig {
+        width: 160,
+        height: 160,
+        msaa: 1,
+        background: Background::Transparent,
+    };
+    let Some(mut a) = common::renderer(split, config) else {
+        return;
+    };
+    let Some(mut b) = common::renderer(merged, config) else {
+        return;
+    };
+    let mut input = FrameInput {
+        pose: headmotion::motion::Pose::new(10.0, 30.0, 5.0),
+        ..Default::default()
+    };
+    input.weights[shape_index("AU26_JawDrop").unwrap()] = 1.0;
+    let ia = image::RgbaImage::from_raw(160, 160, a.render_frame(&input).unwrap().rgba).unwrap();
+    let ib = image::RgbaImage::from_raw(160, 160, b.render_frame(&input).unwrap().rgba).unwrap();
+    let (score, _) = headmotion::compare::flip_images(&ia, &ib);
+    assert!(score.p99 <= 0.1, "split vs merged at a 30° turn: {score:?}");
+}
+
+#[test]
+fn eyes_of_several_pieces_turn_as_one_ball_and_gaze_moves_the_iris() {
+    let mut b = headmotion::face::glb::GlbBuilder::default();
+    let head = sphere(Vec3::new(0.0, 0.0, -0.04), 0.09, 16, 24);
+    let mut prims = Vec::new();
+    let mut nodes = vec![serde_json::json!({ "name": "Head", "mesh": 0 })];
+    let jaw = vec![Vec3::new(0.0, -0.001, 0.0); head.0.len()];
+    let head_prim = glb_primitive(&mut b, &head, [200, 150, 120, 255], 0, &[jaw]);
+    let mut meshes = vec![
+        serde_json::json!({ "name": "Face", "primitives": [head_prim], "extras": { "targetNames": ["jawOpen"] } }),
+    ];
+    for (k, (x, node)) in [(0.03f32, "LeftEye"), (-0.03, "Eye_R")].iter().enumerate() {
+        let centre = Vec3::new(*x, 0.02, 0.04);
+        let sclera = sphere(centre, 0.012, 12, 16);
+        // The iris: a small ball on the front of the eyeball.
+        let iris = sphere(centre + Vec3::new(0.0, 0.0, 0.011), 0.005, 8, 12);
+        let s = glb_primitive(&mut b, &sclera, [240, 240, 240, 255], 1, &[]);
+        let i = glb_primitive(&mut b, &iris, [30, 60, 220, 255], 2, &[]);
+        prims.push((s, i));
+        nodes.push(serde_json::json!({ "name": node, "mesh": k + 1 }));
+    }
+    for (s, i) in prims {
+        meshes.push(serde_json::json!({ "name": "Ball", "primitives": [s, i] }));
+    }
+    let bytes = b.finish(serde_json::json!({
+        "asset": { "version": "2.0" },
+        "scene": 0,
+        "scenes": [{ "nodes": [0, 1, 2] }],
+        "nodes": nodes,
+        "meshes": meshes,
+        "materials": materials(&["Skin", "Sclera", "Iris"]),
+    }));
+    let rig = load_gltf_bytes(&bytes, Path::new("eyes.glb")).unwrap();
+    let centres: Vec<Vec3> = rig
+        .parts
+        .iter()
+        .filter_map(|p| match p.attach {
+            Attach::Eye { centre } => Some(centre),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(centres.len(), 4, "sclera and iris of both eyes are eyes");
+    for (c, x) in centres.iter().zip([0.03, 0.03, -0.03, -0.03]) {
+        // The middle of ball and iris together: the ball's centre, pushed
+        // forward a little by the iris that sticks out of it.
+        assert!((c.x - x).abs() < 1e-4 && (c.y - 0.02).abs() < 1e-4, "{c}");
+        assert!((c.z - 0.04).abs() < 0.003, "{c}");
+    }
+    let config = RenderConfig {
+        width: 160,
+        height: 160,
+        msaa: 1,
+        background: Background::Transparent,
+    };
+    let Some(mut r) = common::renderer(rig, config) else {
+        return;
+    };
+    let iris_x = |r: &mut headmotion::render::Renderer, gaze: (f32, f32)| {
+        let f = r
+            .render_frame(&FrameInput {
+                gaze,
+                ..Default::default()
+            })
+            .unwrap();
+        let img = image::RgbaImage::from_raw(160, 160, f.rgba).unwrap();
+        let blue: Vec<u32> = img
+            .enumerate_pixels()
+            .filter(|(_, _, p)| p[2] > 120 && p[0] < 90)
+            .map(|(x, _, _)| x)
+            .collect();
+        assert!(
+            blue.len() > 10,
+            "the irises are visible ({} pixels)",
+            blue.len()
+        );
+        blue.iter().sum::<u32>() as f32 / blue.len() as f32
+    };
+    let ahead = iris_x(&mut r, (0.0, 0.0));
+    let left = iris_x(&mut r, (30.0, 0.0));
+    assert!(
+        left > ahead + 1.5,
+        "gaze +30° moves the irises right: {ahead} -> {left}"
+    );
+}
+
+#[test]
+fn obj_materials_colour_their_faces_and_name_the_eyes() {
+    let dir = common::scratch("obj-materials");
+    std::fs::write(
+        dir.join("kit.mtl"),
+        "newmtl M_Skin\nKd 0.8 0.5 0.4\nnewmtl M_IrisLeft\nKd 0.1 0.2 0.9\nnewmtl M_EyeLashes\nKd 0 0 0\n",
+    )
+    .unwrap();
+    let obj = "mtllib kit.mtl\no face\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nv 3 0 0\nv 2 1 0\nv 4 0 0\nv 5 0 0\nv 4 1 0\n\
+               usemtl M_Skin\nf 1 2 3\nusemtl M_IrisLeft\nf 4 5 6\nusemtl M_EyeLashes\nf 7 8 9\n";
+    std::fs::write(dir.join("neutral.obj"), obj).unwrap();
+    let rig = load_rig(&dir).unwrap();
+    let parts: Vec<(String, [u8; 4], bool)> = rig
+        .parts
+        .iter()
+        .map(|p| {
+            (
+                p.name.clone(),
+                p.colors[0],
+                matches!(p.attach, Attach::Eye { .. }),
+            )
+        })
+        .collect();
+    assert_eq!(
+        parts,
+        vec![
+            ("face/M_Skin".to_string(), [204, 128, 102, 255], false),
+            ("face/M_IrisLeft".to_string(), [26, 51, 230, 255], true),
+            ("face/M_EyeLashes".to_string(), [0, 0, 0, 255], false),
+        ]
+    );
+}

@@ -3,7 +3,7 @@
 //! not touched until every value has been accepted).
 
 use clap::{Args, ValueEnum};
-use headmotion::face::names::{arkit_targets, shape_index};
+use headmotion::face::names::shape_targets;
 use headmotion::face::SHAPE_COUNT;
 use headmotion::formats::{ReadOptions, Torso};
 use headmotion::model::hmm::Topology;
@@ -126,10 +126,7 @@ pub fn weights(s: &str) -> Result<[f32; SHAPE_COUNT], String> {
             .ok()
             .filter(|v: &f32| v.is_finite())
             .ok_or_else(|| format!("`{item}`: the value is not a finite number"))?;
-        let targets: Vec<(usize, f32)> = match shape_index(name) {
-            Some(i) => vec![(i, 1.0)],
-            None => arkit_targets(name).collect(),
-        };
+        let targets = shape_targets(name);
         if targets.is_empty() {
             return Err(format!(
                 "unknown shape `{}` (run `headmotion info` for the names)",

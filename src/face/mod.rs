@@ -99,9 +99,11 @@ impl ShapeMap {
     pub fn new(rig_shapes: &[String]) -> Self {
         let sources: Vec<Vec<usize>> = rig_shapes
             .iter()
-            .map(|name| match shape_index(name) {
-                Some(i) => vec![i],
-                None => names::arkit_targets(name).map(|(i, _)| i).collect(),
+            .map(|name| {
+                names::shape_targets(name)
+                    .into_iter()
+                    .map(|(i, _)| i)
+                    .collect()
             })
             .collect();
         let missing = (0..SHAPE_COUNT)

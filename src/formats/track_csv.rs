@@ -8,7 +8,7 @@
 
 use super::FormatError;
 use crate::motion::Pose;
-use crate::shapes::{arkit_targets, shape_index};
+use crate::shapes::shape_targets;
 use crate::shapes::{SHAPE_COUNT, SHAPE_NAMES};
 use crate::text::LineCounter;
 use crate::track::{Track, MAX_DURATION_S};
@@ -76,16 +76,12 @@ pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatErro
                 "gaze_yaw_deg" => Column::GazeYaw,
                 "gaze_pitch_deg" => Column::GazePitch,
                 _ => {
-                    if let Some(i) = shape_index(c) {
-                        Column::Shapes(vec![(i, 1.0)])
+                    let mapped = shape_targets(c);
+                    if mapped.is_empty() {
+                        track.unknown_columns.push(c.to_string());
+                        Column::Ignored
                     } else {
-                        let mapped: Vec<_> = arkit_targets(c).collect();
-                        if mapped.is_empty() {
-                            track.unknown_columns.push(c.to_string());
-                            Column::Ignored
-                        } else {
-                            Column::Shapes(mapped)
-                        }
+                        Column::Shapes(mapped)
                     }
                 }
             }
@@ -278,8 +274,8 @@ mod tests {
             "time_s,yaw_deg,pitch_deg,roll_deg,JawDrop,eyeBlinkLeft,whatever\n0,0,0,0,0.5,1,3\n",
         )
         .unwrap();
-        let jaw = shape_index("AU26_JawDrop").unwrap();
-        let blink = shape_index("AU45_Blink_L").unwrap();
+        let jaw = crate::shapes::shape_index("AU26_JawDrop").unwrap();
+        let blink = crate::shapes::shape_index("AU45_Blink_L").unwrap();
         assert_eq!(t.weights[0][jaw], 0.5);
         assert_eq!(t.weights[0][blink], 1.0);
         assert_eq!(t.unknown_columns, vec!["whatever".to_string()]);

@@ -5,7 +5,9 @@
 //! [`find_camera`].
 
 use super::checks::{check_accessor, check_kind, check_primitive_accessors, Kind};
-use super::{bbox_centre, default_pivot, invalid, sparse_target, RigError};
+use super::{
+    bbox_centre, default_pivot, invalid, is_eye_name, sparse_target, unify_eyes, RigError,
+};
 use crate::face::{parts_bounds, Attach, Camera, Part, Rig};
 use glam::{Mat3, Mat4, Vec3};
 use std::path::Path;
@@ -20,14 +22,29 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
         .ok_or_else(|| invalid(path, "no scene"))?;
     let visits = walk_nodes(&scene, path)?;
     let pivot_node = find_pivot(&visits);
+    // What turns with the head: the subtree of the head joint. When the
+    // pivot-named node is the face mesh itself, the joint is its parent, so
+    // teeth, tongue, lashes and eyes beside the face turn with it; without
+    // a parent, every root. Nodes named as the body stay in any case.
+    let head_root = pivot_node.map(
+        |(pi, _)| match visits.iter().find(|v| v.node.index() == pi) {
+            Some(v) if v.node.mesh().is_some() => v.ancestors.last().copied(),
+            _ => Some(pi),
+        },
+    );
     let mut parts = Vec::new();
     let mut shape_names: Vec<String> = Vec::new();
     for v in &visits {
         let Some(mesh) = v.node.mesh() else { continue };
-        let under_pivot = match pivot_node {
-            Some((pi, _)) => v.ancestors.contains(&pi) || v.node.index() == pi,
-            None => true,
+        let in_head = match head_root {
+            Some(Some(root)) => v.ancestors.contains(&root) || v.node.index() == root,
+            Some(None) | None => true,
         };
+        let body = [v.node.name(), mesh.name()]
+            .into_iter()
+            .flatten()
+            .any(is_body_name);
+        let under_pivot = in_head && !body;
         for (pi, prim) in mesh.primitives().enumerate() {
             if prim.mode() != gltf::mesh::Mode::Triangles {
                 continue;
@@ -50,6 +67,7 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
     if parts.iter().all(|p| p.indices.is_empty()) {
         return Err(invalid(path, "no mesh with triangles in the scene"));
     }
+    unify_eyes(&mut parts);
     let (lo, hi) = parts_bounds(&parts);
     let pivot = pivot_node
         .map(|(_, p)| p)
@@ -164,6 +182,17 @@ fn find_pivot(visits: &[Visit]) -> Option<(usize, Vec3)> {
         .map(|v| (v.node.index(), v.world.transform_point3(Vec3::ZERO)))
 }
 
+/// Whether a node or mesh name names the body below the head (which stays
+/// when the head turns): neck, body, torso, chest, shoulders, spine, hips.
+fn is_body_name(name: &str) -> bool {
+    let n = name.to_ascii_lowercase();
+    [
+        "neck", "body", "torso", "chest", "shoulder", "spine", "hips", "pelvis",
+    ]
+    .iter()
+    .any(|k| n.contains(k))
+}
+
 /// The first perspective camera node with sane settings.
 fn find_camera(visits: &[Visit]) -> Option<Camera> {
     visits
@@ -262,9 +291,8 @@ fn read_primitive(
     let targets = read_targets(c, &reader, count, normal_matrix, shape_names)?;
     let node_name = c.visit.node.name().unwrap_or("").to_string();
     let mesh_name = c.mesh.name().unwrap_or("").to_string();
-    let is_eye = [&node_name, &mesh_name]
-        .iter()
-        .any(|n| n.to_ascii_lowercase().contains("eye"));
+    let material_name = prim.material().name().unwrap_or("").to_string();
+    let is_eye = is_eye_name(&[&node_name, &mesh_name, &material_name]);
     let attach = if is_eye && targets.is_empty() {
         Attach::Eye {
             centre: bbox_centre(&positions),

@@ -11,8 +11,8 @@
 //!
 //! OBJ set: a folder with `neutral.obj` and one `<ShapeName>.obj` per shape,
 //! every file with the same vertices in the same order (vertex colours as
-//! `v x y z r g b`, linear, are read when present). Objects whose name
-//! contains `eye` become eyes.
+//! `v x y z r g b`, linear, are read when present; else the `.mtl` diffuse
+//! colour of each `usemtl`). Objects or materials named as eyes become eyes.
 //!
 //! Every accessor range is checked before it is read, so a broken file gives
 //! an error naming the file and the problem, never a panic.
@@ -79,6 +79,61 @@ pub(super) fn sparse_target(shape: usize, dpos: &[Vec3], dnrm: &[Vec3]) -> PartT
         }
     }
     t
+}
+
+/// Whether a node, mesh, object or material name names an eyeball (or a
+/// piece of one: sclera, iris, pupil, cornea): `Eye_L`, `LeftEye`,
+/// `EyeLeft`, `eyeball`, `M_IrisLeft`; lashes, lids, brows, sockets and the
+/// overlay shells some kits put over the eyes (`EyeBlend`, `EyeOcclusion`)
+/// are not.
+pub(super) fn is_eye_name(names: &[&str]) -> bool {
+    let eye = |n: &str| {
+        let n = n.to_ascii_lowercase();
+        let piece = ["eye", "iris", "sclera", "pupil", "cornea"]
+            .iter()
+            .any(|k| n.contains(k));
+        let not = [
+            "lash",
+            "lid",
+            "brow",
+            "socket",
+            "blend",
+            "occlusion",
+            "lacrimal",
+            "shadow",
+        ]
+        .iter()
+        .any(|k| n.contains(k));
+        piece && !not
+    };
+    names.iter().any(|n| eye(n))
+}
+
+/// Gives the eye parts of each side (of the rig's mid-line) one
+/// centre, the middle of all of that side's eye geometry, so an eye made of
+/// several pieces (sclera, iris, cornea) turns as one ball.
+pub(super) fn unify_eyes(parts: &mut [super::Part]) {
+    use super::Attach;
+    let (all_lo, all_hi) = super::parts_bounds(parts);
+    let mid = 0.5 * (all_lo.x + all_hi.x);
+    for left in [true, false] {
+        let side: Vec<usize> = parts
+            .iter()
+            .enumerate()
+            .filter(
+                |(_, p)| matches!(p.attach, Attach::Eye { centre } if (centre.x >= mid) == left),
+            )
+            .map(|(i, _)| i)
+            .collect();
+        if side.len() < 2 {
+            continue;
+        }
+        let (lo, hi) = point_bounds(side.iter().flat_map(|&i| &parts[i].positions));
+        let centre = (lo + hi) * 0.5;
+        for i in side {
+            parts[i].attach = Attach::Eye { centre };
+        }
+    }
 }
 
 pub(super) fn bbox_centre(points: &[Vec3]) -> Vec3 {

@@ -1,8 +1,12 @@
 //! OBJ rigs: a folder with `neutral.obj` and one `<ShapeName>.obj` per
 //! shape (the same vertices in the same order in every file), or one `.obj`
-//! without shapes. Vertex colours written as `v x y z r g b` are read.
+//! without shapes. Vertex colours written as `v x y z r g b` are read; else
+//! each material's `.mtl` diffuse colour `Kd` colours its faces (every
+//! `usemtl` run is a part of its own, named `object/material`).
 
-use super::{bbox_centre, default_pivot, invalid, sparse_target, RigError};
+use super::{
+    bbox_centre, default_pivot, invalid, is_eye_name, sparse_target, unify_eyes, RigError,
+};
 use crate::face::{parts_bounds, Attach, Part, Rig};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
@@ -26,6 +30,8 @@ pub(super) fn load_obj_set(dir: &Path) -> Result<Rig, RigError> {
 
 struct ObjModel {
     name: String,
+    /// The `.mtl` material's name and diffuse colour, when it has one.
+    material: Option<(String, Option<[f32; 3]>)>,
     positions: Vec<Vec3>,
     normals: Option<Vec<Vec3>>,
     colors: Option<Vec<[u8; 4]>>,
@@ -39,8 +45,10 @@ fn read_obj(path: &Path) -> Result<Vec<ObjModel>, RigError> {
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, _) =
+    let (models, materials) =
         tobj::load_obj(path, &opts).map_err(|e| invalid(path, format!("cannot read OBJ: {e}")))?;
+    // A missing or unreadable `.mtl` leaves the default colours.
+    let materials = materials.unwrap_or_default();
     let mut out = Vec::new();
     for m in models {
         let mesh = m.mesh;
@@ -75,8 +83,15 @@ fn read_obj(path: &Path) -> Result<Vec<ObjModel>, RigError> {
                 .map(|c| [q(c[0]), q(c[1]), q(c[2]), 255])
                 .collect()
         });
+        let material = mesh.material_id.and_then(|i| materials.get(i)).map(|mat| {
+            (
+                mat.name.clone(),
+                mat.diffuse.filter(|d| d.iter().all(|v| v.is_finite())),
+            )
+        });
         out.push(ObjModel {
             name: m.name,
+            material,
             positions,
             normals,
             colors,
@@ -99,13 +114,20 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
                 .normals
                 .clone()
                 .unwrap_or_else(|| crate::face::mesh_normals(&m.positions, &m.indices));
-            let colors = m
-                .colors
-                .clone()
-                .unwrap_or_else(|| vec![[200, 130, 100, 255]; m.positions.len()]);
-            let is_eye = m.name.to_ascii_lowercase().contains("eye");
+            let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+            let diffuse = m.material.as_ref().and_then(|(_, kd)| *kd);
+            let colors = m.colors.clone().unwrap_or_else(|| {
+                let c = diffuse.map_or([200, 130, 100, 255], |d| [q(d[0]), q(d[1]), q(d[2]), 255]);
+                vec![c; m.positions.len()]
+            });
+            let material = m.material.as_ref().map_or("", |(n, _)| n.as_str());
+            let is_eye = is_eye_name(&[&m.name, material]);
             Part {
-                name: m.name.clone(),
+                name: if material.is_empty() {
+                    m.name.clone()
+                } else {
+                    format!("{}/{material}", m.name)
+                },
                 attach: if is_eye {
                     Attach::Eye {
                         centre: bbox_centre(&m.positions),
@@ -170,6 +192,7 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
             }
         }
     }
+    unify_eyes(&mut parts);
     let (lo, hi) = parts_bounds(&parts);
     Ok(Rig {
         parts,
