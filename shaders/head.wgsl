@@ -16,11 +16,16 @@ struct Model {
 
 @group(0) @binding(0) var<uniform> globals: Globals;
 @group(1) @binding(0) var<uniform> model: Model;
+// The part's base-colour texture (1x1 white for parts without one); it
+// multiplies the vertex colour's lighting per pixel.
+@group(1) @binding(1) var albedo: texture_2d<f32>;
+@group(1) @binding(2) var albedo_sampler: sampler;
 
 struct VsIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) color: vec4<f32>,
+    @location(3) uv: vec2<f32>,
 };
 
 struct VsOut {
@@ -32,6 +37,7 @@ struct VsOut {
     @location(1) normal: vec3<f32>,
     @location(2) half_key: vec3<f32>,
     @location(3) half_fill: vec3<f32>,
+    @location(4) uv: vec2<f32>,
 };
 
 // Key: upper left of the viewer, warm. Fill: right, cool and weaker. Rim:
@@ -68,6 +74,7 @@ fn vs_main(v: VsIn) -> VsOut {
     // Half vectors, zeroed where the light is behind the surface.
     out.half_key = normalize(KEY_DIR + view) * select(0.0, 1.0, key > 0.0);
     out.half_fill = normalize(FILL_DIR + view) * select(0.0, 1.0, fill > 0.0);
+    out.uv = v.uv;
     return out;
 }
 
@@ -86,6 +93,7 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     // a fraction of a percent of unit length across a small triangle.
     let key = pow16(max(dot(n, in.half_key), 0.0));
     let fill = pow16(max(dot(n, in.half_fill), 0.0));
-    let color = in.lit + vec3<f32>(0.16) * (key * key) + vec3<f32>(0.05) * fill;
+    let base = textureSample(albedo, albedo_sampler, in.uv).rgb;
+    let color = in.lit * base + vec3<f32>(0.16) * (key * key) + vec3<f32>(0.05) * fill;
     return vec4<f32>(min(color, vec3<f32>(1.0)), 1.0);
 }

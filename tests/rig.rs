@@ -487,7 +487,13 @@ fn sibling_rig(merged: bool) -> Vec<u8> {
             }
         })
         .collect();
-    let head_prim = glb_primitive(&mut b, &head, [200, 150, 120, 255], 0, &[jaw.clone()]);
+    let head_prim = glb_primitive(
+        &mut b,
+        &head,
+        [200, 150, 120, 255],
+        0,
+        std::slice::from_ref(&jaw),
+    );
     let tooth_targets = [vec![Vec3::ZERO; tooth.0.len()]];
     let tooth_prim = glb_primitive(&mut b, &tooth, [250, 250, 240, 255], 0, &tooth_targets);
     let body_prim = glb_primitive(&mut b, &body, [60, 60, 140, 255], 0, &[]);
@@ -694,4 +700,159 @@ fn obj_materials_colour_their_faces_and_name_the_eyes() {
             ("face/M_EyeLashes".to_string(), [0, 0, 0, 255], false),
         ]
     );
+}
+
+/// PNG bytes of a 2x2 checker: red and green on the top row, green and
+/// red below.
+fn checker_png() -> Vec<u8> {
+    let img = image::RgbaImage::from_fn(2, 2, |x, y| {
+        if (x + y) % 2 == 0 {
+            image::Rgba([255, 0, 0, 255])
+        } else {
+            image::Rgba([0, 255, 0, 255])
+        }
+    });
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .unwrap();
+    bytes
+}
+
+/// A quad facing the camera with texture coordinates 0..1, textured with
+/// `image` (GLB-embedded bytes, or a file name beside the glTF).
+fn textured_quad(embedded: Option<&[u8]>, uri: Option<&str>) -> Vec<u8> {
+    let mut b = headmotion::face::glb::GlbBuilder::default();
+    let pos = b.vec3(
+        &[
+            [-0.1, -0.1, 0.0],
+            [0.1, -0.1, 0.0],
+            [0.1, 0.1, 0.0],
+            [-0.1, 0.1, 0.0],
+        ],
+        true,
+    );
+    let nrm = b.vec3(&[[0.0, 0.0, 1.0]; 4], false);
+    let uv_view = b.view(
+        bytemuck::cast_slice(&[0.0f32, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0]),
+        Some(34962),
+    );
+    b.accessors.push(serde_json::json!({
+        "bufferView": uv_view, "componentType": 5126, "count": 4, "type": "VEC2"
+    }));
+    let uv = b.accessors.len() - 1;
+    let idx = b.indices(&[0, 1, 2, 0, 2, 3]);
+    let image = match (embedded, uri) {
+        (Some(bytes), _) => {
+            let view = b.view(bytes, None);
+            serde_json::json!({ "bufferView": view, "mimeType": "image/png" })
+        }
+        (None, Some(uri)) => serde_json::json!({ "uri": uri }),
+        (None, None) => unreachable!(),
+    };
+    b.finish(serde_json::json!({
+        "asset": { "version": "2.0" },
+        "scene": 0,
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "name": "Head", "mesh": 0 }],
+        "meshes": [{ "name": "Face", "primitives": [{
+            "attributes": { "POSITION": pos, "NORMAL": nrm, "TEXCOORD_0": uv },
+            "indices": idx, "material": 0
+        }] }],
+        "materials": [{ "name": "Skin", "pbrMetallicRoughness": {
+            "baseColorTexture": { "index": 0 }, "metallicFactor": 0.0
+        } }],
+        "textures": [{ "source": 0, "sampler": 0 }],
+        "samplers": [{ "magFilter": 9728, "minFilter": 9728 }],
+        "images": [image],
+    }))
+}
+
+#[test]
+fn a_textured_rig_shows_its_texture_and_bad_textures_are_clear_errors() {
+    let png = checker_png();
+    let rig = load_gltf_bytes(&textured_quad(Some(&png), None), Path::new("quad.glb")).unwrap();
+    let part = &rig.parts[0];
+    assert_eq!(part.uvs.len(), 4);
+    let tex = part.texture.as_ref().expect("the texture is read");
+    assert_eq!((tex.width, tex.height), (2, 2));
+    let config = RenderConfig {
+        width: 96,
+        height: 96,
+        msaa: 1,
+        background: Background::Transparent,
+    };
+    if let Some(mut r) = common::renderer(rig, config) {
+        let f = r.render_frame(&FrameInput::default()).unwrap();
+        let img = image::RgbaImage::from_raw(96, 96, f.rgba).unwrap();
+        let (mut red, mut green) = ((0u64, 0u64, 0u32), (0u64, 0u64, 0u32));
+        for (x, y, p) in img.enumerate_pixels() {
+            if p[3] == 255 && p[0] > 60 && p[0] as u32 > 2 * p[1] as u32 {
+                red = (red.0 + x as u64, red.1 + y as u64, red.2 + 1);
+            } else if p[3] == 255 && p[1] > 60 && p[1] as u32 > 2 * p[0] as u32 {
+                green = (green.0 + x as u64, green.1 + y as u64, green.2 + 1);
+            }
+        }
+        assert!(
+            red.2 > 200 && green.2 > 200,
+            "red {} and green {} pixels",
+            red.2,
+            green.2
+        );
+        // The top-left quarter is red (v = 0 is the image's top row).
+        let (rx, ry) = (red.0 / red.2 as u64, red.1 / red.2 as u64);
+        let (gx, gy) = (green.0 / green.2 as u64, green.1 / green.2 as u64);
+        assert!(
+            (rx as i64 - gx as i64).abs() < 4 && (ry as i64 - gy as i64).abs() < 4,
+            "checker: both colours on both diagonals"
+        );
+        let top_left = img.get_pixel(48 - 12, 48 - 12);
+        assert!(
+            top_left[0] > 2 * top_left[1],
+            "top left is red: {top_left:?}"
+        );
+    }
+    // Files: a texture beside the glTF; missing; not an image.
+    let dir = common::scratch("textures");
+    std::fs::write(dir.join("skin.png"), &png).unwrap();
+    std::fs::write(dir.join("rig.glb"), textured_quad(None, Some("skin.png"))).unwrap();
+    assert!(load_rig(&dir.join("rig.glb")).unwrap().parts[0]
+        .texture
+        .is_some());
+    std::fs::write(
+        dir.join("missing.glb"),
+        textured_quad(None, Some("gone.png")),
+    )
+    .unwrap();
+    let e = error_of(&dir.join("missing.glb"));
+    assert!(
+        e.contains("missing.glb") && e.contains("gone.png: cannot read"),
+        "{e}"
+    );
+    std::fs::write(dir.join("junk.png"), b"not an image").unwrap();
+    std::fs::write(dir.join("junk.glb"), textured_quad(None, Some("junk.png"))).unwrap();
+    let e = error_of(&dir.join("junk.glb"));
+    assert!(e.contains("not a PNG or JPEG image"), "{e}");
+    // OBJ: map_Kd beside the .mtl.
+    let set = dir.join("obj");
+    std::fs::create_dir_all(&set).unwrap();
+    std::fs::write(set.join("skin.png"), &png).unwrap();
+    std::fs::write(
+        set.join("m.mtl"),
+        "newmtl Skin\nKd 1 1 1\nmap_Kd skin.png\n",
+    )
+    .unwrap();
+    std::fs::write(
+        set.join("neutral.obj"),
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nusemtl Skin\nf 1/1 2/2 3/3\n",
+    )
+    .unwrap();
+    let obj = load_rig(&set).unwrap();
+    assert!(obj.parts[0].texture.is_some());
+    assert_eq!(obj.parts[0].uvs[2], [1.0, 0.0], "OBJ v flipped to run down");
+    std::fs::write(set.join("m.mtl"), "newmtl Skin\nmap_Kd nowhere.png\n").unwrap();
+    let e = error_of(&set);
+    assert!(e.contains("nowhere.png: cannot read"), "{e}");
 }

@@ -13,6 +13,7 @@ pub mod animate;
 pub mod bundled;
 pub mod glb;
 pub mod load;
+pub mod texture;
 
 /// The 46 shape names (a foundation module; re-exported here, where rigs
 /// and the face animation use them).
@@ -52,6 +53,10 @@ pub struct Part {
     pub colors: Vec<[u8; 4]>,
     pub indices: Vec<u32>,
     pub targets: Vec<PartTarget>,
+    /// Texture coordinates per vertex (empty: none), with the base-colour
+    /// texture they read; the texture multiplies the vertex colours.
+    pub uvs: Vec<[f32; 2]>,
+    pub texture: Option<std::sync::Arc<texture::Texture>>,
 }
 
 /// A camera in rig space (looks down its local −Z, +Y up, as glTF).

@@ -114,6 +114,7 @@ struct ModelUniform {
 struct GpuPart {
     vertices: wgpu::Buffer,
     colors: wgpu::Buffer,
+    uvs: wgpu::Buffer,
     indices: wgpu::Buffer,
     index_count: u32,
     uniform: wgpu::Buffer,
@@ -168,7 +169,7 @@ impl Renderer {
         let (device, queue, adapter_name) = setup::open_device(&config)?;
         let (pipeline, globals_layout, model_layout) = setup::build_pipeline(&device, config.msaa);
         let (globals, globals_bind) = setup::create_globals(&device, &globals_layout);
-        let parts = setup::upload_parts(&device, &rig, &model_layout);
+        let parts = setup::upload_parts(&device, &queue, &rig, &model_layout);
         // Keep only drawable parts on the CPU side too, in the same order.
         let mut rig = rig;
         rig.parts.retain(|p| !p.indices.is_empty());
@@ -340,6 +341,7 @@ impl Renderer {
                 pass.set_bind_group(1, &gpu.bind_group, &[]);
                 pass.set_vertex_buffer(0, gpu.vertices.slice(..));
                 pass.set_vertex_buffer(1, gpu.colors.slice(..));
+                pass.set_vertex_buffer(2, gpu.uvs.slice(..));
                 pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..gpu.index_count, 0, 0..1);
             }

@@ -62,23 +62,43 @@ pub(super) fn build_pipeline(
         label: Some("head.wgsl"),
         source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
     });
-    let uniform_layout = |label| {
-        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some(label),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
+    let uniform_entry = wgpu::BindGroupLayoutEntry {
+        binding: 0,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("globals"),
+        entries: &[uniform_entry],
+    });
+    // Per part: its transform, its base-colour texture and sampler.
+    let model_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("model"),
+        entries: &[
+            uniform_entry,
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
                 },
                 count: None,
-            }],
-        })
-    };
-    let globals_layout = uniform_layout("globals");
-    let model_layout = uniform_layout("model");
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 2,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            },
+        ],
+    });
     let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("head"),
         bind_group_layouts: &[Some(&globals_layout), Some(&model_layout)],
@@ -94,6 +114,11 @@ pub(super) fn build_pipeline(
             array_stride: 4,
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![2 => Unorm8x4],
+        }),
+        Some(wgpu::VertexBufferLayout {
+            array_stride: 8,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![3 => Float32x2],
         }),
     ];
     let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -161,9 +186,76 @@ pub(super) fn create_globals(
     (globals, globals_bind)
 }
 
-/// Vertex, colour, index and uniform buffers of every drawable part.
+/// A part's base-colour texture (sRGB, decoded by the sampler) and its
+/// sampler; a 1x1 white texture for parts without one, so that the shader
+/// multiplies by exactly 1.
+fn upload_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: Option<&crate::face::texture::Texture>,
+) -> (wgpu::TextureView, wgpu::Sampler) {
+    use crate::face::texture::Wrap;
+    let white = [255u8; 4];
+    let (w, h, data, wrap, nearest) = match texture {
+        Some(t) => (t.width, t.height, t.rgba.as_slice(), t.wrap, t.nearest),
+        None => (1, 1, white.as_slice(), [Wrap::Clamp; 2], true),
+    };
+    let size = wgpu::Extent3d {
+        width: w,
+        height: h,
+        depth_or_array_layers: 1,
+    };
+    let tex = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("albedo"),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    queue.write_texture(
+        wgpu::TexelCopyTextureInfo {
+            texture: &tex,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        data,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(4 * w),
+            rows_per_image: Some(h),
+        },
+        size,
+    );
+    let address = |m: Wrap| match m {
+        Wrap::Repeat => wgpu::AddressMode::Repeat,
+        Wrap::Clamp => wgpu::AddressMode::ClampToEdge,
+        Wrap::Mirror => wgpu::AddressMode::MirrorRepeat,
+    };
+    let filter = if nearest {
+        wgpu::FilterMode::Nearest
+    } else {
+        wgpu::FilterMode::Linear
+    };
+    let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("albedo"),
+        address_mode_u: address(wrap[0]),
+        address_mode_v: address(wrap[1]),
+        mag_filter: filter,
+        min_filter: wgpu::FilterMode::Linear,
+        ..Default::default()
+    });
+    (tex.create_view(&Default::default()), sampler)
+}
+
+/// Vertex, colour, texture, index and uniform buffers of every drawable
+/// part.
 pub(super) fn upload_parts(
     device: &wgpu::Device,
+    queue: &wgpu::Queue,
     rig: &Rig,
     model_layout: &wgpu::BindGroupLayout,
 ) -> Vec<GpuPart> {
@@ -194,17 +286,39 @@ pub(super) fn upload_parts(
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
+            let uvs: Vec<[f32; 2]> = if p.uvs.len() == p.positions.len() {
+                p.uvs.clone()
+            } else {
+                vec![[0.0; 2]; p.positions.len()]
+            };
+            let uvs = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("uvs"),
+                contents: bytemuck::cast_slice(&uvs),
+                usage: wgpu::BufferUsages::VERTEX,
+            });
+            let (view, sampler) = upload_texture(device, queue, p.texture.as_deref());
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("model"),
                 layout: model_layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                }],
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: uniform.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(&view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::Sampler(&sampler),
+                    },
+                ],
             });
             GpuPart {
                 vertices,
                 colors,
+                uvs,
                 indices,
                 index_count: p.indices.len() as u32,
                 uniform,

@@ -8,9 +8,11 @@ use super::checks::{check_accessor, check_kind, check_primitive_accessors, Kind}
 use super::{
     bbox_centre, default_pivot, invalid, is_eye_name, sparse_target, unify_eyes, RigError,
 };
+use crate::face::texture::{Texture, Wrap};
 use crate::face::{parts_bounds, Attach, Camera, Part, Rig};
 use glam::{Mat3, Mat4, Vec3};
 use std::path::Path;
+use std::sync::Arc;
 
 /// Loads a glTF rig from bytes; `path` names it in errors and is the base
 /// for external buffers.
@@ -32,6 +34,7 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
             _ => Some(pi),
         },
     );
+    let textures = load_textures(&document, &buffers, path)?;
     let mut parts = Vec::new();
     let mut shape_names: Vec<String> = Vec::new();
     for v in &visits {
@@ -54,6 +57,7 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
                 buffers: &buffers,
                 visit: v,
                 mesh: &mesh,
+                textures: &textures,
                 under_pivot,
                 label: format!(
                     "mesh {} ('{}') primitive {pi}",
@@ -228,6 +232,8 @@ struct PrimitiveContext<'a> {
     buffers: &'a [Vec<u8>],
     visit: &'a Visit<'a>,
     mesh: &'a gltf::Mesh<'a>,
+    /// Every texture of the document, decoded (`None`: not a base colour).
+    textures: &'a [Option<Arc<Texture>>],
     under_pivot: bool,
     /// "mesh 0 ('Face') primitive 1", for messages.
     label: String,
@@ -289,6 +295,35 @@ fn read_primitive(
         return Err(c.error(format!(": {} colours for {count} vertices", colors.len())));
     }
     let targets = read_targets(c, &reader, count, normal_matrix, shape_names)?;
+    // The base-colour texture and the coordinates it reads.
+    let (uvs, texture) = match prim
+        .material()
+        .pbr_metallic_roughness()
+        .base_color_texture()
+    {
+        Some(info) => {
+            let texture = c.textures.get(info.texture().index()).cloned().flatten();
+            let uvs: Vec<[f32; 2]> = reader
+                .read_tex_coords(info.tex_coord())
+                .map(|t| t.into_f32().collect())
+                .unwrap_or_default();
+            if uvs.is_empty() {
+                return Err(c.error(format!(
+                    ": the base colour texture reads TEXCOORD_{}, which the primitive lacks",
+                    info.tex_coord()
+                )));
+            }
+            if uvs.len() != count || uvs.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(c.error(format!(
+                    ": TEXCOORD_{} has {} finite pairs for {count} vertices",
+                    info.tex_coord(),
+                    uvs.len()
+                )));
+            }
+            (uvs, texture)
+        }
+        None => (Vec::new(), None),
+    };
     let node_name = c.visit.node.name().unwrap_or("").to_string();
     let mesh_name = c.mesh.name().unwrap_or("").to_string();
     let material_name = prim.material().name().unwrap_or("").to_string();
@@ -314,7 +349,84 @@ fn read_primitive(
         colors,
         indices,
         targets,
+        uvs,
+        texture,
     })
+}
+
+/// Decodes every texture the materials use as base colour, by texture
+/// index, with its sampler's wrap and filter modes. Images are read from a
+/// buffer view (GLB) or a file beside the glTF; a missing, undecodable or
+/// oversized image is an error naming it.
+fn load_textures(
+    document: &gltf::Document,
+    buffers: &[Vec<u8>],
+    path: &Path,
+) -> Result<Vec<Option<Arc<Texture>>>, RigError> {
+    let used: Vec<usize> = document
+        .materials()
+        .filter_map(|m| m.pbr_metallic_roughness().base_color_texture())
+        .map(|info| info.texture().index())
+        .collect();
+    let json = document.as_json();
+    let mut out = vec![None; document.textures().count()];
+    for texture in document.textures() {
+        if !used.contains(&texture.index()) {
+            continue;
+        }
+        let image_index = json.textures[texture.index()].source.value();
+        let image: &gltf::json::Image = json
+            .images
+            .get(image_index)
+            .ok_or_else(|| invalid(path, format!("texture {} has no image", texture.index())))?;
+        let label = format!("image {image_index}");
+        let bytes: Vec<u8> = match (&image.buffer_view, &image.uri) {
+            (Some(view), _) => {
+                let view = json
+                    .buffer_views
+                    .get(view.value())
+                    .ok_or_else(|| invalid(path, format!("{label}: no such buffer view")))?;
+                let buffer = buffers
+                    .get(view.buffer.value())
+                    .ok_or_else(|| invalid(path, format!("{label}: no such buffer")))?;
+                let start = view.byte_offset.map_or(0, |o| o.0 as usize);
+                let end = start.checked_add(view.byte_length.0 as usize);
+                match end {
+                    Some(end) if end <= buffer.len() => buffer[start..end].to_vec(),
+                    _ => return Err(invalid(path, format!("{label}: buffer view past its buffer"))),
+                }
+            }
+            (None, Some(uri)) if uri.starts_with("data:") => {
+                return Err(invalid(
+                    path,
+                    format!("{label}: images as data: URIs are not read; pack the rig as GLB or keep the image as a file"),
+                ))
+            }
+            (None, Some(uri)) => {
+                let file = path
+                    .parent()
+                    .unwrap_or(Path::new("."))
+                    .join(uri.replace("%20", " "));
+                std::fs::read(&file).map_err(|e| {
+                    invalid(path, format!("texture {}: cannot read: {e}", file.display()))
+                })?
+            }
+            (None, None) => return Err(invalid(path, format!("{label} has neither a buffer view nor a uri"))),
+        };
+        let name = image.name.clone().unwrap_or(label);
+        let mut decoded =
+            crate::face::texture::decode(&bytes, &name).map_err(|e| invalid(path, e))?;
+        let sampler = texture.sampler();
+        let wrap = |w: gltf::texture::WrappingMode| match w {
+            gltf::texture::WrappingMode::ClampToEdge => Wrap::Clamp,
+            gltf::texture::WrappingMode::MirroredRepeat => Wrap::Mirror,
+            gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+        };
+        decoded.wrap = [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())];
+        decoded.nearest = sampler.mag_filter() == Some(gltf::texture::MagFilter::Nearest);
+        out[texture.index()] = Some(Arc::new(decoded));
+    }
+    Ok(out)
 }
 
 /// Checks every accessor the primitive will be read through.

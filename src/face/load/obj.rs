@@ -7,9 +7,11 @@
 use super::{
     bbox_centre, default_pivot, invalid, is_eye_name, sparse_target, unify_eyes, RigError,
 };
+use crate::face::texture::Texture;
 use crate::face::{parts_bounds, Attach, Part, Rig};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 pub(super) fn load_obj_set(dir: &Path) -> Result<Rig, RigError> {
     let neutral = dir.join("neutral.obj");
@@ -32,6 +34,9 @@ struct ObjModel {
     name: String,
     /// The `.mtl` material's name and diffuse colour, when it has one.
     material: Option<(String, Option<[f32; 3]>)>,
+    /// The material's diffuse texture (`map_Kd`), relative to the OBJ.
+    texture: Option<PathBuf>,
+    uvs: Vec<[f32; 2]>,
     positions: Vec<Vec3>,
     normals: Option<Vec<Vec3>>,
     colors: Option<Vec<[u8; 4]>>,
@@ -83,15 +88,31 @@ fn read_obj(path: &Path) -> Result<Vec<ObjModel>, RigError> {
                 .map(|c| [q(c[0]), q(c[1]), q(c[2]), 255])
                 .collect()
         });
-        let material = mesh.material_id.and_then(|i| materials.get(i)).map(|mat| {
+        let mat = mesh.material_id.and_then(|i| materials.get(i));
+        let material = mat.map(|mat| {
             (
                 mat.name.clone(),
                 mat.diffuse.filter(|d| d.iter().all(|v| v.is_finite())),
             )
         });
+        let texture = mat
+            .and_then(|m| m.diffuse_texture.as_deref())
+            .filter(|t| !t.trim().is_empty())
+            .map(|t| path.parent().unwrap_or(Path::new(".")).join(t.trim()));
+        // OBJ's v runs up from the bottom row; textures here run down.
+        let uvs: Vec<[f32; 2]> = if mesh.texcoords.len() == positions.len() * 2 {
+            mesh.texcoords
+                .chunks_exact(2)
+                .map(|c| [c[0], 1.0 - c[1]])
+                .collect()
+        } else {
+            Vec::new()
+        };
         out.push(ObjModel {
             name: m.name,
             material,
+            texture,
+            uvs,
             positions,
             normals,
             colors,
@@ -107,9 +128,25 @@ fn read_obj(path: &Path) -> Result<Vec<ObjModel>, RigError> {
 /// Loads a neutral OBJ and shape OBJs (same vertices, same order).
 pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigError> {
     let base = read_obj(neutral)?;
+    let mut textures: Vec<(PathBuf, Arc<Texture>)> = Vec::new();
+    for m in &base {
+        if let Some(t) = &m.texture {
+            if m.uvs.is_empty() || textures.iter().any(|(p, _)| p == t) {
+                continue;
+            }
+            let tex = crate::face::texture::read(t).map_err(|e| invalid(neutral, e))?;
+            textures.push((t.clone(), Arc::new(tex)));
+        }
+    }
     let mut parts: Vec<Part> = base
         .iter()
         .map(|m| {
+            let texture = m.texture.as_ref().and_then(|t| {
+                textures
+                    .iter()
+                    .find(|(p, _)| p == t)
+                    .map(|(_, tex)| tex.clone())
+            });
             let normals = m
                 .normals
                 .clone()
@@ -140,6 +177,12 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
                 colors,
                 indices: m.indices.clone(),
                 targets: Vec::new(),
+                uvs: if texture.is_some() {
+                    m.uvs.clone()
+                } else {
+                    Vec::new()
+                },
+                texture,
             }
         })
         .collect();
