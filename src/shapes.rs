@@ -218,6 +218,32 @@ pub fn shape_targets(name: &str) -> Vec<(usize, f32)> {
     }
 }
 
+/// Where an eye-direction shape turns its eye (ARKit's `eyeLook*`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GazeShape {
+    /// Toward the nose.
+    In,
+    /// Away from the nose.
+    Out,
+    Up,
+    Down,
+}
+
+/// An eye-direction shape's direction and eye (`true`: the subject's
+/// left), by the folded name: `eyeLookInLeft`, `eyeLookIn_L`,
+/// `blendShape1.eyelookup_r`.
+pub fn gaze_shape(name: &str) -> Option<(GazeShape, bool)> {
+    let (stem, side) = fold(name);
+    let dir = match stem.as_str() {
+        "eyelookin" => GazeShape::In,
+        "eyelookout" => GazeShape::Out,
+        "eyelookup" => GazeShape::Up,
+        "eyelookdown" => GazeShape::Down,
+        _ => return None,
+    };
+    Some((dir, side? == Side::Left))
+}
+
 /// The subject's side a shape name carries.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Side {

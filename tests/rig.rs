@@ -856,3 +856,53 @@ fn a_textured_rig_shows_its_texture_and_bad_textures_are_clear_errors() {
     let e = error_of(&set);
     assert!(e.contains("nowhere.png: cannot read"), "{e}");
 }
+
+#[test]
+fn a_rig_without_eyeballs_looks_through_its_eye_direction_shapes() {
+    let dir = common::scratch("gaze-shapes");
+    let tri = |dy: f32| {
+        format!(
+            "v -0.05 {} 0\nv 0.05 {} 0\nv 0 {} 0\nf 1 2 3\n",
+            -0.03 + dy,
+            -0.03 + dy,
+            0.04 + dy
+        )
+    };
+    std::fs::write(dir.join("neutral.obj"), tri(0.0)).unwrap();
+    std::fs::write(dir.join("eyeLookUp_L.obj"), tri(0.03)).unwrap();
+    let rig = load_rig(&dir).unwrap();
+    let config = RenderConfig {
+        width: 96,
+        height: 96,
+        msaa: 1,
+        background: Background::Transparent,
+    };
+    let Some(mut r) = common::renderer(rig, config) else {
+        return;
+    };
+    let mut top = |gaze: (f32, f32)| {
+        let f = r
+            .render_frame(&FrameInput {
+                gaze,
+                ..Default::default()
+            })
+            .unwrap();
+        let img = image::RgbaImage::from_raw(96, 96, f.rgba).unwrap();
+        img.enumerate_pixels()
+            .filter(|(_, _, p)| p[3] > 0)
+            .map(|(_, y, _)| y)
+            .min()
+            .expect("the triangle is drawn")
+    };
+    let ahead = top((0.0, 0.0));
+    let up = top((0.0, 30.0));
+    assert!(
+        up + 5 < ahead,
+        "looking up raises the shape: top row {ahead} -> {up}"
+    );
+    assert_eq!(
+        top((0.0, -30.0)),
+        ahead,
+        "looking down leaves an up-only rig alone"
+    );
+}

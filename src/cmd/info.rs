@@ -145,8 +145,27 @@ pub fn run(a: InfoArgs) -> Result<(), Failure> {
         "shapes ({}), each with the canonical shapes it shows:",
         rig.shape_names.len()
     );
+    let has_eyes = rig
+        .parts
+        .iter()
+        .any(|p| matches!(p.attach, Attach::Eye { .. }));
     let mut unmapped = Vec::new();
-    for (name, sources) in rig.shape_names.iter().zip(&map.sources) {
+    for (i, (name, sources)) in rig.shape_names.iter().zip(&map.sources).enumerate() {
+        if let Some((_, dir, left)) = map.gaze.iter().find(|g| g.0 == i) {
+            let eye = if *left { "left" } else { "right" };
+            if has_eyes {
+                println!("  {name} -> none (eye direction; the rig's eyeballs turn instead)");
+            } else {
+                let way = match dir {
+                    headmotion::face::names::GazeShape::In => "in, toward the nose",
+                    headmotion::face::names::GazeShape::Out => "out, away from the nose",
+                    headmotion::face::names::GazeShape::Up => "up",
+                    headmotion::face::names::GazeShape::Down => "down",
+                };
+                println!("  {name} -> the gaze (the {eye} eye looks {way})");
+            }
+            continue;
+        }
         if sources.is_empty() {
             unmapped.push(name.as_str());
             continue;

@@ -98,7 +98,13 @@ pub struct ShapeMap {
     pub sources: Vec<Vec<usize>>,
     /// Canonical shapes no rig shape responds to.
     pub missing: Vec<usize>,
+    /// The rig's eye-direction shapes (`eyeLook*`): (rig shape, direction,
+    /// subject's left eye), for rigs whose eyes are not parts of their own.
+    pub gaze: Vec<(usize, names::GazeShape, bool)>,
 }
+
+/// Gaze angle at which an eye-direction shape reaches weight 1, degrees.
+pub const GAZE_SHAPE_FULL_DEG: f32 = 30.0;
 
 impl ShapeMap {
     pub fn new(rig_shapes: &[String]) -> Self {
@@ -114,7 +120,41 @@ impl ShapeMap {
         let missing = (0..SHAPE_COUNT)
             .filter(|i| !sources.iter().any(|s| s.contains(i)))
             .collect();
-        ShapeMap { sources, missing }
+        let gaze = rig_shapes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, n)| names::gaze_shape(n).map(|(d, left)| (i, d, left)))
+            .collect();
+        ShapeMap {
+            sources,
+            missing,
+            gaze,
+        }
+    }
+
+    /// Sets the eye-direction shapes' weights for `gaze` (yaw, pitch in
+    /// degrees; +yaw toward the subject's left, +pitch up): looking left
+    /// turns the left eye out and the right eye in.
+    pub fn apply_gaze(&self, gaze: (f32, f32), out: &mut [f32]) {
+        use names::GazeShape;
+        let (yaw, pitch) = (gaze.0 / GAZE_SHAPE_FULL_DEG, gaze.1 / GAZE_SHAPE_FULL_DEG);
+        for &(i, dir, left) in &self.gaze {
+            // Toward the subject's left: out for the left eye, in for the right.
+            let toward_left = match (dir, left) {
+                (GazeShape::Out, true) | (GazeShape::In, false) => Some(yaw),
+                (GazeShape::In, true) | (GazeShape::Out, false) => Some(-yaw),
+                _ => None,
+            };
+            let w = match (dir, toward_left) {
+                (_, Some(v)) => v,
+                (GazeShape::Up, None) => pitch,
+                (GazeShape::Down, None) => -pitch,
+                _ => 0.0,
+            };
+            if let Some(o) = out.get_mut(i) {
+                *o = w.clamp(0.0, 1.0);
+            }
+        }
     }
 
     /// Weights of the rig's shapes from canonical weights.
@@ -229,4 +269,31 @@ pub fn point_bounds<'a>(points: impl IntoIterator<Item = &'a Vec3>) -> (Vec3, Ve
 /// Bounding box of all parts' neutral positions.
 pub fn parts_bounds(parts: &[Part]) -> (Vec3, Vec3) {
     point_bounds(parts.iter().flat_map(|p| &p.positions))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eye_direction_shapes_follow_the_gaze() {
+        let names: Vec<String> = [
+            "eyeLookOut_L",
+            "eyeLookIn_R",
+            "eyeLookUpLeft",
+            "blendShape1.eyelookdown_r",
+            "jawOpen",
+            "eyeLookIn",
+        ]
+        .map(String::from)
+        .to_vec();
+        let map = ShapeMap::new(&names);
+        assert_eq!(map.gaze.len(), 4, "{:?}", map.gaze);
+        let mut w = vec![0.7; names.len()];
+        // Half a full look to the subject's left, and fully down.
+        map.apply_gaze((15.0, -30.0), &mut w);
+        assert_eq!(w, vec![0.5, 0.5, 0.0, 1.0, 0.7, 0.7]);
+        map.apply_gaze((-60.0, 10.0), &mut w);
+        assert_eq!(w[..4], [0.0, 0.0, 1.0 / 3.0, 0.0]);
+    }
 }

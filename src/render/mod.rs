@@ -147,6 +147,9 @@ pub struct Renderer {
     scratch: Vec<[f32; 6]>,
     rig_weights: Vec<f32>,
     last_weights: Option<[f32; SHAPE_COUNT]>,
+    last_gaze: Option<(f32, f32)>,
+    /// The rig has no eye parts but eye-direction shapes.
+    gaze_by_shapes: bool,
     pub times: StageTimes,
     adapter_name: String,
 }
@@ -177,6 +180,11 @@ impl Renderer {
         let (slots, padded_row) = setup::create_readback_slots(&device, &config);
         let shape_map = ShapeMap::new(&rig.shape_names);
         let rig_weights = vec![0.0; rig.shape_names.len()];
+        let gaze_by_shapes = !shape_map.gaze.is_empty()
+            && !rig
+                .parts
+                .iter()
+                .any(|p| matches!(p.attach, Attach::Eye { .. }));
         Ok(Renderer {
             device,
             queue,
@@ -195,6 +203,8 @@ impl Renderer {
             scratch: Vec::new(),
             rig_weights,
             last_weights: None,
+            last_gaze: None,
+            gaze_by_shapes,
             times: StageTimes::default(),
             adapter_name,
         })
@@ -246,10 +256,17 @@ impl Renderer {
     /// and its copy into `slot`.
     fn submit(&mut self, input: &FrameInput, slot: usize) -> wgpu::SubmissionIndex {
         let t0 = Instant::now();
-        let weights_changed = self.last_weights.as_ref() != Some(&input.weights);
+        // Rigs without eyes of their own look through their eye-direction
+        // shapes, so the gaze is part of what the shapes depend on.
+        let gaze_changed = self.gaze_by_shapes && self.last_gaze != Some(input.gaze);
+        let weights_changed = self.last_weights.as_ref() != Some(&input.weights) || gaze_changed;
         if weights_changed {
             self.shape_map.apply(&input.weights, &mut self.rig_weights);
+            if self.gaze_by_shapes {
+                self.shape_map.apply_gaze(input.gaze, &mut self.rig_weights);
+            }
         }
+        self.last_gaze = Some(input.gaze);
         let mut morph_time = Duration::ZERO;
         let head = self.head_transform(input.pose);
         for (gpu, part) in self.parts.iter().zip(&self.rig.parts) {
