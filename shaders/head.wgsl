@@ -16,12 +16,19 @@ struct Model {
 
 @group(0) @binding(0) var<uniform> globals: Globals;
 @group(1) @binding(0) var<uniform> model: Model;
-// The part's base-colour texture (1x1 white for parts without one); it
+// The part's base-colour texture (1x1 white for parts without one, which
+// are drawn by the untextured entry points and never sample it); it
 // multiplies the vertex colour's lighting per pixel.
 @group(1) @binding(1) var albedo: texture_2d<f32>;
 @group(1) @binding(2) var albedo_sampler: sampler;
 
 struct VsIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec4<f32>,
+};
+
+struct VsInTextured {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) color: vec4<f32>,
@@ -37,6 +44,14 @@ struct VsOut {
     @location(1) normal: vec3<f32>,
     @location(2) half_key: vec3<f32>,
     @location(3) half_fill: vec3<f32>,
+};
+
+struct VsOutTextured {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) lit: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) half_key: vec3<f32>,
+    @location(3) half_fill: vec3<f32>,
     @location(4) uv: vec2<f32>,
 };
 
@@ -48,10 +63,20 @@ const RIM_DIR: vec3<f32> = vec3<f32>(0.3420, 0.4397, -0.8305);
 
 @vertex
 fn vs_main(v: VsIn) -> VsOut {
+    return shade_vertex(v.position, v.normal, v.color);
+}
+
+@vertex
+fn vs_textured(v: VsInTextured) -> VsOutTextured {
+    let s = shade_vertex(v.position, v.normal, v.color);
+    return VsOutTextured(s.clip, s.lit, s.normal, s.half_key, s.half_fill, v.uv);
+}
+
+fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsOut {
     var out: VsOut;
-    let world = model.model * vec4<f32>(v.position, 1.0);
+    let world = model.model * vec4<f32>(position, 1.0);
     out.clip = globals.view_proj * world;
-    var n = normalize((model.normal * vec4<f32>(v.normal, 0.0)).xyz);
+    var n = normalize((model.normal * vec4<f32>(normal, 0.0)).xyz);
     let view = normalize(globals.camera_pos.xyz - world.xyz);
     // Back faces seen through openings (mouth, nostrils) shade as inside.
     if (dot(n, view) < -0.2) {
@@ -64,7 +89,7 @@ fn vs_main(v: VsIn) -> VsOut {
     let ambient = mix(ground, sky, 0.5 + 0.5 * n.y);
     let key_color = vec3<f32>(1.00, 0.95, 0.88);
     let fill_color = vec3<f32>(0.38, 0.44, 0.55);
-    var lit = v.color.rgb * (ambient + key_color * key + fill_color * fill);
+    var lit = color.rgb * (ambient + key_color * key + fill_color * fill);
     // Rim: light from behind grazing the silhouette.
     let facing = 1.0 - max(dot(n, view), 0.0);
     let rim = facing * facing * facing * max(dot(n, RIM_DIR) + 0.35, 0.0);
@@ -74,7 +99,6 @@ fn vs_main(v: VsIn) -> VsOut {
     // Half vectors, zeroed where the light is behind the surface.
     out.half_key = normalize(KEY_DIR + view) * select(0.0, 1.0, key > 0.0);
     out.half_fill = normalize(FILL_DIR + view) * select(0.0, 1.0, fill > 0.0);
-    out.uv = v.uv;
     return out;
 }
 
@@ -88,12 +112,21 @@ fn pow16(x: f32) -> f32 {
 
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    let n = normalize(in.normal);
+    return shade_pixel(in.lit, in.normal, in.half_key, in.half_fill);
+}
+
+@fragment
+fn fs_textured(in: VsOutTextured) -> @location(0) vec4<f32> {
+    let base = textureSample(albedo, albedo_sampler, in.uv).rgb;
+    return shade_pixel(in.lit * base, in.normal, in.half_key, in.half_fill);
+}
+
+fn shade_pixel(lit: vec3<f32>, normal: vec3<f32>, half_key: vec3<f32>, half_fill: vec3<f32>) -> vec4<f32> {
+    let n = normalize(normal);
     // The interpolated half vectors are not renormalised: they stay within
     // a fraction of a percent of unit length across a small triangle.
-    let key = pow16(max(dot(n, in.half_key), 0.0));
-    let fill = pow16(max(dot(n, in.half_fill), 0.0));
-    let base = textureSample(albedo, albedo_sampler, in.uv).rgb;
-    let color = in.lit * base + vec3<f32>(0.16) * (key * key) + vec3<f32>(0.05) * fill;
+    let key = pow16(max(dot(n, half_key), 0.0));
+    let fill = pow16(max(dot(n, half_fill), 0.0));
+    let color = lit + vec3<f32>(0.16) * (key * key) + vec3<f32>(0.05) * fill;
     return vec4<f32>(min(color, vec3<f32>(1.0)), 1.0);
 }

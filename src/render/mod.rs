@@ -114,7 +114,9 @@ struct ModelUniform {
 struct GpuPart {
     vertices: wgpu::Buffer,
     colors: wgpu::Buffer,
-    uvs: wgpu::Buffer,
+    /// Texture coordinates, for parts with a texture (drawn by the
+    /// textured pipeline).
+    uvs: Option<wgpu::Buffer>,
     indices: wgpu::Buffer,
     index_count: u32,
     uniform: wgpu::Buffer,
@@ -132,7 +134,7 @@ struct Slot {
 pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
-    pipeline: wgpu::RenderPipeline,
+    pipelines: setup::Pipelines,
     globals: wgpu::Buffer,
     globals_bind: wgpu::BindGroup,
     parts: Vec<GpuPart>,
@@ -170,7 +172,7 @@ impl Renderer {
     /// Opens the Vulkan device and uploads the rig, in named steps.
     pub fn new(rig: Rig, config: RenderConfig) -> Result<Self, RenderError> {
         let (device, queue, adapter_name) = setup::open_device(&config)?;
-        let (pipeline, globals_layout, model_layout) = setup::build_pipeline(&device, config.msaa);
+        let (pipelines, globals_layout, model_layout) = setup::build_pipeline(&device, config.msaa);
         let (globals, globals_bind) = setup::create_globals(&device, &globals_layout);
         let parts = setup::upload_parts(&device, &queue, &rig, &model_layout);
         // Keep only drawable parts on the CPU side too, in the same order.
@@ -188,7 +190,7 @@ impl Renderer {
         Ok(Renderer {
             device,
             queue,
-            pipeline,
+            pipelines,
             globals,
             globals_bind,
             parts,
@@ -352,13 +354,23 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &self.globals_bind, &[]);
+            let mut textured = None;
             for gpu in &self.parts {
+                if textured != Some(gpu.uvs.is_some()) {
+                    textured = Some(gpu.uvs.is_some());
+                    pass.set_pipeline(if gpu.uvs.is_some() {
+                        &self.pipelines.textured
+                    } else {
+                        &self.pipelines.plain
+                    });
+                }
                 pass.set_bind_group(1, &gpu.bind_group, &[]);
                 pass.set_vertex_buffer(0, gpu.vertices.slice(..));
                 pass.set_vertex_buffer(1, gpu.colors.slice(..));
-                pass.set_vertex_buffer(2, gpu.uvs.slice(..));
+                if let Some(uvs) = &gpu.uvs {
+                    pass.set_vertex_buffer(2, uvs.slice(..));
+                }
                 pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..gpu.index_count, 0, 0..1);
             }

@@ -49,15 +49,19 @@ pub(super) fn open_device(
     Ok((device, queue, adapter_name))
 }
 
-/// The one render pipeline and its two uniform layouts (globals, model).
+/// The two render pipelines: parts without a texture skip the per-pixel
+/// texture read (it costs a fifth of the frame on lavapipe at 512x512).
+pub(super) struct Pipelines {
+    pub plain: wgpu::RenderPipeline,
+    pub textured: wgpu::RenderPipeline,
+}
+
+/// The render pipelines and their two bind group layouts (globals; a
+/// part's transform and texture).
 pub(super) fn build_pipeline(
     device: &wgpu::Device,
     msaa: u32,
-) -> (
-    wgpu::RenderPipeline,
-    wgpu::BindGroupLayout,
-    wgpu::BindGroupLayout,
-) {
+) -> (Pipelines, wgpu::BindGroupLayout, wgpu::BindGroupLayout) {
     let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("head.wgsl"),
         source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
@@ -104,64 +108,70 @@ pub(super) fn build_pipeline(
         bind_group_layouts: &[Some(&globals_layout), Some(&model_layout)],
         immediate_size: 0,
     });
-    let vertex_layouts = [
-        Some(wgpu::VertexBufferLayout {
-            array_stride: 24,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
-        }),
-        Some(wgpu::VertexBufferLayout {
-            array_stride: 4,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![2 => Unorm8x4],
-        }),
-        Some(wgpu::VertexBufferLayout {
-            array_stride: 8,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![3 => Float32x2],
-        }),
-    ];
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("head"),
-        layout: Some(&layout),
-        vertex: wgpu::VertexState {
-            module: &shader,
-            entry_point: Some("vs_main"),
-            compilation_options: Default::default(),
-            buffers: &vertex_layouts,
-        },
-        primitive: wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleList,
-            front_face: wgpu::FrontFace::Ccw,
-            cull_mode: Some(wgpu::Face::Back),
-            ..Default::default()
-        },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Less),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
-        multisample: wgpu::MultisampleState {
-            count: msaa,
-            mask: !0,
-            alpha_to_coverage_enabled: false,
-        },
-        fragment: Some(wgpu::FragmentState {
-            module: &shader,
-            entry_point: Some("fs_main"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: COLOR_FORMAT,
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
-    (pipeline, globals_layout, model_layout)
+    let position_normal = wgpu::VertexBufferLayout {
+        array_stride: 24,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+    };
+    let color = wgpu::VertexBufferLayout {
+        array_stride: 4,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![2 => Unorm8x4],
+    };
+    let uv = wgpu::VertexBufferLayout {
+        array_stride: 8,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![3 => Float32x2],
+    };
+    let plain_layouts = [Some(position_normal.clone()), Some(color.clone())];
+    let textured_layouts = [Some(position_normal), Some(color), Some(uv)];
+    let make = |vs: &str, fs: &str, buffers: &[Option<wgpu::VertexBufferLayout>]| {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(vs),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some(vs),
+                compilation_options: Default::default(),
+                buffers,
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                front_face: wgpu::FrontFace::Ccw,
+                cull_mode: Some(wgpu::Face::Back),
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: wgpu::MultisampleState {
+                count: msaa,
+                mask: !0,
+                alpha_to_coverage_enabled: false,
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some(fs),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: COLOR_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    };
+    let pipelines = Pipelines {
+        plain: make("vs_main", "fs_main", &plain_layouts),
+        textured: make("vs_textured", "fs_textured", &textured_layouts),
+    };
+    (pipelines, globals_layout, model_layout)
 }
 
 /// The per-frame globals buffer and its bind group.
@@ -318,7 +328,7 @@ pub(super) fn upload_parts(
             GpuPart {
                 vertices,
                 colors,
-                uvs,
+                uvs: p.texture.is_some().then_some(uvs),
                 indices,
                 index_count: p.indices.len() as u32,
                 uniform,
