@@ -256,18 +256,6 @@ fn obj_set_and_gltf_give_the_same_render() {
     for (o, g) in obj_rig.parts.iter_mut().zip(&gltf_rig.parts) {
         o.attach = g.attach;
     }
-    let config = RenderConfig {
-        width: 192,
-        height: 192,
-        msaa: 1,
-        background: Background::Transparent,
-    };
-    let Some(mut a) = common::renderer(gltf_rig, config) else {
-        return;
-    };
-    let Some(mut b) = common::renderer(obj_rig, config) else {
-        return;
-    };
     let mut input = FrameInput {
         pose: headmotion::motion::Pose::new(8.0, -15.0, 4.0),
         gaze: (10.0, 5.0),
@@ -275,11 +263,9 @@ fn obj_set_and_gltf_give_the_same_render() {
     };
     input.weights[shape_index("AU26_JawDrop").unwrap()] = 0.8;
     input.weights[shape_index("AU45_Blink_R").unwrap()] = 1.0;
-    let fa = a.render_frame(&input).unwrap();
-    let fb = b.render_frame(&input).unwrap();
-    let ia = image::RgbaImage::from_raw(192, 192, fa.rgba).unwrap();
-    let ib = image::RgbaImage::from_raw(192, 192, fb.rgba).unwrap();
-    let (score, _) = headmotion::compare::flip_images(&ia, &ib);
+    let Some(score) = flip_between(gltf_rig, obj_rig, 192, &input) else {
+        return;
+    };
     assert!(score.mean < 0.001 && score.p99 < 0.01, "{score:?}");
 }
 
@@ -313,6 +299,27 @@ fn arkit_named_rig_is_driven_by_the_canonical_set() {
         .unwrap();
     assert_eq!(out[jaw], 0.75);
     assert_eq!(out[blink], 0.0);
+}
+
+/// The FLIP score between renders of two rigs of the same `input` at
+/// `size`², transparent background (None: no renderer here).
+fn flip_between(
+    a: Rig,
+    b: Rig,
+    size: u32,
+    input: &FrameInput,
+) -> Option<headmotion::compare::FlipScore> {
+    let config = RenderConfig {
+        width: size,
+        height: size,
+        msaa: 1,
+        background: Background::Transparent,
+    };
+    let mut ra = common::renderer(a, config)?;
+    let mut rb = common::renderer(b, config)?;
+    let ia = image::RgbaImage::from_raw(size, size, ra.render_frame(input).unwrap().rgba).unwrap();
+    let ib = image::RgbaImage::from_raw(size, size, rb.render_frame(input).unwrap().rgba).unwrap();
+    Some(headmotion::compare::flip_images(&ia, &ib).0)
 }
 
 fn error_of(path: &Path) -> String {
@@ -561,26 +568,14 @@ fn sibling_parts_turn_with_the_head_and_the_body_stays() {
     let mut merged = load_gltf_bytes(&sibling_rig(true), path).unwrap();
     merged.pivot = split.pivot;
     merged.camera = split.camera;
-    let config = RenderConfig {
-        width: 160,
-        height: 160,
-        msaa: 1,
-        background: Background::Transparent,
-    };
-    let Some(mut a) = common::renderer(split, config) else {
-        return;
-    };
-    let Some(mut b) = common::renderer(merged, config) else {
-        return;
-    };
     let mut input = FrameInput {
         pose: headmotion::motion::Pose::new(10.0, 30.0, 5.0),
         ..Default::default()
     };
     input.weights[shape_index("AU26_JawDrop").unwrap()] = 1.0;
-    let ia = image::RgbaImage::from_raw(160, 160, a.render_frame(&input).unwrap().rgba).unwrap();
-    let ib = image::RgbaImage::from_raw(160, 160, b.render_frame(&input).unwrap().rgba).unwrap();
-    let (score, _) = headmotion::compare::flip_images(&ia, &ib);
+    let Some(score) = flip_between(split, merged, 160, &input) else {
+        return;
+    };
     assert!(score.p99 <= 0.1, "split vs merged at a 30° turn: {score:?}");
 }
 
