@@ -12,6 +12,8 @@ struct Model {
     model: mat4x4<f32>,
     // Rotation part for normals (the rig's transforms are rigid).
     normal: mat4x4<f32>,
+    // x: alpha mode (0 opaque, 1 mask, 2 blend), y: mask cutoff.
+    material: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> globals: Globals;
@@ -53,6 +55,7 @@ struct VsOutTextured {
     @location(2) half_key: vec3<f32>,
     @location(3) half_fill: vec3<f32>,
     @location(4) uv: vec2<f32>,
+    @location(5) alpha: f32,
 };
 
 // Key: upper left of the viewer, warm. Fill: right, cool and weaker. Rim:
@@ -69,7 +72,7 @@ fn vs_main(v: VsIn) -> VsOut {
 @vertex
 fn vs_textured(v: VsInTextured) -> VsOutTextured {
     let s = shade_vertex(v.position, v.normal, v.color);
-    return VsOutTextured(s.clip, s.lit, s.normal, s.half_key, s.half_fill, v.uv);
+    return VsOutTextured(s.clip, s.lit, s.normal, s.half_key, s.half_fill, v.uv, v.color.a);
 }
 
 fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsOut {
@@ -115,10 +118,16 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     return shade_pixel(in.lit, in.normal, in.half_key, in.half_fill);
 }
 
+// Textured parts, and parts whose alpha matters (masked or blended).
 @fragment
 fn fs_textured(in: VsOutTextured) -> @location(0) vec4<f32> {
-    let base = textureSample(albedo, albedo_sampler, in.uv).rgb;
-    return shade_pixel(in.lit * base, in.normal, in.half_key, in.half_fill);
+    let base = textureSample(albedo, albedo_sampler, in.uv);
+    let alpha = in.alpha * base.a;
+    if (model.material.x == 1.0 && alpha < model.material.y) {
+        discard;
+    }
+    let shaded = shade_pixel(in.lit * base.rgb, in.normal, in.half_key, in.half_fill);
+    return vec4<f32>(shaded.rgb, select(1.0, alpha, model.material.x == 2.0));
 }
 
 fn shade_pixel(lit: vec3<f32>, normal: vec3<f32>, half_key: vec3<f32>, half_fill: vec3<f32>) -> vec4<f32> {

@@ -901,3 +901,147 @@ fn a_rig_without_eyeballs_looks_through_its_eye_direction_shapes() {
         "looking down leaves an up-only rig alone"
     );
 }
+
+/// One flat quad at depth `z` (facing +Z when `front`, else facing away),
+/// RGBA `rgba`, as a glTF primitive with material `material`.
+fn flat_quad(
+    b: &mut headmotion::face::glb::GlbBuilder,
+    z: f32,
+    half: f32,
+    front: bool,
+    rgba: [u8; 4],
+    material: usize,
+) -> serde_json::Value {
+    let p = [
+        [-half, -half, z],
+        [half, -half, z],
+        [half, half, z],
+        [-half, half, z],
+    ];
+    let n = if front { 1.0 } else { -1.0 };
+    let idx: &[u32] = if front {
+        &[0, 1, 2, 0, 2, 3]
+    } else {
+        &[0, 2, 1, 0, 3, 2]
+    };
+    let pos = b.vec3(&p, true);
+    let nrm = b.vec3(&[[0.0, 0.0, n]; 4], false);
+    let col = b.rgba8(&[rgba; 4]);
+    let idx = b.indices(idx);
+    serde_json::json!({
+        "attributes": { "POSITION": pos, "NORMAL": nrm, "COLOR_0": col },
+        "indices": idx,
+        "material": material,
+    })
+}
+
+/// Renders the quads (each with its material) seen from +Z; the centre
+/// pixel.
+fn centre_pixel(
+    quads: &[(f32, f32, bool, [u8; 4])],
+    materials: serde_json::Value,
+) -> Option<[u8; 4]> {
+    let mut b = headmotion::face::glb::GlbBuilder::default();
+    let prims: Vec<_> = quads
+        .iter()
+        .enumerate()
+        .map(|(i, q)| flat_quad(&mut b, q.0, q.1, q.2, q.3, i))
+        .collect();
+    let nodes: Vec<_> = (0..prims.len())
+        .map(|i| serde_json::json!({ "name": format!("Part{i}"), "mesh": i }))
+        .collect();
+    let meshes: Vec<_> = prims
+        .into_iter()
+        .map(|p| serde_json::json!({ "primitives": [p] }))
+        .collect();
+    let roots: Vec<usize> = (0..nodes.len()).collect();
+    let bytes = b.finish(serde_json::json!({
+        "asset": { "version": "2.0" },
+        "scene": 0,
+        "scenes": [{ "nodes": roots }],
+        "nodes": nodes,
+        "meshes": meshes,
+        "materials": materials,
+        "cameras": [{ "type": "perspective", "perspective": { "yfov": 0.5, "znear": 0.1, "zfar": 10.0 } }],
+    }));
+    let mut rig = load_gltf_bytes(&bytes, Path::new("quads.glb")).unwrap();
+    rig.camera = headmotion::face::Camera {
+        position: Vec3::new(0.0, 0.0, 1.0),
+        rotation: glam::Quat::IDENTITY,
+        yfov: 0.5,
+        znear: 0.1,
+        zfar: 10.0,
+    };
+    let config = RenderConfig {
+        width: 32,
+        height: 32,
+        msaa: 1,
+        background: Background::Solid([0, 0, 0]),
+    };
+    let mut r = common::renderer(rig, config)?;
+    let f = r.render_frame(&FrameInput::default()).unwrap();
+    let i = (16 * 32 + 16) * 4;
+    Some([f.rgba[i], f.rgba[i + 1], f.rgba[i + 2], f.rgba[i + 3]])
+}
+
+#[test]
+fn alpha_modes_and_double_sided_materials_are_honoured() {
+    let m = |mode: &str, extra: serde_json::Value| {
+        let mut v = serde_json::json!({ "alphaMode": mode, "pbrMetallicRoughness": { "metallicFactor": 0.0 } });
+        for (k, val) in extra.as_object().unwrap() {
+            v[k] = val.clone();
+        }
+        v
+    };
+    let none = serde_json::json!({});
+    let white = [255, 255, 255, 255];
+    // A quad facing away: culled unless double-sided.
+    let Some(culled) = centre_pixel(
+        &[(0.0, 0.1, false, white)],
+        serde_json::json!([m("OPAQUE", none.clone())]),
+    ) else {
+        return;
+    };
+    assert!(culled[0] < 10, "single-sided back face drawn: {culled:?}");
+    let two = centre_pixel(
+        &[(0.0, 0.1, false, white)],
+        serde_json::json!([m("OPAQUE", serde_json::json!({ "doubleSided": true }))]),
+    )
+    .unwrap();
+    assert!(two[0] > 60, "double-sided back face not drawn: {two:?}");
+    // Mask: alpha 0.2 under the cutoff 0.5 is not drawn, 0.8 is.
+    let faint = centre_pixel(
+        &[(0.0, 0.1, true, [255, 255, 255, 51])],
+        serde_json::json!([m("MASK", serde_json::json!({ "alphaCutoff": 0.5 }))]),
+    )
+    .unwrap();
+    assert!(faint[0] < 10, "masked-out pixel drawn: {faint:?}");
+    let solid = centre_pixel(
+        &[(0.0, 0.1, true, [255, 255, 255, 204])],
+        serde_json::json!([m("MASK", serde_json::json!({ "alphaCutoff": 0.5 }))]),
+    )
+    .unwrap();
+    assert!(solid[0] > 60, "masked-in pixel not drawn: {solid:?}");
+    // Blend: half-transparent blue over opaque red shows both, whatever
+    // the order of the parts in the file.
+    for order in [false, true] {
+        let red = (-0.2, 0.2, true, [255, 0, 0, 255]);
+        let blue = (0.0, 0.1, true, [0, 0, 255, 128]);
+        let (quads, mats) = if order {
+            (
+                vec![blue, red],
+                serde_json::json!([m("BLEND", none.clone()), m("OPAQUE", none.clone())]),
+            )
+        } else {
+            (
+                vec![red, blue],
+                serde_json::json!([m("OPAQUE", none.clone()), m("BLEND", none.clone())]),
+            )
+        };
+        let mixed = centre_pixel(&quads, mats).unwrap();
+        assert!(
+            mixed[0] > 40 && mixed[2] > 40,
+            "blend order {order}: {mixed:?}"
+        );
+    }
+}

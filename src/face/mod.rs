@@ -42,6 +42,21 @@ pub struct PartTarget {
     pub normals: Vec<Vec3>,
 }
 
+/// How a part's alpha (vertex colour alpha times texture alpha) is used,
+/// as glTF's `alphaMode`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum AlphaMode {
+    /// Alpha ignored.
+    #[default]
+    Opaque,
+    /// Pixels with alpha below the cutoff are not drawn (hair cards,
+    /// lashes); the rest are opaque.
+    Mask(f32),
+    /// Blended over what is behind (drawn after the opaque parts, without
+    /// writing depth).
+    Blend,
+}
+
 /// A drawable piece of the rig.
 #[derive(Clone, Debug)]
 pub struct Part {
@@ -57,6 +72,9 @@ pub struct Part {
     /// texture they read; the texture multiplies the vertex colours.
     pub uvs: Vec<[f32; 2]>,
     pub texture: Option<std::sync::Arc<texture::Texture>>,
+    pub alpha: AlphaMode,
+    /// Drawn from both sides (no back-face culling).
+    pub double_sided: bool,
 }
 
 /// A camera in rig space (looks down its local −Z, +Y up, as glTF).

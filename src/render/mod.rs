@@ -109,6 +109,8 @@ struct Globals {
 struct ModelUniform {
     model: [[f32; 4]; 4],
     normal: [[f32; 4]; 4],
+    /// Alpha mode (0 opaque, 1 mask, 2 blend) and mask cutoff.
+    material: [f32; 4],
 }
 
 struct GpuPart {
@@ -117,6 +119,7 @@ struct GpuPart {
     /// Texture coordinates, for parts with a texture (drawn by the
     /// textured pipeline).
     uvs: Option<wgpu::Buffer>,
+    key: setup::PipelineKey,
     indices: wgpu::Buffer,
     index_count: u32,
     uniform: wgpu::Buffer,
@@ -172,7 +175,14 @@ impl Renderer {
     /// Opens the Vulkan device and uploads the rig, in named steps.
     pub fn new(rig: Rig, config: RenderConfig) -> Result<Self, RenderError> {
         let (device, queue, adapter_name) = setup::open_device(&config)?;
-        let (pipelines, globals_layout, model_layout) = setup::build_pipeline(&device, config.msaa);
+        let keys: Vec<setup::PipelineKey> = rig
+            .parts
+            .iter()
+            .filter(|p| !p.indices.is_empty())
+            .map(setup::PipelineKey::of)
+            .collect();
+        let (pipelines, globals_layout, model_layout) =
+            setup::build_pipeline(&device, config.msaa, &keys);
         let (globals, globals_bind) = setup::create_globals(&device, &globals_layout);
         let parts = setup::upload_parts(&device, &queue, &rig, &model_layout);
         // Keep only drawable parts on the CPU side too, in the same order.
@@ -291,9 +301,15 @@ impl Renderer {
             // Rigid transforms: the rotation part is its own inverse transpose.
             let mut normal = model;
             normal.w_axis = glam::Vec4::W;
+            let material = match part.alpha {
+                crate::face::AlphaMode::Opaque => [0.0, 0.0, 0.0, 0.0],
+                crate::face::AlphaMode::Mask(cutoff) => [1.0, cutoff, 0.0, 0.0],
+                crate::face::AlphaMode::Blend => [2.0, 0.0, 0.0, 0.0],
+            };
             let u = ModelUniform {
                 model: model.to_cols_array_2d(),
                 normal: normal.to_cols_array_2d(),
+                material,
             };
             self.queue
                 .write_buffer(&gpu.uniform, 0, bytemuck::bytes_of(&u));
@@ -355,15 +371,17 @@ impl Renderer {
                 multiview_mask: None,
             });
             pass.set_bind_group(0, &self.globals_bind, &[]);
-            let mut textured = None;
-            for gpu in &self.parts {
-                if textured != Some(gpu.uvs.is_some()) {
-                    textured = Some(gpu.uvs.is_some());
-                    pass.set_pipeline(if gpu.uvs.is_some() {
-                        &self.pipelines.textured
-                    } else {
-                        &self.pipelines.plain
-                    });
+            let mut current = None;
+            // Opaque and masked parts first, blended ones over them.
+            let order = self
+                .parts
+                .iter()
+                .filter(|g| !g.key.blend)
+                .chain(self.parts.iter().filter(|g| g.key.blend));
+            for gpu in order {
+                if current != Some(gpu.key) {
+                    current = Some(gpu.key);
+                    pass.set_pipeline(self.pipelines.get(gpu.key));
                 }
                 pass.set_bind_group(1, &gpu.bind_group, &[]);
                 pass.set_vertex_buffer(0, gpu.vertices.slice(..));

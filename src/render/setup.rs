@@ -49,18 +49,51 @@ pub(super) fn open_device(
     Ok((device, queue, adapter_name))
 }
 
-/// The two render pipelines: parts without a texture skip the per-pixel
-/// texture read (it costs a fifth of the frame on lavapipe at 512x512).
-pub(super) struct Pipelines {
-    pub plain: wgpu::RenderPipeline,
-    pub textured: wgpu::RenderPipeline,
+/// Which pipeline draws a part.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct PipelineKey {
+    /// Through the textured entry points (a texture, or alpha that
+    /// matters); opaque untextured parts skip the per-pixel texture read,
+    /// which costs a fifth of the frame on lavapipe at 512x512.
+    pub textured: bool,
+    pub double_sided: bool,
+    /// Alpha blending, no depth writes.
+    pub blend: bool,
 }
 
-/// The render pipelines and their two bind group layouts (globals; a
-/// part's transform and texture).
+impl PipelineKey {
+    pub fn of(part: &crate::face::Part) -> PipelineKey {
+        use crate::face::AlphaMode;
+        PipelineKey {
+            textured: part.texture.is_some() || part.alpha != AlphaMode::Opaque,
+            double_sided: part.double_sided,
+            blend: part.alpha == AlphaMode::Blend,
+        }
+    }
+}
+
+/// The render pipelines a rig needs, by key.
+pub(super) struct Pipelines {
+    pub by_key: Vec<(PipelineKey, wgpu::RenderPipeline)>,
+}
+
+impl Pipelines {
+    pub fn get(&self, key: PipelineKey) -> &wgpu::RenderPipeline {
+        &self
+            .by_key
+            .iter()
+            .find(|(k, _)| *k == key)
+            .expect("a pipeline for every part's key is built")
+            .1
+    }
+}
+
+/// The render pipelines for `keys` and their two bind group layouts
+/// (globals; a part's transform, material and texture).
 pub(super) fn build_pipeline(
     device: &wgpu::Device,
     msaa: u32,
+    keys: &[PipelineKey],
 ) -> (Pipelines, wgpu::BindGroupLayout, wgpu::BindGroupLayout) {
     let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("head.wgsl"),
@@ -125,7 +158,24 @@ pub(super) fn build_pipeline(
     };
     let plain_layouts = [Some(position_normal.clone()), Some(color.clone())];
     let textured_layouts = [Some(position_normal), Some(color), Some(uv)];
-    let make = |vs: &str, fs: &str, buffers: &[Option<wgpu::VertexBufferLayout>]| {
+    let make = |key: PipelineKey| {
+        let (vs, fs, buffers): (&str, &str, &[Option<wgpu::VertexBufferLayout>]) = if key.textured {
+            ("vs_textured", "fs_textured", &textured_layouts)
+        } else {
+            ("vs_main", "fs_main", &plain_layouts)
+        };
+        let blend = key.blend.then_some(wgpu::BlendState {
+            color: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::SrcAlpha,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+            alpha: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+        });
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(vs),
             layout: Some(&layout),
@@ -138,12 +188,12 @@ pub(super) fn build_pipeline(
             primitive: wgpu::PrimitiveState {
                 topology: wgpu::PrimitiveTopology::TriangleList,
                 front_face: wgpu::FrontFace::Ccw,
-                cull_mode: Some(wgpu::Face::Back),
+                cull_mode: (!key.double_sided).then_some(wgpu::Face::Back),
                 ..Default::default()
             },
             depth_stencil: Some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
+                depth_write_enabled: Some(!key.blend),
                 depth_compare: Some(wgpu::CompareFunction::Less),
                 stencil: Default::default(),
                 bias: Default::default(),
@@ -159,7 +209,7 @@ pub(super) fn build_pipeline(
                 compilation_options: Default::default(),
                 targets: &[Some(wgpu::ColorTargetState {
                     format: COLOR_FORMAT,
-                    blend: None,
+                    blend,
                     write_mask: wgpu::ColorWrites::ALL,
                 })],
             }),
@@ -167,10 +217,13 @@ pub(super) fn build_pipeline(
             cache: None,
         })
     };
-    let pipelines = Pipelines {
-        plain: make("vs_main", "fs_main", &plain_layouts),
-        textured: make("vs_textured", "fs_textured", &textured_layouts),
-    };
+    let mut by_key: Vec<(PipelineKey, wgpu::RenderPipeline)> = Vec::new();
+    for &key in keys {
+        if !by_key.iter().any(|(k, _)| *k == key) {
+            by_key.push((key, make(key)));
+        }
+    }
+    let pipelines = Pipelines { by_key };
     (pipelines, globals_layout, model_layout)
 }
 
@@ -328,7 +381,8 @@ pub(super) fn upload_parts(
             GpuPart {
                 vertices,
                 colors,
-                uvs: p.texture.is_some().then_some(uvs),
+                uvs: PipelineKey::of(p).textured.then_some(uvs),
+                key: PipelineKey::of(p),
                 indices,
                 index_count: p.indices.len() as u32,
                 uniform,

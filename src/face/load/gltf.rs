@@ -9,7 +9,7 @@ use super::{
     bbox_centre, default_pivot, invalid, is_eye_name, sparse_target, unify_eyes, RigError,
 };
 use crate::face::texture::{Texture, Wrap};
-use crate::face::{parts_bounds, Attach, Camera, Part, Rig};
+use crate::face::{parts_bounds, AlphaMode, Attach, Camera, Part, Rig};
 use glam::{Mat3, Mat4, Vec3};
 use std::path::Path;
 use std::sync::Arc;
@@ -351,6 +351,14 @@ fn read_primitive(
         targets,
         uvs,
         texture,
+        alpha: match prim.material().alpha_mode() {
+            gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+            gltf::material::AlphaMode::Mask => {
+                AlphaMode::Mask(prim.material().alpha_cutoff().unwrap_or(0.5))
+            }
+            gltf::material::AlphaMode::Blend => AlphaMode::Blend,
+        },
+        double_sided: prim.material().double_sided(),
     })
 }
 
@@ -487,13 +495,21 @@ where
                     q(c[0], base_color[0]),
                     q(c[1], base_color[1]),
                     q(c[2], base_color[2]),
-                    255,
+                    q(c[3], base_color[3]),
                 ]
             })
             .collect(),
         None => {
             let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
-            vec![[q(base_color[0]), q(base_color[1]), q(base_color[2]), 255]; count]
+            vec![
+                [
+                    q(base_color[0]),
+                    q(base_color[1]),
+                    q(base_color[2]),
+                    q(base_color[3]),
+                ];
+                count
+            ]
         }
     }
 }

@@ -8,7 +8,7 @@ use super::{
     bbox_centre, default_pivot, invalid, is_eye_name, sparse_target, unify_eyes, RigError,
 };
 use crate::face::texture::Texture;
-use crate::face::{parts_bounds, Attach, Part, Rig};
+use crate::face::{parts_bounds, AlphaMode, Attach, Part, Rig};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -34,6 +34,8 @@ struct ObjModel {
     name: String,
     /// The `.mtl` material's name and diffuse colour, when it has one.
     material: Option<(String, Option<[f32; 3]>)>,
+    /// The material's dissolve `d` (1: opaque).
+    dissolve: f32,
     /// The material's diffuse texture (`map_Kd`), relative to the OBJ.
     texture: Option<PathBuf>,
     uvs: Vec<[f32; 2]>,
@@ -95,6 +97,10 @@ fn read_obj(path: &Path) -> Result<Vec<ObjModel>, RigError> {
                 mat.diffuse.filter(|d| d.iter().all(|v| v.is_finite())),
             )
         });
+        let dissolve = mat
+            .and_then(|m| m.dissolve)
+            .filter(|d| d.is_finite())
+            .map_or(1.0, |d| d.clamp(0.0, 1.0));
         let texture = mat
             .and_then(|m| m.diffuse_texture.as_deref())
             .filter(|t| !t.trim().is_empty())
@@ -111,6 +117,7 @@ fn read_obj(path: &Path) -> Result<Vec<ObjModel>, RigError> {
         out.push(ObjModel {
             name: m.name,
             material,
+            dissolve,
             texture,
             uvs,
             positions,
@@ -154,7 +161,9 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
             let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
             let diffuse = m.material.as_ref().and_then(|(_, kd)| *kd);
             let colors = m.colors.clone().unwrap_or_else(|| {
-                let c = diffuse.map_or([200, 130, 100, 255], |d| [q(d[0]), q(d[1]), q(d[2]), 255]);
+                let c = diffuse.map_or([200, 130, 100, 255], |d| {
+                    [q(d[0]), q(d[1]), q(d[2]), q(m.dissolve)]
+                });
                 vec![c; m.positions.len()]
             });
             let material = m.material.as_ref().map_or("", |(n, _)| n.as_str());
@@ -183,6 +192,12 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
                     Vec::new()
                 },
                 texture,
+                alpha: if m.dissolve < 1.0 {
+                    AlphaMode::Blend
+                } else {
+                    AlphaMode::Opaque
+                },
+                double_sided: false,
             }
         })
         .collect();
