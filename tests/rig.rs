@@ -1045,3 +1045,133 @@ fn alpha_modes_and_double_sided_materials_are_honoured() {
         );
     }
 }
+
+#[test]
+fn a_skinned_avatar_turns_its_head_at_the_head_joint_and_keeps_its_body() {
+    // A column of four rings (y = 0, 0.1, 0.2, 0.3) skinned to Hips >
+    // Neck > Head: the lower two rings to the hips, the third half to the
+    // neck and half to the head, the top ring to the head.
+    let mut b = headmotion::face::glb::GlbBuilder::default();
+    let (mut pos, mut nrm, mut joints, mut weights, mut idx) =
+        (vec![], vec![], vec![], vec![], vec![]);
+    for ring in 0..4u32 {
+        for k in 0..8u32 {
+            let a = std::f32::consts::TAU * k as f32 / 8.0;
+            pos.push([0.04 * a.sin(), 0.1 * ring as f32, 0.04 * a.cos()]);
+            nrm.push([a.sin(), 0.0, a.cos()]);
+            let (j, w): ([u16; 4], [f32; 4]) = match ring {
+                0 | 1 => ([0, 0, 0, 0], [1.0, 0.0, 0.0, 0.0]),
+                2 => ([1, 2, 0, 0], [0.5, 0.5, 0.0, 0.0]),
+                _ => ([2, 0, 0, 0], [1.0, 0.0, 0.0, 0.0]),
+            };
+            joints.push(j);
+            weights.push(w);
+            if ring < 3 {
+                let (c, n) = (ring * 8 + k, ring * 8 + (k + 1) % 8);
+                idx.extend_from_slice(&[c, n, c + 8, n, n + 8, c + 8]);
+            }
+        }
+    }
+    let p = b.vec3(&pos, true);
+    let n = b.vec3(&nrm, false);
+    let jv = b.view(bytemuck::cast_slice(&joints), Some(34962));
+    b.accessors.push(serde_json::json!({ "bufferView": jv, "componentType": 5123, "count": joints.len(), "type": "VEC4" }));
+    let ja = b.accessors.len() - 1;
+    let wv = b.view(bytemuck::cast_slice(&weights), Some(34962));
+    b.accessors.push(serde_json::json!({ "bufferView": wv, "componentType": 5126, "count": weights.len(), "type": "VEC4" }));
+    let wa = b.accessors.len() - 1;
+    let ix = b.indices(&idx);
+    // Bind pose = rest pose: inverse bind matrices undo each joint's place.
+    let ibm: Vec<[f32; 16]> = [0.0f32, 0.1, 0.2]
+        .iter()
+        .map(|y| glam::Mat4::from_translation(Vec3::new(0.0, -y, 0.0)).to_cols_array())
+        .collect();
+    let iv = b.view(bytemuck::cast_slice(&ibm), None);
+    b.accessors.push(
+        serde_json::json!({ "bufferView": iv, "componentType": 5126, "count": 3, "type": "MAT4" }),
+    );
+    let ia = b.accessors.len() - 1;
+    let bytes = b.finish(serde_json::json!({
+        "asset": { "version": "2.0" },
+        "scene": 0,
+        "scenes": [{ "nodes": [0, 3] }],
+        "nodes": [
+            { "name": "Hips", "children": [1] },
+            { "name": "Neck", "translation": [0.0, 0.1, 0.0], "children": [2] },
+            { "name": "Head", "translation": [0.0, 0.1, 0.0] },
+            { "name": "Body", "mesh": 0, "skin": 0 },
+        ],
+        "skins": [{ "joints": [0, 1, 2], "inverseBindMatrices": ia }],
+        "meshes": [{ "name": "Body", "primitives": [{
+            "attributes": { "POSITION": p, "NORMAL": n, "JOINTS_0": ja, "WEIGHTS_0": wa },
+            "indices": ix,
+        }] }],
+    }));
+    let rig = load_gltf_bytes(&bytes, Path::new("avatar.glb")).unwrap();
+    assert!(
+        (rig.pivot - Vec3::new(0.0, 0.2, 0.0)).length() < 1e-6,
+        "pivot {}",
+        rig.pivot
+    );
+    let part = &rig.parts[0];
+    assert_eq!(part.attach, Attach::Static);
+    let w: Vec<f32> = (0..4).map(|r| part.head_weights[r * 8]).collect();
+    assert_eq!(w, vec![0.0, 0.0, 0.5, 1.0]);
+    assert!(
+        (part.positions[31]
+            - Vec3::new(
+                0.04 * (std::f32::consts::TAU * 7.0 / 8.0).sin(),
+                0.3,
+                0.04 * (std::f32::consts::TAU * 7.0 / 8.0).cos()
+            ))
+        .length()
+            < 1e-6
+    );
+    let config = RenderConfig {
+        width: 96,
+        height: 96,
+        msaa: 1,
+        background: Background::Transparent,
+    };
+    let Some(mut r) = common::renderer(rig, config) else {
+        return;
+    };
+    // Centroid x of the drawn pixels in the top and bottom fifth.
+    let mut centroids = |roll: f32| {
+        let f = r
+            .render_frame(&FrameInput {
+                pose: headmotion::motion::Pose::new(0.0, 0.0, roll),
+                ..Default::default()
+            })
+            .unwrap();
+        let img = image::RgbaImage::from_raw(96, 96, f.rgba).unwrap();
+        let drawn: Vec<(u32, u32)> = img
+            .enumerate_pixels()
+            .filter(|(_, _, p)| p[3] > 0)
+            .map(|(x, y, _)| (x, y))
+            .collect();
+        let (top, bottom) = (
+            drawn.iter().map(|p| p.1).min().unwrap(),
+            drawn.iter().map(|p| p.1).max().unwrap(),
+        );
+        let band = |lo: u32, hi: u32| {
+            let xs: Vec<f32> = drawn
+                .iter()
+                .filter(|p| p.1 >= lo && p.1 <= hi)
+                .map(|p| p.0 as f32)
+                .collect();
+            xs.iter().sum::<f32>() / xs.len() as f32
+        };
+        (band(top, top + 6), band(bottom - 6, bottom))
+    };
+    let (top0, bottom0) = centroids(0.0);
+    let (top1, bottom1) = centroids(30.0);
+    assert!(
+        (top1 - top0).abs() > 3.0,
+        "the head end tilts: {top0} -> {top1}"
+    );
+    assert!(
+        (bottom1 - bottom0).abs() < 0.5,
+        "the hips stay: {bottom0} -> {bottom1}"
+    );
+}

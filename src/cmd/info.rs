@@ -108,7 +108,12 @@ pub fn run(a: InfoArgs) -> Result<(), Failure> {
     );
     println!("parts: {}", rig.parts.len());
     for p in &rig.parts {
+        let carried = p.head_weights.iter().filter(|w| **w > 0.0).count();
         let moves = match p.attach {
+            Attach::Static if carried > 0 => format!(
+                "skinned: {carried} of its {} vertices turn with the head joint, as far as their weights say",
+                p.positions.len()
+            ),
             Attach::Static => "stays still".to_string(),
             Attach::Head => "turns with the head".to_string(),
             Attach::Eye { centre } => format!("an eye, turns with the gaze about {}", mm(centre)),

@@ -75,6 +75,11 @@ pub struct Part {
     pub alpha: AlphaMode,
     /// Drawn from both sides (no back-face culling).
     pub double_sided: bool,
+    /// Skinned parts bound partly to the head joint (a whole avatar's body
+    /// mesh): per vertex, how much of it turns with the head (0..1, the
+    /// skin weights of the head joint and the joints below it). Empty for
+    /// rigid parts, which `attach` moves.
+    pub head_weights: Vec<f32>,
 }
 
 /// A camera in rig space (looks down its local −Z, +Y up, as glTF).

@@ -153,6 +153,7 @@ pub struct Renderer {
     rig_weights: Vec<f32>,
     last_weights: Option<[f32; SHAPE_COUNT]>,
     last_gaze: Option<(f32, f32)>,
+    last_pose: Option<Pose>,
     /// The rig has no eye parts but eye-direction shapes.
     gaze_by_shapes: bool,
     pub times: StageTimes,
@@ -216,6 +217,7 @@ impl Renderer {
             rig_weights,
             last_weights: None,
             last_gaze: None,
+            last_pose: None,
             gaze_by_shapes,
             times: StageTimes::default(),
             adapter_name,
@@ -279,12 +281,18 @@ impl Renderer {
             }
         }
         self.last_gaze = Some(input.gaze);
+        let pose_changed = self.last_pose != Some(input.pose);
+        self.last_pose = Some(input.pose);
         let mut morph_time = Duration::ZERO;
         let head = self.head_transform(input.pose);
         for (gpu, part) in self.parts.iter().zip(&self.rig.parts) {
-            if gpu.morphed && weights_changed {
+            let blended = !part.head_weights.is_empty();
+            if (gpu.morphed && weights_changed) || (blended && (weights_changed || pose_changed)) {
                 let tm = Instant::now();
                 morph_part(part, &self.rig_weights, &mut self.scratch);
+                if blended {
+                    blend_head(&mut self.scratch, &part.head_weights, head);
+                }
                 morph_time += tm.elapsed();
                 self.queue
                     .write_buffer(&gpu.vertices, 0, bytemuck::cast_slice(&self.scratch));
@@ -496,6 +504,23 @@ impl Renderer {
             sink(self.slots[done].frame, frame)?;
         }
         Ok(())
+    }
+}
+
+/// Linear-blend skinning of a part bound partly to the head: each vertex
+/// (interleaved position and normal, in place) moves `weights[i]` of the
+/// way to where the head transform `head` takes it.
+fn blend_head(vertices: &mut [[f32; 6]], weights: &[f32], head: Mat4) {
+    let rotation = glam::Mat3::from_mat4(head);
+    for (v, &w) in vertices.iter_mut().zip(weights) {
+        if w == 0.0 {
+            continue;
+        }
+        let p = glam::Vec3::new(v[0], v[1], v[2]);
+        let n = glam::Vec3::new(v[3], v[4], v[5]);
+        let p = p + (head.transform_point3(p) - p) * w;
+        let n = (n + (rotation * n - n) * w).normalize_or(n);
+        *v = [p.x, p.y, p.z, n.x, n.y, n.z];
     }
 }
 

@@ -58,6 +58,7 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
                 visit: v,
                 mesh: &mesh,
                 textures: &textures,
+                visits: &visits,
                 under_pivot,
                 label: format!(
                     "mesh {} ('{}') primitive {pi}",
@@ -73,8 +74,19 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
     }
     unify_eyes(&mut parts);
     let (lo, hi) = parts_bounds(&parts);
-    let pivot = pivot_node
-        .map(|(_, p)| p)
+    // A skinned avatar turns its head about its head joint.
+    let skin_head = visits.iter().find_map(|v| {
+        let skin = v.node.skin()?;
+        let joints: Vec<gltf::Node> = skin.joints().collect();
+        let names: Vec<&str> = joints.iter().map(|n| n.name().unwrap_or("")).collect();
+        let h = joints[head_joint(&names)?].index();
+        visits
+            .iter()
+            .find(|j| j.node.index() == h)
+            .map(|j| j.world.transform_point3(Vec3::ZERO))
+    });
+    let pivot = skin_head
+        .or(pivot_node.map(|(_, p)| p))
         .unwrap_or_else(|| default_pivot(lo, hi));
     let camera = find_camera(&visits).unwrap_or_else(|| Rig::framing_camera(lo, hi));
     Ok(Rig {
@@ -234,6 +246,8 @@ struct PrimitiveContext<'a> {
     mesh: &'a gltf::Mesh<'a>,
     /// Every texture of the document, decoded (`None`: not a base colour).
     textures: &'a [Option<Arc<Texture>>],
+    /// Every node of the scene (for skins' joints).
+    visits: &'a [Visit<'a>],
     under_pivot: bool,
     /// "mesh 0 ('Face') primitive 1", for messages.
     label: String,
@@ -257,12 +271,22 @@ fn read_primitive(
     let world = c.visit.world;
     let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
     let reader = prim.reader(|b| c.buffers.get(b.index()).map(|d| d.as_slice()));
-    let positions: Vec<Vec3> = reader
+    let local: Vec<Vec3> = reader
         .read_positions()
         .ok_or_else(|| c.error(": no POSITION attribute"))?
-        .map(|p| world.transform_point3(Vec3::from(p)))
+        .map(Vec3::from)
         .collect();
-    let count = positions.len();
+    let count = local.len();
+    // A skinned mesh: each vertex placed by its joints at the rest pose
+    // (the node's own transform does not apply), and how much of it the
+    // head joint carries.
+    let skin = read_skin(c, &reader, count)?;
+    let vertex_matrix = |i: usize| skin.as_ref().map_or(world, |s| s.matrices[i]);
+    let positions: Vec<Vec3> = local
+        .iter()
+        .enumerate()
+        .map(|(i, p)| vertex_matrix(i).transform_point3(*p))
+        .collect();
     if positions.iter().any(|p| !p.is_finite()) {
         return Err(c.error(": NaN or infinite vertex positions"));
     }
@@ -283,7 +307,14 @@ fn read_primitive(
     }
     let normals: Vec<Vec3> = match reader.read_normals() {
         Some(n) => n
-            .map(|n| (normal_matrix * Vec3::from(n)).normalize_or(Vec3::Y))
+            .enumerate()
+            .map(|(i, n)| {
+                let m = match &skin {
+                    Some(_) => Mat3::from_mat4(vertex_matrix(i)).inverse().transpose(),
+                    None => normal_matrix,
+                };
+                (m * Vec3::from(n)).normalize_or(Vec3::Y)
+            })
             .collect(),
         None => crate::face::mesh_normals(&positions, &indices),
     };
@@ -294,7 +325,12 @@ fn read_primitive(
     if colors.len() != count {
         return Err(c.error(format!(": {} colours for {count} vertices", colors.len())));
     }
-    let targets = read_targets(c, &reader, count, normal_matrix, shape_names)?;
+    let linear: Vec<Mat3> = match &skin {
+        Some(s) => s.matrices.iter().map(|m| Mat3::from_mat4(*m)).collect(),
+        None => vec![Mat3::from_mat4(world)],
+    };
+    let normal_linear: Vec<Mat3> = linear.iter().map(|m| m.inverse().transpose()).collect();
+    let targets = read_targets(c, &reader, count, (&linear, &normal_linear), shape_names)?;
     // The base-colour texture and the coordinates it reads.
     let (uvs, texture) = match prim
         .material()
@@ -328,14 +364,31 @@ fn read_primitive(
     let mesh_name = c.mesh.name().unwrap_or("").to_string();
     let material_name = prim.material().name().unwrap_or("").to_string();
     let is_eye = is_eye_name(&[&node_name, &mesh_name, &material_name]);
-    let attach = if is_eye && targets.is_empty() {
-        Attach::Eye {
-            centre: bbox_centre(&positions),
-        }
-    } else if c.under_pivot {
-        Attach::Head
-    } else {
-        Attach::Static
+    // Skinned parts carried wholly by the head (or not at all) are rigid.
+    let head_share = skin.as_ref().map(|s| {
+        (
+            s.head.iter().all(|w| *w >= 0.999),
+            s.head.iter().all(|w| *w <= 0.001),
+        )
+    });
+    let (attach, head_weights) = match (head_share, skin) {
+        (Some((false, false)), Some(s)) => (Attach::Static, s.head),
+        (Some((_, true)), _) => (Attach::Static, Vec::new()),
+        (Some((true, _)), _) if is_eye && targets.is_empty() => (
+            Attach::Eye {
+                centre: bbox_centre(&positions),
+            },
+            Vec::new(),
+        ),
+        (Some((true, _)), _) => (Attach::Head, Vec::new()),
+        _ if is_eye && targets.is_empty() => (
+            Attach::Eye {
+                centre: bbox_centre(&positions),
+            },
+            Vec::new(),
+        ),
+        _ if c.under_pivot => (Attach::Head, Vec::new()),
+        _ => (Attach::Static, Vec::new()),
     };
     Ok(Part {
         name: if node_name.is_empty() {
@@ -359,7 +412,145 @@ fn read_primitive(
             gltf::material::AlphaMode::Blend => AlphaMode::Blend,
         },
         double_sided: prim.material().double_sided(),
+        head_weights,
     })
+}
+
+/// A skinned primitive at its rest pose: per vertex, the blended joint
+/// matrix (Σ wᵢ · joint worldᵢ · inverse bindᵢ) and the share of the
+/// weights on the head joint and the joints below it.
+struct RestSkin {
+    matrices: Vec<Mat4>,
+    head: Vec<f32>,
+}
+
+/// The head joint of a skin: a joint named `Head` (any case, after a
+/// `prefix:` such as Mixamo's `mixamorig:`), else one whose name contains
+/// `head` but is not an end or top marker.
+fn head_joint(names: &[&str]) -> Option<usize> {
+    let base = |n: &str| n.rsplit(':').next().unwrap_or(n).to_ascii_lowercase();
+    names.iter().position(|n| base(n) == "head").or_else(|| {
+        names.iter().position(|n| {
+            let b = base(n);
+            b.contains("head") && !b.contains("end") && !b.contains("top")
+        })
+    })
+}
+
+/// The rest pose of the primitive's skin, when its node has one and the
+/// primitive has JOINTS_0 and WEIGHTS_0.
+fn read_skin<'a, 's, F>(
+    c: &PrimitiveContext,
+    reader: &gltf::mesh::Reader<'a, 's, F>,
+    count: usize,
+) -> Result<Option<RestSkin>, RigError>
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    let Some(skin) = c.visit.node.skin() else {
+        return Ok(None);
+    };
+    let (Some(joints), Some(weights)) = (reader.read_joints(0), reader.read_weights(0)) else {
+        return Ok(None);
+    };
+    let joints: Vec<[u16; 4]> = joints.into_u16().collect();
+    let weights: Vec<[f32; 4]> = weights.into_f32().collect();
+    if joints.len() != count || weights.len() != count {
+        return Err(c.error(format!(
+            ": JOINTS_0/WEIGHTS_0 have {}/{} entries for {count} vertices",
+            joints.len(),
+            weights.len()
+        )));
+    }
+    let nodes: Vec<gltf::Node> = skin.joints().collect();
+    let ibm: Vec<Mat4> = match skin.inverse_bind_matrices() {
+        Some(a) => {
+            check_accessor(&a, c.buffers)
+                .map_err(|m| c.error(format!("inverse bind matrices: {m}")))?;
+            if a.dimensions() != gltf::accessor::Dimensions::Mat4
+                || a.data_type() != gltf::accessor::DataType::F32
+                || a.count() < nodes.len()
+            {
+                return Err(c.error(format!(
+                    "skin {}: inverse bind matrices must be {} MAT4 floats",
+                    skin.index(),
+                    nodes.len()
+                )));
+            }
+            let r = skin.reader(|b| c.buffers.get(b.index()).map(|d| d.as_slice()));
+            r.read_inverse_bind_matrices()
+                .map(|m| m.map(|m| Mat4::from_cols_array_2d(&m)).collect())
+                .unwrap_or_default()
+        }
+        None => vec![Mat4::IDENTITY; nodes.len()],
+    };
+    let world_of = |n: &gltf::Node| {
+        c.visits
+            .iter()
+            .find(|v| v.node.index() == n.index())
+            .map(|v| v.world)
+    };
+    let mut joint_matrix = Vec::with_capacity(nodes.len());
+    for (k, n) in nodes.iter().enumerate() {
+        let w = world_of(n).ok_or_else(|| {
+            c.error(format!(
+                "skin {}: joint {k} is not in the scene",
+                skin.index()
+            ))
+        })?;
+        joint_matrix.push(w * ibm.get(k).copied().unwrap_or(Mat4::IDENTITY));
+    }
+    let names: Vec<&str> = nodes.iter().map(|n| n.name().unwrap_or("")).collect();
+    let head = head_joint(&names).map(|h| nodes[h].index());
+    let in_head: Vec<bool> = nodes
+        .iter()
+        .map(|n| {
+            head.is_some_and(|h| {
+                n.index() == h
+                    || c.visits
+                        .iter()
+                        .find(|v| v.node.index() == n.index())
+                        .is_some_and(|v| v.ancestors.contains(&h))
+            })
+        })
+        .collect();
+    let mut matrices = Vec::with_capacity(count);
+    let mut head_share = Vec::with_capacity(count);
+    for (j, w) in joints.iter().zip(&weights) {
+        let total: f32 = w.iter().filter(|v| v.is_finite() && **v > 0.0).sum();
+        if total <= 0.0 {
+            return Err(c.error(": a vertex has no positive skin weight"));
+        }
+        let mut m = Mat4::ZERO;
+        let mut share = 0.0;
+        for k in 0..4 {
+            let wk = if w[k].is_finite() && w[k] > 0.0 {
+                w[k] / total
+            } else {
+                0.0
+            };
+            if wk == 0.0 {
+                continue;
+            }
+            let ji = j[k] as usize;
+            let jm = joint_matrix.get(ji).ok_or_else(|| {
+                c.error(format!(
+                    ": joint {ji} out of range (the skin has {})",
+                    nodes.len()
+                ))
+            })?;
+            m += *jm * wk;
+            if in_head[ji] {
+                share += wk;
+            }
+        }
+        matrices.push(m);
+        head_share.push(share);
+    }
+    Ok(Some(RestSkin {
+        matrices,
+        head: head_share,
+    }))
 }
 
 /// Decodes every texture the materials use as base colour, by texture
@@ -520,13 +711,15 @@ fn read_targets<'a, 's, F>(
     c: &PrimitiveContext,
     reader: &gltf::mesh::Reader<'a, 's, F>,
     count: usize,
-    normal_matrix: Mat3,
+    (linear, normal_linear): (&[Mat3], &[Mat3]),
     shape_names: &mut Vec<String>,
 ) -> Result<Vec<crate::face::PartTarget>, RigError>
 where
     F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
 {
-    let linear = Mat3::from_mat4(c.visit.world);
+    // One matrix for a rigid part, one per vertex for a skinned one.
+    let at = |i: usize| linear[i.min(linear.len() - 1)];
+    let normal_at = |i: usize| normal_linear[i.min(normal_linear.len() - 1)];
     let names = target_names(c.mesh);
     let mut targets = Vec::new();
     for (ti, (dpos, dnrm, _)) in reader.read_morph_targets().enumerate() {
@@ -539,11 +732,14 @@ where
             }
         };
         let dpos: Vec<Vec3> = match dpos {
-            Some(it) => it.map(|d| linear * Vec3::from(d)).collect(),
+            Some(it) => it.enumerate().map(|(i, d)| at(i) * Vec3::from(d)).collect(),
             None => vec![Vec3::ZERO; count],
         };
         let dnrm: Vec<Vec3> = match dnrm {
-            Some(it) => it.map(|d| normal_matrix * Vec3::from(d)).collect(),
+            Some(it) => it
+                .enumerate()
+                .map(|(i, d)| normal_at(i) * Vec3::from(d))
+                .collect(),
             None => vec![Vec3::ZERO; count],
         };
         if dpos.len() != count || dnrm.len() != count {

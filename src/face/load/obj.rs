@@ -198,6 +198,7 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
                     AlphaMode::Opaque
                 },
                 double_sided: false,
+                head_weights: Vec::new(),
             }
         })
         .collect();
