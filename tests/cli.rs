@@ -49,6 +49,8 @@ fn bad_arguments_exit_2_with_one_line() {
         &["--background", "#rrggbb"],
     );
     assert_bad_input(&["still", "-o", out, "--msaa", "3"], &["--msaa"]);
+    assert_bad_input(&["still", "-o", out, "--fov", "0"], &["--fov", "1 to 120"]);
+    assert_bad_input(&["still", "-o", out, "--framing", "torso"], &["--framing"]);
     assert_bad_input(&["still", "-o", out, "--weights", "Nope=1"], &["Nope"]);
     assert_bad_input(
         &["still", "-o", out, "--weights", "JawDrop=x"],

@@ -1175,3 +1175,49 @@ fn a_skinned_avatar_turns_its_head_at_the_head_joint_and_keeps_its_body() {
         "the hips stay: {bottom0} -> {bottom1}"
     );
 }
+
+#[test]
+fn framing_fills_the_frame_at_any_aspect_ratio() {
+    use headmotion::face::Framing;
+    for (w, h) in [(160u32, 90u32), (90, 160)] {
+        let mut rig = common::bundled_rig();
+        rig.camera = rig.framed_camera(Framing::Head, w as f32 / h as f32, 24f32.to_radians());
+        let config = RenderConfig {
+            width: w,
+            height: h,
+            msaa: 1,
+            background: Background::Transparent,
+        };
+        let Some(mut r) = common::renderer(rig, config) else {
+            return;
+        };
+        let f = r.render_frame(&FrameInput::default()).unwrap();
+        let img = image::RgbaImage::from_raw(w, h, f.rgba).unwrap();
+        let drawn: Vec<(u32, u32)> = img
+            .enumerate_pixels()
+            .filter(|(_, _, p)| p[3] > 0)
+            .map(|(x, y, _)| (x, y))
+            .collect();
+        let (x0, x1) = (
+            drawn.iter().map(|p| p.0).min().unwrap(),
+            drawn.iter().map(|p| p.0).max().unwrap(),
+        );
+        let (y0, y1) = (
+            drawn.iter().map(|p| p.1).min().unwrap(),
+            drawn.iter().map(|p| p.1).max().unwrap(),
+        );
+        // The head's box fills the tighter side to within the margin (the
+        // neck below it is in view too, so the drawn height may reach the
+        // frame's edge).
+        let fill = ((x1 - x0 + 1) as f32 / w as f32).max((y1 - y0 + 1) as f32 / h as f32);
+        assert!(
+            fill > 0.85,
+            "{w}x{h}: the head fills {fill:.2} of the frame"
+        );
+        assert!(
+            ((x0 + x1) as f32 / 2.0 - w as f32 / 2.0).abs() < 3.0,
+            "{w}x{h}: centred ({x0}..{x1})"
+        );
+        assert!(y0 > 0, "{w}x{h}: the top of the head is in the frame");
+    }
+}

@@ -433,9 +433,59 @@ pub struct ViewArgs {
     /// .obj. Default: the bundled 46-blendshape head.
     #[arg(long)]
     pub head: Option<PathBuf>,
+    /// Frame the face, the head or head and shoulders, centred, filling
+    /// the frame at its aspect ratio (default: the rig's own camera).
+    #[arg(long, value_enum)]
+    pub framing: Option<FramingArg>,
+    /// Vertical field of view of the camera, degrees (with --framing the
+    /// distance follows; default: the rig camera's, or 24 with --framing).
+    #[arg(long, value_parser = fov)]
+    pub fov: Option<f32>,
+}
+
+/// What `--framing` shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FramingArg {
+    /// Brows to chin.
+    Face,
+    /// The whole head.
+    Head,
+    /// Head and shoulders.
+    Bust,
+}
+
+/// A vertical field of view in degrees, 1..=120.
+pub fn fov(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(v) if (1.0..=120.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "`{s}`: expected a field of view in degrees, 1 to 120"
+        )),
+    }
 }
 
 impl ViewArgs {
+    /// The rig's camera with `--framing` and `--fov` applied.
+    pub fn camera(&self, rig: &headmotion::face::Rig) -> headmotion::face::Camera {
+        use headmotion::face::Framing;
+        let aspect = self.size.0 as f32 / self.size.1.max(1) as f32;
+        match self.framing {
+            Some(f) => rig.framed_camera(
+                match f {
+                    FramingArg::Face => Framing::Face,
+                    FramingArg::Head => Framing::Head,
+                    FramingArg::Bust => Framing::Bust,
+                },
+                aspect,
+                self.fov.unwrap_or(24.0).to_radians(),
+            ),
+            None => headmotion::face::Camera {
+                yfov: self.fov.map_or(rig.camera.yfov, f32::to_radians),
+                ..rig.camera
+            },
+        }
+    }
+
     pub fn render_config(&self) -> RenderConfig {
         RenderConfig {
             width: self.size.0,

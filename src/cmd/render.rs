@@ -272,7 +272,8 @@ fn render(
     let renderer = match renderer {
         Some(r) => r,
         None => {
-            let rig = load_head(a.view.head.as_deref())?;
+            let mut rig = load_head(a.view.head.as_deref())?;
+            rig.camera = a.view.camera(&rig);
             let r = Renderer::new(rig, config)?;
             warn_missing(&r);
             renderer.insert(r)

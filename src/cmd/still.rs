@@ -40,7 +40,8 @@ pub fn run(a: StillArgs) -> Result<(), Failure> {
         weights: a.weights,
         gaze: a.gaze,
     };
-    let rig = load_head(a.view.head.as_deref())?;
+    let mut rig = load_head(a.view.head.as_deref())?;
+    rig.camera = a.view.camera(&rig);
     let mut renderer = Renderer::new(rig, a.view.render_config())?;
     warn_missing(&renderer);
     let frame = renderer.render_frame(&input)?;

@@ -192,7 +192,86 @@ impl ShapeMap {
     }
 }
 
+/// What a framed camera shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Framing {
+    /// Brows to chin.
+    Face,
+    /// The whole head.
+    Head,
+    /// Head and shoulders.
+    Bust,
+}
+
 impl Rig {
+    /// The box (min, max) that `framing` shows: from the parts that turn
+    /// with the head (the whole rig when none does). The face is the middle
+    /// of the head's height (from a sixth above its bottom to a fifth below
+    /// its top) and four fifths of its width; the bust adds below the head
+    /// 0.6 of its height, as far as the rig goes.
+    pub fn framing_box(&self, framing: Framing) -> (Vec3, Vec3) {
+        let head_points: Vec<&Vec3> = self
+            .parts
+            .iter()
+            .flat_map(|p| {
+                let rigid = !matches!(p.attach, Attach::Static);
+                p.positions
+                    .iter()
+                    .enumerate()
+                    .filter(move |(i, _)| rigid || p.head_weights.get(*i).is_some_and(|w| *w > 0.5))
+                    .map(|(_, v)| v)
+            })
+            .collect();
+        let (lo, hi) = if head_points.is_empty() {
+            self.bounds()
+        } else {
+            point_bounds(head_points)
+        };
+        let size = hi - lo;
+        match framing {
+            Framing::Head => (lo, hi),
+            Framing::Face => (
+                Vec3::new(lo.x + 0.1 * size.x, lo.y + size.y / 6.0, lo.z),
+                Vec3::new(hi.x - 0.1 * size.x, hi.y - 0.2 * size.y, hi.z),
+            ),
+            Framing::Bust => {
+                let (all_lo, all_hi) = self.bounds();
+                let bottom = (lo.y - 0.6 * size.y).max(all_lo.y);
+                let below: Vec<&Vec3> = self
+                    .parts
+                    .iter()
+                    .flat_map(|p| &p.positions)
+                    .filter(|v| v.y >= bottom)
+                    .collect();
+                let (blo, bhi) = point_bounds(below);
+                (
+                    Vec3::new(blo.x, bottom, blo.z),
+                    Vec3::new(bhi.x, hi.y.min(all_hi.y), bhi.z),
+                )
+            }
+        }
+    }
+
+    /// A camera in front of the rig (looking along −Z) that fits the box of
+    /// `framing` into a frame of `aspect` (width / height) with a 6 %
+    /// margin, with vertical field of view `yfov` (radians).
+    pub fn framed_camera(&self, framing: Framing, aspect: f32, yfov: f32) -> Camera {
+        let (lo, hi) = self.framing_box(framing);
+        let centre = (lo + hi) * 0.5;
+        let half = (hi - lo) * 0.5 * 1.06;
+        let t = (yfov * 0.5).tan();
+        let distance = (half.y / t).max(half.x / (t * aspect.max(1e-3))) + half.z;
+        let (all_lo, all_hi) = self.bounds();
+        let depth = (all_hi - all_lo).length().max(1e-3);
+        Camera {
+            position: Vec3::new(centre.x, centre.y, centre.z + distance),
+            rotation: Quat::IDENTITY,
+            yfov,
+            znear: (distance - depth).max(distance * 0.01),
+            zfar: distance + depth * 2.0,
+        }
+    }
+
     /// Bounding box of all parts at the neutral pose.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         parts_bounds(&self.parts)
