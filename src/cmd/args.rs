@@ -227,7 +227,7 @@ pub enum ProgressKind {
 /// How a decoded path becomes motion.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {
-    /// Real motion snippets of each decoded cluster (this project's).
+    /// Windows of real motion that follow the decoded path (this project's).
     Units,
     /// Cluster means, key poses, squad and noise (the paper's).
     Paper,
@@ -357,7 +357,7 @@ impl CorpusArgs {
 #[derive(Args, Debug, Clone)]
 pub struct SynthOptionArgs {
     /// How the decoded cluster path becomes motion: `units` (real motion
-    /// snippets from the training takes) or `paper` (cluster means, key
+    /// windows from the training takes) or `paper` (cluster means, key
     /// poses, squad and noise, as Busso et al. 2005). Default: the model's.
     #[arg(long, value_enum)]
     pub method: Option<MethodArg>,
@@ -510,7 +510,7 @@ pub struct PerformArgs {
     /// Head-motion model (default: the bundled model).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// Motion style of the model to draw from (`info` lists them; the
+    /// Motion style of the model to draw from (`info --model` lists them; the
     /// bundled model: `calm`, `lively`). Default: every training take.
     #[arg(long)]
     pub style: Option<String>,

@@ -67,7 +67,7 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
     let chosen = &e.methods[0];
     let _ = writeln!(
         md,
-        "\n## Leave one take out ({cv})\n\nEach take synthesized from its own audio by a model trained on the other takes (its motion library too: a take never supplies its own snippets). Coupling: Pearson r between 25 ms energy (dB) and head angular speed, both smoothed over 200 ms; the mismatched track is made from the next take's audio and scored against this take's speech. Spread: RMS over axes of each angle's std. Plots: `loto-TAKE.png` (blue original, orange synthesized; pitch, yaw, roll). Per take, with {}:\n",
+        "\n## Leave one take out ({cv})\n\nEach take synthesized from its own audio by a model trained on the other takes (its motion library too: a take never supplies its own motion). Coupling: Pearson r between 25 ms energy (dB) and head angular speed, both smoothed over 200 ms; the mismatched track is made from the next take's audio and scored against this take's speech. Spread: RMS over axes of each angle's std. Plots: `loto-TAKE.png` (blue original, orange synthesized; pitch, yaw, roll). Per take, with {}:\n",
         chosen.label
     );
     let _ = writeln!(

@@ -4,8 +4,8 @@
 //! network (`decode`), takes each frame's cluster mean, smooths it through
 //! key poses by squad, and adds seeded uniform noise (`Method::Paper`).
 //! Beyond the paper (`Method::Units`, the default of models trained now):
-//! the decoded path is realised with real motion snippets of each cluster
-//! from the training takes (`units`), optionally of one named style.
+//! the decoded path is realised with windows of real motion from the
+//! training takes that follow it (`units`), optionally of one named style.
 //!
 //! The model file is JSON (`"format": "headmotion-model"`, `"version": 1`),
 //! every field named in the paper's terms; it is checked on load (shapes,
@@ -101,8 +101,8 @@ pub enum Method {
     /// a model file without a method means).
     #[default]
     Paper,
-    /// Real motion snippets of each cluster from the training takes
-    /// (`units`); needs a model with a motion library.
+    /// Windows of real motion from the training takes that follow the
+    /// decoded path (`units`); needs a model with a motion library.
     Units,
 }
 
@@ -504,7 +504,7 @@ impl Model {
     }
 
     /// Poses from a cluster path, with the normalised speech energy per
-    /// frame (empty: none): library snippets (`Method::Units`, where the
+    /// frame (empty: none): library windows (`Method::Units`, where the
     /// model has a library), or means, key poses and squad (the paper's);
     /// then the noise.
     pub fn poses_from_path(

@@ -1,19 +1,21 @@
 //! Motion units: where this model goes beyond the paper. The paper turns
 //! the decoded cluster path into motion through the cluster means, key
 //! poses, squad and white noise, which keeps the slow course of the head and
-//! loses its quick small corrections. Here each run of one cluster in the
-//! decoded path is realised by real motion instead: a snippet of the
-//! training motion labelled with that cluster, chosen for its duration, its
-//! speech energy and how well it continues the pose so far (with a seeded
-//! choice among the best few), stretched to the run's length and joined to
-//! what came before by a fading offset (the rotation that closes the gap,
-//! faded out over 0.2 s). Prosody → cluster HMMs + bigram → decoded path
-//! stays the paper's; only the last step draws on the data.
+//! loses its quick small corrections. Here the decoded path's cluster means,
+//! smoothed through key poses ([`TARGET_KEY_RATE`]), are only a target; the
+//! motion itself is built of [`WINDOW_S`] windows of real training motion,
+//! each the library window that best follows the target, matches the speech
+//! energy, has its speed rise and fall with the energy, and starts near the
+//! pose so far (the real continuation of the previous window is preferred),
+//! chosen by the seed among the best few, and joined to what came before by
+//! a fading offset (the rotation that continues the last step, faded out
+//! over 0.2 s). Prosody → cluster HMMs + bigram → decoded path stays the
+//! paper's; only the last step draws on the data.
 //!
 //! The library is stored in the model at 30 frames/s (the rate most of the
 //! training captures have), every frame pitch, yaw, roll in degrees and the
 //! utterance-normalised speech energy. Styles are named subsets of the
-//! training takes: a style draws its snippets from its own takes only.
+//! training takes: a style draws its windows from its own takes only.
 
 use super::Utterance;
 use crate::motion::{squad_resample, Pose};
