@@ -218,6 +218,13 @@ pub fn shape_targets(name: &str) -> Vec<(usize, f32)> {
     }
 }
 
+/// Whether two shape names are the same after folding (prefix, case,
+/// separators, side suffix), as a rig's own names are matched.
+pub fn same_name(a: &str, b: &str) -> bool {
+    let (fa, fb) = (fold(a), fold(b));
+    !fa.0.is_empty() && fa == fb
+}
+
 /// Where an eye-direction shape turns its eye (ARKit's `eyeLook*`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GazeShape {

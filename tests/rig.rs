@@ -1221,3 +1221,51 @@ fn framing_fills_the_frame_at_any_aspect_ratio() {
         assert!(y0 > 0, "{w}x{h}: the top of the head is in the frame");
     }
 }
+
+#[test]
+fn weights_can_name_the_rigs_own_shapes() {
+    let dir = common::scratch("own-shapes");
+    let tri = |x: f32| format!("v -0.05 -0.03 0\nv {x} -0.03 0\nv 0 0.04 0\nf 1 2 3\n");
+    std::fs::write(dir.join("neutral.obj"), tri(0.05)).unwrap();
+    // A shape with no canonical counterpart.
+    std::fs::write(dir.join("PupilDilate_L.obj"), tri(0.09)).unwrap();
+    let rig = dir.to_str().unwrap();
+    let still = |name: &str, weights: &str| -> (i32, Vec<u8>, String) {
+        let out = dir.join(name);
+        let o = common::run(&[
+            "still",
+            "--head",
+            rig,
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "64x64",
+            "--weights",
+            weights,
+        ]);
+        let bytes = std::fs::read(&out).unwrap_or_default();
+        (
+            o.status.code().unwrap_or(-1),
+            bytes,
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    if !common::gpu_available() {
+        return;
+    }
+    let (code, plain, err) = still("plain.png", "");
+    assert_eq!(code, 0, "{err}");
+    let (code, dilated, err) = still("dilated.png", "PupilDilate_L=1");
+    assert_eq!(code, 0, "{err}");
+    assert_ne!(plain, dilated, "the rig's own shape changes the render");
+    let (code, folded, err) = still("folded.png", "pupildilate-l=1");
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(folded, dilated, "the own name matches after folding");
+    let (code, _, err) = still("nope.png", "Nope=1");
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("unknown shape `Nope`") && err.contains("nor a shape of"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+}

@@ -113,9 +113,21 @@ pub fn gaze(s: &str) -> Result<(f32, f32), String> {
     Ok((a, b))
 }
 
-/// `NAME=VALUE,...`: canonical, short or ARKit shape names, finite values.
-pub fn weights(s: &str) -> Result<[f32; SHAPE_COUNT], String> {
-    let mut w = [0f32; SHAPE_COUNT];
+/// `--weights`: canonical weights from canonical, short or ARKit names
+/// (folded as rigs' names are), and the names that are none of those, to
+/// be looked up among the rig's own shapes once the rig is loaded.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Weights {
+    pub canonical: [f32; SHAPE_COUNT],
+    pub rig: Vec<(String, f32)>,
+}
+
+/// `NAME=VALUE,...` with finite values.
+pub fn weights(s: &str) -> Result<Weights, String> {
+    let mut w = Weights {
+        canonical: [0f32; SHAPE_COUNT],
+        rig: Vec::new(),
+    };
     for item in s.split(',').map(str::trim).filter(|i| !i.is_empty()) {
         let (name, value) = item
             .split_once('=')
@@ -128,13 +140,10 @@ pub fn weights(s: &str) -> Result<[f32; SHAPE_COUNT], String> {
             .ok_or_else(|| format!("`{item}`: the value is not a finite number"))?;
         let targets = shape_targets(name);
         if targets.is_empty() {
-            return Err(format!(
-                "unknown shape `{}` (run `headmotion info` for the names)",
-                name.trim()
-            ));
+            w.rig.push((name.trim().to_string(), value));
         }
         for (i, gain) in targets {
-            w[i] = value * gain;
+            w.canonical[i] = value * gain;
         }
     }
     Ok(w)

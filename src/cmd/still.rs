@@ -4,7 +4,6 @@ use super::args::{self, ViewArgs};
 use super::common::{load_head, warn_missing};
 use super::exit::Failure;
 use clap::Args;
-use headmotion::face::SHAPE_COUNT;
 use headmotion::motion::Pose;
 use headmotion::render::{FrameInput, Renderer};
 use headmotion::sink::{encode_png, write_atomic};
@@ -24,9 +23,10 @@ pub struct StillArgs {
     #[arg(long, default_value = "0", allow_hyphen_values = true, value_parser = args::degrees)]
     pub roll: f32,
     /// Blendshape weights, NAME=VALUE,... (names from the 46-shape set,
-    /// short forms like JawDrop or AU45_L, or ARKit names).
+    /// short forms like JawDrop or AU45_L, ARKit names, or the rig's own
+    /// shape names).
     #[arg(long, default_value = "", value_parser = args::weights)]
-    pub weights: [f32; SHAPE_COUNT],
+    pub weights: args::Weights,
     /// Gaze YAW,PITCH in degrees (+yaw to the subject's left, +pitch up).
     #[arg(long, default_value = "0,0", allow_hyphen_values = true, value_parser = args::gaze)]
     pub gaze: (f32, f32),
@@ -37,12 +37,37 @@ pub struct StillArgs {
 pub fn run(a: StillArgs) -> Result<(), Failure> {
     let input = FrameInput {
         pose: Pose::new(a.pitch, a.yaw, a.roll),
-        weights: a.weights,
+        weights: a.weights.canonical,
         gaze: a.gaze,
     };
     let mut rig = load_head(a.view.head.as_deref())?;
     rig.camera = a.view.camera(&rig);
+    // Names that are not canonical: the rig's own shapes, set directly.
+    let mut own = Vec::new();
+    for (name, value) in &a.weights.rig {
+        match rig
+            .shape_names
+            .iter()
+            .position(|n| headmotion::face::names::same_name(n, name))
+        {
+            Some(i) => own.push((i, *value)),
+            None => {
+                return Err(Failure::BadInput(format!(
+                    "--weights: unknown shape `{name}`: not a canonical or ARKit name, nor a shape of {} (run `headmotion info{}` for the names)",
+                    a.view
+                        .head
+                        .as_deref()
+                        .map_or("the bundled head".to_string(), |p| p.display().to_string()),
+                    a.view
+                        .head
+                        .as_deref()
+                        .map_or(String::new(), |p| format!(" --head {}", p.display()))
+                )))
+            }
+        }
+    }
     let mut renderer = Renderer::new(rig, a.view.render_config())?;
+    renderer.set_own_weights(own);
     warn_missing(&renderer);
     let frame = renderer.render_frame(&input)?;
     let png = encode_png(&frame)?;

@@ -154,6 +154,9 @@ pub struct Renderer {
     last_weights: Option<[f32; SHAPE_COUNT]>,
     last_gaze: Option<(f32, f32)>,
     last_pose: Option<Pose>,
+    /// Weights set on the rig's own shapes by index, over what the
+    /// canonical weights give them.
+    own_weights: Vec<(usize, f32)>,
     /// The rig has no eye parts but eye-direction shapes.
     gaze_by_shapes: bool,
     pub times: StageTimes,
@@ -218,10 +221,18 @@ impl Renderer {
             last_weights: None,
             last_gaze: None,
             last_pose: None,
+            own_weights: Vec::new(),
             gaze_by_shapes,
             times: StageTimes::default(),
             adapter_name,
         })
+    }
+
+    /// Sets weights of the rig's own shapes (by index into its shape
+    /// names), kept for every frame over what the canonical weights give.
+    pub fn set_own_weights(&mut self, weights: Vec<(usize, f32)>) {
+        self.own_weights = weights;
+        self.last_weights = None;
     }
 
     pub fn adapter_name(&self) -> &str {
@@ -278,6 +289,11 @@ impl Renderer {
             self.shape_map.apply(&input.weights, &mut self.rig_weights);
             if self.gaze_by_shapes {
                 self.shape_map.apply_gaze(input.gaze, &mut self.rig_weights);
+            }
+            for &(i, w) in &self.own_weights {
+                if let Some(slot) = self.rig_weights.get_mut(i) {
+                    *slot = w;
+                }
             }
         }
         self.last_gaze = Some(input.gaze);
