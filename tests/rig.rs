@@ -1046,11 +1046,10 @@ fn alpha_modes_and_double_sided_materials_are_honoured() {
     }
 }
 
-#[test]
-fn a_skinned_avatar_turns_its_head_at_the_head_joint_and_keeps_its_body() {
-    // A column of four rings (y = 0, 0.1, 0.2, 0.3) skinned to Hips >
-    // Neck > Head: the lower two rings to the hips, the third half to the
-    // neck and half to the head, the top ring to the head.
+/// A column of four rings (y = 0, 0.1, 0.2, 0.3) skinned to Hips > Neck >
+/// Head: the lower two rings to the hips, the third half to the neck and
+/// half to the head, the top ring to the head.
+fn skinned_column() -> Vec<u8> {
     let mut b = headmotion::face::glb::GlbBuilder::default();
     let (mut pos, mut nrm, mut joints, mut weights, mut idx) =
         (vec![], vec![], vec![], vec![], vec![]);
@@ -1091,7 +1090,7 @@ fn a_skinned_avatar_turns_its_head_at_the_head_joint_and_keeps_its_body() {
         serde_json::json!({ "bufferView": iv, "componentType": 5126, "count": 3, "type": "MAT4" }),
     );
     let ia = b.accessors.len() - 1;
-    let bytes = b.finish(serde_json::json!({
+    b.finish(serde_json::json!({
         "asset": { "version": "2.0" },
         "scene": 0,
         "scenes": [{ "nodes": [0, 3] }],
@@ -1106,7 +1105,15 @@ fn a_skinned_avatar_turns_its_head_at_the_head_joint_and_keeps_its_body() {
             "attributes": { "POSITION": p, "NORMAL": n, "JOINTS_0": ja, "WEIGHTS_0": wa },
             "indices": ix,
         }] }],
-    }));
+    }))
+}
+
+#[test]
+fn a_skinned_avatar_turns_its_head_at_the_head_joint_and_keeps_its_body() {
+    // A column of four rings (y = 0, 0.1, 0.2, 0.3) skinned to Hips >
+    // Neck > Head: the lower two rings to the hips, the third half to the
+    // neck and half to the head, the top ring to the head.
+    let bytes = skinned_column();
     let rig = load_gltf_bytes(&bytes, Path::new("avatar.glb")).unwrap();
     assert!(
         (rig.pivot - Vec3::new(0.0, 0.2, 0.0)).length() < 1e-6,
@@ -1268,4 +1275,39 @@ fn weights_can_name_the_rigs_own_shapes() {
         "{err}"
     );
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+}
+
+#[test]
+fn malformed_skins_and_texture_coordinates_are_errors_not_panics() {
+    // JOINTS_0 as floats, TEXCOORD_0 as VEC3: the glTF reader would stop
+    // at an unreachable branch; the loader refuses them by name.
+    let column = String::from_utf8_lossy(&skinned_column()).into_owned();
+    assert!(column.contains("\"componentType\":5123"));
+    let bad = skinned_column()
+        .windows(20)
+        .position(|w| w == b"\"componentType\":5123")
+        .map(|at| {
+            let mut v = skinned_column();
+            v[at + 16..at + 20].copy_from_slice(b"5126");
+            v
+        })
+        .unwrap();
+    let e = load_gltf_bytes(&bad, Path::new("bad-skin.glb"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("JOINTS_0") && e.contains("VEC4 of u8 or u16"),
+        "{e}"
+    );
+    let quad = textured_quad(Some(&checker_png()), None);
+    let at = quad
+        .windows(13)
+        .position(|w| w == b"\"type\":\"VEC2\"")
+        .expect("the texture coordinates' accessor");
+    let mut bad = quad.clone();
+    bad[at + 8..at + 12].copy_from_slice(b"VEC3");
+    let e = load_gltf_bytes(&bad, Path::new("bad-uv.glb"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("TEXCOORD_0"), "{e}");
 }

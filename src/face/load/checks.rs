@@ -66,6 +66,12 @@ pub(super) enum Kind {
     Color,
     /// Indices: SCALAR u8/u16/u32.
     Index,
+    /// Texture coordinates: VEC2 of float, or normalised u8/u16.
+    TexCoord,
+    /// Skin joints: VEC4 of u8/u16.
+    Joints,
+    /// Skin weights: VEC4 of float, or normalised u8/u16.
+    Weights,
     /// Not read.
     Any,
 }
@@ -79,6 +85,9 @@ pub(super) fn check_kind(a: &gltf::Accessor, kind: Kind) -> Result<(), CheckErro
         Kind::Vec3F32 => dims == N::Vec3 && ty == D::F32,
         Kind::Color => matches!(dims, N::Vec3 | N::Vec4) && matches!(ty, D::F32 | D::U8 | D::U16),
         Kind::Index => dims == N::Scalar && matches!(ty, D::U8 | D::U16 | D::U32),
+        Kind::TexCoord => dims == N::Vec2 && matches!(ty, D::F32 | D::U8 | D::U16),
+        Kind::Joints => dims == N::Vec4 && matches!(ty, D::U8 | D::U16),
+        Kind::Weights => dims == N::Vec4 && matches!(ty, D::F32 | D::U8 | D::U16),
         Kind::Any => true,
     };
     if ok {
@@ -88,6 +97,9 @@ pub(super) fn check_kind(a: &gltf::Accessor, kind: Kind) -> Result<(), CheckErro
             Kind::Vec3F32 => "VEC3 of float",
             Kind::Color => "VEC3/VEC4 of float, u8 or u16",
             Kind::Index => "SCALAR of u8, u16 or u32",
+            Kind::TexCoord => "VEC2 of float, u8 or u16",
+            Kind::Joints => "VEC4 of u8 or u16",
+            Kind::Weights => "VEC4 of float, u8 or u16",
             Kind::Any => "",
         };
         let dims_name = match dims {

@@ -634,6 +634,9 @@ fn check_primitive(c: &PrimitiveContext, prim: &gltf::Primitive) -> Result<(), R
         let kind = match semantic {
             gltf::Semantic::Positions | gltf::Semantic::Normals => Kind::Vec3F32,
             gltf::Semantic::Colors(_) => Kind::Color,
+            gltf::Semantic::TexCoords(_) => Kind::TexCoord,
+            gltf::Semantic::Joints(_) => Kind::Joints,
+            gltf::Semantic::Weights(_) => Kind::Weights,
             _ => Kind::Any,
         };
         check_kind(&accessor, kind)
