@@ -23,6 +23,10 @@ pub struct BenchArgs {
     /// Only these configurations, e.g. `512`, `512-msaa4`, `1080p`.
     #[arg(long, value_delimiter = ',', default_value = "512,512-msaa4,1080p")]
     pub configs: Vec<String>,
+    /// Rig to render (default: the bundled head), framed as its whole head
+    /// when it brings no camera.
+    #[arg(long)]
+    pub head: Option<PathBuf>,
 }
 
 /// Peak resident memory of this process in MiB (Linux), if known.
@@ -34,9 +38,12 @@ pub fn peak_rss_mib() -> Option<f64> {
 }
 
 pub fn run(a: BenchArgs) -> Result<(), Failure> {
-    let rig = load_head(None)?;
+    let rig = load_head(a.head.as_deref())?;
     println!(
-        "rig: bundled head, {} triangles; {} frames per configuration; PNG written to disk",
+        "rig: {}, {} triangles; {} frames per configuration; PNG written to disk",
+        a.head
+            .as_deref()
+            .map_or("bundled head".to_string(), |p| p.display().to_string()),
         rig.triangle_count(),
         a.frames
     );
