@@ -349,15 +349,20 @@ pub(super) fn upload_parts(
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
-            let uvs: Vec<[f32; 2]> = if p.uvs.len() == p.positions.len() {
-                p.uvs.clone()
-            } else {
-                vec![[0.0; 2]; p.positions.len()]
-            };
-            let uvs = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("uvs"),
-                contents: bytemuck::cast_slice(&uvs),
-                usage: wgpu::BufferUsages::VERTEX,
+            let key = PipelineKey::of(p);
+            // Only the textured path reads texture coordinates (zeros for
+            // an untextured part whose alpha matters).
+            let uvs = key.textured.then(|| {
+                let uvs: Vec<[f32; 2]> = if p.uvs.len() == p.positions.len() {
+                    p.uvs.clone()
+                } else {
+                    vec![[0.0; 2]; p.positions.len()]
+                };
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("uvs"),
+                    contents: bytemuck::cast_slice(&uvs),
+                    usage: wgpu::BufferUsages::VERTEX,
+                })
             });
             let (view, sampler) = upload_texture(device, queue, p.texture.as_deref());
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -381,8 +386,8 @@ pub(super) fn upload_parts(
             GpuPart {
                 vertices,
                 colors,
-                uvs: PipelineKey::of(p).textured.then_some(uvs),
-                key: PipelineKey::of(p),
+                uvs,
+                key,
                 indices,
                 index_count: p.indices.len() as u32,
                 uniform,

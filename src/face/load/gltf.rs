@@ -76,10 +76,7 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
     let (lo, hi) = parts_bounds(&parts);
     // A skinned avatar turns its head about its head joint.
     let skin_head = visits.iter().find_map(|v| {
-        let skin = v.node.skin()?;
-        let joints: Vec<gltf::Node> = skin.joints().collect();
-        let names: Vec<&str> = joints.iter().map(|n| n.name().unwrap_or("")).collect();
-        let h = joints[head_joint(&names)?].index();
+        let h = head_joint(&v.node.skin()?)?;
         visits
             .iter()
             .find(|j| j.node.index() == h)
@@ -364,30 +361,26 @@ fn read_primitive(
     let mesh_name = c.mesh.name().unwrap_or("").to_string();
     let material_name = prim.material().name().unwrap_or("").to_string();
     let is_eye = is_eye_name(&[&node_name, &mesh_name, &material_name]);
-    // Skinned parts carried wholly by the head (or not at all) are rigid.
-    let head_share = skin.as_ref().map(|s| {
-        (
-            s.head.iter().all(|w| *w >= 0.999),
-            s.head.iter().all(|w| *w <= 0.001),
-        )
-    });
-    let (attach, head_weights) = match (head_share, skin) {
-        (Some((false, false)), Some(s)) => (Attach::Static, s.head),
-        (Some((_, true)), _) => (Attach::Static, Vec::new()),
-        (Some((true, _)), _) if is_eye && targets.is_empty() => (
+    // Skinned parts carried wholly by the head (or not at all) are rigid;
+    // the rest blend per vertex.
+    let eye = is_eye && targets.is_empty();
+    let turns = match &skin {
+        Some(s) => s.head.iter().all(|w| *w >= 0.999),
+        None => c.under_pivot,
+    };
+    let still = skin
+        .as_ref()
+        .is_some_and(|s| s.head.iter().all(|w| *w <= 0.001));
+    let (attach, head_weights) = match skin {
+        Some(s) if !turns && !still => (Attach::Static, s.head),
+        _ if still => (Attach::Static, Vec::new()),
+        _ if eye => (
             Attach::Eye {
                 centre: bbox_centre(&positions),
             },
             Vec::new(),
         ),
-        (Some((true, _)), _) => (Attach::Head, Vec::new()),
-        _ if is_eye && targets.is_empty() => (
-            Attach::Eye {
-                centre: bbox_centre(&positions),
-            },
-            Vec::new(),
-        ),
-        _ if c.under_pivot => (Attach::Head, Vec::new()),
+        _ if turns => (Attach::Head, Vec::new()),
         _ => (Attach::Static, Vec::new()),
     };
     Ok(Part {
@@ -424,17 +417,25 @@ struct RestSkin {
     head: Vec<f32>,
 }
 
-/// The head joint of a skin: a joint named `Head` (any case, after a
-/// `prefix:` such as Mixamo's `mixamorig:`), else one whose name contains
-/// `head` but is not an end or top marker.
-fn head_joint(names: &[&str]) -> Option<usize> {
-    let base = |n: &str| n.rsplit(':').next().unwrap_or(n).to_ascii_lowercase();
-    names.iter().position(|n| base(n) == "head").or_else(|| {
-        names.iter().position(|n| {
-            let b = base(n);
-            b.contains("head") && !b.contains("end") && !b.contains("top")
+/// The node index of a skin's head joint: a joint named `Head` (any case,
+/// after a `prefix:` such as Mixamo's `mixamorig:`), else one whose name
+/// contains `head` but is not an end or top marker.
+fn head_joint(skin: &gltf::Skin) -> Option<usize> {
+    let base = |n: &gltf::Node| {
+        let n = n.name().unwrap_or("");
+        n.rsplit(':').next().unwrap_or(n).to_ascii_lowercase()
+    };
+    let joints: Vec<gltf::Node> = skin.joints().collect();
+    joints
+        .iter()
+        .find(|n| base(n) == "head")
+        .or_else(|| {
+            joints.iter().find(|n| {
+                let b = base(n);
+                b.contains("head") && !b.contains("end") && !b.contains("top")
+            })
         })
-    })
+        .map(|n| n.index())
 }
 
 /// The rest pose of the primitive's skin, when its node has one and the
@@ -500,8 +501,7 @@ where
         })?;
         joint_matrix.push(w * ibm.get(k).copied().unwrap_or(Mat4::IDENTITY));
     }
-    let names: Vec<&str> = nodes.iter().map(|n| n.name().unwrap_or("")).collect();
-    let head = head_joint(&names).map(|h| nodes[h].index());
+    let head = head_joint(&skin);
     let in_head: Vec<bool> = nodes
         .iter()
         .map(|n| {
