@@ -95,6 +95,9 @@ pub struct Evaluation {
     /// the paper's method as published and with the smoothing tuned here,
     /// motion units, and motion units of each style.
     pub methods: Vec<MethodRow>,
+    /// The classifier on real motion against real motion (the same for
+    /// every method).
+    pub real_baselines: RealBaselines,
     pub leave_one_source_out: Vec<(String, Vec<TakeScores>)>,
     /// (take, r, r after 100 ms smoothing) for takes with a real jaw.
     pub mouth: Vec<(String, f64, f64)>,
@@ -108,12 +111,6 @@ pub struct Naturalness {
     pub synthesized: f64,
     /// The same for the model driven by another take's audio.
     pub mismatched: f64,
-    /// The same for the real motion played backwards (a floor: reversal
-    /// keeps every window statistic but the energy coupling).
-    pub reversed: f64,
-    /// The same for another take's real motion (the next take's, repeated
-    /// or cut to length): how much real speakers differ.
-    pub other_real: f64,
     /// Median over takes of synthesized / real standard deviation, per
     /// axis (pitch, yaw, roll).
     pub spread_ratio: [f64; 3],
@@ -124,9 +121,39 @@ pub struct Naturalness {
     pub speed_ratio: f64,
 }
 
-/// The naturalness scores of a leave-one-take-out run.
-pub fn naturalness(loto: &[TakeScores], rate: f64) -> Naturalness {
-    use naturalness::{axis_spread, leave_one_take_out, median, TakeMotion};
+/// The same classifier on real motion against real motion: how far from 50 %
+/// it gets on what is real, whatever the method.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RealBaselines {
+    /// The real motion played backwards (a floor: reversal keeps every
+    /// window statistic but the energy coupling).
+    pub reversed: f64,
+    /// Another take's real motion (the next take's, repeated or cut to
+    /// length): how much real speakers differ.
+    pub other_real: f64,
+}
+
+/// Balanced accuracy of telling each take's real motion from `candidates`
+/// (one per take), leaving one take out.
+fn classifier_score(
+    loto: &[TakeScores],
+    candidates: Vec<&[crate::motion::Pose]>,
+    rate: f64,
+) -> f64 {
+    let takes: Vec<naturalness::TakeMotion> = loto
+        .iter()
+        .zip(candidates)
+        .map(|(t, candidate)| naturalness::TakeMotion {
+            real: &t.real,
+            candidate,
+            energy_db: &t.energy_db,
+        })
+        .collect();
+    naturalness::leave_one_take_out(&takes, rate)
+}
+
+/// The real-against-real scores of a leave-one-take-out run.
+pub fn real_baselines(loto: &[TakeScores], rate: f64) -> RealBaselines {
     let reversed: Vec<Vec<crate::motion::Pose>> = loto
         .iter()
         .map(|t| t.real.iter().rev().copied().collect())
@@ -137,18 +164,16 @@ pub fn naturalness(loto: &[TakeScores], rate: f64) -> Naturalness {
             (0..loto[i].real.len()).map(|j| o[j % o.len()]).collect()
         })
         .collect();
-    let score = |candidates: Vec<&[crate::motion::Pose]>| {
-        let takes: Vec<TakeMotion> = loto
-            .iter()
-            .zip(candidates)
-            .map(|(t, candidate)| TakeMotion {
-                real: &t.real,
-                candidate,
-                energy_db: &t.energy_db,
-            })
-            .collect();
-        leave_one_take_out(&takes, rate)
-    };
+    RealBaselines {
+        reversed: classifier_score(loto, reversed.iter().map(|r| r.as_slice()).collect(), rate),
+        other_real: classifier_score(loto, other.iter().map(|r| r.as_slice()).collect(), rate),
+    }
+}
+
+/// The naturalness scores of a leave-one-take-out run.
+pub fn naturalness(loto: &[TakeScores], rate: f64) -> Naturalness {
+    use naturalness::{axis_spread, median};
+    let score = |candidates| classifier_score(loto, candidates, rate);
     let mut ratio = [Vec::new(), Vec::new(), Vec::new()];
     let mut balance = Vec::new();
     let mut speed = Vec::new();
@@ -163,8 +188,6 @@ pub fn naturalness(loto: &[TakeScores], rate: f64) -> Naturalness {
     Naturalness {
         synthesized: score(loto.iter().map(|t| t.synthesized.as_slice()).collect()),
         mismatched: score(loto.iter().map(|t| t.mismatched.as_slice()).collect()),
-        reversed: score(reversed.iter().map(|r| r.as_slice()).collect()),
-        other_real: score(other.iter().map(|r| r.as_slice()).collect()),
         spread_ratio: [median(&ratio[0]), median(&ratio[1]), median(&ratio[2])],
         pitch_roll_balance: median(&balance),
         speed_ratio: median(&speed),
@@ -241,6 +264,7 @@ pub fn evaluate(
         .collect();
     let loto = leave_one_take_out(takes, &tp, &synth)?;
     progress("leave one take out done");
+    let real = real_baselines(&loto[0], crate::prosody::FRAME_RATE);
     let methods = compared
         .iter()
         .zip(loto)
@@ -261,6 +285,7 @@ pub fn evaluate(
         test_utterances: test.len(),
         paper,
         methods,
+        real_baselines: real,
         leave_one_source_out: loso,
         mouth: mouth_correlations(takes),
     })

@@ -102,12 +102,11 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
             s.speed_ratio
         );
     }
-    let n0 = &chosen.naturalness;
     let _ = writeln!(
         md,
         "\n### Does it pass for real? ({cv}, leave one take out)\n\nA logistic regression on 2 s windows (1 s apart) of head motion — per-axis spread and range, speed mean, spread and 90th percentile, acceleration per unit speed, the share of motion below 1 Hz, speed–energy correlation — trained to tell real from candidate windows on all other takes and tested on the held-out take. Balanced accuracy: 50 % means indistinguishable. For scale: the real motion played backwards {:.1} %, another take's real motion {:.1} %. Ratios are medians over takes of synthesized / real; balance is (synthesized pitch/roll spread) / (real pitch/roll spread).\n\n| method | real vs synthesized | real vs mismatched audio | spread ratio pitch / yaw / roll | pitch/roll balance | speed ratio |\n|---|---|---|---|---|---|",
-        100.0 * n0.reversed,
-        100.0 * n0.other_real,
+        100.0 * e.real_baselines.reversed,
+        100.0 * e.real_baselines.other_real,
     );
     for m in &e.methods {
         let n = &m.naturalness;
