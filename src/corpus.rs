@@ -187,6 +187,10 @@ fn truncate_prosody(mut p: Prosody, frames: usize) -> Prosody {
         v.truncate(frames);
     }
     p.bands.truncate(frames);
+    let seconds = frames as f64 / p.frame_rate.max(1.0);
+    p.cepstra
+        .truncate((seconds * crate::phones::frontend::FRAME_RATE).ceil() as usize);
+    p.phones.retain(|s| s.start < seconds);
     p
 }
 

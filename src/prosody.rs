@@ -49,6 +49,12 @@ pub struct Prosody {
     /// 25 ms power of the band-pass bands of `pitch::BANDS` (F1 region, F2
     /// region, frication), linear; used by the face animation.
     pub bands: Vec<[f32; 3]>,
+    /// Mel cepstra for the phone recogniser, at its own 100 frames/s.
+    pub cepstra: Vec<[f32; crate::phones::frontend::CEPSTRA]>,
+    /// The phones heard (or aligned from a transcript), for lip sync;
+    /// empty until [`crate::phones::Recogniser::recognise`] has run, and
+    /// the mouth then follows loudness alone.
+    pub phones: Vec<crate::phones::PhoneSegment>,
 }
 
 impl Prosody {
@@ -278,6 +284,8 @@ pub fn from_pitch(pitch: crate::pitch::PitchTrack, params: &PitchParams) -> Pros
         d_energy,
         dd_energy,
         bands: pitch.bands,
+        cepstra: pitch.cepstra,
+        phones: Vec::new(),
     }
 }
 

@@ -233,6 +233,15 @@ pub enum ProgressKind {
     None,
 }
 
+/// What drives the mouth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum LipSyncArg {
+    /// Visemes of the phones heard in the audio (or aligned from --text).
+    Phones,
+    /// Loudness and spectral shape alone.
+    Loudness,
+}
+
 /// How a decoded path becomes motion.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {
@@ -542,6 +551,15 @@ pub struct PerformArgs {
     /// Scales the mouth animation (0: closed).
     #[arg(long, default_value_t = 1.0)]
     pub mouth_gain: f32,
+    /// Transcript of the speech (plain UTF-8 text, like Rhubarb's dialog
+    /// file): its words are aligned to the audio for lip sync. In a batch,
+    /// `{stem}` in the path names each input's own file.
+    #[arg(long)]
+    pub text: Option<PathBuf>,
+    /// What drives the mouth: the phones recognised in the audio (or the
+    /// `--text` aligned to it), or the loudness alone (the older mouth).
+    #[arg(long, value_enum, default_value_t = LipSyncArg::Phones)]
+    pub lip_sync: LipSyncArg,
     #[command(flatten)]
     pub synth: SynthOptionArgs,
 }

@@ -1,12 +1,14 @@
 //! What several commands share: loading the model and the rig, building the
 //! performance from the flags, warnings about the rig, progress reports.
 
-use super::args::PerformArgs;
+use super::args::{LipSyncArg, PerformArgs};
 use super::exit::{bad_input, Failure};
 use headmotion::face::{Rig, SHAPE_COUNT, SHAPE_NAMES};
 use headmotion::formats::ReadOptions;
 use headmotion::model::{Method, Model, SynthParams};
 use headmotion::perform::{perform_source, PerformanceParams, Source};
+use headmotion::phones::{DecodeParams, Recogniser, Recognition, Transcript};
+use headmotion::prosody::Prosody;
 use headmotion::render::Renderer;
 use headmotion::track::Track;
 use std::path::Path;
@@ -85,6 +87,9 @@ pub fn load_head(path: Option<&Path>) -> Result<Rig, Failure> {
 pub struct Performer {
     model: Model,
     params: PerformanceParams,
+    lip_sync: LipSyncArg,
+    /// `--text`, possibly with `{stem}`.
+    text: Option<std::path::PathBuf>,
     track: Option<std::path::PathBuf>,
     read: ReadOptions,
 }
@@ -115,9 +120,17 @@ impl Performer {
                 "--key shapes synthesized motion; it cannot be used with --track".into(),
             ));
         }
+        if p.text.is_some() && p.lip_sync == LipSyncArg::Loudness {
+            return Err(Failure::BadInput(
+                "--text aligns phones for lip sync; it cannot be used with --lip-sync loudness"
+                    .into(),
+            ));
+        }
         Ok(Performer {
             model,
             params,
+            lip_sync: p.lip_sync,
+            text: p.text.clone(),
             track: p.track.clone(),
             read: ReadOptions {
                 head_joint: p.head_joint.clone(),
@@ -137,9 +150,14 @@ impl Performer {
         }
         // The audio is streamed through the analysis, never held whole.
         let pitch = headmotion::pitch::PitchParams::default();
-        let prosody = audio
+        let mut prosody = audio
             .map(|path| headmotion::prosody::analyse_wav_file(path, &pitch).map_err(bad_input))
             .transpose()?;
+        if let (Some(p), Some(path)) = (prosody.as_mut(), audio) {
+            if self.lip_sync == LipSyncArg::Phones {
+                self.add_phones(p, path)?;
+            }
+        }
         let track = self
             .track
             .as_deref()
@@ -167,6 +185,42 @@ impl Performer {
         }
         Ok(performance.track)
     }
+}
+
+impl Performer {
+    /// Recognises the phones of `audio` (or aligns its transcript) for lip
+    /// sync.
+    fn add_phones(&self, prosody: &mut Prosody, audio: &Path) -> Result<(), Failure> {
+        prosody.phones = recognise(prosody, audio, self.text.as_deref())?.segments;
+        Ok(())
+    }
+}
+
+/// The phones of `audio` (its prosody analysed), aligned from the
+/// transcript `text` when given (`{stem}` naming each input's own file);
+/// warnings are printed.
+pub fn recognise(
+    prosody: &Prosody,
+    audio: &Path,
+    text: Option<&Path>,
+) -> Result<Recognition, Failure> {
+    let transcript = match text {
+        Some(pattern) => {
+            let path = super::batch::expand(pattern, &super::batch::stem(audio));
+            Some(Transcript::read(&path).map_err(bad_input)?)
+        }
+        None => None,
+    };
+    let recogniser = Recogniser::bundled().map_err(bad_input)?;
+    let recognition = recogniser.recognise(
+        &prosody.cepstra,
+        transcript.as_ref(),
+        &DecodeParams::default(),
+    );
+    for w in &recognition.warnings {
+        eprintln!("headmotion: warning: {w}");
+    }
+    Ok(recognition)
 }
 
 /// Creates the folders an output file goes into (not for `-`).

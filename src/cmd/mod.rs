@@ -21,6 +21,7 @@ pub mod render;
 pub mod still;
 pub mod synth;
 pub mod train;
+pub mod visemes;
 
 use clap::{Parser, Subcommand};
 use exit::Failure;
@@ -58,6 +59,9 @@ pub enum Command {
     Train(train::TrainArgs),
     /// Synthesize a head track (and face weights) from speech.
     Synth(synth::SynthArgs),
+    /// Mouth shapes for 2D animation: Rhubarb Lip Sync's cues (A–H, X) as
+    /// TSV or JSON, from the phones heard or the transcript aligned.
+    Visemes(visemes::VisemesArgs),
     /// Export the animation for other tools: glTF (.glb) or BVH.
     Export(export::ExportArgs),
     /// Evaluate models on corpora (the paper's protocol, cross-validation,
@@ -80,6 +84,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::PitchEval(a) => pitch_eval::run(a),
         Command::Train(a) => train::run(a),
         Command::Synth(a) => synth::run(a),
+        Command::Visemes(a) => visemes::run(a),
         Command::Export(a) => export::run(a),
         Command::Eval(a) => eval::run(a),
         Command::BenchModel(a) => bench_model::run(a),

@@ -94,8 +94,53 @@ fn set(w: &mut [f32; SHAPE_COUNT], name: &str, v: f32) {
     }
 }
 
-/// Mouth shapes per frame.
-fn mouth(prosody: &Prosody, gain: f32) -> Vec<[(&'static str, f32); 9]> {
+/// 1 within 0.25 s of a voiced frame, else 0: the mouth moves only near
+/// voiced speech (noise, breath and silence alone keep it shut).
+fn near_voice(prosody: &Prosody) -> Vec<f32> {
+    let frames = prosody.len();
+    let fr = prosody.frame_rate;
+    let reach = (0.25 * fr) as usize;
+    let mut near_voice = vec![0f32; frames];
+    let mut last_voiced: Option<usize> = None;
+    for j in 0..frames {
+        if prosody.f0_hz[j] > 0.0 {
+            last_voiced = Some(j);
+        }
+        if last_voiced.is_some_and(|v| j - v <= reach) {
+            near_voice[j] = 1.0;
+        }
+    }
+    let mut next_voiced: Option<usize> = None;
+    for j in (0..frames).rev() {
+        if prosody.f0_hz[j] > 0.0 {
+            next_voiced = Some(j);
+        }
+        if next_voiced.is_some_and(|v| v - j <= reach) {
+            near_voice[j] = 1.0;
+        }
+    }
+    near_voice
+}
+
+/// Mouth shapes per frame: from the phones when the prosody has them (lip
+/// sync, [`super::lipsync`]), else from the loudness and spectral shape.
+fn mouth(prosody: &Prosody, gain: f32) -> Vec<Vec<(&'static str, f32)>> {
+    if prosody.phones.is_empty() {
+        return mouth_from_loudness(prosody, gain)
+            .into_iter()
+            .map(|m| m.to_vec())
+            .collect();
+    }
+    let gate = near_voice(prosody);
+    super::lipsync::mouth_from_phones(prosody, &prosody.phones, gain)
+        .into_iter()
+        .zip(gate)
+        .map(|(m, g)| m.iter().map(|(n, v)| (*n, v * g)).collect())
+        .collect()
+}
+
+/// Mouth shapes per frame from the loudness and spectral shape.
+fn mouth_from_loudness(prosody: &Prosody, gain: f32) -> Vec<[(&'static str, f32); 9]> {
     let frames = prosody.len();
     let fr = prosody.frame_rate;
     let band = |k: usize| -> Vec<f64> { prosody.bands.iter().map(|b| b[k] as f64).collect() };
@@ -123,28 +168,7 @@ fn mouth(prosody: &Prosody, gain: f32) -> Vec<[(&'static str, f32); 9]> {
         round.push(loud * ((ls - 0.7) * 3.5).clamp(0.0, 1.0) * voicing);
         upper.push(loud * (hs * 1.5).min(1.0) * 0.4);
     }
-    // The mouth moves only near voiced speech: within 0.25 s of a voiced
-    // frame (noise, breath and silence alone keep it shut).
-    let reach = (0.25 * fr) as usize;
-    let mut near_voice = vec![0f32; frames];
-    let mut last_voiced: Option<usize> = None;
-    for j in 0..frames {
-        if prosody.f0_hz[j] > 0.0 {
-            last_voiced = Some(j);
-        }
-        if last_voiced.is_some_and(|v| j - v <= reach) {
-            near_voice[j] = 1.0;
-        }
-    }
-    let mut next_voiced: Option<usize> = None;
-    for j in (0..frames).rev() {
-        if prosody.f0_hz[j] > 0.0 {
-            next_voiced = Some(j);
-        }
-        if next_voiced.is_some_and(|v| v - j <= reach) {
-            near_voice[j] = 1.0;
-        }
-    }
+    let near_voice = near_voice(prosody);
     for v in [&mut jaw, &mut part, &mut wide, &mut round, &mut upper] {
         for (x, g) in v.iter_mut().zip(&near_voice) {
             *x *= g;
@@ -350,8 +374,8 @@ pub fn animate(prosody: &Prosody, params: &FaceParams) -> FaceTrack {
     let weights = (0..prosody.len())
         .map(|j| {
             let mut w = [0f32; SHAPE_COUNT];
-            for (name, v) in m[j] {
-                set(&mut w, name, v);
+            for (name, v) in &m[j] {
+                set(&mut w, name, *v);
             }
             set(&mut w, "AU45_Blink_L", b[j]);
             set(&mut w, "AU45_Blink_R", b[j]);

@@ -12,6 +12,7 @@
 pub mod animate;
 pub mod bundled;
 pub mod glb;
+pub mod lipsync;
 pub mod load;
 pub mod texture;
 

@@ -11,6 +11,8 @@
 
 use super::bigram::Bigram;
 use super::hmm::{FastMixture, Hmm, Obs};
+use crate::viterbi::{ln, LoopNetwork};
+pub use crate::viterbi::{Decoded, FrameBias};
 
 /// How the network is weighted.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,24 +32,11 @@ impl Default for NetworkParams {
     }
 }
 
-fn ln(v: f64) -> f64 {
-    if v > 0.0 {
-        v.ln()
-    } else {
-        f64::NEG_INFINITY
-    }
-}
-
-/// Log-domain network, flattened: state (k, s) has index k·S + s.
+/// The cluster network: the HMMs' own transitions inside a model, the
+/// bigram (weighted) between models, and one emitter per flat state.
 struct Network {
-    k: usize,
-    s: usize,
-    log_start: Vec<f64>,          // entry into (k, s) at t = 0
-    log_enter: Vec<Vec<f64>>,     // [k][s]: log start_k[s]
-    log_stay: Vec<Vec<Vec<f64>>>, // [k][i][j]
-    log_exit: Vec<Vec<f64>>,      // [k][i]
-    log_switch: Vec<Vec<f64>>,    // [k][l]: gw·log P(l|k) + penalty
-    emitters: Vec<FastMixture>,   // per flat state
+    net: LoopNetwork,
+    emitters: Vec<FastMixture>,
 }
 
 impl Network {
@@ -64,7 +53,7 @@ impl Network {
                 log_start.push(p.grammar_weight * ln(bigram.start[c]) + e);
             }
         }
-        Network {
+        let net = LoopNetwork {
             k,
             s,
             log_start,
@@ -99,6 +88,9 @@ impl Network {
                         .collect()
                 })
                 .collect(),
+        };
+        Network {
+            net,
             emitters: hmms
                 .iter()
                 .flat_map(|h| h.states.iter().map(FastMixture::new))
@@ -112,17 +104,6 @@ impl Network {
         }
     }
 }
-
-/// Decoded path and its log-score.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Decoded {
-    pub clusters: Vec<usize>,
-    pub log_score: f64,
-}
-
-/// A per-frame, per-cluster log-score added during decoding (for example
-/// −∞ on clusters a constraint rules out at that frame).
-pub type FrameBias<'a> = &'a dyn Fn(usize, usize) -> f64;
 
 /// Most likely cluster sequence for `obs`.
 pub fn decode(
@@ -139,77 +120,8 @@ pub fn decode(
         };
     }
     let net = Network::new(hmms, bigram, params);
-    let (k, s) = (net.k, net.s);
-    let n = k * s;
-    let t_count = obs.len();
-    let mut back = vec![0u32; t_count * n];
-    let mut emit = vec![0.0; n];
-    let mut delta = vec![0.0; n];
-    net.emissions(&obs[0], &mut emit);
-    for i in 0..n {
-        let b = bias.map_or(0.0, |f| f(0, i / s));
-        delta[i] = net.log_start[i] + emit[i] + b;
-    }
-    let mut next = vec![0.0; n];
-    let mut exit_best = vec![(f64::NEG_INFINITY, 0u32); k];
-    for t in 1..t_count {
-        net.emissions(&obs[t], &mut emit);
-        for (c, eb) in exit_best.iter_mut().enumerate() {
-            *eb = (f64::NEG_INFINITY, 0);
-            for i in 0..s {
-                let v = delta[c * s + i] + net.log_exit[c][i];
-                if v > eb.0 {
-                    *eb = (v, (c * s + i) as u32);
-                }
-            }
-        }
-        for l in 0..k {
-            let mut entry = (f64::NEG_INFINITY, 0u32);
-            for (c, eb) in exit_best.iter().enumerate() {
-                let v = eb.0 + net.log_switch[c][l];
-                if v > entry.0 {
-                    entry = (v, eb.1);
-                }
-            }
-            let b = bias.map_or(0.0, |f| f(t, l));
-            for j in 0..s {
-                let mut best = (entry.0 + net.log_enter[l][j], entry.1);
-                for i in 0..s {
-                    let v = delta[l * s + i] + net.log_stay[l][i][j];
-                    if v > best.0 {
-                        best = (v, (l * s + i) as u32);
-                    }
-                }
-                next[l * s + j] = best.0 + emit[l * s + j] + b;
-                back[t * n + l * s + j] = best.1;
-            }
-        }
-        std::mem::swap(&mut delta, &mut next);
-    }
-    backtrack(&delta, &back, n, s, t_count)
-}
-
-fn backtrack(delta: &[f64], back: &[u32], n: usize, s: usize, t_count: usize) -> Decoded {
-    let (mut state, log_score) =
-        delta
-            .iter()
-            .enumerate()
-            .fold((0usize, f64::NEG_INFINITY), |acc, (i, v)| {
-                if *v > acc.1 {
-                    (i, *v)
-                } else {
-                    acc
-                }
-            });
-    let mut clusters = vec![0usize; t_count];
-    for t in (0..t_count).rev() {
-        clusters[t] = state / s;
-        state = back[t * n + state] as usize;
-    }
-    Decoded {
-        clusters,
-        log_score,
-    }
+    net.net
+        .decode(obs.len(), |t, out| net.emissions(&obs[t], out), bias)
 }
 
 /// Plain Viterbi over the flattened network (all (K·S)² transitions), for
@@ -221,37 +133,8 @@ pub fn decode_reference(
     obs: &[Obs],
 ) -> Decoded {
     let net = Network::new(hmms, bigram, params);
-    let (k, s) = (net.k, net.s);
-    let n = k * s;
-    let log_a = |from: usize, to: usize| -> f64 {
-        let (a, i) = (from / s, from % s);
-        let (b, j) = (to / s, to % s);
-        if a == b {
-            net.log_stay[a][i][j]
-        } else {
-            net.log_exit[a][i] + net.log_switch[a][b] + net.log_enter[b][j]
-        }
-    };
-    let mut emit = vec![0.0; n];
-    net.emissions(&obs[0], &mut emit);
-    let mut delta: Vec<f64> = (0..n).map(|i| net.log_start[i] + emit[i]).collect();
-    let mut back = vec![0u32; obs.len() * n];
-    for (t, o) in obs.iter().enumerate().skip(1) {
-        net.emissions(o, &mut emit);
-        let mut next = vec![f64::NEG_INFINITY; n];
-        for to in 0..n {
-            for from in 0..n {
-                let v = delta[from] + log_a(from, to);
-                if v > next[to] {
-                    next[to] = v;
-                    back[t * n + to] = from as u32;
-                }
-            }
-            next[to] += emit[to];
-        }
-        delta = next;
-    }
-    backtrack(&delta, &back, n, s, obs.len())
+    net.net
+        .decode_reference(obs.len(), |t, out| net.emissions(&obs[t], out))
 }
 
 #[cfg(test)]

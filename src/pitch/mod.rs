@@ -30,6 +30,9 @@ pub struct PitchTrack {
     pub energy_db: Vec<f32>,
     /// Mean power of the three [`BANDS`] over 25 ms (linear).
     pub bands: Vec<[f32; 3]>,
+    /// Mel cepstra for the phone recogniser, at its own 100 frames/s
+    /// ([`crate::phones::frontend`]), from the same 16 kHz signal.
+    pub cepstra: Vec<[f32; crate::phones::frontend::CEPSTRA]>,
 }
 
 /// Number of feature frames for a signal of `seconds` at `frame_rate`: one
@@ -195,6 +198,7 @@ pub struct Analyzer {
     /// Squared band-pass outputs, aligned with `fine`.
     band_sq: [Vec<f32>; 3],
     filters: [Biquad; 3],
+    cepstra: crate::phones::frontend::Frontend,
     input_samples: u64,
     next_frame: usize,
     geometry: Geometry,
@@ -267,6 +271,7 @@ impl Analyzer {
             coarse_start: 0,
             band_sq: [Vec::new(), Vec::new(), Vec::new()],
             filters,
+            cepstra: crate::phones::frontend::Frontend::new(),
             input_samples: 0,
             next_frame: 0,
             geometry,
@@ -290,6 +295,7 @@ impl Analyzer {
             }
         }
         self.fine.extend_from_slice(samples);
+        self.cepstra.push(samples);
         let mut coarse = Vec::with_capacity(samples.len() / 2 + 1);
         self.to_coarse.push(samples, &mut coarse);
         self.coarse.extend_from_slice(&coarse);
@@ -473,7 +479,9 @@ impl Analyzer {
             let end = (self.next_frame + BLOCK_FRAMES).min(frames);
             self.analyse_frames(end, Some(total));
         }
-        decide(self.out, &self.params)
+        let mut track = decide(self.out, &self.params);
+        track.cepstra = std::mem::take(&mut self.cepstra.cepstra);
+        track
     }
 }
 
@@ -522,6 +530,7 @@ fn decide(out: Frames, params: &PitchParams) -> PitchTrack {
         strength,
         energy_db: energy,
         bands,
+        cepstra: Vec::new(),
     }
 }
 

@@ -1,0 +1,196 @@
+//! Senone scores: the log-likelihood of a feature frame in every phone
+//! state. Each stream's codebook is evaluated in full, the best four
+//! Gaussians are kept (as Sphinx's `-topn 4` does) and each state mixes
+//! those with its own weights; the three streams' scores add.
+
+use super::frontend::{CEPSTRA, FEATURE_DIM};
+use super::model::{PhoneModel, GAUSSIANS, STATES, STREAMS, STREAM_DIM};
+
+const TOP_N: usize = 4;
+
+/// One codebook stream laid out dimension-major, so the inner loop runs
+/// over the 128 Gaussians (and vectorises).
+struct Codebook {
+    means: [[f32; GAUSSIANS]; STREAM_DIM],
+    half_precision: [[f32; GAUSSIANS]; STREAM_DIM],
+    constant: [f32; GAUSSIANS],
+}
+
+/// The model prepared for scoring.
+pub struct Scorer {
+    codebooks: Vec<[Codebook; STREAMS]>,
+    /// `[phone][state][stream][gaussian]`.
+    log_weights: Vec<Vec<[[f32; GAUSSIANS]; STREAMS]>>,
+}
+
+impl Scorer {
+    pub fn new(model: &PhoneModel) -> Scorer {
+        let ln_2pi = (std::f64::consts::TAU).ln();
+        let codebooks = model
+            .phones
+            .iter()
+            .map(|p| {
+                std::array::from_fn(|f| {
+                    let mut cb = Codebook {
+                        means: [[0.0; GAUSSIANS]; STREAM_DIM],
+                        half_precision: [[0.0; GAUSSIANS]; STREAM_DIM],
+                        constant: [0.0; GAUSSIANS],
+                    };
+                    for g in 0..GAUSSIANS {
+                        let mut c = 0.0f64;
+                        for d in 0..STREAM_DIM {
+                            let v = p.variances[f][g][d] as f64;
+                            cb.means[d][g] = p.means[f][g][d];
+                            cb.half_precision[d][g] = (0.5 / v) as f32;
+                            c += ln_2pi + v.ln();
+                        }
+                        cb.constant[g] = (-0.5 * c) as f32;
+                    }
+                    cb
+                })
+            })
+            .collect();
+        Scorer {
+            codebooks,
+            log_weights: model.phones.iter().map(|p| p.log_weights.clone()).collect(),
+        }
+    }
+
+    /// Number of flat states (phones × 3).
+    pub fn states(&self) -> usize {
+        self.codebooks.len() * STATES
+    }
+
+    /// The log-likelihood of every frame in every state, `[t][p·3 + s]`,
+    /// the phones shared among the available cores.
+    pub fn score_all(&self, frames: &[[f32; FEATURE_DIM]]) -> Vec<Vec<f32>> {
+        let phones = self.codebooks.len();
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .clamp(1, 8)
+            .min(phones);
+        let per = phones.div_ceil(threads);
+        let parts: Vec<(usize, Vec<Vec<f32>>)> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..threads)
+                .map(|i| {
+                    let range = i * per..((i + 1) * per).min(phones);
+                    scope.spawn(move || (range.start, self.score_phones(frames, range)))
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                .collect()
+        });
+        let mut out = vec![vec![0f32; self.states()]; frames.len()];
+        for (first, part) in parts {
+            for (row, src) in out.iter_mut().zip(part) {
+                row[first * STATES..first * STATES + src.len()].copy_from_slice(&src);
+            }
+        }
+        out
+    }
+
+    /// The scores of phones `range` (`[t][(p − start)·3 + s]`). The loops
+    /// run codebook by codebook over all frames, so each codebook (26 KB)
+    /// is read from memory once, not once per frame.
+    fn score_phones(
+        &self,
+        frames: &[[f32; FEATURE_DIM]],
+        range: std::ops::Range<usize>,
+    ) -> Vec<Vec<f32>> {
+        let first = range.start;
+        let mut out = vec![vec![0f32; range.len() * STATES]; frames.len()];
+        let mut dens = [0f32; GAUSSIANS];
+        for (p, books) in self
+            .codebooks
+            .iter()
+            .enumerate()
+            .take(range.end)
+            .skip(first)
+        {
+            for (f, cb) in books.iter().enumerate() {
+                let weights: [&[f32; GAUSSIANS]; STATES] =
+                    std::array::from_fn(|s| &self.log_weights[p][s][f]);
+                for (x, row) in frames.iter().zip(out.iter_mut()) {
+                    dens.copy_from_slice(&cb.constant);
+                    let xs = &x[f * CEPSTRA..(f + 1) * CEPSTRA];
+                    for d in 0..STREAM_DIM {
+                        let (m, h, xd) = (&cb.means[d], &cb.half_precision[d], xs[d]);
+                        for g in 0..GAUSSIANS {
+                            let diff = xd - m[g];
+                            dens[g] -= diff * diff * h[g];
+                        }
+                    }
+                    let top = top_n(&dens);
+                    for (s, w) in weights.iter().enumerate() {
+                        let terms = top.map(|g| w[g] + dens[g]);
+                        let best = terms.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
+                        let sum: f32 = terms.iter().map(|v| (v - best).exp()).sum();
+                        row[(p - first) * STATES + s] += best + sum.ln();
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+const CHUNK: usize = 8;
+
+/// Indices of the `TOP_N` largest values. The top values lie in the
+/// `TOP_N` chunks of eight with the largest maxima (a chunk holding one of
+/// them is outranked only by chunks holding larger values, at most
+/// `TOP_N` − 1 of them), so only those chunks are searched.
+fn top_n(v: &[f32; GAUSSIANS]) -> [usize; TOP_N] {
+    let mut maxima = [0f32; GAUSSIANS / CHUNK];
+    for (m, c) in maxima.iter_mut().zip(v.chunks_exact(CHUNK)) {
+        *m = c.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
+    }
+    let chunks = insert_best(maxima.iter().cloned().enumerate());
+    insert_best(
+        chunks
+            .iter()
+            .flat_map(|&c| (c * CHUNK..(c + 1) * CHUNK).map(|g| (g, v[g]))),
+    )
+}
+
+/// The indices of the `TOP_N` largest of (index, value) pairs, best first
+/// (the earlier index on ties).
+fn insert_best(items: impl Iterator<Item = (usize, f32)>) -> [usize; TOP_N] {
+    let mut best = [(f32::NEG_INFINITY, usize::MAX); TOP_N];
+    for (g, x) in items {
+        let worse = |b: &(f32, usize)| x > b.0 || (x == b.0 && g < b.1);
+        if worse(&best[TOP_N - 1]) {
+            let mut i = TOP_N - 1;
+            while i > 0 && worse(&best[i - 1]) {
+                best[i] = best[i - 1];
+                i -= 1;
+            }
+            best[i] = (x, g);
+        }
+    }
+    best.map(|b| b.1.min(GAUSSIANS - 1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn top_n_finds_the_largest_values_wherever_they_are() {
+        for seed in 0..50u64 {
+            let v: [f32; GAUSSIANS] = std::array::from_fn(|g| {
+                let h = (g as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ seed.wrapping_mul(31);
+                ((h >> 40) % 1000) as f32 - if seed % 3 == 0 && g < 8 { -2000.0 } else { 0.0 }
+            });
+            let mut order: Vec<usize> = (0..GAUSSIANS).collect();
+            order.sort_by(|a, b| v[*b].total_cmp(&v[*a]).then(a.cmp(b)));
+            let mut got = top_n(&v).to_vec();
+            let mut want = order[..TOP_N].to_vec();
+            got.sort();
+            want.sort();
+            assert_eq!(got, want, "seed {seed}");
+        }
+    }
+}
