@@ -16,6 +16,7 @@ pub mod exit;
 pub mod export;
 pub mod features;
 pub mod info;
+pub mod lipsync_eval;
 pub mod pitch_eval;
 pub mod render;
 pub mod still;
@@ -54,6 +55,10 @@ pub enum Command {
     /// Score the pitch tracker on a folder of X.wav + X.f0.csv references
     /// (e.g. the Keele database): GPE, VDE, FFE and speed.
     PitchEval(pitch_eval::PitchEvalArgs),
+    /// Score lip sync on speech with known words: phone error rate, lips
+    /// closed at p/b/m, open in vowels (recordings with transcripts, or
+    /// word-timed espeak-ng speech).
+    LipsyncEval(lipsync_eval::LipsyncEvalArgs),
     /// Train a head-motion model on corpora of takes (WAV + BVH / Live
     /// Link Face CSV / track CSV / TRC).
     Train(train::TrainArgs),
@@ -82,6 +87,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Bench(a) => bench::run(a),
         Command::Features(a) => features::run(a),
         Command::PitchEval(a) => pitch_eval::run(a),
+        Command::LipsyncEval(a) => lipsync_eval::run(a),
         Command::Train(a) => train::run(a),
         Command::Synth(a) => synth::run(a),
         Command::Visemes(a) => visemes::run(a),

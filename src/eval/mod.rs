@@ -7,7 +7,9 @@
 //! `report` turns the results into Markdown and `plot` draws the tracks;
 //! the command writes the files.
 
+pub mod lipsync;
 pub mod metrics;
+pub mod mouth;
 pub mod naturalness;
 pub mod plot;
 pub mod protocol;
@@ -18,7 +20,7 @@ use crate::model::units::Style;
 use crate::model::{
     train, Method, ModelConfig, SynthDefaults, SynthParams, TrainError, TrainParams,
 };
-use crate::stats::{cca, mean_std, moving_average, pearson};
+use crate::stats::{cca, mean_std};
 use metrics::pose_rows;
 use protocol::{
     leave_one_source_out, leave_one_take_out, mean_pose, paper_configs, score_split, SplitScores,
@@ -100,7 +102,7 @@ pub struct Evaluation {
     pub real_baselines: RealBaselines,
     pub leave_one_source_out: Vec<(String, Vec<TakeScores>)>,
     /// (take, r, r after 100 ms smoothing) for takes with a real jaw.
-    pub mouth: Vec<(String, f64, f64)>,
+    pub mouth: Vec<mouth::MouthRow>,
 }
 
 /// How well 2 s windows of motion pass for real (leave one take out).
@@ -287,7 +289,7 @@ pub fn evaluate(
         methods,
         real_baselines: real,
         leave_one_source_out: loso,
-        mouth: mouth_correlations(takes),
+        mouth: mouth::mouth_rows(takes),
     })
 }
 
@@ -332,26 +334,6 @@ pub fn compared_methods(settings: &EvalSettings) -> Vec<MethodSettings> {
         if !out.iter().any(|o| o.label(&settings.styles) == label) {
             out.push(c);
         }
-    }
-    out
-}
-
-/// (take, r, r after 100 ms smoothing) for every take with jaw data: the
-/// jaw drop predicted from the audio alone against the captured opening.
-pub fn mouth_correlations(takes: &[Take]) -> Vec<(String, f64, f64)> {
-    let mut out = Vec::new();
-    for t in takes {
-        let Some(jaw) = &t.jaw else { continue };
-        let face =
-            crate::face::animate::animate(&t.prosody, &crate::face::animate::FaceParams::default());
-        let predicted: Vec<f64> = face.jaw_open().iter().map(|v| *v as f64).collect();
-        let real: Vec<f64> = jaw.iter().map(|v| *v as f64).collect();
-        let w = (0.1 * t.prosody.frame_rate) as usize;
-        out.push((
-            format!("{}/{}", t.source, t.name),
-            pearson(&predicted, &real),
-            pearson(&moving_average(&predicted, w), &moving_average(&real, w)),
-        ));
     }
     out
 }

@@ -146,10 +146,21 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
     }
     let _ = writeln!(
         md,
-        "\n## Mouth opening from audio vs the real jaw\n\nPearson r per take between the predicted jaw drop (`AU26_JawDrop` weight from the audio alone) and the captured opening (BEAT2: jaw-joint rotation about X, degrees; Live Link Face: ARKit `JawOpen`), raw and both smoothed over 100 ms.\n\n| take | r | r smoothed |\n|---|---|---|"
+        "\n## The mouth from audio vs captured mouths\n\nPearson r per take and curve between the lip sync's weight (phones recognised in the audio alone, no transcript) and the captured curve (BEAT2: jaw-joint rotation about X; Live Link Face: ARKit curves; `MouthSmile` = mean of left and right), at lag 0 and at the best lag within ±100 ms (positive: the capture follows), beside the older loudness-driven mouth and the loudness (dB) itself.\n\n| take | curve | predicted by | r | best r (lag ms) | loudness mouth r | loudness r |\n|---|---|---|---|---|---|---|"
     );
-    for (take, r, rs) in &e.mouth {
-        let _ = writeln!(md, "| {take} | {r:.3} | {rs:.3} |");
+    for m in &e.mouth {
+        let _ = writeln!(
+            md,
+            "| {} | {} | `{}` | {:.3} | {:.3} ({:+.0}) | {:.3} | {:.3} |",
+            m.take,
+            m.curve,
+            m.predicted_by,
+            m.r,
+            m.r_best,
+            m.lag_ms,
+            m.r_loudness_mouth,
+            m.r_energy
+        );
     }
     let _ = writeln!(md, "\nEvaluation took {seconds:.1} s.");
     md

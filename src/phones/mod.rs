@@ -60,6 +60,10 @@ pub struct DecodeParams {
     pub grammar_weight: f64,
     /// Log-score added at every phone change in free decoding.
     pub insertion_penalty: f64,
+    /// Log-score added on entering p, b or m in free decoding: missing a
+    /// lip closure shows more than an extra one, so the decoder leans
+    /// towards hearing them.
+    pub bilabial_bonus: f64,
     /// A transcript whose alignment scores worse than free decoding by
     /// more than this per frame (log-likelihood) is taken not to match.
     pub mismatch_per_frame: f64,
@@ -69,7 +73,8 @@ impl Default for DecodeParams {
     fn default() -> Self {
         DecodeParams {
             grammar_weight: 1.0,
-            insertion_penalty: -8.0,
+            insertion_penalty: -4.0,
+            bilabial_bonus: 8.0,
             mismatch_per_frame: 3.0,
         }
     }
@@ -272,6 +277,17 @@ fn loop_network(model: &PhoneModel, p: &DecodeParams) -> LoopNetwork {
     let k = model.phones.len();
     let s = STATES;
     let sil = model.silence;
+    let bonus: Vec<f64> = model
+        .phones
+        .iter()
+        .map(|h| {
+            if matches!(h.name.as_str(), "P" | "B" | "M") {
+                p.bilabial_bonus
+            } else {
+                0.0
+            }
+        })
+        .collect();
     let enter: Vec<f64> = (0..s)
         .map(|j| if j == 0 { 0.0 } else { f64::NEG_INFINITY })
         .collect();
@@ -312,7 +328,9 @@ fn loop_network(model: &PhoneModel, p: &DecodeParams) -> LoopNetwork {
                         if a == b {
                             f64::NEG_INFINITY
                         } else {
-                            p.grammar_weight * model.log_bigram[a][b] as f64 + p.insertion_penalty
+                            p.grammar_weight * model.log_bigram[a][b] as f64
+                                + p.insertion_penalty
+                                + bonus[b]
                         }
                     })
                     .collect()

@@ -157,7 +157,12 @@ impl PhoneModel {
                 }
             }
             let [means, variances] = tables;
-            if variances.iter().flatten().flatten().any(|v| v.is_nan() || *v <= 0.0) {
+            if variances
+                .iter()
+                .flatten()
+                .flatten()
+                .any(|v| v.is_nan() || *v <= 0.0)
+            {
                 return Err(bad(&format!(
                     "phone {name} has a variance that is not positive"
                 )));
