@@ -5,8 +5,9 @@
 # (the glTF importer needs it) for the convention cross-checks, ffmpeg
 # (and ffprobe) for the video tests, and procps (kill) for the interruption
 # test, and openjd-cli (Open Job Description, in a venv at target/tools/)
-# for the render-farm template test. Those tests skip, saying so, when the
-# tools are absent.
+# for the render-farm template test, espeak-ng and pocketsphinx-en-us for
+# the lip-sync tests. Those tests skip, saying so, when the tools are
+# absent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 have_lavapipe() {
@@ -24,6 +25,10 @@ if [ "${1:-}" = "--test-tools" ]; then
     # tests/robustness.rs signals a render with the kill program (procps).
     [ -x /usr/bin/kill ] || [ -x /bin/kill ] || packages+=(procps)
     python3 -c 'import venv, ensurepip' 2>/dev/null || packages+=(python3-venv)
+    # tests/lipsync.rs: word-timed test speech, and the Sphinx model the
+    # bundled phone files are rebuilt from.
+    command -v espeak-ng >/dev/null || packages+=(espeak-ng)
+    [ -f /usr/share/pocketsphinx/model/en-us/en-us/mdef ] || packages+=(pocketsphinx-en-us)
 fi
 if [ "${#packages[@]}" -gt 0 ]; then
     echo "setup: installing ${packages[*]}" >&2

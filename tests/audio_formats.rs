@@ -1,9 +1,11 @@
 //! Audio files of every supported format, made from the bundled sample by
 //! ffmpeg (skipped with a message without it; WAV encodings `hound` does not
 //! decode, A-law, µ-law, ADPCM and 64-bit float, go to `symphonia`): lossless ones give exactly
-//! the WAV's performance, lossy ones nearly the same (mouth curve r >= 0.9
-//! at lag 0, so encoder delays are trimmed), and formats that cannot be read
-//! are one clear error line with exit 2.
+//! the WAV's performance, lossy ones nearly the same (the loudness-driven
+//! mouth curve r >= 0.9 at lag 0, so encoder delays are trimmed; the lip
+//! sync's curve also depends on which phones the recogniser hears in the
+//! coded sound, so it is not the measure of decoding here), and formats
+//! that cannot be read are one clear error line with exit 2.
 
 mod common;
 
@@ -26,10 +28,10 @@ fn ffmpeg(args: &[&str], out: &Path) -> bool {
         .is_ok_and(|s| s.success())
 }
 
-/// The jaw-drop column of `synth`'s CSV for `audio`.
-fn jaw(audio: &Path, dir: &Path) -> Vec<f64> {
+/// The jaw-drop column of `synth`'s CSV for `audio` (`--lip-sync MODE`).
+fn jaw_with(audio: &Path, dir: &Path, mode: &str) -> Vec<f64> {
     let out = dir.join(format!(
-        "{}.csv",
+        "{}-{mode}.csv",
         audio.file_name().unwrap().to_string_lossy()
     ));
     let o = run(&[
@@ -37,6 +39,8 @@ fn jaw(audio: &Path, dir: &Path) -> Vec<f64> {
         audio.to_str().unwrap(),
         "-o",
         out.to_str().unwrap(),
+        "--lip-sync",
+        mode,
     ]);
     assert!(
         o.status.success(),
@@ -77,6 +81,7 @@ fn every_format_gives_the_wav_performance() {
         return;
     }
     let dir = common::scratch("audio-formats");
+    let jaw = |f: &Path, d: &Path| jaw_with(f, d, "phones");
     let wav = jaw(&sample(), &dir);
     let lossless: [(&str, &[&str]); 5] = [
         ("flac", &[]),
@@ -115,10 +120,11 @@ fn every_format_gives_the_wav_performance() {
         ("speech.m4a", &["-c:a", "aac", "-b:a", "128k"]),
         ("speech.mka", &["-c:a", "flac"]),
     ];
+    let wav = jaw_with(&sample(), &dir, "loudness");
     for (name, args) in lossy {
         let file = dir.join(name);
         assert!(ffmpeg(args, &file), "ffmpeg could not make {name}");
-        let got = jaw(&file, &dir);
+        let got = jaw_with(&file, &dir, "loudness");
         // The start is aligned (r at lag 0 below); the end may carry up to
         // one codec frame of padding (AAC: 1024 samples, 46 ms here).
         assert!(
