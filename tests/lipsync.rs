@@ -20,7 +20,7 @@ fn stderr(o: &Output) -> String {
 }
 
 fn ok(o: &Output) -> String {
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(o));
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
