@@ -48,6 +48,24 @@ pub fn ln(v: f64) -> f64 {
     }
 }
 
+/// The `[k][l]` switch scores `score(k, l)` between `count` models, −∞ on
+/// the diagonal (a model does not follow itself).
+pub fn switch_scores(count: usize, score: impl Fn(usize, usize) -> f64) -> Vec<Vec<f64>> {
+    (0..count)
+        .map(|a| {
+            (0..count)
+                .map(|b| {
+                    if a == b {
+                        f64::NEG_INFINITY
+                    } else {
+                        score(a, b)
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
 impl LoopNetwork {
     /// The most likely path over `frames` frames; `emissions(t, out)` fills
     /// the log-likelihood of frame t in every flat state.

@@ -11,7 +11,7 @@
 
 use super::bigram::Bigram;
 use super::hmm::{FastMixture, Hmm, Obs};
-use crate::viterbi::{ln, LoopNetwork};
+use crate::viterbi::{ln, switch_scores, LoopNetwork};
 pub use crate::viterbi::{Decoded, FrameBias};
 
 /// How the network is weighted.
@@ -74,20 +74,9 @@ impl Network {
                 .iter()
                 .map(|h| h.exit.iter().map(|v| ln(*v)).collect())
                 .collect(),
-            log_switch: (0..k)
-                .map(|a| {
-                    (0..k)
-                        .map(|b| {
-                            if a == b {
-                                f64::NEG_INFINITY
-                            } else {
-                                p.grammar_weight * ln(bigram.transitions[a][b])
-                                    + p.insertion_penalty
-                            }
-                        })
-                        .collect()
-                })
-                .collect(),
+            log_switch: switch_scores(k, |a, b| {
+                p.grammar_weight * ln(bigram.transitions[a][b]) + p.insertion_penalty
+            }),
         };
         Network {
             net,

@@ -17,7 +17,7 @@ pub mod frontend;
 pub mod model;
 pub mod score;
 
-use crate::viterbi::LoopNetwork;
+use crate::viterbi::{switch_scores, LoopNetwork};
 use frontend::{features, frame_time, CEPSTRA};
 use model::{PhoneModel, STATES};
 use std::io::Read;
@@ -321,21 +321,9 @@ fn loop_network(model: &PhoneModel, p: &DecodeParams) -> LoopNetwork {
             .iter()
             .map(|h| (0..s).map(|i| h.log_trans[i][s] as f64).collect())
             .collect(),
-        log_switch: (0..k)
-            .map(|a| {
-                (0..k)
-                    .map(|b| {
-                        if a == b {
-                            f64::NEG_INFINITY
-                        } else {
-                            p.grammar_weight * model.log_bigram[a][b] as f64
-                                + p.insertion_penalty
-                                + bonus[b]
-                        }
-                    })
-                    .collect()
-            })
-            .collect(),
+        log_switch: switch_scores(k, |a, b| {
+            p.grammar_weight * model.log_bigram[a][b] as f64 + p.insertion_penalty + bonus[b]
+        }),
     }
 }
 
