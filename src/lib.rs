@@ -7,14 +7,16 @@
 //!   (means, percentiles, correlation, CCA), `params` (the range error every
 //!   stage returns), `shapes` (the 46 blendshape names and the name map),
 //!   `text` (line numbers for CSV records), `interrupt` (clean stops on
-//!   SIGINT/SIGTERM);
-//! - `audio` (WAV decoding, mono mix, resampling) → `pitch` (F0 tracker) →
-//!   `prosody` (features at 120 frames/s, utterances);
+//!   SIGINT/SIGTERM), `viterbi` (search through a loop of small HMMs);
+//! - `audio` (WAV decoding, mono mix, resampling) → `phones` (cepstra and
+//!   the phone recogniser) → `pitch` (F0 tracker, and the cepstra in the
+//!   same pass) → `prosody` (features at 120 frames/s, utterances);
 //! - `motion` (pose convention, quaternions, squad) → `model` (codebook,
 //!   cluster HMMs, bigram, decoding, training);
 //! - `track` (poses, weights and gaze over time) → `formats` (BVH, TRC, Live
 //!   Link Face, track CSV) → `corpus` (takes for training);
-//! - `face` (face animation from audio, rigs, morphing) →
+//! - `face` (face animation from audio and phones, lip sync, rigs,
+//!   morphing) →
 //!   `perform` (audio or a track → a performance);
 //! - `render` (wgpu, the only GPU code) → `sink` (PNG, video, the render
 //!   loop, atomic files) → `export` (glTF, BVH) → `eval` (protocols, plots)
