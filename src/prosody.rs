@@ -235,6 +235,14 @@ pub fn analyse(audio: &Audio, params: &PitchParams) -> Prosody {
     from_pitch(track_pitch(audio, params), params)
 }
 
+/// Full analysis of a signal with the phone recogniser's cepstra (for lip
+/// sync).
+pub fn analyse_speech(audio: &Audio, params: &PitchParams) -> Prosody {
+    let mut a = crate::pitch::Analyzer::new(audio.rate, params).with_cepstra();
+    a.push(&audio.samples);
+    from_pitch(a.finish(), params)
+}
+
 /// Full analysis of an audio file (any format [`crate::audio::AudioStream`]
 /// reads), streamed: the file is read in blocks and only a few seconds of
 /// signal are held at a time, so memory grows with the number of frames
@@ -243,8 +251,27 @@ pub fn analyse_wav_file(
     path: &std::path::Path,
     params: &PitchParams,
 ) -> Result<Prosody, crate::audio::AudioError> {
+    analyse_file(path, params, false)
+}
+
+/// [`analyse_wav_file`] with the phone recogniser's cepstra (for lip sync).
+pub fn analyse_speech_file(
+    path: &std::path::Path,
+    params: &PitchParams,
+) -> Result<Prosody, crate::audio::AudioError> {
+    analyse_file(path, params, true)
+}
+
+fn analyse_file(
+    path: &std::path::Path,
+    params: &PitchParams,
+    cepstra: bool,
+) -> Result<Prosody, crate::audio::AudioError> {
     let mut stream = crate::audio::AudioStream::open(path)?;
     let mut analyzer = crate::pitch::Analyzer::new(stream.rate(), params);
+    if cepstra {
+        analyzer = analyzer.with_cepstra();
+    }
     let samples = stream.for_each_block(|block| analyzer.push(block))?;
     if samples == 0 {
         return Err(crate::audio::AudioError::Invalid {

@@ -150,13 +150,19 @@ impl Performer {
         }
         // The audio is streamed through the analysis, never held whole.
         let pitch = headmotion::pitch::PitchParams::default();
+        let phones = self.lip_sync == LipSyncArg::Phones;
         let mut prosody = audio
-            .map(|path| headmotion::prosody::analyse_wav_file(path, &pitch).map_err(bad_input))
+            .map(|path| {
+                if phones {
+                    headmotion::prosody::analyse_speech_file(path, &pitch)
+                } else {
+                    headmotion::prosody::analyse_wav_file(path, &pitch)
+                }
+                .map_err(bad_input)
+            })
             .transpose()?;
-        if let (Some(p), Some(path)) = (prosody.as_mut(), audio) {
-            if self.lip_sync == LipSyncArg::Phones {
-                self.add_phones(p, path)?;
-            }
+        if let (Some(p), Some(path), true) = (prosody.as_mut(), audio, phones) {
+            self.add_phones(p, path)?;
         }
         let track = self
             .track

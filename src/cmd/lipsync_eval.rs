@@ -94,8 +94,8 @@ fn natural(rec: &Recogniser, folder: &Path, text: Option<&Path>) -> Result<(), F
                 Transcript::read(&own).map_err(bad_input)?
             }
         };
-        let prosody =
-            headmotion::prosody::analyse_wav_file(wav, &Default::default()).map_err(bad_input)?;
+        let prosody = headmotion::prosody::analyse_speech_file(wav, &Default::default())
+            .map_err(bad_input)?;
         let seconds = prosody.len() as f64 / prosody.frame_rate;
         let start = Instant::now();
         let heard = rec.recognise(&prosody.cepstra, None, &params);
@@ -202,7 +202,7 @@ fn synthetic(rec: &Recogniser) -> Result<(), Failure> {
         samples.extend(gap(0.3));
     }
     let audio = Audio { rate, samples };
-    let prosody = headmotion::prosody::analyse(&audio, &Default::default());
+    let prosody = headmotion::prosody::analyse_speech(&audio, &Default::default());
     let text = SENTENCES.join(". ");
     let transcript = Transcript::parse(&text, "test sentences").map_err(bad_input)?;
     let params = DecodeParams::default();

@@ -53,7 +53,7 @@ pub fn run(a: VisemesArgs) -> Result<(), Failure> {
         }
     });
     let pitch = headmotion::pitch::PitchParams::default();
-    let prosody = headmotion::prosody::analyse_wav_file(&a.audio, &pitch).map_err(bad_input)?;
+    let prosody = headmotion::prosody::analyse_speech_file(&a.audio, &pitch).map_err(bad_input)?;
     let duration = prosody.len().saturating_sub(1) as f64 / prosody.frame_rate;
     let recognition = recognise(&prosody, &a.audio, a.text.as_deref())?;
     let phones = recognition.segments;

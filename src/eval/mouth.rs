@@ -46,49 +46,77 @@ const LIVE_LINK: [(&str, &[&str], &[&str]); 5] = [
     ),
 ];
 
-/// Mean of the named columns of a Live Link Face CSV, resampled to the
-/// take's feature frames (sample i at i / 60 s); `None` when the file is
-/// not such a CSV or lacks a column.
-fn live_link_curve(
+/// A captured curve per feature frame: its name, values, and the weights
+/// that predict it.
+type CapturedCurve = (&'static str, Vec<f64>, &'static [&'static str]);
+
+/// The [`LIVE_LINK`] curves of a Live Link Face CSV (each the mean of its
+/// columns), resampled to the take's feature frames (sample i at i / 60 s),
+/// read in one pass; `None` when the file is not such a CSV. A curve whose
+/// columns are missing is left out.
+fn live_link_curves(
     path: &std::path::Path,
-    columns: &[&str],
     frames: usize,
     rate: f64,
-) -> Option<Vec<f64>> {
+) -> Option<Vec<CapturedCurve>> {
     let mut reader = csv::Reader::from_path(path).ok()?;
     let headers = reader.headers().ok()?.clone();
-    let idx: Vec<usize> = columns
+    headers.iter().position(|h| h == "JawOpen")?;
+    let wanted: Vec<(usize, Vec<usize>)> = LIVE_LINK
         .iter()
-        .map(|c| headers.iter().position(|h| h == *c))
-        .collect::<Option<_>>()?;
-    let mut samples = Vec::new();
+        .enumerate()
+        .filter_map(|(k, (_, columns, _))| {
+            let idx: Option<Vec<usize>> = columns
+                .iter()
+                .map(|c| headers.iter().position(|h| h == *c))
+                .collect();
+            Some((k, idx?))
+        })
+        .collect();
+    let mut samples = vec![Vec::new(); wanted.len()];
     for rec in reader.records() {
         let rec = rec.ok()?;
-        let v: f64 = idx
-            .iter()
-            .map(|i| {
-                rec.get(*i)
-                    .and_then(|s| s.trim().parse::<f64>().ok())
-                    .unwrap_or(0.0)
-            })
-            .sum::<f64>()
-            / idx.len() as f64;
-        samples.push(v);
+        for ((_, idx), out) in wanted.iter().zip(samples.iter_mut()) {
+            let sum: f64 = idx
+                .iter()
+                .map(|i| {
+                    rec.get(*i)
+                        .and_then(|s| s.trim().parse::<f64>().ok())
+                        .unwrap_or(0.0)
+                })
+                .sum();
+            out.push(sum / idx.len() as f64);
+        }
     }
-    if samples.len() < 2 {
+    if samples.first().is_none_or(|s| s.len() < 2) {
         return None;
     }
     const LIVE_LINK_FPS: f64 = 60.0;
-    Some(
+    let resample = |s: &[f64]| -> Vec<f64> {
         (0..frames)
             .map(|j| {
                 let x = j as f64 / rate * LIVE_LINK_FPS;
-                let i = (x.floor() as usize).min(samples.len() - 2);
+                let i = (x.floor() as usize).min(s.len() - 2);
                 let f = (x - i as f64).clamp(0.0, 1.0);
-                samples[i] * (1.0 - f) + samples[i + 1] * f
+                s[i] * (1.0 - f) + s[i + 1] * f
             })
+            .collect()
+    };
+    Some(
+        wanted
+            .iter()
+            .zip(&samples)
+            .map(|((k, _), s)| (LIVE_LINK[*k].0, resample(s), LIVE_LINK[*k].2))
             .collect(),
     )
+}
+
+/// The phone recogniser's cepstra of a take's audio (corpus prosody is
+/// analysed without them).
+fn take_cepstra(t: &Take) -> Option<Vec<[f32; crate::phones::frontend::CEPSTRA]>> {
+    let audio = crate::audio::read_audio_file(&t.audio_path).ok()?;
+    let audio = crate::audio::resample(&audio, crate::phones::frontend::RATE);
+    Some(crate::phones::frontend::cepstra(&audio.samples))
 }
 
 /// Sum of the named weights per frame.
@@ -128,17 +156,19 @@ pub fn mouth_rows(takes: &[Take]) -> Vec<MouthRow> {
     };
     let mut out = Vec::new();
     for t in takes {
-        let live_link = t.audio_path.with_extension("csv");
-        let has_live_link = live_link_curve(&live_link, &["JawOpen"], 2, 120.0).is_some();
-        if t.jaw.is_none() && !has_live_link {
-            continue;
-        }
         let rate = t.prosody.frame_rate;
         let frames = t.prosody.len();
+        let live_link = live_link_curves(&t.audio_path.with_extension("csv"), frames, rate);
+        if t.jaw.is_none() && live_link.is_none() {
+            continue;
+        }
+        let Some(cepstra) = take_cepstra(t) else {
+            continue;
+        };
         let loudness_face = animate(&t.prosody, &FaceParams::default());
         let mut with_phones = t.prosody.clone();
         with_phones.phones = recogniser
-            .recognise(&t.prosody.cepstra, None, &DecodeParams::default())
+            .recognise(&cepstra, None, &DecodeParams::default())
             .segments;
         let face = animate(&with_phones, &FaceParams::default());
         let energy: Vec<f64> = t.prosody.energy_db.iter().map(|v| *v as f64).collect();
@@ -157,11 +187,9 @@ pub fn mouth_rows(takes: &[Take]) -> Vec<MouthRow> {
                 r_energy: pearson(&energy, &real),
             });
         };
-        if has_live_link {
-            for (curve, columns, names) in LIVE_LINK {
-                if let Some(real) = live_link_curve(&live_link, columns, frames, rate) {
-                    row(curve, real, names);
-                }
+        if let Some(curves) = live_link {
+            for (curve, real, names) in curves {
+                row(curve, real, names);
             }
         } else if let Some(jaw) = &t.jaw {
             row(

@@ -31,7 +31,8 @@ pub struct PitchTrack {
     /// Mean power of the three [`BANDS`] over 25 ms (linear).
     pub bands: Vec<[f32; 3]>,
     /// Mel cepstra for the phone recogniser, at its own 100 frames/s
-    /// ([`crate::phones::frontend`]), from the same 16 kHz signal.
+    /// ([`crate::phones::frontend`]), from the same 16 kHz signal; empty
+    /// unless the analyzer was made [`Analyzer::with_cepstra`].
     pub cepstra: Vec<[f32; crate::phones::frontend::CEPSTRA]>,
 }
 
@@ -198,7 +199,8 @@ pub struct Analyzer {
     /// Squared band-pass outputs, aligned with `fine`.
     band_sq: [Vec<f32>; 3],
     filters: [Biquad; 3],
-    cepstra: crate::phones::frontend::Frontend,
+    /// The phone recogniser's front end, when asked for.
+    cepstra: Option<crate::phones::frontend::Frontend>,
     input_samples: u64,
     next_frame: usize,
     geometry: Geometry,
@@ -271,12 +273,19 @@ impl Analyzer {
             coarse_start: 0,
             band_sq: [Vec::new(), Vec::new(), Vec::new()],
             filters,
-            cepstra: crate::phones::frontend::Frontend::new(),
+            cepstra: None,
             input_samples: 0,
             next_frame: 0,
             geometry,
             out: Frames::default(),
         }
+    }
+
+    /// The same analyzer computing the phone recogniser's cepstra too
+    /// (for lip sync; the tracker alone does not need them).
+    pub fn with_cepstra(mut self) -> Analyzer {
+        self.cepstra = Some(crate::phones::frontend::Frontend::new());
+        self
     }
 
     fn fine_len(&self) -> i64 {
@@ -295,7 +304,9 @@ impl Analyzer {
             }
         }
         self.fine.extend_from_slice(samples);
-        self.cepstra.push(samples);
+        if let Some(c) = self.cepstra.as_mut() {
+            c.push(samples);
+        }
         let mut coarse = Vec::with_capacity(samples.len() / 2 + 1);
         self.to_coarse.push(samples, &mut coarse);
         self.coarse.extend_from_slice(&coarse);
@@ -480,7 +491,9 @@ impl Analyzer {
             self.analyse_frames(end, Some(total));
         }
         let mut track = decide(self.out, &self.params);
-        track.cepstra = std::mem::take(&mut self.cepstra.cepstra);
+        if let Some(c) = self.cepstra.take() {
+            track.cepstra = c.cepstra;
+        }
         track
     }
 }
