@@ -135,11 +135,7 @@ fn lips_together_weights_show_closed_lips() {
         return;
     }
     // "ma ma": the lip sync's weights in the M and in the vowel.
-    let seg = |p: &str, a: f64, b: f64| PhoneSegment {
-        phone: p.into(),
-        start: a,
-        end: b,
-    };
+    let seg = PhoneSegment::new;
     let n = 120;
     let prosody = Prosody {
         frame_rate: 120.0,

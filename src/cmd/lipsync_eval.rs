@@ -98,10 +98,11 @@ fn natural(rec: &Recogniser, folder: &Path, text: Option<&Path>) -> Result<(), F
             .map_err(bad_input)?;
         let seconds = prosody.len() as f64 / prosody.frame_rate;
         let start = Instant::now();
-        let heard = rec.recognise(&prosody.cepstra, None, &params);
+        let emissions = rec.emissions(&prosody.cepstra);
+        let heard = rec.recognise_emissions(&emissions, None, &params);
         let shut_free = shut_with(&prosody, &heard.segments);
         let elapsed = start.elapsed().as_secs_f64();
-        let aligned = rec.recognise(&prosody.cepstra, Some(&transcript), &params);
+        let aligned = rec.recognise_emissions(&emissions, Some(&transcript), &params);
         for w in &aligned.warnings {
             eprintln!("headmotion: warning: {}: {w}", wav.display());
         }
@@ -206,16 +207,13 @@ fn synthetic(rec: &Recogniser) -> Result<(), Failure> {
     let text = SENTENCES.join(". ");
     let transcript = Transcript::parse(&text, "test sentences").map_err(bad_input)?;
     let params = DecodeParams::default();
+    let emissions = rec.emissions(&prosody.cepstra);
     let dict = rec.dictionary();
     let pronounce = |w: &str| dict.phones(w).0;
     let reference: Vec<headmotion::phones::PhoneSegment> = words
         .iter()
         .flat_map(|w| pronounce(&w.word))
-        .map(|p| headmotion::phones::PhoneSegment {
-            phone: p,
-            start: 0.0,
-            end: 0.0,
-        })
+        .map(|p| headmotion::phones::PhoneSegment::new(&p, 0.0, 0.0))
         .collect();
     println!("\n| espeak-ng word-timed speech | p/b/m word onsets closed % | lips shut in words without p/b/m % | PER % vs dictionary |");
     println!("|---|---|---|---|");
@@ -223,7 +221,7 @@ fn synthetic(rec: &Recogniser) -> Result<(), Failure> {
         ("no transcript", None),
         ("with transcript", Some(&transcript)),
     ] {
-        let r = rec.recognise(&prosody.cepstra, t, &params);
+        let r = rec.recognise_emissions(&emissions, t, &params);
         let shut = shut_with(&prosody, &r.segments);
         let mut c = OnsetCounts::default();
         c.add(&onset_counts(&words, pronounce, &shut, prosody.frame_rate));

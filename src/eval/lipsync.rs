@@ -196,21 +196,13 @@ pub fn onset_counts(
 mod tests {
     use super::*;
 
-    fn seg(p: &str, a: f64, b: f64) -> PhoneSegment {
-        PhoneSegment {
-            phone: p.into(),
-            start: a,
-            end: b,
-        }
-    }
-
     #[test]
     fn scores_count_what_they_say() {
         let reference = [
-            seg("M", 0.0, 0.1),
-            seg("AA", 0.1, 0.3),
-            seg("B", 0.3, 0.4),
-            seg("IY", 0.4, 0.6),
+            PhoneSegment::new("M", 0.0, 0.1),
+            PhoneSegment::new("AA", 0.1, 0.3),
+            PhoneSegment::new("B", 0.3, 0.4),
+            PhoneSegment::new("IY", 0.4, 0.6),
         ];
         // Shut for the first 0.1 s and from 0.45 s on (10 frames/s).
         let shut: Vec<bool> = (0..7).map(|j| !(1..5).contains(&j)).collect();
@@ -220,10 +212,10 @@ mod tests {
             (2, 1, 2, 1)
         );
         let h = [
-            seg("M", 0.0, 0.1),
-            seg("SIL", 0.1, 0.2),
-            seg("AH", 0.2, 0.3),
-            seg("B", 0.3, 0.4),
+            PhoneSegment::new("M", 0.0, 0.1),
+            PhoneSegment::new("SIL", 0.1, 0.2),
+            PhoneSegment::new("AH", 0.2, 0.3),
+            PhoneSegment::new("B", 0.3, 0.4),
         ];
         // AA→AH substituted, IY deleted: 2 errors in 4.
         assert_eq!(phone_error_rate(&h, &reference), 50.0);

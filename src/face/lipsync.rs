@@ -269,14 +269,17 @@ pub fn rhubarb_shape(phone: &str) -> char {
     }
 }
 
+/// Lip-shape controls (rounding, spreading) spread further in time than
+/// the opening controls.
 fn control_is_shape(c: usize) -> bool {
-    matches!(
-        c,
-        x if x == Control::Pucker as usize
-            || x == Control::Funnel as usize
-            || x == Control::Stretch as usize
-            || x == Control::Corners as usize
-    )
+    [
+        Control::Pucker,
+        Control::Funnel,
+        Control::Stretch,
+        Control::Corners,
+    ]
+    .iter()
+    .any(|k| *k as usize == c)
 }
 
 /// Dominance fall-off, seconds: before a phone (anticipation) and after it
@@ -405,14 +408,6 @@ pub fn mouth_cues(phones: &[PhoneSegment]) -> Vec<(f64, f64, char)> {
 mod tests {
     use super::*;
 
-    fn seg(phone: &str, start: f64, end: f64) -> PhoneSegment {
-        PhoneSegment {
-            phone: phone.into(),
-            start,
-            end,
-        }
-    }
-
     fn prosody(seconds: f64) -> Prosody {
         let n = (seconds * 120.0) as usize;
         Prosody {
@@ -431,12 +426,12 @@ mod tests {
     fn bilabials_close_the_lips_and_vowels_open_them() {
         // "ma ma": M AA M AA, with short 40 ms bilabials.
         let phones = [
-            seg("SIL", 0.0, 0.2),
-            seg("M", 0.2, 0.24),
-            seg("AA", 0.24, 0.44),
-            seg("M", 0.44, 0.48),
-            seg("AA", 0.48, 0.7),
-            seg("SIL", 0.7, 1.0),
+            PhoneSegment::new("SIL", 0.0, 0.2),
+            PhoneSegment::new("M", 0.2, 0.24),
+            PhoneSegment::new("AA", 0.24, 0.44),
+            PhoneSegment::new("M", 0.44, 0.48),
+            PhoneSegment::new("AA", 0.48, 0.7),
+            PhoneSegment::new("SIL", 0.7, 1.0),
         ];
         let m = mouth_from_phones(&prosody(1.0), &phones, 1.0);
         let at = |t: f64| &m[(t * 120.0).round() as usize];
@@ -456,11 +451,11 @@ mod tests {
     fn rounding_is_anticipated_and_hidden_consonants_take_their_neighbours() {
         // "s k uw": the lips round during the k before the rounded vowel.
         let phones = [
-            seg("SIL", 0.0, 0.2),
-            seg("S", 0.2, 0.3),
-            seg("K", 0.3, 0.36),
-            seg("UW", 0.36, 0.6),
-            seg("SIL", 0.6, 1.0),
+            PhoneSegment::new("SIL", 0.0, 0.2),
+            PhoneSegment::new("S", 0.2, 0.3),
+            PhoneSegment::new("K", 0.3, 0.36),
+            PhoneSegment::new("UW", 0.36, 0.6),
+            PhoneSegment::new("SIL", 0.6, 1.0),
         ];
         let m = mouth_from_phones(&prosody(1.0), &phones, 1.0);
         let pucker = |t: f64| value(&m[(t * 120.0).round() as usize], "AU18_LipPucker");
@@ -472,11 +467,11 @@ mod tests {
     #[test]
     fn rhubarb_cues_merge_equal_neighbours() {
         let phones = [
-            seg("SIL", 0.0, 0.1),
-            seg("P", 0.1, 0.15),
-            seg("B", 0.15, 0.2),
-            seg("AA", 0.2, 0.3),
-            seg("F", 0.3, 0.4),
+            PhoneSegment::new("SIL", 0.0, 0.1),
+            PhoneSegment::new("P", 0.1, 0.15),
+            PhoneSegment::new("B", 0.15, 0.2),
+            PhoneSegment::new("AA", 0.2, 0.3),
+            PhoneSegment::new("F", 0.3, 0.4),
         ];
         assert_eq!(
             mouth_cues(&phones),

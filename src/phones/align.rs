@@ -133,8 +133,9 @@ pub fn align(
         }
         // Prune: keep the range of states within the beam.
         let floor = best_frame - BEAM;
-        let alive: Vec<usize> = (a..=b).filter(|&s| next[s] >= floor).collect();
-        let (new_lo, new_hi) = (alive[0], alive[alive.len() - 1]);
+        // The best state is within the beam, so both ends exist.
+        let new_lo = (a..=b).find(|&s| next[s] >= floor).unwrap_or(a);
+        let new_hi = (a..=b).rev().find(|&s| next[s] >= floor).unwrap_or(b);
         for s in a..new_lo {
             next[s] = f64::NEG_INFINITY;
         }

@@ -94,7 +94,8 @@ pub struct Frontend {
     dct: Vec<[f32; FILTERS]>,
     fft: Arc<dyn realfft::RealToComplex<f32>>,
     buffer: Vec<f32>,
-    /// The pre-emphasised signal not yet consumed, from sample `start`.
+    /// The pre-emphasised signal not yet framed (the next frame starts at
+    /// its first sample).
     pending: Vec<f32>,
     last: f32,
     scratch_in: Vec<f32>,

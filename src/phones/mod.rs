@@ -42,6 +42,16 @@ pub struct PhoneSegment {
     pub end: f64,
 }
 
+impl PhoneSegment {
+    pub fn new(phone: &str, start: f64, end: f64) -> PhoneSegment {
+        PhoneSegment {
+            phone: phone.to_string(),
+            start,
+            end,
+        }
+    }
+}
+
 /// Phones of a recording, and how they were found.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Recognition {
@@ -87,7 +97,6 @@ const BUNDLED_DICT: &[u8] = include_bytes!("../../assets/phones/cmudict.txt.gz")
 pub struct Recogniser {
     pub model: PhoneModel,
     scorer: score::Scorer,
-    network: LoopNetwork,
     dict: OnceLock<dict::Dictionary>,
     dict_source: &'static [u8],
 }
@@ -111,11 +120,9 @@ impl Recogniser {
     /// A recogniser for `model`; `dict_gz` is the gzipped dictionary text.
     pub fn new(model: PhoneModel, dict_gz: &'static [u8]) -> Recogniser {
         let scorer = score::Scorer::new(&model);
-        let network = loop_network(&model, &DecodeParams::default());
         Recogniser {
             model,
             scorer,
-            network,
             dict: OnceLock::new(),
             dict_source: dict_gz,
         }
@@ -143,14 +150,8 @@ impl Recogniser {
 
     /// Free phone decoding of prepared emissions.
     pub fn decode(&self, emissions: &[Vec<f32>], params: &DecodeParams) -> (Vec<usize>, f64) {
-        let net;
-        let network = if *params == DecodeParams::default() {
-            &self.network
-        } else {
-            net = loop_network(&self.model, params);
-            &net
-        };
-        let d = network.decode(
+        // The network is small (42 phones, 3 states): built per call.
+        let d = loop_network(&self.model, params).decode(
             emissions.len(),
             |t, out| {
                 for (o, e) in out.iter_mut().zip(&emissions[t]) {
@@ -172,8 +173,18 @@ impl Recogniser {
         transcript: Option<&Transcript>,
         params: &DecodeParams,
     ) -> Recognition {
-        let emissions = self.emissions(cepstra);
-        let (free, free_score) = self.decode(&emissions, params);
+        self.recognise_emissions(&self.emissions(cepstra), transcript, params)
+    }
+
+    /// [`Recogniser::recognise`] from emissions already computed (to
+    /// decode one recording several ways without scoring it again).
+    pub fn recognise_emissions(
+        &self,
+        emissions: &[Vec<f32>],
+        transcript: Option<&Transcript>,
+        params: &DecodeParams,
+    ) -> Recognition {
+        let (free, free_score) = self.decode(emissions, params);
         let mut warnings = Vec::new();
         if let Some(text) = transcript {
             let (units, unknown) = align::units(self, &text.words);
@@ -185,7 +196,7 @@ impl Recogniser {
                     unknown.join(", ")
                 ));
             }
-            match align::align(&self.model, &units, &emissions) {
+            match align::align(&self.model, &units, emissions) {
                 Some((frames, score))
                     if (free_score - score) / emissions.len().max(1) as f64
                         <= params.mismatch_per_frame =>
