@@ -29,6 +29,49 @@ const DELTA_REACH: usize = 2;
 /// digital silence does not dominate the normalisation.
 const ENERGY_RANGE_DB: f32 = 60.0;
 
+/// Peak 25 ms loudness under which a recording counts as silent, dBFS.
+pub const SILENT_DB: f32 = -60.0;
+/// Recordings shorter than this are not judged beyond silence, seconds.
+pub const MIN_CHECKED_S: f64 = 1.5;
+/// Speech has at least this share of low-energy frames (31 speech
+/// recordings here: 0.23 sung, 0.29 to 0.54 spoken; steady music and
+/// noise 0.00 to 0.15).
+pub const MIN_LOW_ENERGY: f64 = 0.2;
+/// Speech's median voiced stretch is shorter than this, seconds (spoken
+/// 0.10 to 0.43, sung 0.94; held notes and tones 2.6 and more).
+pub const MAX_MEDIAN_VOICED_S: f64 = 1.5;
+
+/// Why a recording does not sound like speech.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum NotSpeech {
+    /// Nothing louder than [`SILENT_DB`].
+    Silent { peak_db: f32 },
+    /// Too few low-energy frames: a level held without syllable dips.
+    Steady { low_energy: f64 },
+    /// Voiced stretches far longer than syllables: held notes or a tone.
+    Sustained { median_voiced_s: f64 },
+}
+
+impl std::fmt::Display for NotSpeech {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            NotSpeech::Silent { peak_db } => {
+                write!(f, "silent (loudest {:.0} dBFS)", peak_db.max(-200.0))
+            }
+            NotSpeech::Steady { low_energy } => write!(
+                f,
+                "a steady sound, not speech (music or noise?): {:.0} % low-energy frames, speech has {:.0} % or more",
+                100.0 * low_energy,
+                100.0 * MIN_LOW_ENERGY
+            ),
+            NotSpeech::Sustained { median_voiced_s } => write!(
+                f,
+                "held tones, not speech (music?): voiced stretches of {median_voiced_s:.1} s, speech's are under {MAX_MEDIAN_VOICED_S:.1} s"
+            ),
+        }
+    }
+}
+
 /// Raw and derived prosody of one signal.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Prosody {
@@ -69,6 +112,71 @@ impl Prosody {
     /// Share of frames voiced.
     pub fn voiced_fraction(&self) -> f64 {
         self.f0_hz.iter().filter(|f| **f > 0.0).count() as f64 / self.len().max(1) as f64
+    }
+
+    /// Whether the recording sounds like speech, for lip sync: speech
+    /// dips in loudness between syllables and keeps its voiced stretches
+    /// short, where music, noise and hum hold their level or their notes.
+    /// Measured on 31 speech recordings here (conversational, read,
+    /// synthetic, sung) against 7 music clips (see the README): no speech
+    /// was rejected, 5 of the 7 clips were.
+    pub fn speech_check(&self) -> Result<(), NotSpeech> {
+        let peak_db = self.energy_db.iter().copied().fold(f32::MIN, f32::max);
+        if self.is_empty() || peak_db < SILENT_DB {
+            return Err(NotSpeech::Silent { peak_db });
+        }
+        if (self.len() as f64) < MIN_CHECKED_S * self.frame_rate {
+            return Ok(());
+        }
+        let low_energy = self.low_energy_fraction();
+        if low_energy < MIN_LOW_ENERGY {
+            return Err(NotSpeech::Steady { low_energy });
+        }
+        let median_voiced_s = self.median_voiced_run_s();
+        if median_voiced_s > MAX_MEDIAN_VOICED_S {
+            return Err(NotSpeech::Sustained { median_voiced_s });
+        }
+        Ok(())
+    }
+
+    /// Share of frames whose RMS is under half the mean RMS of the second
+    /// around them (Scheirer & Slaney 1997's low-energy frames, on a
+    /// moving window).
+    pub fn low_energy_fraction(&self) -> f64 {
+        let rms: Vec<f64> = self
+            .energy_db
+            .iter()
+            .map(|d| 10f64.powf(*d as f64 / 20.0))
+            .collect();
+        let mut sum = vec![0.0; rms.len() + 1];
+        for (i, v) in rms.iter().enumerate() {
+            sum[i + 1] = sum[i] + v;
+        }
+        let half = (self.frame_rate / 2.0) as usize;
+        let low = (0..rms.len())
+            .filter(|&i| {
+                let (a, b) = (i.saturating_sub(half), (i + half).min(rms.len()));
+                rms[i] < 0.5 * (sum[b] - sum[a]) / (b - a) as f64
+            })
+            .count();
+        low as f64 / rms.len().max(1) as f64
+    }
+
+    /// Median length of the voiced stretches, seconds (0 with none).
+    pub fn median_voiced_run_s(&self) -> f64 {
+        let mut runs = Vec::new();
+        let mut run = 0usize;
+        for f in self.f0_hz.iter().chain([&0.0]) {
+            if *f > 0.0 {
+                run += 1;
+            } else if run > 0 {
+                runs.push(run);
+                run = 0;
+            }
+        }
+        runs.sort_unstable();
+        runs.get(runs.len() / 2)
+            .map_or(0.0, |r| *r as f64 / self.frame_rate)
     }
 
     /// Raw (unnormalised) observation vectors.
@@ -413,6 +521,58 @@ fn natural_spline_second_derivatives(knots: &[(f64, f64)]) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A 130 Hz buzz shaped by `envelope(t)`.
+    fn buzz(seconds: f64, envelope: impl Fn(f64) -> f64) -> Audio {
+        let rate = 16_000;
+        let samples = (0..(seconds * rate as f64) as usize)
+            .map(|i| {
+                let t = i as f64 / rate as f64;
+                let phase = std::f64::consts::TAU * 130.0 * t;
+                let v: f64 = (1..=10).map(|h| (h as f64 * phase).sin() / h as f64).sum();
+                (0.3 * envelope(t) * v) as f32
+            })
+            .collect();
+        Audio { rate, samples }
+    }
+
+    fn check(audio: &Audio) -> Result<(), NotSpeech> {
+        analyse(audio, &PitchParams::default()).speech_check()
+    }
+
+    #[test]
+    fn syllables_pass_the_speech_check_and_tones_silence_and_notes_do_not() {
+        // Five syllables a second, with a pause each 1.5 s.
+        let syllables = buzz(4.0, |t| {
+            let on = (t % 2.0) < 1.5;
+            if on {
+                ((t * 5.0).fract() * std::f64::consts::PI).sin()
+            } else {
+                0.0
+            }
+        });
+        assert_eq!(check(&syllables), Ok(()));
+        let steady = buzz(4.0, |_| 1.0);
+        assert!(
+            matches!(check(&steady), Err(NotSpeech::Steady { low_energy }) if low_energy < 0.05),
+            "{:?}",
+            check(&steady)
+        );
+        // Two-second notes with 0.8 s rests: dips, but held far too long.
+        let notes = buzz(8.4, |t| if (t % 2.8) < 2.0 { 1.0 } else { 0.0 });
+        assert!(
+            matches!(check(&notes), Err(NotSpeech::Sustained { median_voiced_s }) if (1.8..2.2).contains(&median_voiced_s)),
+            "{:?}",
+            check(&notes)
+        );
+        let silence = Audio {
+            rate: 16_000,
+            samples: vec![0.0; 32_000],
+        };
+        assert!(matches!(check(&silence), Err(NotSpeech::Silent { .. })));
+        // Too short to judge beyond silence.
+        assert_eq!(check(&buzz(1.0, |_| 1.0)), Ok(()));
+    }
 
     #[test]
     fn spline_fill_follows_a_smooth_curve_and_keeps_voiced_frames() {

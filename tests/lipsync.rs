@@ -64,6 +64,65 @@ fn visemes_writes_rhubarb_tsv_and_json() {
     assert!(!doc["phones"].as_array().unwrap().is_empty());
 }
 
+/// Writes `seconds` of a held 220 Hz organ-like chord at 16 kHz.
+fn write_held_chord(path: &Path, seconds: f64) {
+    let spec = hound::WavSpec {
+        channels: 1,
+        sample_rate: 16_000,
+        bits_per_sample: 16,
+        sample_format: hound::SampleFormat::Int,
+    };
+    let mut w = hound::WavWriter::create(path, spec).unwrap();
+    for i in 0..(seconds * 16_000.0) as usize {
+        let t = i as f64 / 16_000.0;
+        let v: f64 = [220.0, 277.2, 329.6]
+            .iter()
+            .map(|f| (std::f64::consts::TAU * f * t).sin())
+            .sum();
+        w.write_sample((v * 6000.0) as i16).unwrap();
+    }
+    w.finalize().unwrap();
+}
+
+#[test]
+fn music_falls_back_to_the_loudness_mouth_with_a_warning() {
+    let dir = common::scratch("not-speech");
+    let chord = dir.join("chord.wav");
+    write_held_chord(&chord, 4.0);
+    let out = run(&["visemes", chord.to_str().unwrap(), "-o", "-"]);
+    let tsv = ok(&out);
+    let warning = stderr(&out);
+    assert_eq!(warning.lines().count(), 1, "{warning}");
+    assert!(
+        warning.contains("chord.wav")
+            && warning.contains("not speech")
+            && warning.contains("loudness"),
+        "{warning}"
+    );
+    // The held chord opens the mouth by its loudness: one open shape, then rest.
+    let shapes: Vec<&str> = tsv.lines().map(|l| l.split('\t').nth(1).unwrap()).collect();
+    assert!(shapes.iter().any(|s| "BCD".contains(s)), "{tsv}");
+    assert!(
+        !shapes.contains(&"A"),
+        "no closed-lip consonants in music: {tsv}"
+    );
+    // synth says the same and still writes its track.
+    let track = dir.join("chord.csv");
+    let out = run(&[
+        "synth",
+        chord.to_str().unwrap(),
+        "-o",
+        track.to_str().unwrap(),
+    ]);
+    ok(&out);
+    assert!(stderr(&out).contains("not speech"), "{}", stderr(&out));
+    assert!(track.exists());
+    // Speech passes without a word.
+    let out = run(&["visemes", "assets/sample.wav", "-o", "-"]);
+    ok(&out);
+    assert_eq!(stderr(&out), "");
+}
+
 #[test]
 fn bad_transcripts_are_one_line_errors() {
     let dir = common::scratch("bad-text");

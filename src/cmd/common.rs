@@ -197,19 +197,22 @@ impl Performer {
     /// Recognises the phones of `audio` (or aligns its transcript) for lip
     /// sync.
     fn add_phones(&self, prosody: &mut Prosody, audio: &Path) -> Result<(), Failure> {
-        prosody.phones = recognise(prosody, audio, self.text.as_deref())?.segments;
+        prosody.phones = recognise(prosody, audio, self.text.as_deref())?
+            .map(|r| r.segments)
+            .unwrap_or_default();
         Ok(())
     }
 }
 
 /// The phones of `audio` (its prosody analysed), aligned from the
 /// transcript `text` when given (`{stem}` naming each input's own file);
-/// warnings are printed.
+/// warnings are printed. `None`, with a warning, when the recording does
+/// not sound like speech: the mouth then follows loudness.
 pub fn recognise(
     prosody: &Prosody,
     audio: &Path,
     text: Option<&Path>,
-) -> Result<Recognition, Failure> {
+) -> Result<Option<Recognition>, Failure> {
     let transcript = match text {
         Some(pattern) => {
             let path = super::batch::expand(pattern, &super::batch::stem(audio));
@@ -217,6 +220,13 @@ pub fn recognise(
         }
         None => None,
     };
+    if let Err(why) = prosody.speech_check() {
+        eprintln!(
+            "headmotion: warning: {}: {why}; the mouth follows loudness instead of phones",
+            audio.display()
+        );
+        return Ok(None);
+    }
     let recogniser = Recogniser::bundled().map_err(bad_input)?;
     let recognition = recogniser.recognise(
         &prosody.cepstra,
@@ -226,7 +236,7 @@ pub fn recognise(
     for w in &recognition.warnings {
         eprintln!("headmotion: warning: {w}");
     }
-    Ok(recognition)
+    Ok(Some(recognition))
 }
 
 /// Creates the folders an output file goes into (not for `-`).

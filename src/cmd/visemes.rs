@@ -6,7 +6,7 @@
 use super::common::{create_parent, recognise};
 use super::exit::{bad_input, Failure};
 use clap::{Args, ValueEnum};
-use headmotion::face::lipsync::mouth_cues;
+use headmotion::face::lipsync::{loudness_cues, mouth_cues};
 use headmotion::phones::PhoneSegment;
 use headmotion::sink::write_output;
 use std::fmt::Write as _;
@@ -55,9 +55,13 @@ pub fn run(a: VisemesArgs) -> Result<(), Failure> {
     let pitch = headmotion::pitch::PitchParams::default();
     let prosody = headmotion::prosody::analyse_speech_file(&a.audio, &pitch).map_err(bad_input)?;
     let duration = prosody.len().saturating_sub(1) as f64 / prosody.frame_rate;
-    let recognition = recognise(&prosody, &a.audio, a.text.as_deref())?;
-    let phones = recognition.segments;
-    let cues = mouth_cues(&phones);
+    let (phones, cues) = match recognise(&prosody, &a.audio, a.text.as_deref())? {
+        Some(recognition) => {
+            let cues = mouth_cues(&recognition.segments);
+            (recognition.segments, cues)
+        }
+        None => (Vec::new(), loudness_cues(&prosody)),
+    };
     let text = match format {
         CueFormat::Tsv => tsv(&cues, &phones, duration, a.phones),
         CueFormat::Json => json(&cues, &phones, duration, a.phones, &a.audio),

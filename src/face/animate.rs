@@ -140,7 +140,7 @@ fn mouth(prosody: &Prosody, gain: f32) -> Vec<Vec<(&'static str, f32)>> {
 }
 
 /// Mouth shapes per frame from the loudness and spectral shape.
-fn mouth_from_loudness(prosody: &Prosody, gain: f32) -> Vec<[(&'static str, f32); 9]> {
+pub(crate) fn mouth_from_loudness(prosody: &Prosody, gain: f32) -> Vec<[(&'static str, f32); 9]> {
     let frames = prosody.len();
     let fr = prosody.frame_rate;
     let band = |k: usize| -> Vec<f64> { prosody.bands.iter().map(|b| b[k] as f64).collect() };

@@ -393,12 +393,48 @@ pub fn mouth_from_phones(
 /// Rhubarb-style mouth cues: (start s, end s, shape) with neighbouring
 /// equal shapes merged.
 pub fn mouth_cues(phones: &[PhoneSegment]) -> Vec<(f64, f64, char)> {
+    merge_equal(
+        phones
+            .iter()
+            .map(|p| (p.start, p.end, rhubarb_shape(&p.phone)))
+            .collect(),
+    )
+}
+
+/// Rhubarb-style mouth cues from loudness alone, for recordings that are
+/// not speech: the loudness mouth's jaw opening in four steps (X, B, C,
+/// D), no shape held under 50 ms.
+pub fn loudness_cues(prosody: &Prosody) -> Vec<(f64, f64, char)> {
+    let fr = prosody.frame_rate;
+    let shape = |jaw: f32| match jaw {
+        j if j < 0.03 => 'X',
+        j if j < 0.15 => 'B',
+        j if j < 0.4 => 'C',
+        _ => 'D',
+    };
+    let mut frames: Vec<(f64, f64, char)> = Vec::new();
+    for (j, m) in super::animate::mouth_from_loudness(prosody, 1.0)
+        .iter()
+        .enumerate()
+    {
+        frames.push((j as f64 / fr, (j + 1) as f64 / fr, shape(m[0].1)));
+    }
     let mut out: Vec<(f64, f64, char)> = Vec::new();
-    for p in phones {
-        let shape = rhubarb_shape(&p.phone);
+    for cue in merge_equal(frames) {
         match out.last_mut() {
-            Some(last) if last.2 == shape => last.1 = p.end,
-            _ => out.push((p.start, p.end, shape)),
+            Some(last) if cue.1 - cue.0 < 0.05 => last.1 = cue.1,
+            _ => out.push(cue),
+        }
+    }
+    merge_equal(out)
+}
+
+fn merge_equal(cues: Vec<(f64, f64, char)>) -> Vec<(f64, f64, char)> {
+    let mut out: Vec<(f64, f64, char)> = Vec::new();
+    for cue in cues {
+        match out.last_mut() {
+            Some(last) if last.2 == cue.2 => last.1 = cue.1,
+            _ => out.push(cue),
         }
     }
     out
