@@ -91,10 +91,39 @@ impl Scorer {
         out
     }
 
-    /// The scores of phones `range` (`[t][(p − start)·3 + s]`). The loops
-    /// run codebook by codebook over all frames, so each codebook (26 KB)
-    /// is read from memory once, not once per frame.
+    /// The scores of phones `range` (`[t][(p − start)·3 + s]`), in 256-bit
+    /// vectors where the processor has AVX2 (the same operations in the
+    /// same order, so the same bits: no fused multiply-adds).
     fn score_phones(
+        &self,
+        frames: &[[f32; FEATURE_DIM]],
+        range: std::ops::Range<usize>,
+    ) -> Vec<Vec<f32>> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor was just found to support AVX2, the only
+            // feature the function is compiled for.
+            #[allow(unsafe_code)]
+            return unsafe { self.score_phones_avx2(frames, range) };
+        }
+        self.score_phones_portable(frames, range)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[allow(unsafe_code)]
+    unsafe fn score_phones_avx2(
+        &self,
+        frames: &[[f32; FEATURE_DIM]],
+        range: std::ops::Range<usize>,
+    ) -> Vec<Vec<f32>> {
+        self.score_phones_portable(frames, range)
+    }
+
+    /// The loops run codebook by codebook over all frames, so each
+    /// codebook (26 KB) is read from memory once, not once per frame.
+    #[inline(always)]
+    fn score_phones_portable(
         &self,
         frames: &[[f32; FEATURE_DIM]],
         range: std::ops::Range<usize>,
@@ -136,41 +165,24 @@ impl Scorer {
     }
 }
 
-const CHUNK: usize = 8;
-
-/// Indices of the `TOP_N` largest values. The top values lie in the
-/// `TOP_N` chunks of eight with the largest maxima (a chunk holding one of
-/// them is outranked only by chunks holding larger values, at most
-/// `TOP_N` − 1 of them), so only those chunks are searched.
+/// Indices of the `TOP_N` largest values, best first (the earlier index
+/// on ties): one pass that rejects a value with a single comparison
+/// against the fourth best so far, the usual case.
+#[inline(always)]
 fn top_n(v: &[f32; GAUSSIANS]) -> [usize; TOP_N] {
-    let mut maxima = [0f32; GAUSSIANS / CHUNK];
-    for (m, c) in maxima.iter_mut().zip(v.chunks_exact(CHUNK)) {
-        *m = c.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
-    }
-    let chunks = insert_best(maxima.iter().cloned().enumerate());
-    insert_best(
-        chunks
-            .iter()
-            .flat_map(|&c| (c * CHUNK..(c + 1) * CHUNK).map(|g| (g, v[g]))),
-    )
-}
-
-/// The indices of the `TOP_N` largest of (index, value) pairs, best first
-/// (the earlier index on ties).
-fn insert_best(items: impl Iterator<Item = (usize, f32)>) -> [usize; TOP_N] {
-    let mut best = [(f32::NEG_INFINITY, usize::MAX); TOP_N];
-    for (g, x) in items {
-        let worse = |b: &(f32, usize)| x > b.0 || (x == b.0 && g < b.1);
-        if worse(&best[TOP_N - 1]) {
+    let mut best = [(f32::NEG_INFINITY, 0usize); TOP_N];
+    for (g, &x) in v.iter().enumerate() {
+        // Later indices lose ties, so only a strictly larger value enters.
+        if x > best[TOP_N - 1].0 {
             let mut i = TOP_N - 1;
-            while i > 0 && worse(&best[i - 1]) {
+            while i > 0 && x > best[i - 1].0 {
                 best[i] = best[i - 1];
                 i -= 1;
             }
             best[i] = (x, g);
         }
     }
-    best.map(|b| b.1.min(GAUSSIANS - 1))
+    best.map(|b| b.1)
 }
 
 #[cfg(test)]
