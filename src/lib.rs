@@ -21,8 +21,8 @@
 //! - `render` (wgpu, the only GPU code) → `sink` (PNG, video, the render
 //!   loop, atomic files) → `export` (glTF, BVH) → `eval` (protocols, plots)
 //!   and `compare` (FLIP);
-//! - `headgen` (the bundled head's generator) and `fuzzing` (fuzz entry
-//!   points).
+//! - `headkit` (the converter of ICT-FaceKit into the bundled head) and
+//!   `fuzzing` (fuzz entry points).
 //!
 //! The command line (`src/cmd/`, in the binary) turns flags into the checked
 //! parameter types these stages take; no stage sees a flag.
@@ -40,7 +40,7 @@ pub mod export;
 pub mod face;
 pub mod formats;
 pub mod fuzzing;
-pub mod headgen;
+pub mod headkit;
 pub mod interrupt;
 pub mod model;
 pub mod motion;

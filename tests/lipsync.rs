@@ -173,16 +173,18 @@ fn bad_transcripts_are_one_line_errors() {
     );
 }
 
-/// Pixels of the mouth box (face framing, 256²) darker than luma 30: the
-/// inside of an open mouth; closed lips have almost none.
-fn dark_mouth_pixels(png: &Path) -> usize {
+/// Pixels of the mouth box (face framing, 256²) that show the inside of
+/// an open mouth: the teeth (every channel over 175) or the dark behind
+/// them (luma under 30); closed lips have almost none.
+fn mouth_interior_pixels(png: &Path) -> usize {
     let img = image::open(png).unwrap().to_rgb8();
     let mut n = 0;
     for y in 185..235 {
         for x in 88..168 {
             let p = img.get_pixel(x, y);
             let luma = 0.299 * p[0] as f32 + 0.587 * p[1] as f32 + 0.114 * p[2] as f32;
-            n += (luma < 30.0) as usize;
+            let teeth = p.0.iter().all(|c| *c > 175);
+            n += (luma < 30.0 || teeth) as usize;
         }
     }
     n
@@ -233,7 +235,7 @@ fn lips_together_weights_show_closed_lips() {
             &weights.join(","),
         ]);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        dark.push(dark_mouth_pixels(&png));
+        dark.push(mouth_interior_pixels(&png));
     }
     assert!(
         dark[0] < 30 && dark[2] < 30,

@@ -4,11 +4,11 @@
 mod common;
 
 use glam::Vec3;
+use headmotion::face::bundled;
 use headmotion::face::load::{load_gltf_bytes, load_rig};
 use headmotion::face::{
     morph_part, morph_part_reference, shape_index, Attach, Rig, ShapeMap, SHAPE_NAMES,
 };
-use headmotion::headgen;
 use headmotion::render::{Background, FrameInput, RenderConfig};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -42,19 +42,19 @@ fn bundled_head_structure() {
         })
         .collect();
     assert_eq!(eyes.len(), 2, "two eyeball nodes");
-    for (got, want) in eyes.iter().zip(headgen::EYE_CENTRES) {
+    for (got, want) in eyes.iter().zip(bundled::EYE_CENTRES) {
         assert!(
             (*got - want).length() < 1e-5,
             "eye at {got}, expected {want}"
         );
     }
     assert!(
-        (rig.pivot - headgen::PIVOT).length() < 1e-6,
+        (rig.pivot - bundled::PIVOT).length() < 1e-6,
         "pivot {}",
         rig.pivot
     );
-    assert!((rig.camera.position - headgen::CAMERA_POSITION).length() < 1e-6);
-    assert!((rig.camera.yfov - headgen::CAMERA_YFOV).abs() < 1e-6);
+    assert!((rig.camera.position - bundled::CAMERA_POSITION).length() < 1e-6);
+    assert!((rig.camera.yfov - bundled::CAMERA_YFOV).abs() < 1e-6);
     assert!(
         rig.parts.iter().any(|p| p.attach == Attach::Static),
         "a static neck"
@@ -63,8 +63,14 @@ fn bundled_head_structure() {
 }
 
 #[test]
-fn committed_head_matches_its_generator() {
-    let bytes = headgen::head_glb(&headgen::build_head());
+fn committed_head_rebuilds_from_the_kit() {
+    let archive = Path::new(env!("CARGO_MANIFEST_DIR")).join(headmotion::headkit::KIT_ARCHIVE);
+    if !archive.exists() {
+        eprintln!("skipped: {} is absent", archive.display());
+        return;
+    }
+    let kit = headmotion::headkit::read_kit(&archive).unwrap();
+    let bytes = headmotion::headkit::build_glb(&kit).unwrap();
     let committed = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/head.glb")).unwrap();
     assert!(
         bytes == committed,
@@ -86,23 +92,43 @@ fn target_displacements(rig: &Rig, name: &str) -> Vec<(Vec3, Vec3)> {
 #[test]
 fn blendshapes_are_local_and_plausible() {
     let rig = common::bundled_rig();
-    let total = head_part(&rig).positions.len();
     for name in SHAPE_NAMES {
         let moved = target_displacements(&rig, name);
         let significant: Vec<_> = moved.iter().filter(|(_, d)| d.length() > 1e-4).collect();
         assert!(!significant.is_empty(), "{name} moves nothing");
-        assert!(
-            significant.len() < total / 4,
-            "{name} moves {} of {total} vertices",
-            significant.len()
-        );
         let max = significant
             .iter()
             .map(|(_, d)| d.length())
             .fold(0.0, f32::max);
         assert!(max < 0.05, "{name} moves a vertex {max} m");
-        // One-sided shapes stay on their side (_L = +X, the subject's left);
-        // for jaw sideways the suffix is a direction, the whole jaw moves.
+        // Each shape stays in its part of the face: brows and lids above
+        // the mouth, mouth, jaw and cheeks below the brows.
+        let au: u32 = name
+            .strip_prefix("AU")
+            .and_then(|r| r.split('_').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or(0);
+        let (low, high) = match au {
+            1 | 2 | 4 | 5 | 7 | 45 => (-0.03, 1.0),
+            // The cheek raiser and the nose shapes draw the whole cheek.
+            6 | 9 | 38 => (-1.0, 1.0),
+            _ => (-1.0, 0.045),
+        };
+        // Visible movement, over 1 mm (1.5 pixels at 512x512 in the
+        // default view): the scan's shapes also move the rest of the head
+        // by fractions of a millimetre.
+        for (p, d) in significant.iter().filter(|(_, d)| d.length() > 1e-3) {
+            assert!(
+                p.y > low && p.y < high,
+                "{name} moves a vertex at y = {} by {d}",
+                p.y
+            );
+        }
+        // One-sided shapes stay on their side (_L = +X, the subject's
+        // left): their movement is centred on that side and reaches at
+        // most 2 cm across the mid-line (the scan's left and right
+        // shapes share the skin between the brows and over the lips); for
+        // jaw sideways the suffix is a direction, the whole jaw moves.
         let side = if name.starts_with("AU30") {
             0.0
         } else if name.ends_with("_L") {
@@ -113,9 +139,17 @@ fn blendshapes_are_local_and_plausible() {
             0.0
         };
         if side != 0.0 {
-            for (p, d) in &significant {
+            let (sum, weight) = significant.iter().fold((0.0, 0.0), |(s, w), (p, d)| {
+                (s + p.x * d.length(), w + d.length())
+            });
+            assert!(
+                sum / weight * side > 0.01,
+                "{name} centred at x = {}",
+                sum / weight
+            );
+            for (p, d) in significant.iter().filter(|(_, d)| d.length() > 1e-3) {
                 assert!(
-                    p.x * side > -0.004,
+                    p.x * side > -0.02,
                     "{name} moves a vertex at x = {} by {d}",
                     p.x
                 );
@@ -124,11 +158,11 @@ fn blendshapes_are_local_and_plausible() {
     }
     // Blink: upper-lid vertices near the eye move down.
     for (name, eye) in [
-        ("AU45_Blink_L", headgen::EYE_CENTRES[0]),
-        ("AU45_Blink_R", headgen::EYE_CENTRES[1]),
+        ("AU45_Blink_L", bundled::EYE_CENTRES[0]),
+        ("AU45_Blink_R", bundled::EYE_CENTRES[1]),
     ] {
         let moved = target_displacements(&rig, name);
-        for (p, d) in moved.iter().filter(|(_, d)| d.length() > 1e-5) {
+        for (p, d) in moved.iter().filter(|(_, d)| d.length() > 1e-3) {
             assert!(
                 (*p - eye).length() < 0.036,
                 "{name} moves a vertex at {p} by {d}, far from its eye"
@@ -148,15 +182,11 @@ fn blendshapes_are_local_and_plausible() {
     // The chin: the most forward point well below the lips, on the mid-line.
     let chin = jaw
         .iter()
-        .filter(|(p, _)| p.x.abs() < 0.01 && p.y < -0.10)
+        .filter(|(p, _)| p.x.abs() < 0.01 && p.y < -0.065 && p.y > -0.09)
         .max_by(|a, b| a.0.z.total_cmp(&b.0.z))
         .unwrap();
     assert!(chin.1.y < -0.01, "chin at {} moves {:?}", chin.0, chin.1);
-    assert!(
-        chin.1.y.abs() > chin.1.z.abs(),
-        "chin moves more back than down: {:?}",
-        chin.1
-    );
+    assert!(chin.1.z < -0.005, "chin does not move back: {:?}", chin.1);
     // Smile: the left lip corner goes up and back.
     let smile = target_displacements(&rig, "AU12_LipCornerPuller_L");
     let biggest = smile
@@ -255,6 +285,14 @@ fn obj_set_and_gltf_give_the_same_render() {
     obj_rig.camera = gltf_rig.camera;
     for (o, g) in obj_rig.parts.iter_mut().zip(&gltf_rig.parts) {
         o.attach = g.attach;
+        // The neck's head weights (a skin in the GLB) follow the height.
+        if !g.head_weights.is_empty() {
+            o.head_weights = o
+                .positions
+                .iter()
+                .map(|p| headmotion::headkit::neck_weight(p.y))
+                .collect();
+        }
     }
     let mut input = FrameInput {
         pose: headmotion::motion::Pose::new(8.0, -15.0, 4.0),

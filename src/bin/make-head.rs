@@ -1,23 +1,32 @@
-//! Writes the bundled assets: the head (`assets/head.glb`, or the path
-//! given) and the sample head track (`assets/sample-track.csv`, beside it).
+//! Writes the bundled assets: the head (`assets/head.glb`), converted from
+//! the ICT-FaceKit archive, and the sample head track
+//! (`assets/sample-track.csv`, beside it).
+//!
+//!     make-head [ARCHIVE [OUT.glb]]
+//!
+//! ARCHIVE defaults to `../shared/data/ict-facekit/ict-facekit-light.tar.gz`.
 
 fn main() -> anyhow::Result<()> {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "assets/head.glb".to_string());
-    let head = headmotion::headgen::build_head();
-    let bytes = headmotion::headgen::head_glb(&head);
+    let mut args = std::env::args().skip(1);
+    let archive = args
+        .next()
+        .unwrap_or_else(|| headmotion::headkit::KIT_ARCHIVE.to_string());
+    let out = args.next().unwrap_or_else(|| "assets/head.glb".to_string());
+    let kit = headmotion::headkit::read_kit(std::path::Path::new(&archive))
+        .map_err(anyhow::Error::msg)?;
+    let bytes = headmotion::headkit::build_glb(&kit).map_err(anyhow::Error::msg)?;
     let dir = std::path::Path::new(&out)
         .parent()
         .unwrap_or(std::path::Path::new("."));
     std::fs::create_dir_all(dir)?;
     std::fs::write(&out, &bytes)?;
-    let tris = head.mesh.indices.len() / 3;
+    let rig = headmotion::face::load::load_gltf_bytes(&bytes, std::path::Path::new(&out))?;
     eprintln!(
-        "{out}: {} bytes, head {} vertices, {tris} triangles, {} blendshapes",
+        "{out}: {} bytes, {} parts, {} triangles, {} shapes",
         bytes.len(),
-        head.mesh.positions.len(),
-        head.targets.len()
+        rig.parts.len(),
+        rig.triangle_count(),
+        rig.shape_names.len()
     );
     // The sample track: 4 s at 30 samples/s of the benchmark's moving head
     // (turns, speech-like jaw, blinks, gaze), resampled to 120 fps on render.

@@ -24,9 +24,10 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "512,512-msaa4,1080p")]
     pub configs: Vec<String>,
     /// Rig to render (default: the bundled head), framed as its whole head
-    /// when it brings no camera.
+    /// when it brings no camera. Give it more than once to compare rigs:
+    /// each configuration then runs every rig in turn.
     #[arg(long)]
-    pub head: Option<PathBuf>,
+    pub head: Vec<PathBuf>,
 }
 
 /// Peak resident memory of this process in MiB (Linux), if known.
@@ -38,15 +39,24 @@ pub fn peak_rss_mib() -> Option<f64> {
 }
 
 pub fn run(a: BenchArgs) -> Result<(), Failure> {
-    let rig = load_head(a.head.as_deref())?;
-    println!(
-        "rig: {}, {} triangles; {} frames per configuration; PNG written to disk",
-        a.head
-            .as_deref()
-            .map_or("bundled head".to_string(), |p| p.display().to_string()),
-        rig.triangle_count(),
-        a.frames
-    );
+    let heads: Vec<Option<PathBuf>> = if a.head.is_empty() {
+        vec![None]
+    } else {
+        a.head.iter().cloned().map(Some).collect()
+    };
+    let mut rigs = Vec::new();
+    for (i, head) in heads.iter().enumerate() {
+        let rig = load_head(head.as_deref())?;
+        println!(
+            "rig {}: {}, {} triangles",
+            i + 1,
+            head.as_deref()
+                .map_or("bundled head".to_string(), |p| p.display().to_string()),
+            rig.triangle_count(),
+        );
+        rigs.push(rig);
+    }
+    println!("{} frames per configuration; PNG written to disk", a.frames);
     let temp;
     let root = match &a.output {
         Some(p) => p.clone(),
@@ -70,36 +80,38 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
             )))
             }
         };
-        let dir = root.join(name);
-        std::fs::create_dir_all(&dir).map_err(|e| bad(format!("{}: {e}", dir.display())))?;
-        let config = RenderConfig {
-            width,
-            height,
-            msaa,
-            background: Background::Solid([40, 44, 52]),
-        };
-        let mut renderer = Renderer::new(rig.clone(), config)?;
-        // Warm up (pipeline compilation, first allocations).
-        renderer.render_frame(&moving_frame(0.0))?;
-        renderer.times = Default::default();
-        let sink = PngSink::new(&dir, workers);
-        let start = Instant::now();
-        let mut rss_quarter = None;
-        let quarter = a.frames / 4;
-        let frames = (0..a.frames).map(|k| (k, moving_frame(k as f64 / 120.0)));
-        renderer.render_sequence(frames, |k, frame| -> Result<(), Failure> {
-            sink.push(k, frame)?;
-            if k == quarter {
-                rss_quarter = peak_rss_mib();
-            }
-            Ok(())
-        })?;
-        let sink_times = sink.finish()?;
-        let wall = start.elapsed().as_secs_f64();
-        let t = renderer.times;
-        let per = |d: std::time::Duration| d.as_secs_f64() * 1000.0 / a.frames as f64;
-        println!(
-            "{name:>10} {width}x{height} msaa {msaa}: {:7.1} frames/s | per frame: morph {:.2} ms, submit {:.2} ms, render+copy wait {:.2} ms, readback {:.2} ms, encode {:.2} ms, write {:.2} ms (encode/write on {workers} threads) | {:.0} KiB/frame | peak RSS {:.0} MiB after {quarter} frames, {:.0} MiB after {}",
+        for (i, rig) in rigs.iter().enumerate() {
+            let dir = root.join(format!("{name}-{}", i + 1));
+            std::fs::create_dir_all(&dir).map_err(|e| bad(format!("{}: {e}", dir.display())))?;
+            let config = RenderConfig {
+                width,
+                height,
+                msaa,
+                background: Background::Solid([40, 44, 52]),
+            };
+            let mut renderer = Renderer::new(rig.clone(), config)?;
+            // Warm up (pipeline compilation, first allocations).
+            renderer.render_frame(&moving_frame(0.0))?;
+            renderer.times = Default::default();
+            let sink = PngSink::new(&dir, workers);
+            let start = Instant::now();
+            let mut rss_quarter = None;
+            let quarter = a.frames / 4;
+            let frames = (0..a.frames).map(|k| (k, moving_frame(k as f64 / 120.0)));
+            renderer.render_sequence(frames, |k, frame| -> Result<(), Failure> {
+                sink.push(k, frame)?;
+                if k == quarter {
+                    rss_quarter = peak_rss_mib();
+                }
+                Ok(())
+            })?;
+            let sink_times = sink.finish()?;
+            let wall = start.elapsed().as_secs_f64();
+            let t = renderer.times;
+            let per = |d: std::time::Duration| d.as_secs_f64() * 1000.0 / a.frames as f64;
+            println!(
+            "rig {} {name:>10} {width}x{height} msaa {msaa}: {:7.1} frames/s | per frame: morph {:.2} ms, submit {:.2} ms, render+copy wait {:.2} ms, readback {:.2} ms, encode {:.2} ms, write {:.2} ms (encode/write on {workers} threads) | {:.0} KiB/frame | peak RSS {:.0} MiB after {quarter} frames, {:.0} MiB after {}",
+            i + 1,
             a.frames as f64 / wall,
             per(t.morph),
             per(t.submit),
@@ -112,6 +124,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
             peak_rss_mib().unwrap_or(f64::NAN),
             a.frames,
         );
+        }
     }
     if a.output.is_none() {
         let _ = std::fs::remove_dir_all(&root);

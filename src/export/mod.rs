@@ -109,11 +109,19 @@ mod tests {
                     }
                 }
                 ::gltf::animation::util::ReadOutputs::MorphTargetWeights(w) => {
-                    seen.2 = true;
                     let w: Vec<f32> = w.into_f32().collect();
-                    assert_eq!(w.len(), 31 * 46);
-                    let jaw = shape_index("AU26_JawDrop").unwrap();
-                    assert!((w[30 * 46 + jaw] - 1.0).abs() < 1e-6);
+                    // Each morphed part keys its own targets (the skin has
+                    // all 46, the teeth, mouth and lashes those that move
+                    // them).
+                    let mesh = ch.target().node().mesh().unwrap();
+                    let targets = mesh.primitives().next().unwrap().morph_targets().count();
+                    assert_eq!(w.len(), 31 * targets, "{node}");
+                    if node == "Skin" {
+                        seen.2 = true;
+                        assert_eq!(targets, 46);
+                        let jaw = shape_index("AU26_JawDrop").unwrap();
+                        assert!((w[30 * 46 + jaw] - 1.0).abs() < 1e-6);
+                    }
                 }
                 _ => panic!("unexpected channel"),
             }

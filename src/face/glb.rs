@@ -153,6 +153,28 @@ impl GlbBuilder {
         }))
     }
 
+    /// Skin joint indices, four unsigned bytes per vertex.
+    pub fn joints_u8(&mut self, data: &[[u8; 4]]) -> usize {
+        let view = self.view(bytemuck::cast_slice(data), Some(34962));
+        self.accessor(json!({
+            "bufferView": view,
+            "componentType": UNSIGNED_BYTE,
+            "count": data.len(),
+            "type": "VEC4",
+        }))
+    }
+
+    /// Column-major 4×4 float matrices (a skin's inverse bind matrices).
+    pub fn mat4s(&mut self, data: &[[f32; 16]]) -> usize {
+        let view = self.view(bytemuck::cast_slice(data), None);
+        self.accessor(json!({
+            "bufferView": view,
+            "componentType": FLOAT,
+            "count": data.len(),
+            "type": "MAT4",
+        }))
+    }
+
     /// A scalar float accessor (animation times, weights), with bounds.
     pub fn scalars(&mut self, data: &[f32]) -> usize {
         let view = self.view(bytemuck::cast_slice(data), None);

@@ -18,21 +18,25 @@ from math import degrees
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import bpy  # noqa: E402
-from common import args, import_glb, pivot, pose_matrix
+from common import args, head_world_rotation, import_glb, pose_matrix
 
 glb, track_csv = args()
 import_glb(glb)
 scene = bpy.context.scene
 assert scene.render.fps == 24 and scene.render.fps_base == 1.0
 rows = list(csv.DictReader(open(track_csv)))
-head = bpy.data.objects["Head"]
+# The mesh that carries all 46 shapes (the skin).
+head = next(o for o in bpy.data.objects
+            if o.type == "MESH" and o.data.shape_keys
+            and "AU26_JawDrop" in o.data.shape_keys.key_blocks
+            and len(o.data.shape_keys.key_blocks) > 46)
 keys = head.data.shape_keys.key_blocks
 failures = []
 frames = sorted(set(list(range(0, len(rows), max(1, len(rows) // 25))) + [len(rows) - 1]))
 for k in frames:
     row = rows[k]
     scene.frame_set(k)
-    world = pivot().matrix_world.to_quaternion()
+    world = head_world_rotation()
     want = pose_matrix(float(row["pitch_deg"]), float(row["yaw_deg"]), float(row["roll_deg"])).to_quaternion()
     err = degrees(world.rotation_difference(want).angle)
     if err > 0.01:

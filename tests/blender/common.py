@@ -36,5 +36,36 @@ def pose_matrix(pitch, yaw, roll):
     return C @ r @ C.transposed()
 
 
-def pivot():
-    return bpy.data.objects["HeadPivot"]
+def _head_bone():
+    """The armature and pose bone of the `HeadPivot` joint (the bundled
+    head's skinned neck makes its pivot a bone), or None when `HeadPivot`
+    is a plain object."""
+    if "HeadPivot" in bpy.data.objects:
+        return None
+    for o in bpy.data.objects:
+        if o.type == "ARMATURE" and "HeadPivot" in o.pose.bones:
+            return o, o.pose.bones["HeadPivot"]
+    raise KeyError("no HeadPivot object or bone")
+
+
+def set_head_rotation(matrix):
+    """Turns the head about its pivot by `matrix` (3x3, Blender axes)."""
+    bone = _head_bone()
+    if bone is None:
+        p = bpy.data.objects["HeadPivot"]
+        p.rotation_mode = "QUATERNION"
+        p.rotation_quaternion = matrix.to_quaternion()
+        return
+    arm, pb = bone
+    head = pb.bone.head_local
+    pb.matrix = (Matrix.Translation(head) @ matrix.to_4x4() @ Matrix.Translation(-head)
+                 @ pb.bone.matrix_local)
+
+
+def head_world_rotation():
+    """The head's rotation from its rest pose, world axes."""
+    bone = _head_bone()
+    if bone is None:
+        return bpy.data.objects["HeadPivot"].matrix_world.to_quaternion()
+    arm, pb = bone
+    return (arm.matrix_world @ pb.matrix @ pb.bone.matrix_local.inverted()).to_quaternion()

@@ -13,7 +13,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import bpy  # noqa: E402
-from common import args, import_glb, pivot, pose_matrix
+from common import args, import_glb, pose_matrix, set_head_rotation
 
 head, out, size, *poses = args()
 import_glb(head)
@@ -27,10 +27,8 @@ scene.render.resolution_y = int(size)
 scene.render.resolution_percentage = 100
 scene.render.image_settings.file_format = "PNG"
 scene.render.image_settings.color_mode = "RGBA"
-p = pivot()
-p.rotation_mode = "QUATERNION"
 for spec in poses:
     pitch, yaw, roll = (float(v) for v in spec.split(","))
-    p.rotation_quaternion = pose_matrix(pitch, yaw, roll).to_quaternion()
+    set_head_rotation(pose_matrix(pitch, yaw, roll))
     scene.render.filepath = os.path.join(out, f"blender_{spec.replace(',', '_')}.png")
     bpy.ops.render.render(write_still=True)

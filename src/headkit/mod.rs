@@ -1,0 +1,770 @@
+//! The converter that builds the bundled head, `assets/head.glb`, from the
+//! ICT Face Model Light (ICT-FaceKit, MIT licence, USC Institute for
+//! Creative Technologies; `../shared/data/ict-facekit/`).
+//!
+//! The kit is a scanned-topology bust in centimetres with the axes of
+//! DESIGN.md (+Y up, face toward +Z, +X the subject's left): skin, gums and
+//! tongue, teeth, eyeballs, lashes, and 57 ARKit-style expression shapes
+//! sharing one vertex order. The converter keeps the skin, mouth, teeth,
+//! lashes and eyeballs (the translucent overlay shells over the eyes are
+//! left out), scales to metres, colours the vertices (skin, lips, brows,
+//! short hair, sclera, iris and pupil, teeth, gums), and makes exactly the
+//! 46 canonical shapes from the kit's shapes by the FACS relation of its
+//! documentation (left and right kept apart), deriving the ones the kit
+//! lacks. The eyeballs sit on nodes of their own that gaze rotates; the
+//! skin is skinned to two joints, the body and the head, with the head's
+//! share falling from 1 under the jaw to 0 at the base of the neck, so the
+//! neck bends smoothly when the head turns.
+//!
+//! Run with `cargo run --release --bin make-head` (reads the archive,
+//! writes `assets/head.glb`). The same archive gives the same bytes, which a
+//! test checks against the committed file when the kit is present.
+
+mod obj;
+
+pub use crate::face::bundled::{
+    CAMERA_POSITION, CAMERA_YFOV, EYE_CENTRES, JAW_DROP_DEG, MOUTH_STRETCH_DEG, PIVOT,
+};
+use crate::face::glb::GlbBuilder;
+use crate::face::mesh_normals;
+use crate::face::names::SHAPE_NAMES;
+use glam::{Vec2, Vec3};
+use serde_json::json;
+use std::collections::BTreeMap;
+use std::io::Read;
+use std::path::Path;
+
+/// Where the kit's archive lies beside the repository.
+pub const KIT_ARCHIVE: &str = "../shared/data/ict-facekit/ict-facekit-light.tar.gz";
+/// The folder inside the archive.
+const KIT_DIR: &str = "ict-facekit-light/";
+/// Centimetres to metres.
+const SCALE: f32 = 0.01;
+/// A shape keeps a vertex that moves more than this (metres, 0.05 mm) or
+/// whose normal turns by more than [`NORMAL_EPS`].
+pub const DISPLACEMENT_EPS: f32 = 5e-5;
+pub const NORMAL_EPS: f32 = 5e-3;
+/// The kit's `jawOpen` turns the jaw by this much (degrees; fitted to the
+/// lower teeth: 25.3° about an axis 2 cm in front of the ear).
+pub const KIT_JAW_OPEN_DEG: f32 = 25.3;
+/// The head's share of the neck: 0 at and below `NECK_LOW`, 1 at and above
+/// `NECK_HIGH` (heights in metres), smooth between.
+pub const NECK_LOW: f32 = -0.125;
+pub const NECK_HIGH: f32 = -0.055;
+
+/// The kit as read from its archive.
+pub struct Kit {
+    neutral: obj::ObjMesh,
+    shapes: BTreeMap<String, Vec<Vec3>>,
+    landmarks: Vec<usize>,
+}
+
+/// Reads the kit from its `.tar.gz`.
+pub fn read_kit(archive: &Path) -> Result<Kit, String> {
+    let err = |m: String| format!("{}: {m}", archive.display());
+    let file = std::fs::File::open(archive).map_err(|e| err(format!("cannot open: {e}")))?;
+    let mut tar = tar::Archive::new(flate2::read::GzDecoder::new(file));
+    let mut files: BTreeMap<String, String> = BTreeMap::new();
+    for entry in tar
+        .entries()
+        .map_err(|e| err(format!("not a tar.gz: {e}")))?
+    {
+        let mut entry = entry.map_err(|e| err(format!("bad entry: {e}")))?;
+        let name = entry
+            .path()
+            .map_err(|e| err(format!("bad entry name: {e}")))?
+            .to_string_lossy()
+            .into_owned();
+        let Some(name) = name.strip_prefix(KIT_DIR).map(str::to_string) else {
+            continue;
+        };
+        if name.ends_with(".obj") || name.ends_with(".json") {
+            let mut text = String::new();
+            entry
+                .read_to_string(&mut text)
+                .map_err(|e| err(format!("{name}: {e}")))?;
+            files.insert(name, text);
+        }
+    }
+    let text = |name: &str| files.get(name).ok_or(err(format!("{name} is missing")));
+    let neutral = obj::mesh(text("generic_neutral_mesh.obj")?)
+        .map_err(|m| err(format!("generic_neutral_mesh.obj: {m}")))?;
+    let mut shapes = BTreeMap::new();
+    for (name, body) in &files {
+        let Some(stem) = name.strip_suffix(".obj") else {
+            continue;
+        };
+        if stem == "generic_neutral_mesh" || stem.starts_with("identity") {
+            continue;
+        }
+        let p = obj::positions(body).map_err(|m| err(format!("{name}: {m}")))?;
+        if p.len() != neutral.positions.len() {
+            return Err(err(format!(
+                "{name} has {} vertices, the neutral mesh {}",
+                p.len(),
+                neutral.positions.len()
+            )));
+        }
+        shapes.insert(stem.to_string(), p);
+    }
+    let indices: serde_json::Value = serde_json::from_str(text("vertex_indices.json")?)
+        .map_err(|e| err(format!("vertex_indices.json: {e}")))?;
+    let landmarks: Vec<usize> = indices["idx_to_landmark_verts"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|v| v.as_u64())
+                .map(|v| v as usize)
+                .collect()
+        })
+        .unwrap_or_default();
+    if landmarks.len() != 68 || landmarks.iter().any(|&i| i >= neutral.positions.len()) {
+        return Err(err(
+            "vertex_indices.json: expected 68 landmark vertices".into()
+        ));
+    }
+    Ok(Kit {
+        neutral,
+        shapes,
+        landmarks,
+    })
+}
+
+/// Each canonical shape as a sum of the kit's shapes (weights on their
+/// displacements). The relation is the kit's FACS table; where the kit has
+/// no shape for an action unit it is made from the nearest ones (AU23,
+/// AU25, AU27, AU35) or built here (AU19's tongue, AU38's nostrils).
+/// `AU26` is the kit's `jawOpen` scaled to [`JAW_DROP_DEG`] and `AU27` to
+/// [`MOUTH_STRETCH_DEG`] with the lips stretched, so they differ.
+fn recipe(name: &str) -> Vec<(&'static str, f32)> {
+    let jaw_drop = JAW_DROP_DEG / KIT_JAW_OPEN_DEG;
+    let stretch = MOUTH_STRETCH_DEG / KIT_JAW_OPEN_DEG;
+    let side = |l: &'static str, r: &'static str| if name.ends_with("_L") { l } else { r };
+    match name.trim_end_matches("_L").trim_end_matches("_R") {
+        "AU1_InnerBrowRaiser" => vec![(side("browInnerUp_L", "browInnerUp_R"), 1.0)],
+        "AU2_OuterBrowRaiser" => vec![(side("browOuterUp_L", "browOuterUp_R"), 1.0)],
+        "AU4_BrowLowerer" => vec![(side("browDown_L", "browDown_R"), 1.0)],
+        "AU5_UpperLidRaiser" => vec![(side("eyeWide_L", "eyeWide_R"), 1.0)],
+        "AU6_CheekRaiser" => vec![(side("cheekSquint_L", "cheekSquint_R"), 1.0)],
+        "AU7_LidTightener" => vec![(side("eyeSquint_L", "eyeSquint_R"), 1.0)],
+        "AU45_Blink" => vec![(side("eyeBlink_L", "eyeBlink_R"), 1.0)],
+        "AU9_NoseWrinkler" => vec![(side("noseSneer_L", "noseSneer_R"), 1.0)],
+        "AU38_NostrilDilator" => vec![],
+        "AU10_UpperLipRaiser" => vec![(side("mouthUpperUp_L", "mouthUpperUp_R"), 1.0)],
+        "AU12_LipCornerPuller" => vec![(side("mouthSmile_L", "mouthSmile_R"), 1.0)],
+        "AU14_Dimpler" => vec![(side("mouthDimple_L", "mouthDimple_R"), 1.0)],
+        "AU15_LipCornerDepressor" => vec![(side("mouthFrown_L", "mouthFrown_R"), 1.0)],
+        "AU16_LowerLipDepressor" => vec![(side("mouthLowerDown_L", "mouthLowerDown_R"), 1.0)],
+        "AU17_ChinRaiser" => vec![("mouthShrugLower", 1.0)],
+        "AU18_LipPucker" => vec![("mouthPucker", 1.0)],
+        "AU20_LipStretcher" => vec![(side("mouthStretch_L", "mouthStretch_R"), 1.0)],
+        "AU22_LipFunneler" => vec![("mouthFunnel", 1.0)],
+        // Tightened, narrowed lips: pressed and a little rolled in.
+        "AU23_LipTightener" => vec![
+            ("mouthPress_L", 0.4),
+            ("mouthPress_R", 0.4),
+            ("mouthRollUpper", 0.3),
+            ("mouthRollLower", 0.3),
+        ],
+        "AU24_LipPressor" => vec![("mouthPress_L", 1.0), ("mouthPress_R", 1.0)],
+        // Lips apart with the teeth nearly together: the kit's `mouthClose`
+        // (the lips drawn shut over an open jaw) reversed in part, with the
+        // upper lip lifted.
+        "AU25_LipsPart" => vec![
+            ("mouthClose", -0.22),
+            ("mouthUpperUp_L", 0.25),
+            ("mouthUpperUp_R", 0.25),
+        ],
+        "AU28_LipSuck" => vec![("mouthRollLower", 1.0), ("mouthRollUpper", 1.0)],
+        "AU26_JawDrop" => vec![("jawOpen", jaw_drop)],
+        "AU27_MouthStretch" => vec![
+            ("jawOpen", stretch),
+            ("mouthStretch_L", 0.5),
+            ("mouthStretch_R", 0.5),
+        ],
+        "AU29_JawThrust" => vec![("jawForward", 1.0)],
+        "AU30_JawSideways" => vec![(side("jawLeft", "jawRight"), 1.0)],
+        "AU33_CheekBlow" => vec![("cheekPuff_L", 1.0), ("cheekPuff_R", 1.0)],
+        // Cheeks drawn in: the puff reversed, the lips a little pursed.
+        "AU35_CheekSuck" => vec![
+            ("cheekPuff_L", -0.6),
+            ("cheekPuff_R", -0.6),
+            ("mouthPucker", 0.3),
+        ],
+        // The jaw a third open; the tongue is moved forward in `derived`.
+        "AU19_TongueShow" => vec![("jawOpen", 0.35)],
+        "MouthLeft" => vec![("mouthLeft", 1.0)],
+        "MouthRight" => vec![("mouthRight", 1.0)],
+        other => unreachable!("no recipe for {other}"),
+    }
+}
+
+/// The head's share of a skin vertex at height `y` (metres).
+pub fn neck_weight(y: f32) -> f32 {
+    smoothstep(NECK_LOW, NECK_HIGH, y)
+}
+
+fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// The parts of the bundled head and the kit materials each is made of.
+const PARTS: [(&str, &[&str]); 6] = [
+    ("Skin", &["M_Face", "M_BackHead"]),
+    ("Mouth", &["M_GumsTongue"]),
+    ("Teeth", &["M_Teeth"]),
+    ("Lashes", &["M_EyeLashes"]),
+    // The kit's "iris" is the whole eyeball (its "sclera" a clear outer
+    // shell for a refraction shader, left out): coloured here.
+    ("Eye_L", &["M_IrisLeft"]),
+    ("Eye_R", &["M_IrisRight"]),
+];
+
+/// One part: its kit vertices (ascending), triangles over them and colours.
+struct PartMesh {
+    name: &'static str,
+    kit_vertices: Vec<usize>,
+    indices: Vec<u32>,
+}
+
+fn part_meshes(kit: &Kit) -> Result<Vec<PartMesh>, String> {
+    let n = &kit.neutral;
+    PARTS
+        .iter()
+        .map(|(name, mats)| {
+            let wanted: Vec<usize> = mats
+                .iter()
+                .map(|m| {
+                    n.materials
+                        .iter()
+                        .position(|x| x == m)
+                        .ok_or(format!("the kit has no material {m}"))
+                })
+                .collect::<Result<_, _>>()?;
+            let mut tris: Vec<[u32; 3]> = n
+                .triangles
+                .iter()
+                .filter(|(_, m)| wanted.contains(m))
+                .map(|(t, _)| *t)
+                .collect();
+            if *name == "Lashes" {
+                // The lower lashes are a broad opaque card without the
+                // kit's alpha texture: only the upper lashes are kept.
+                tris.retain(|t| {
+                    let y = t.iter().map(|&v| n.positions[v as usize].y).sum::<f32>() / 3.0;
+                    y > 3.75
+                });
+            }
+            let mut kit_vertices: Vec<usize> = tris.iter().flatten().map(|&v| v as usize).collect();
+            kit_vertices.sort_unstable();
+            kit_vertices.dedup();
+            let mut local = vec![u32::MAX; n.positions.len()];
+            for (i, &v) in kit_vertices.iter().enumerate() {
+                local[v] = i as u32;
+            }
+            let indices = tris.iter().flatten().map(|&v| local[v as usize]).collect();
+            Ok(PartMesh {
+                name,
+                kit_vertices,
+                indices,
+            })
+        })
+        .collect()
+}
+
+/// Normals of a part with coincident vertices (the kit's seams between
+/// face and back of the head) welded, so no seam shows in the shading.
+fn welded_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
+    let key = |p: &Vec3| {
+        let q = (*p / 1e-6).round();
+        (q.x as i64, q.y as i64, q.z as i64)
+    };
+    let mut first: BTreeMap<(i64, i64, i64), u32> = BTreeMap::new();
+    let rep: Vec<u32> = positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| *first.entry(key(p)).or_insert(i as u32))
+        .collect();
+    let welded: Vec<u32> = indices.iter().map(|&i| rep[i as usize]).collect();
+    let n = mesh_normals(positions, &welded);
+    rep.iter().map(|&r| n[r as usize]).collect()
+}
+
+/// The kit's displacement field of a canonical shape (centimetres, whole
+/// mesh), with the derived parts added.
+fn shape_field(kit: &Kit, name: &str, tongue: &[f32]) -> Result<Vec<Vec3>, String> {
+    let base = &kit.neutral.positions;
+    let mut d = vec![Vec3::ZERO; base.len()];
+    for (kit_name, w) in recipe(name) {
+        let s = kit
+            .shapes
+            .get(kit_name)
+            .ok_or(format!("the kit has no shape {kit_name}"))?;
+        for ((d, s), b) in d.iter_mut().zip(s).zip(base) {
+            *d += (*s - *b) * w;
+        }
+    }
+    match name {
+        "AU38_NostrilDilator" => {
+            // The alae pushed outward around the nostril corners (landmarks
+            // 31 and 35), up to 1.6 mm, fading over 1.2 cm.
+            for corner in [kit.landmarks[31], kit.landmarks[35]] {
+                let c = base[corner];
+                let out = Vec3::new(c.x.signum(), 0.0, 0.0);
+                for (i, p) in base.iter().enumerate().take(9409) {
+                    let r = (*p - c).length();
+                    let w = 1.0 - smoothstep(0.0, 1.2, r);
+                    if w > 0.0 && p.x * c.x > 0.0 {
+                        d[i] += out * (0.16 * w);
+                    }
+                }
+            }
+        }
+        "AU19_TongueShow" => {
+            // The tongue slides forward and up between the parted teeth.
+            for (i, w) in tongue.iter().enumerate() {
+                if *w > 0.0 {
+                    d[i] += Vec3::new(0.0, 0.35, 1.5) * *w;
+                }
+            }
+        }
+        _ => {}
+    }
+    Ok(d)
+}
+
+/// How much of each kit vertex is tongue (0..1): the vertices of the gums
+/// and tongue material that ride with the lower jaw (`jawOpen` moves them
+/// over 3 mm) and lie away from the lower teeth (fully from 7 mm), which
+/// leaves the gums that hold the teeth in place.
+fn tongue_weights(kit: &Kit, mouth: &PartMesh, teeth: &PartMesh) -> Result<Vec<f32>, String> {
+    let base = &kit.neutral.positions;
+    let jaw = kit
+        .shapes
+        .get("jawOpen")
+        .ok_or("the kit has no shape jawOpen")?;
+    let rides = |v: usize| (jaw[v] - base[v]).length() > 0.3;
+    let lower_teeth: Vec<Vec3> = teeth
+        .kit_vertices
+        .iter()
+        .filter(|&&v| rides(v))
+        .map(|&v| base[v])
+        .collect();
+    let mut w = vec![0f32; base.len()];
+    for &v in mouth.kit_vertices.iter().filter(|&&v| rides(v)) {
+        let d = lower_teeth
+            .iter()
+            .map(|t| (*t - base[v]).length())
+            .fold(f32::INFINITY, f32::min);
+        w[v] = smoothstep(0.3, 0.7, d);
+    }
+    Ok(w)
+}
+
+/// How long the lashes are kept: the kit's cards, drawn opaque without
+/// their alpha texture, read as a dark band; at this share of their length
+/// they read as a lash line.
+const LASH_LENGTH: f32 = 0.45;
+
+/// Each lash vertex's root: the nearest skin vertex of the upper lids
+/// (above the eyes' centres, moved by a blink over 1 mm), so the lashes
+/// ride the lid.
+fn lash_roots(kit: &Kit, lashes: &PartMesh, skin: &PartMesh) -> BTreeMap<usize, usize> {
+    let base = &kit.neutral.positions;
+    let blinks: Vec<&Vec<Vec3>> = ["eyeBlink_L", "eyeBlink_R"]
+        .iter()
+        .filter_map(|n| kit.shapes.get(*n))
+        .collect();
+    let near: Vec<usize> = skin
+        .kit_vertices
+        .iter()
+        .copied()
+        .filter(|&u| base[u].y > 3.6 && blinks.iter().any(|b| (b[u] - base[u]).length() > 0.1))
+        .collect();
+    lashes
+        .kit_vertices
+        .iter()
+        .map(|&v| {
+            let root = near
+                .iter()
+                .copied()
+                .min_by(|&a, &b| {
+                    (base[a] - base[v])
+                        .length_squared()
+                        .total_cmp(&(base[b] - base[v]).length_squared())
+                        .then(a.cmp(&b))
+                })
+                .unwrap_or(v);
+            (v, root)
+        })
+        .collect()
+}
+
+/// Linear-light colour from 8-bit sRGB.
+fn srgb(r: u8, g: u8, b: u8) -> Vec3 {
+    let lin = |c: u8| {
+        let c = c as f32 / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    Vec3::new(lin(r), lin(g), lin(b))
+}
+
+fn rgba8(c: Vec3) -> [u8; 4] {
+    let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    [q(c.x), q(c.y), q(c.z), 255]
+}
+
+/// Distance from `p` to the segment a–b (2-D).
+fn segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f32 {
+    let ab = b - a;
+    let t = ((p - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
+    (p - (a + ab * t)).length()
+}
+
+/// Whether `p` lies inside the polygon (2-D, even-odd rule).
+fn inside(p: Vec2, poly: &[Vec2]) -> bool {
+    let mut odd = false;
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y) {
+            odd = !odd;
+        }
+    }
+    odd
+}
+
+/// Skin colours: the lips inside the outer lip contour (landmarks 48–59,
+/// seen from the front), brows along the brow landmarks (17–21, 22–26),
+/// short dark hair over the crown and the back of the head, a little warmth
+/// on the cheeks, nose and ears.
+fn skin_colour(kit: &Kit, v: usize) -> Vec3 {
+    let p = kit.neutral.positions[v];
+    let xy = Vec2::new(p.x, p.y);
+    let lm = |i: usize| {
+        let q = kit.neutral.positions[kit.landmarks[i]];
+        Vec2::new(q.x, q.y)
+    };
+    let skin = srgb(212, 160, 136);
+    let warm = srgb(206, 138, 118);
+    let lip = srgb(170, 94, 88);
+    let brow = srgb(58, 40, 30);
+    let hair = srgb(52, 38, 30);
+    let mut c = skin;
+    // Warmth: cheeks and nose tip.
+    for (centre, r) in [
+        (Vec3::new(4.3, -0.6, 9.0), 2.4),
+        (Vec3::new(-4.3, -0.6, 9.0), 2.4),
+        (Vec3::new(0.0, 0.3, 12.8), 1.5),
+    ] {
+        let w = 0.45 * (1.0 - smoothstep(0.0, r, (p - centre).length()));
+        c = c.lerp(warm, w);
+    }
+    // Lips: front surface inside the contour, feathered over 1.2 mm.
+    let contour: Vec<Vec2> = (48..60).map(lm).collect();
+    if p.z > 8.6 && v < 9409 {
+        let edge = (0..contour.len())
+            .map(|i| segment_distance(xy, contour[i], contour[(i + 1) % contour.len()]))
+            .fold(f32::INFINITY, f32::min);
+        let w = if inside(xy, &contour) {
+            smoothstep(-0.06, 0.12, edge)
+        } else {
+            1.0 - smoothstep(0.0, 0.12, edge)
+        };
+        let w = if inside(xy, &contour) {
+            w.max(0.5)
+        } else {
+            w * 0.5
+        };
+        c = c.lerp(lip, w);
+    }
+    // Mouth socket (behind the lips): darker, moist red.
+    if v < 9409 && p.z < 10.0 && p.y < -1.0 && p.y > -6.0 && p.x.abs() < 3.5 && p.z > 0.5 {
+        let inner = inside(xy, &contour) && p.z < 10.4;
+        if inner {
+            c = c.lerp(srgb(120, 52, 52), smoothstep(10.4, 9.4, p.z));
+        }
+    }
+    // Brows: a band above each eye, thicker at the head of the brow.
+    for (a, b) in [(17usize, 21usize), (22, 26)] {
+        if p.z < 6.0 {
+            continue;
+        }
+        let pts: Vec<Vec2> = (a..=b).map(lm).collect();
+        let mut best = f32::INFINITY;
+        let mut along = 0.0;
+        for i in 0..pts.len() - 1 {
+            let dist = segment_distance(xy + Vec2::new(0.0, -0.25), pts[i], pts[i + 1]);
+            if dist < best {
+                best = dist;
+                along = i as f32 / (pts.len() - 2) as f32;
+            }
+        }
+        // Head of the brow (toward the nose) is the thicker end.
+        let inner_end = if a == 17 { along } else { 1.0 - along };
+        let half = 0.24 + 0.18 * inner_end;
+        let w = (0.55 + 0.3 * inner_end) * (1.0 - smoothstep(half * 0.35, half, best));
+        c = c.lerp(brow, w);
+    }
+    // Short hair: the crown and back of the head above a hairline that
+    // runs from the forehead top down behind the ears.
+    // Heights of the hairline by depth: the forehead, the temples above
+    // the ears, the nape.
+    let hairline = if p.z >= 7.0 {
+        10.6 - 1.2 * (p.x / 6.0).powi(2).min(1.0)
+    } else if p.z >= 2.0 {
+        let t = smoothstep(7.0, 2.0, p.z);
+        (10.6 - 1.2 * (p.x / 6.0).powi(2).min(1.0)) * (1.0 - t) + 5.8 * t
+    } else {
+        5.8 - 8.8 * smoothstep(2.0, -6.0, p.z)
+    };
+    let w = 0.95 * smoothstep(hairline - 0.3, hairline + 0.7, p.y);
+    c.lerp(hair, w)
+}
+
+/// Colours of the rigid parts; `eye` is the eyeball's centre and axis.
+fn part_colour(kit: &Kit, part: &str, v: usize, eye: (Vec3, Vec3)) -> Vec3 {
+    let p = kit.neutral.positions[v];
+    match part {
+        "Mouth" => srgb(188, 96, 98).lerp(srgb(150, 70, 74), smoothstep(-3.0, -4.5, p.y)),
+        "Teeth" => srgb(232, 226, 206),
+        "Lashes" => srgb(36, 26, 22),
+        _ => {
+            // Eyeballs: the pupil, a grey-blue iris with a dark limbal
+            // ring, white beyond, a little pink toward the corners; angles
+            // from the eye's own axis (it looks 13° outward).
+            let off = (p - eye.0).normalize_or(Vec3::Z);
+            let angle = off.dot(eye.1).clamp(-1.0, 1.0).acos().to_degrees();
+            let pupil = 1.0 - smoothstep(8.5, 10.0, angle);
+            let limbus = smoothstep(23.0, 25.5, angle);
+            let white = smoothstep(26.0, 28.0, angle);
+            let iris = srgb(104, 120, 136).lerp(srgb(70, 88, 110), smoothstep(10.0, 22.0, angle));
+            let sclera =
+                srgb(238, 234, 228).lerp(srgb(222, 186, 178), smoothstep(50.0, 90.0, angle));
+            // The back of the ball, seen through the pupil's opening, dark.
+            let back = smoothstep(130.0, 150.0, angle);
+            iris.lerp(srgb(44, 38, 32), limbus)
+                .lerp(sclera, white)
+                .lerp(srgb(6, 6, 8), pupil.max(back))
+        }
+    }
+}
+
+fn arr(v: &[Vec3]) -> Vec<[f32; 3]> {
+    v.iter().map(|v| v.to_array()).collect()
+}
+
+/// One blendshape of one part: the vertices it moves and by how much.
+struct Target {
+    name: &'static str,
+    indices: Vec<u32>,
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+}
+
+/// Builds the bundled head's GLB bytes from the kit.
+pub fn build_glb(kit: &Kit) -> Result<Vec<u8>, String> {
+    let parts = part_meshes(kit)?;
+    let part = |name: &str| parts.iter().find(|p| p.name == name).expect("part");
+    let tongue = tongue_weights(kit, part("Mouth"), part("Teeth"))?;
+    let lash_roots = lash_roots(kit, part("Lashes"), part("Skin"));
+    let fields: Vec<(&'static str, Vec<Vec3>)> = SHAPE_NAMES
+        .iter()
+        .map(|n| Ok((*n, shape_field(kit, n, &tongue)?)))
+        .collect::<Result<_, String>>()?;
+    let eye_centre = |name: &str| -> Vec3 {
+        let p = parts.iter().find(|p| p.name == name).expect("eye part");
+        let (lo, hi) = p
+            .kit_vertices
+            .iter()
+            .map(|&v| kit.neutral.positions[v])
+            .fold(
+                (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+                |(lo, hi), q| (lo.min(q), hi.max(q)),
+            );
+        (lo + hi) * 0.5
+    };
+    let mut b = GlbBuilder::default();
+    let mut meshes = Vec::new();
+    let mut nodes = vec![
+        json!({ "name": "Body", "children": [1] }),
+        json!({ "name": "HeadPivot", "translation": PIVOT.to_array(), "children": [] }),
+    ];
+    for part in &parts {
+        let is_eye = part.name.starts_with("Eye");
+        let centre_cm = if is_eye {
+            eye_centre(part.name)
+        } else {
+            Vec3::ZERO
+        };
+        // The eye's axis: toward the front bulge (cornea and iris), the
+        // vertices within 1 mm of the farthest from the centre.
+        let eye_axis = if is_eye {
+            let off: Vec<Vec3> = part
+                .kit_vertices
+                .iter()
+                .map(|&v| kit.neutral.positions[v] - centre_cm)
+                .collect();
+            let far = off.iter().map(|o| o.length()).fold(0.0, f32::max);
+            let front: Vec3 = off.iter().filter(|o| o.length() > far - 0.1).copied().sum();
+            (centre_cm, front.normalize_or(Vec3::Z))
+        } else {
+            (Vec3::ZERO, Vec3::Z)
+        };
+        // Node-local origin: the pivot, or the eye's centre.
+        let origin = if part.name == "Skin" {
+            Vec3::ZERO
+        } else if is_eye {
+            centre_cm * SCALE
+        } else {
+            PIVOT
+        };
+        // A vertex of the part, moved by `field` (centimetres) or not: lashes
+        // are drawn toward their roots on the lid.
+        let at = |v: usize, field: Option<&[Vec3]>| -> Vec3 {
+            let moved = |u: usize| kit.neutral.positions[u] + field.map_or(Vec3::ZERO, |f| f[u]);
+            let p = match lash_roots.get(&v) {
+                Some(&r) if part.name == "Lashes" => moved(r) + (moved(v) - moved(r)) * LASH_LENGTH,
+                _ => moved(v),
+            };
+            p * SCALE - origin
+        };
+        let positions: Vec<Vec3> = part.kit_vertices.iter().map(|&v| at(v, None)).collect();
+        let normals = welded_normals(&positions, &part.indices);
+        let colors: Vec<[u8; 4]> = part
+            .kit_vertices
+            .iter()
+            .map(|&v| {
+                rgba8(if part.name == "Skin" {
+                    skin_colour(kit, v)
+                } else {
+                    part_colour(kit, part.name, v, eye_axis)
+                })
+            })
+            .collect();
+        let mut targets = Vec::new();
+        if !is_eye {
+            for (name, field) in &fields {
+                let moved: Vec<Vec3> = part
+                    .kit_vertices
+                    .iter()
+                    .map(|&v| at(v, Some(field)))
+                    .collect();
+                let moved_normals = welded_normals(&moved, &part.indices);
+                let mut t = Target {
+                    name,
+                    indices: Vec::new(),
+                    positions: Vec::new(),
+                    normals: Vec::new(),
+                };
+                for i in 0..moved.len() {
+                    let dp = moved[i] - positions[i];
+                    let dn = moved_normals[i] - normals[i];
+                    if dp.length() > DISPLACEMENT_EPS || dn.length() > NORMAL_EPS {
+                        t.indices.push(i as u32);
+                        t.positions.push(dp);
+                        t.normals.push(dn);
+                    }
+                }
+                if !t.indices.is_empty() {
+                    targets.push(t);
+                }
+            }
+        }
+        let pos = b.vec3(&arr(&positions), true);
+        let nrm = b.vec3(&arr(&normals), false);
+        let col = b.rgba8(&colors);
+        let idx = b.indices(&part.indices);
+        let mut prim = json!({
+            "attributes": { "POSITION": pos, "NORMAL": nrm, "COLOR_0": col },
+            "indices": idx,
+            "material": 0,
+            "mode": 4,
+        });
+        if part.name == "Skin" {
+            let weights: Vec<[f32; 4]> = positions
+                .iter()
+                .map(|p| {
+                    let w = neck_weight(p.y);
+                    [1.0 - w, w, 0.0, 0.0]
+                })
+                .collect();
+            let joints = vec![[0u8, 1, 0, 0]; positions.len()];
+            prim["attributes"]["JOINTS_0"] = json!(b.joints_u8(&joints));
+            prim["attributes"]["WEIGHTS_0"] = json!(b.vec4(&weights));
+        }
+        if !targets.is_empty() {
+            let count = positions.len();
+            prim["targets"] = json!(targets
+                .iter()
+                .map(|t| {
+                    let p = b.sparse_vec3(count, &t.indices, &arr(&t.positions));
+                    let n = b.sparse_vec3(count, &t.indices, &arr(&t.normals));
+                    json!({ "POSITION": p, "NORMAL": n })
+                })
+                .collect::<Vec<_>>());
+        }
+        let names: Vec<&str> = targets.iter().map(|t| t.name).collect();
+        let mut mesh = json!({ "name": part.name, "primitives": [prim] });
+        if !names.is_empty() {
+            mesh["weights"] = json!(vec![0.0; names.len()]);
+            mesh["extras"] = json!({ "targetNames": names });
+        }
+        meshes.push(mesh);
+        let mesh_index = meshes.len() - 1;
+        let node_index = nodes.len();
+        if part.name == "Skin" {
+            nodes.push(json!({ "name": "Skin", "mesh": mesh_index, "skin": 0 }));
+        } else {
+            let mut node = json!({ "name": part.name, "mesh": mesh_index });
+            if is_eye {
+                node["translation"] = json!((origin - PIVOT).to_array());
+            }
+            nodes.push(node);
+            nodes[1]["children"]
+                .as_array_mut()
+                .expect("children")
+                .push(json!(node_index));
+        }
+    }
+    let skin_node = nodes
+        .iter()
+        .position(|n| n["name"] == "Skin")
+        .expect("skin node");
+    nodes.push(json!({ "name": "Camera", "camera": 0, "translation": CAMERA_POSITION.to_array() }));
+    let camera_node = nodes.len() - 1;
+    let ibm = b.mat4s(&[
+        glam::Mat4::IDENTITY.to_cols_array(),
+        glam::Mat4::from_translation(-PIVOT).to_cols_array(),
+    ]);
+    let doc = json!({
+        "asset": {
+            "version": "2.0",
+            "generator": "headmotion make-head (from ICT-FaceKit)",
+            "copyright": "Face model: ICT-FaceKit, (c) 2020 USC Institute for Creative Technologies, MIT licence; converted by headmotion",
+        },
+        "scene": 0,
+        "scenes": [{ "name": "Scene", "nodes": [0, skin_node, camera_node] }],
+        "nodes": nodes,
+        "meshes": meshes,
+        "skins": [{ "name": "Neck", "joints": [0, 1], "inverseBindMatrices": ibm }],
+        "materials": [{
+            "name": "Skin",
+            "pbrMetallicRoughness": {
+                "baseColorFactor": [1.0, 1.0, 1.0, 1.0],
+                "metallicFactor": 0.0,
+                "roughnessFactor": 0.6,
+            },
+        }],
+        "cameras": [{
+            "name": "Camera",
+            "type": "perspective",
+            "perspective": { "yfov": CAMERA_YFOV, "aspectRatio": 1.0, "znear": 0.05, "zfar": 5.0 },
+        }],
+    });
+    Ok(b.finish(doc))
+}
