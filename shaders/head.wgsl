@@ -1,7 +1,8 @@
-// Head shading: diffuse from a warm key and a cool fill, a rim light from
-// behind and a sky/ground ambient term (per vertex), soft Blinn-Phong
-// specular (per pixel). Colours are linear; the render target is sRGB, so
-// the hardware encodes on write.
+// Head shading: diffuse from a warm key (wrapped, for a soft skin
+// falloff) and a cool fill, a rim light from behind and a sky/ground
+// ambient term (per vertex), soft Blinn-Phong specular (per pixel).
+// Colours are linear; the render target is sRGB, so the hardware encodes
+// on write.
 
 struct Globals {
     view_proj: mat4x4<f32>,
@@ -85,7 +86,8 @@ fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsO
     if (dot(n, view) < -0.2) {
         n = -n;
     }
-    let key = max(dot(n, KEY_DIR), 0.0);
+    // Wrapped key light: the terminator softened as skin scatters it.
+    let key = max((dot(n, KEY_DIR) + 0.25) / 1.25, 0.0);
     let fill = max(dot(n, FILL_DIR), 0.0);
     let sky = vec3<f32>(0.20, 0.21, 0.24);
     let ground = vec3<f32>(0.10, 0.08, 0.07);
@@ -100,7 +102,7 @@ fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsO
     out.lit = lit;
     out.normal = n;
     // Half vectors, zeroed where the light is behind the surface.
-    out.half_key = normalize(KEY_DIR + view) * select(0.0, 1.0, key > 0.0);
+    out.half_key = normalize(KEY_DIR + view) * select(0.0, 1.0, dot(n, KEY_DIR) > 0.0);
     out.half_fill = normalize(FILL_DIR + view) * select(0.0, 1.0, fill > 0.0);
     return out;
 }

@@ -293,10 +293,16 @@ fn blendshapes_change_their_region_only() {
     let neutral = to_image(r.render_frame(&FrameInput::default()).unwrap());
     let eyes = iris_centroids(&neutral);
     let eye_y = (eyes[0].1 + eyes[1].1) / 2.0;
+    // A pixel changed visibly: by more than 8 levels in a channel (the
+    // scanned shapes also move the skin far from their region by hundredths
+    // of a millimetre, which shifts its shading by a level or two).
+    let differs = |a: &image::Rgba<u8>, b: &image::Rgba<u8>| {
+        a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 8)
+    };
     // Rows that changed between neutral and a shape.
     let changed_rows = |img: &RgbaImage| -> Vec<u32> {
         (0..SIZE)
-            .filter(|&y| (0..SIZE).any(|x| img.get_pixel(x, y) != neutral.get_pixel(x, y)))
+            .filter(|&y| (0..SIZE).any(|x| differs(img.get_pixel(x, y), neutral.get_pixel(x, y))))
             .collect()
     };
     let mut render = |pairs: &[(&str, f32)]| {
@@ -321,37 +327,50 @@ fn blendshapes_change_their_region_only() {
         rows.iter().all(|&y| (y as f32) < eye_y + 40.0),
         "blink changed rows {rows:?}"
     );
-    // Jaw drop opens the mouth (dark pixels appear) and moves the chin down;
+    // Jaw drop opens the mouth (teeth appear) and moves the chin down;
     // the eyes stay.
-    let jaw = render(&[("AU26_JawDrop", 1.0)]);
-    // Around the eyes (a box over both), nothing moves.
+    // (With the lips parted, as speech has them: the jaw alone opens
+    // onto the tongue, the lips over the teeth.)
+    let jaw = render(&[("AU26_JawDrop", 1.0), ("AU25_LipsPart", 1.0)]);
+    // Around the eyes (a box over both), nearly nothing moves.
     let (x0, x1) = ((eyes[0].0 - 12.0) as u32, (eyes[1].0 + 12.0) as u32);
     let (y0, y1) = ((eye_y - 15.0) as u32, (eye_y + 10.0) as u32);
-    let moved_near_eyes =
-        (y0..y1).any(|y| (x0..x1).any(|x| jaw.get_pixel(x, y) != neutral.get_pixel(x, y)));
-    assert!(!moved_near_eyes, "jaw drop changed pixels around the eyes");
+    // At most a few pixels at the lid corners (the scanned jaw stretches
+    // the cheek up to the lower lids).
+    let moved_near_eyes = (y0..y1)
+        .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+        .filter(|&(x, y)| differs(jaw.get_pixel(x, y), neutral.get_pixel(x, y)))
+        .count();
+    assert!(
+        moved_near_eyes <= 6,
+        "jaw drop changed {moved_near_eyes} pixels around the eyes"
+    );
     let rows = changed_rows(&jaw);
     assert!(
         rows.iter().any(|&y| (y as f32) > eye_y + 60.0),
         "jaw drop moved nothing below the mouth"
     );
-    let dark = |img: &RgbaImage| {
+    // The inside of the mouth shows: teeth (every channel over 175) or
+    // the dark behind them.
+    let inside = |img: &RgbaImage| {
         img.pixels()
-            .filter(|p| p[3] == 255 && p[0] < 40 && p[1] < 25)
+            .filter(|p| {
+                p[3] == 255 && ((p[0] < 40 && p[1] < 25) || p.0[..3].iter().all(|c| *c > 175))
+            })
             .count()
     };
     assert!(
-        dark(&jaw) > dark(&neutral) + 60,
-        "jaw drop: dark {} vs {}",
-        dark(&jaw),
-        dark(&neutral)
+        inside(&jaw) > inside(&neutral) + 60,
+        "jaw drop: mouth interior {} vs {}",
+        inside(&jaw),
+        inside(&neutral)
     );
     // One-sided shapes change one side of the image: _L is the subject's
     // left, the image's right.
     let smile_l = render(&[("AU12_LipCornerPuller_L", 1.0)]);
     let (mut left, mut right) = (0, 0);
     for (x, y, p) in smile_l.enumerate_pixels() {
-        if p != neutral.get_pixel(x, y) {
+        if differs(p, neutral.get_pixel(x, y)) {
             if x < SIZE / 2 {
                 left += 1;
             } else {

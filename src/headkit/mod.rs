@@ -452,7 +452,7 @@ fn skin_colour(kit: &Kit, v: usize) -> Vec3 {
     let skin = srgb(212, 160, 136);
     let warm = srgb(206, 138, 118);
     let lip = srgb(170, 94, 88);
-    let brow = srgb(58, 40, 30);
+    let brow = srgb(66, 44, 30);
     let hair = srgb(52, 38, 30);
     let mut c = skin;
     // Warmth: cheeks and nose tip.
@@ -507,7 +507,7 @@ fn skin_colour(kit: &Kit, v: usize) -> Vec3 {
         // Head of the brow (toward the nose) is the thicker end.
         let inner_end = if a == 17 { along } else { 1.0 - along };
         let half = 0.24 + 0.18 * inner_end;
-        let w = (0.55 + 0.3 * inner_end) * (1.0 - smoothstep(half * 0.35, half, best));
+        let w = (0.7 + 0.25 * inner_end) * (1.0 - smoothstep(half * 0.4, half, best));
         c = c.lerp(brow, w);
     }
     // Short hair: the crown and back of the head above a hairline that
