@@ -78,6 +78,77 @@ fn committed_head_rebuilds_from_the_kit() {
     );
 }
 
+#[test]
+fn culled_triangles_are_never_seen() {
+    let archive = Path::new(env!("CARGO_MANIFEST_DIR")).join(headmotion::headkit::KIT_ARCHIVE);
+    if !archive.exists() {
+        eprintln!("skipped: {} is absent", archive.display());
+        return;
+    }
+    let kit = headmotion::headkit::read_kit(&archive).unwrap();
+    let whole = headmotion::headkit::build_glb_whole(&kit).unwrap();
+    let whole = load_gltf_bytes(&whole, Path::new("whole.glb")).unwrap();
+    let culled = common::bundled_rig();
+    assert!(
+        culled.triangle_count() * 10 < whole.triangle_count() * 8,
+        "{} of {} triangles kept",
+        culled.triangle_count(),
+        whole.triangle_count()
+    );
+    // Poses (pitch, yaw, roll), gazes and expressions between those the
+    // culling looked from.
+    type Case = (f32, f32, f32, (f32, f32), &'static [(&'static str, f32)]);
+    let cases: [Case; 6] = [
+        (8.0, 37.0, 8.0, (0.0, 0.0), &[]),
+        (
+            28.0,
+            -52.0,
+            -18.0,
+            (10.0, -5.0),
+            &[("AU27_MouthStretch", 1.0), ("AU25_LipsPart", 1.0)],
+        ),
+        (-40.0, 20.0, 0.0, (-20.0, 15.0), &[("AU19_TongueShow", 1.0)]),
+        (
+            0.0,
+            82.0,
+            12.0,
+            (0.0, 0.0),
+            &[("AU26_JawDrop", 0.7), ("AU25_LipsPart", 1.0)],
+        ),
+        (
+            -12.0,
+            -68.0,
+            25.0,
+            (25.0, 0.0),
+            &[("AU45_Blink_L", 0.6), ("AU12_LipCornerPuller_R", 1.0)],
+        ),
+        (
+            15.0,
+            5.0,
+            -25.0,
+            (0.0, -20.0),
+            &[("AU5_UpperLidRaiser_L", 1.0), ("AU5_UpperLidRaiser_R", 1.0)],
+        ),
+    ];
+    for (pitch, yaw, roll, gaze, weights) in cases {
+        let mut input = FrameInput {
+            pose: headmotion::motion::Pose::new(pitch, yaw, roll),
+            gaze,
+            ..Default::default()
+        };
+        for (n, w) in weights {
+            input.weights[shape_index(n).unwrap()] = *w;
+        }
+        let Some(score) = flip_between(whole.clone(), culled.clone(), 384, &input) else {
+            return;
+        };
+        assert!(
+            score.mean < 5e-4 && score.p99 < 0.01,
+            "pitch {pitch}, yaw {yaw}, roll {roll}, {weights:?}: {score:?}"
+        );
+    }
+}
+
 fn target_displacements(rig: &Rig, name: &str) -> Vec<(Vec3, Vec3)> {
     let part = head_part(rig);
     let shape = rig.shape_names.iter().position(|n| n == name).unwrap();

@@ -2,9 +2,10 @@
 //! the ICT-FaceKit archive, and the sample head track
 //! (`assets/sample-track.csv`, beside it).
 //!
-//!     make-head [ARCHIVE [OUT.glb]]
+//!     make-head [ARCHIVE [OUT.glb [--whole]]]
 //!
 //! ARCHIVE defaults to `../shared/data/ict-facekit/ict-facekit-light.tar.gz`.
+//! `--whole` keeps the triangles no view sees (for comparison).
 
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
@@ -14,7 +15,12 @@ fn main() -> anyhow::Result<()> {
     let out = args.next().unwrap_or_else(|| "assets/head.glb".to_string());
     let kit = headmotion::headkit::read_kit(std::path::Path::new(&archive))
         .map_err(anyhow::Error::msg)?;
-    let bytes = headmotion::headkit::build_glb(&kit).map_err(anyhow::Error::msg)?;
+    let bytes = if args.next().as_deref() == Some("--whole") {
+        headmotion::headkit::build_glb_whole(&kit)
+    } else {
+        headmotion::headkit::build_glb(&kit)
+    }
+    .map_err(anyhow::Error::msg)?;
     let dir = std::path::Path::new(&out)
         .parent()
         .unwrap_or(std::path::Path::new("."));

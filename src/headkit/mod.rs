@@ -20,6 +20,7 @@
 //! writes `assets/head.glb`). The same archive gives the same bytes, which a
 //! test checks against the committed file when the kit is present.
 
+mod cull;
 mod obj;
 
 pub use crate::face::bundled::{
@@ -522,7 +523,9 @@ fn skin_colour(kit: &Kit, v: usize) -> Vec3 {
     } else {
         5.8 - 8.8 * smoothstep(2.0, -6.0, p.z)
     };
-    let w = 0.95 * smoothstep(hairline - 0.3, hairline + 0.7, p.y);
+    // A soft edge, wider than the back of the head's triangles, so the
+    // hairline does not follow their edges.
+    let w = 0.95 * smoothstep(hairline - 0.8, hairline + 1.4, p.y);
     c.lerp(hair, w)
 }
 
@@ -568,6 +571,16 @@ struct Target {
 
 /// Builds the bundled head's GLB bytes from the kit.
 pub fn build_glb(kit: &Kit) -> Result<Vec<u8>, String> {
+    build(kit, true)
+}
+
+/// The head with every triangle, the ones no view sees too (to check the
+/// culling against).
+pub fn build_glb_whole(kit: &Kit) -> Result<Vec<u8>, String> {
+    build(kit, false)
+}
+
+fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
     let parts = part_meshes(kit)?;
     let part = |name: &str| parts.iter().find(|p| p.name == name).expect("part");
     let tongue = tongue_weights(kit, part("Mouth"), part("Teeth"))?;
@@ -588,12 +601,17 @@ pub fn build_glb(kit: &Kit) -> Result<Vec<u8>, String> {
             );
         (lo + hi) * 0.5
     };
-    let mut b = GlbBuilder::default();
-    let mut meshes = Vec::new();
-    let mut nodes = vec![
-        json!({ "name": "Body", "children": [1] }),
-        json!({ "name": "HeadPivot", "translation": PIVOT.to_array(), "children": [] }),
-    ];
+    // Pass 1: every part whole, at rest and under each shape, with the
+    // normals of the whole part (so culling below leaves the shading of
+    // what remains as it was).
+    struct Geometry {
+        origin: Vec3,
+        positions: Vec<Vec3>,
+        normals: Vec<Vec3>,
+        colors: Vec<[u8; 4]>,
+        shapes: Vec<(Vec<Vec3>, Vec<Vec3>)>,
+    }
+    let mut geometry = Vec::new();
     for part in &parts {
         let is_eye = part.name.starts_with("Eye");
         let centre_cm = if is_eye {
@@ -646,39 +664,127 @@ pub fn build_glb(kit: &Kit) -> Result<Vec<u8>, String> {
                 })
             })
             .collect();
+        let shapes = if is_eye {
+            Vec::new()
+        } else {
+            fields
+                .iter()
+                .map(|(_, field)| {
+                    let moved: Vec<Vec3> = part
+                        .kit_vertices
+                        .iter()
+                        .map(|&v| at(v, Some(field)))
+                        .collect();
+                    let moved_normals = welded_normals(&moved, &part.indices);
+                    (moved, moved_normals)
+                })
+                .collect()
+        };
+        geometry.push(Geometry {
+            origin,
+            positions,
+            normals,
+            colors,
+            shapes,
+        });
+    }
+    // Pass 2: the triangles some view can see.
+    let world: Vec<(Vec<Vec3>, Vec<Vec<Vec3>>)> = geometry
+        .iter()
+        .map(|g| {
+            let to_world = |v: &[Vec3]| v.iter().map(|p| *p + g.origin).collect::<Vec<_>>();
+            (
+                to_world(&g.positions),
+                g.shapes.iter().map(|(m, _)| to_world(m)).collect(),
+            )
+        })
+        .collect();
+    let cull_parts: Vec<cull::CullPart> = parts
+        .iter()
+        .zip(&world)
+        .zip(&geometry)
+        .map(|((part, (positions, shapes)), g)| cull::CullPart {
+            positions,
+            shapes,
+            indices: &part.indices,
+            kind: match part.name {
+                "Skin" => cull::Kind::Skin,
+                n if n.starts_with("Eye") => cull::Kind::Eye { centre: g.origin },
+                _ => cull::Kind::Head,
+            },
+        })
+        .collect();
+    // The eyeballs stay whole: a rig's eye turns about the middle of its
+    // bounds, which their hidden backs hold in place.
+    let visible = if cull {
+        let mut v = cull::visible_triangles(&cull_parts);
+        for (seen, part) in v.iter_mut().zip(&parts) {
+            if part.name.starts_with("Eye") {
+                seen.fill(true);
+            }
+        }
+        v
+    } else {
+        parts
+            .iter()
+            .map(|p| vec![true; p.indices.len() / 3])
+            .collect()
+    };
+    // Pass 3: what is seen, packed.
+    let mut b = GlbBuilder::default();
+    let mut meshes = Vec::new();
+    let mut nodes = vec![
+        json!({ "name": "Body", "children": [1] }),
+        json!({ "name": "HeadPivot", "translation": PIVOT.to_array(), "children": [] }),
+    ];
+    for ((part, g), seen) in parts.iter().zip(&geometry).zip(&visible) {
+        let is_eye = part.name.starts_with("Eye");
+        let origin = g.origin;
+        let kept: Vec<u32> = part
+            .indices
+            .chunks_exact(3)
+            .zip(seen)
+            .filter(|(_, s)| **s)
+            .flat_map(|(t, _)| t.iter().copied())
+            .collect();
+        let mut used: Vec<u32> = kept.clone();
+        used.sort_unstable();
+        used.dedup();
+        let mut new_index = vec![u32::MAX; g.positions.len()];
+        for (i, &v) in used.iter().enumerate() {
+            new_index[v as usize] = i as u32;
+        }
+        let indices: Vec<u32> = kept.iter().map(|&v| new_index[v as usize]).collect();
+        let pick = |v: &[Vec3]| used.iter().map(|&u| v[u as usize]).collect::<Vec<_>>();
+        let positions = pick(&g.positions);
+        let normals = pick(&g.normals);
+        let colors: Vec<[u8; 4]> = used.iter().map(|&u| g.colors[u as usize]).collect();
         let mut targets = Vec::new();
-        if !is_eye {
-            for (name, field) in &fields {
-                let moved: Vec<Vec3> = part
-                    .kit_vertices
-                    .iter()
-                    .map(|&v| at(v, Some(field)))
-                    .collect();
-                let moved_normals = welded_normals(&moved, &part.indices);
-                let mut t = Target {
-                    name,
-                    indices: Vec::new(),
-                    positions: Vec::new(),
-                    normals: Vec::new(),
-                };
-                for i in 0..moved.len() {
-                    let dp = moved[i] - positions[i];
-                    let dn = moved_normals[i] - normals[i];
-                    if dp.length() > DISPLACEMENT_EPS || dn.length() > NORMAL_EPS {
-                        t.indices.push(i as u32);
-                        t.positions.push(dp);
-                        t.normals.push(dn);
-                    }
+        for ((name, _), (moved, moved_normals)) in fields.iter().zip(&g.shapes) {
+            let (moved, moved_normals) = (pick(moved), pick(moved_normals));
+            let mut t = Target {
+                name,
+                indices: Vec::new(),
+                positions: Vec::new(),
+                normals: Vec::new(),
+            };
+            for i in 0..moved.len() {
+                let dp = moved[i] - positions[i];
+                let dn = moved_normals[i] - normals[i];
+                if dp.length() > DISPLACEMENT_EPS || dn.length() > NORMAL_EPS {
+                    t.indices.push(i as u32);
+                    t.positions.push(dp);
+                    t.normals.push(dn);
                 }
-                if !t.indices.is_empty() {
-                    targets.push(t);
-                }
+            }
+            if !t.indices.is_empty() {
+                targets.push(t);
             }
         }
         let pos = b.vec3(&arr(&positions), true);
         let nrm = b.vec3(&arr(&normals), false);
         let col = b.rgba8(&colors);
-        let idx = b.indices(&part.indices);
+        let idx = b.indices(&indices);
         let mut prim = json!({
             "attributes": { "POSITION": pos, "NORMAL": nrm, "COLOR_0": col },
             "indices": idx,
