@@ -62,14 +62,19 @@ fn bundled_head_structure() {
     assert_eq!(head_part(&rig).targets.len(), 46);
 }
 
-#[test]
-fn committed_head_rebuilds_from_the_kit() {
+/// The ICT-FaceKit archive the bundled head is built from, when present.
+fn kit() -> Option<headmotion::headkit::Kit> {
     let archive = Path::new(env!("CARGO_MANIFEST_DIR")).join(headmotion::headkit::KIT_ARCHIVE);
     if !archive.exists() {
         eprintln!("skipped: {} is absent", archive.display());
-        return;
+        return None;
     }
-    let kit = headmotion::headkit::read_kit(&archive).unwrap();
+    Some(headmotion::headkit::read_kit(&archive).unwrap())
+}
+
+#[test]
+fn committed_head_rebuilds_from_the_kit() {
+    let Some(kit) = kit() else { return };
     let bytes = headmotion::headkit::build_glb(&kit).unwrap();
     let committed = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/head.glb")).unwrap();
     assert!(
@@ -80,12 +85,7 @@ fn committed_head_rebuilds_from_the_kit() {
 
 #[test]
 fn culled_triangles_are_never_seen() {
-    let archive = Path::new(env!("CARGO_MANIFEST_DIR")).join(headmotion::headkit::KIT_ARCHIVE);
-    if !archive.exists() {
-        eprintln!("skipped: {} is absent", archive.display());
-        return;
-    }
-    let kit = headmotion::headkit::read_kit(&archive).unwrap();
+    let Some(kit) = kit() else { return };
     let whole = headmotion::headkit::build_glb_whole(&kit).unwrap();
     let whole = load_gltf_bytes(&whole, Path::new("whole.glb")).unwrap();
     let culled = common::bundled_rig();

@@ -23,9 +23,7 @@
 mod cull;
 mod obj;
 
-pub use crate::face::bundled::{
-    CAMERA_POSITION, CAMERA_YFOV, EYE_CENTRES, JAW_DROP_DEG, MOUTH_STRETCH_DEG, PIVOT,
-};
+use crate::face::bundled::{CAMERA_POSITION, CAMERA_YFOV, JAW_DROP_DEG, MOUTH_STRETCH_DEG, PIVOT};
 use crate::face::glb::GlbBuilder;
 use crate::face::mesh_normals;
 use crate::face::names::SHAPE_NAMES;
@@ -45,8 +43,10 @@ const SCALE: f32 = 0.01;
 /// whose normal turns by more than [`NORMAL_EPS`].
 pub const DISPLACEMENT_EPS: f32 = 5e-5;
 pub const NORMAL_EPS: f32 = 5e-3;
-/// The kit's `jawOpen` turns the jaw by this much (degrees; fitted to the
-/// lower teeth: 25.3° about an axis 2 cm in front of the ear).
+/// The kit's `jawOpen` turns the jaw by this much (degrees): a rigid fit
+/// (Kabsch, in the sagittal plane) of its lower teeth between the neutral
+/// mesh and `jawOpen`, made once in development; the hinge it found is
+/// [`crate::face::bundled::JAW_JOINT`].
 pub const KIT_JAW_OPEN_DEG: f32 = 25.3;
 /// The head's share of the neck: 0 at and below `NECK_LOW`, 1 at and above
 /// `NECK_HIGH` (heights in metres), smooth between.
@@ -313,7 +313,7 @@ fn shape_field(kit: &Kit, name: &str, tongue: &[f32]) -> Result<Vec<Vec3>, Strin
             for corner in [kit.landmarks[31], kit.landmarks[35]] {
                 let c = base[corner];
                 let out = Vec3::new(c.x.signum(), 0.0, 0.0);
-                for (i, p) in base.iter().enumerate().take(9409) {
+                for (i, p) in base.iter().enumerate().take(FACE.end() + 1) {
                     let r = (*p - c).length();
                     let w = 1.0 - smoothstep(0.0, 1.2, r);
                     if w > 0.0 && p.x * c.x > 0.0 {
@@ -439,6 +439,11 @@ fn inside(p: Vec2, poly: &[Vec2]) -> bool {
     odd
 }
 
+/// Kit vertices of the face mask and of the mouth socket (the kit's
+/// README).
+const FACE: std::ops::RangeInclusive<usize> = 0..=9408;
+const MOUTH_SOCKET: std::ops::RangeInclusive<usize> = 11248..=13293;
+
 /// Skin colours: the lips inside the outer lip contour (landmarks 48–59,
 /// seen from the front), brows along the brow landmarks (17–21, 22–26),
 /// short dark hair over the crown and the back of the head, a little warmth
@@ -465,30 +470,24 @@ fn skin_colour(kit: &Kit, v: usize) -> Vec3 {
         let w = 0.45 * (1.0 - smoothstep(0.0, r, (p - centre).length()));
         c = c.lerp(warm, w);
     }
-    // Lips: front surface inside the contour, feathered over 1.2 mm.
+    // Lips: the face's front surface inside the contour, half lip colour on
+    // the contour itself, feathered over 1.2 mm either side.
     let contour: Vec<Vec2> = (48..60).map(lm).collect();
-    if p.z > 8.6 && v < 9409 {
+    if p.z > 8.6 && FACE.contains(&v) {
         let edge = (0..contour.len())
             .map(|i| segment_distance(xy, contour[i], contour[(i + 1) % contour.len()]))
             .fold(f32::INFINITY, f32::min);
+        let feather = smoothstep(0.0, 0.12, edge);
         let w = if inside(xy, &contour) {
-            smoothstep(-0.06, 0.12, edge)
+            0.5 + 0.5 * feather
         } else {
-            1.0 - smoothstep(0.0, 0.12, edge)
-        };
-        let w = if inside(xy, &contour) {
-            w.max(0.5)
-        } else {
-            w * 0.5
+            0.5 * (1.0 - feather)
         };
         c = c.lerp(lip, w);
     }
-    // Mouth socket (behind the lips): darker, moist red.
-    if v < 9409 && p.z < 10.0 && p.y < -1.0 && p.y > -6.0 && p.x.abs() < 3.5 && p.z > 0.5 {
-        let inner = inside(xy, &contour) && p.z < 10.4;
-        if inner {
-            c = c.lerp(srgb(120, 52, 52), smoothstep(10.4, 9.4, p.z));
-        }
+    // The mouth socket behind the lips: a darker, moist red.
+    if MOUTH_SOCKET.contains(&v) {
+        c = srgb(120, 52, 52);
     }
     // Brows: a band above each eye, thicker at the head of the brow.
     for (a, b) in [(17usize, 21usize), (22, 26)] {
