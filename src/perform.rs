@@ -206,6 +206,7 @@ pub fn perform(
         weights: face.weights,
         gaze: face.gaze,
         unknown_columns: Vec::new(),
+        extra: Vec::new(),
     };
     Ok(Performance {
         prosody,
@@ -265,7 +266,7 @@ pub fn perform_source(
     let mut warnings = Vec::new();
     if !track.unknown_columns.is_empty() {
         warnings.push(format!(
-            "ignoring columns that name no shape: {}",
+            "ignoring columns that hold no numbers: {}",
             track.unknown_columns.join(", ")
         ));
     }

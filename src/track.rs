@@ -94,6 +94,9 @@ pub struct FrameInput {
     pub weights: [f32; SHAPE_COUNT],
     /// Gaze (yaw, pitch) in degrees; +yaw toward the subject's left, +pitch up.
     pub gaze: (f32, f32),
+    /// Weights of the track's [`Track::extra`] shapes (a rig's own), in
+    /// their order.
+    pub extra: Vec<f32>,
 }
 
 impl Default for FrameInput {
@@ -102,6 +105,7 @@ impl Default for FrameInput {
             pose: Pose::NEUTRAL,
             weights: [0.0; SHAPE_COUNT],
             gaze: (0.0, 0.0),
+            extra: Vec::new(),
         }
     }
 }
@@ -119,8 +123,11 @@ pub struct Track {
     pub weights: Vec<[f32; SHAPE_COUNT]>,
     /// Gaze (yaw, pitch) per sample (empty when the track has none).
     pub gaze: Vec<(f32, f32)>,
-    /// Shape columns that matched no known shape.
+    /// Columns that hold no numbers, so name no shape.
     pub unknown_columns: Vec<String>,
+    /// Number columns that name no canonical shape, by name with a value
+    /// per sample: a rig's own shapes (the renderer looks them up by name).
+    pub extra: Vec<(String, Vec<f32>)>,
 }
 
 impl Track {
@@ -180,6 +187,11 @@ impl Track {
             let (a, b) = (self.gaze[i], self.gaze[j]);
             input.gaze = (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f);
         }
+        input.extra = self
+            .extra
+            .iter()
+            .map(|(_, v)| v[i] + (v[j] - v[i]) * f)
+            .collect();
         input
     }
 

@@ -1384,6 +1384,41 @@ fn weights_can_name_the_rigs_own_shapes() {
         "{err}"
     );
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    // A track's columns may name the rig's own shapes too (folded); other
+    // number columns are named in a warning, text columns in another.
+    let track = dir.join("track.csv");
+    std::fs::write(
+        &track,
+        "time_s,pitch_deg,yaw_deg,roll_deg,pupildilate-l,Nope,note\n0,0,0,0,1,0.5,start\n0.5,0,0,0,1,0.5,end\n",
+    )
+    .unwrap();
+    let frames = dir.join("frames");
+    let o = common::run(&[
+        "render",
+        "--track",
+        track.to_str().unwrap(),
+        "--head",
+        rig,
+        "--size",
+        "64x64",
+        "--frames",
+        "0..0",
+        "-q",
+        "-o",
+        frames.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("no shape of the rig: Nope") && err.contains("hold no numbers: note"),
+        "{err}"
+    );
+    let pixels = |p: &Path| image::open(p).unwrap().to_rgba8().into_raw();
+    assert_eq!(
+        pixels(&frames.join("frame_000000.png")),
+        pixels(&dir.join("dilated.png")),
+        "the track's own-shape column renders like --weights"
+    );
 }
 
 #[test]

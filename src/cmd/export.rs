@@ -89,6 +89,13 @@ fn export(
         )));
     }
     let track = performer.perform(audio)?;
+    if !track.extra.is_empty() {
+        let names: Vec<&str> = track.extra.iter().map(|(n, _)| n.as_str()).collect();
+        eprintln!(
+            "headmotion: warning: the export carries the 46 canonical shapes; ignoring track columns that name none: {}",
+            names.join(", ")
+        );
+    }
     create_parent(output)?;
     let bytes = if ext == "glb" {
         let (rig, name) = match &a.head {

@@ -279,6 +279,18 @@ fn render(
             renderer.insert(r)
         }
     };
+    // Track columns that name no canonical shape set the rig's own shapes.
+    let names: Vec<String> = track.extra.iter().map(|(n, _)| n.clone()).collect();
+    let lacking = renderer.set_extra_names(&names);
+    if !lacking.is_empty() {
+        eprintln!(
+            "headmotion: warning: {}ignoring track columns that name no shape of the rig: {}",
+            job.file
+                .as_deref()
+                .map_or(String::new(), |f| format!("{f}: ")),
+            lacking.join(", ")
+        );
+    }
     let workers = a.workers.unwrap_or_else(|| {
         std::thread::available_parallelism()
             .map(|n| n.get())

@@ -39,6 +39,7 @@ pub fn run(a: StillArgs) -> Result<(), Failure> {
         pose: Pose::new(a.pitch, a.yaw, a.roll),
         weights: a.weights.canonical,
         gaze: a.gaze,
+        ..Default::default()
     };
     let mut rig = load_head(a.view.head.as_deref())?;
     rig.camera = a.view.camera(&rig);

@@ -22,7 +22,9 @@ enum Column {
     GazeYaw,
     GazePitch,
     Shapes(Vec<(usize, f32)>),
-    Ignored,
+    /// A column that names no canonical shape: kept by name (a rig's own
+    /// shape, looked up when the rig is known), index into `track.extra`.
+    Extra(usize),
 }
 
 /// A record that is empty or a `#` comment line.
@@ -78,8 +80,8 @@ pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatErro
                 _ => {
                     let mapped = shape_targets(c);
                     if mapped.is_empty() {
-                        track.unknown_columns.push(c.to_string());
-                        Column::Ignored
+                        track.extra.push((c.to_string(), Vec::new()));
+                        Column::Extra(track.extra.len() - 1)
                     } else {
                         Column::Shapes(mapped)
                     }
@@ -105,6 +107,7 @@ pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatErro
         }
     }
     let has_shapes = columns.iter().any(|c| matches!(c, Column::Shapes(_)));
+    let mut extra_text = vec![false; track.extra.len()];
     let has_gaze = columns
         .iter()
         .any(|c| matches!(c, Column::GazeYaw | Column::GazePitch));
@@ -120,7 +123,12 @@ pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatErro
         let mut weights = [0f32; SHAPE_COUNT];
         let mut gaze = (0f32, 0f32);
         for (field, column) in record.iter().zip(&columns) {
-            if matches!(column, Column::Ignored) {
+            if let Column::Extra(k) = column {
+                // Any number, or the column is not a shape at all.
+                match field.parse::<f32>() {
+                    Ok(v) if v.is_finite() => track.extra[*k].1.push(v),
+                    _ => extra_text[*k] = true,
+                }
                 continue;
             }
             let v: f64 = field
@@ -141,7 +149,7 @@ pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatErro
                         weights[*s] += v as f32 * gain;
                     }
                 }
-                Column::Ignored => {}
+                Column::Extra(_) => {}
             }
         }
         if time < 0.0 {
@@ -172,6 +180,15 @@ pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatErro
     }
     if track.times.is_empty() {
         return Err(invalid("no samples after the header".into()));
+    }
+    // Columns holding anything but numbers name no shape.
+    let extra = std::mem::take(&mut track.extra);
+    for ((name, values), text) in extra.into_iter().zip(extra_text) {
+        if text {
+            track.unknown_columns.push(name);
+        } else {
+            track.extra.push((name, values));
+        }
     }
     Ok(track)
 }
@@ -258,6 +275,21 @@ mod tests {
     }
 
     #[test]
+    fn columns_naming_no_canonical_shape_are_kept_by_name() {
+        let t = read(
+            "time_s,pitch_deg,yaw_deg,roll_deg,jawOpen,tongueCurl,note\n0,0,0,0,0.5,0.25,a\n1,0,0,0,1,0.75,b\n",
+        )
+        .unwrap();
+        assert_eq!(t.extra, vec![("tongueCurl".to_string(), vec![0.25, 0.75])]);
+        assert_eq!(t.unknown_columns, vec!["note".to_string()]);
+        assert!((t.sample(0.5).extra[0] - 0.5).abs() < 1e-6);
+        assert!(
+            (t.sample(0.5).weights[crate::face::shape_index("AU26_JawDrop").unwrap()] - 0.75).abs()
+                < 1e-6
+        );
+    }
+
+    #[test]
     fn reads_and_round_trips() {
         let t = read("time_s,pitch_deg,yaw_deg,roll_deg\n0.0,1.5,-3.25,0.5\n0.5,2,3,4\n").unwrap();
         assert_eq!(t.times, vec![0.0, 0.5]);
@@ -278,7 +310,9 @@ mod tests {
         let blink = crate::shapes::shape_index("AU45_Blink_L").unwrap();
         assert_eq!(t.weights[0][jaw], 0.5);
         assert_eq!(t.weights[0][blink], 1.0);
-        assert_eq!(t.unknown_columns, vec!["whatever".to_string()]);
+        // A number column of another name is kept for a rig's own shape.
+        assert_eq!(t.extra, vec![("whatever".to_string(), vec![3.0])]);
+        assert!(t.unknown_columns.is_empty());
     }
 
     #[test]

@@ -157,6 +157,10 @@ pub struct Renderer {
     /// Weights set on the rig's own shapes by index, over what the
     /// canonical weights give them.
     own_weights: Vec<(usize, f32)>,
+    /// The rig shape each of a track's extra weights sets
+    /// ([`FrameInput::extra`]), where the rig has one of that name.
+    extra_slots: Vec<Option<usize>>,
+    last_extra: Option<Vec<f32>>,
     /// The rig has no eye parts but eye-direction shapes.
     gaze_by_shapes: bool,
     pub times: StageTimes,
@@ -222,6 +226,8 @@ impl Renderer {
             last_gaze: None,
             last_pose: None,
             own_weights: Vec::new(),
+            extra_slots: Vec::new(),
+            last_extra: None,
             gaze_by_shapes,
             times: StageTimes::default(),
             adapter_name,
@@ -233,6 +239,29 @@ impl Renderer {
     pub fn set_own_weights(&mut self, weights: Vec<(usize, f32)>) {
         self.own_weights = weights;
         self.last_weights = None;
+    }
+
+    /// Names the extra weights of the frames to come (a track's columns
+    /// that name no canonical shape, [`crate::track::Track::extra`]): each
+    /// sets the rig's shape of that name (folded as in
+    /// [`crate::face::names::same_name`]). Returns the names the rig lacks.
+    pub fn set_extra_names(&mut self, names: &[String]) -> Vec<String> {
+        self.extra_slots = names
+            .iter()
+            .map(|name| {
+                self.rig
+                    .shape_names
+                    .iter()
+                    .position(|n| crate::face::names::same_name(n, name))
+            })
+            .collect();
+        self.last_weights = None;
+        names
+            .iter()
+            .zip(&self.extra_slots)
+            .filter(|(_, s)| s.is_none())
+            .map(|(n, _)| n.clone())
+            .collect()
     }
 
     pub fn adapter_name(&self) -> &str {
@@ -284,7 +313,9 @@ impl Renderer {
         // Rigs without eyes of their own look through their eye-direction
         // shapes, so the gaze is part of what the shapes depend on.
         let gaze_changed = self.gaze_by_shapes && self.last_gaze != Some(input.gaze);
-        let weights_changed = self.last_weights.as_ref() != Some(&input.weights) || gaze_changed;
+        let weights_changed = self.last_weights.as_ref() != Some(&input.weights)
+            || self.last_extra.as_ref() != Some(&input.extra)
+            || gaze_changed;
         if weights_changed {
             self.shape_map.apply(&input.weights, &mut self.rig_weights);
             if self.gaze_by_shapes {
@@ -293,6 +324,11 @@ impl Renderer {
             for &(i, w) in &self.own_weights {
                 if let Some(slot) = self.rig_weights.get_mut(i) {
                     *slot = w;
+                }
+            }
+            for (slot, &w) in self.extra_slots.iter().zip(&input.extra) {
+                if let Some(weight) = slot.and_then(|i| self.rig_weights.get_mut(i)) {
+                    *weight = w;
                 }
             }
         }
@@ -339,6 +375,7 @@ impl Renderer {
                 .write_buffer(&gpu.uniform, 0, bytemuck::bytes_of(&u));
         }
         self.last_weights = Some(input.weights);
+        self.last_extra = Some(input.extra.clone());
         let g = Globals {
             view_proj: self.view_proj().to_cols_array_2d(),
             camera_pos: self.rig.camera.position.extend(1.0).to_array(),
