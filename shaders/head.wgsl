@@ -13,7 +13,8 @@ struct Model {
     model: mat4x4<f32>,
     // Rotation part for normals (the rig's transforms are rigid).
     normal: mat4x4<f32>,
-    // x: alpha mode (0 opaque, 1 mask, 2 blend), y: mask cutoff.
+    // x: alpha mode (0 opaque, 1 mask, 2 blend), y: mask cutoff, z: 1 for
+    // eyes (a sharp, bright key highlight: the catch light).
     material: vec4<f32>,
 };
 
@@ -64,6 +65,9 @@ struct VsOutTextured {
 const KEY_DIR: vec3<f32> = vec3<f32>(-0.5090, 0.5090, 0.6941);
 const FILL_DIR: vec3<f32> = vec3<f32>(0.8052, 0.0537, 0.5905);
 const RIM_DIR: vec3<f32> = vec3<f32>(0.3420, 0.4397, -0.8305);
+// Half vector of the eyes' catch light: a light 20° up and to the left of
+// the camera, seen from the front.
+const CATCH_DIR: vec3<f32> = vec3<f32>(-0.1219, 0.1219, 0.9850);
 
 @vertex
 fn vs_main(v: VsIn) -> VsOut {
@@ -138,6 +142,11 @@ fn shade_pixel(lit: vec3<f32>, normal: vec3<f32>, half_key: vec3<f32>, half_fill
     // a fraction of a percent of unit length across a small triangle.
     let key = pow16(max(dot(n, half_key), 0.0));
     let fill = pow16(max(dot(n, half_fill), 0.0));
-    let color = lit + vec3<f32>(0.16) * (key * key) + vec3<f32>(0.05) * fill;
+    let key2 = key * key;
+    // The catch light: on eyes, a sharp highlight where the surface faces
+    // a small light just up and left of the camera.
+    let c = pow16(max(dot(n, CATCH_DIR), 0.0));
+    let catch_light = model.material.z * 1.2 * pow16(c);
+    let color = lit + vec3<f32>(0.16 * key2 + catch_light) + vec3<f32>(0.05) * fill;
     return vec4<f32>(min(color, vec3<f32>(1.0)), 1.0);
 }

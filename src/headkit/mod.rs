@@ -544,7 +544,7 @@ fn part_colour(kit: &Kit, part: &str, v: usize, eye: (Vec3, Vec3)) -> Vec3 {
             let pupil = 1.0 - smoothstep(8.5, 10.0, angle);
             let limbus = smoothstep(23.0, 25.5, angle);
             let white = smoothstep(26.0, 28.0, angle);
-            let iris = srgb(104, 120, 136).lerp(srgb(70, 88, 110), smoothstep(10.0, 22.0, angle));
+            let iris = srgb(92, 118, 148).lerp(srgb(62, 88, 124), smoothstep(10.0, 22.0, angle));
             let sclera =
                 srgb(238, 234, 228).lerp(srgb(222, 186, 178), smoothstep(50.0, 90.0, angle));
             // The back of the ball, seen through the pupil's opening, dark.
@@ -651,7 +651,14 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
             p * SCALE - origin
         };
         let positions: Vec<Vec3> = part.kit_vertices.iter().map(|&v| at(v, None)).collect();
-        let normals = welded_normals(&positions, &part.indices);
+        // Eyeballs shade as the sphere of their cornea (normals from the
+        // centre), so the key light and the catch light sit on a curved,
+        // wet surface rather than on the flat iris under it.
+        let normals = if is_eye {
+            positions.iter().map(|p| p.normalize_or(Vec3::Z)).collect()
+        } else {
+            welded_normals(&positions, &part.indices)
+        };
         let colors: Vec<[u8; 4]> = part
             .kit_vertices
             .iter()

@@ -361,11 +361,16 @@ impl Renderer {
             // Rigid transforms: the rotation part is its own inverse transpose.
             let mut normal = model;
             normal.w_axis = glam::Vec4::W;
-            let material = match part.alpha {
+            let mut material = match part.alpha {
                 crate::face::AlphaMode::Opaque => [0.0, 0.0, 0.0, 0.0],
                 crate::face::AlphaMode::Mask(cutoff) => [1.0, cutoff, 0.0, 0.0],
                 crate::face::AlphaMode::Blend => [2.0, 0.0, 0.0, 0.0],
             };
+            // Eyes are wet: a small, bright highlight of the key light (the
+            // catch light).
+            if matches!(part.attach, Attach::Eye { .. }) {
+                material[2] = 1.0;
+            }
             let u = ModelUniform {
                 model: model.to_cols_array_2d(),
                 normal: normal.to_cols_array_2d(),
