@@ -144,9 +144,12 @@ fn shade_pixel(lit: vec3<f32>, normal: vec3<f32>, half_key: vec3<f32>, half_fill
     let fill = pow16(max(dot(n, half_fill), 0.0));
     let key2 = key * key;
     // The catch light: on eyes, a sharp highlight where the surface faces
-    // a small light just up and left of the camera.
-    let c = pow16(max(dot(n, CATCH_DIR), 0.0));
-    let catch_light = model.material.z * 1.2 * pow16(c);
+    // a small light just up and left of the camera (the branch is uniform
+    // over a draw).
+    var catch_light = 0.0;
+    if (model.material.z > 0.0) {
+        catch_light = 1.2 * pow16(pow16(max(dot(n, CATCH_DIR), 0.0)));
+    }
     let color = lit + vec3<f32>(0.16 * key2 + catch_light) + vec3<f32>(0.05) * fill;
     return vec4<f32>(min(color, vec3<f32>(1.0)), 1.0);
 }
