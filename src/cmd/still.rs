@@ -35,40 +35,36 @@ pub struct StillArgs {
 }
 
 pub fn run(a: StillArgs) -> Result<(), Failure> {
+    let mut rig = load_head(a.view.head.as_deref())?;
+    rig.camera = a.view.camera(&rig);
+    // Names that are not canonical: the rig's own shapes, set directly.
+    if let Some((name, _)) = a
+        .weights
+        .rig
+        .iter()
+        .find(|(n, _)| rig.shape_named(n).is_none())
+    {
+        return Err(Failure::BadInput(format!(
+            "--weights: unknown shape `{name}`: not a canonical or ARKit name, nor a shape of {} (run `headmotion info{}` for the names)",
+            a.view
+                .head
+                .as_deref()
+                .map_or("the bundled head".to_string(), |p| p.display().to_string()),
+            a.view
+                .head
+                .as_deref()
+                .map_or(String::new(), |p| format!(" --head {}", p.display()))
+        )));
+    }
+    let (names, extra): (Vec<String>, Vec<f32>) = a.weights.rig.iter().cloned().unzip();
     let input = FrameInput {
         pose: Pose::new(a.pitch, a.yaw, a.roll),
         weights: a.weights.canonical,
         gaze: a.gaze,
-        ..Default::default()
+        extra,
     };
-    let mut rig = load_head(a.view.head.as_deref())?;
-    rig.camera = a.view.camera(&rig);
-    // Names that are not canonical: the rig's own shapes, set directly.
-    let mut own = Vec::new();
-    for (name, value) in &a.weights.rig {
-        match rig
-            .shape_names
-            .iter()
-            .position(|n| headmotion::face::names::same_name(n, name))
-        {
-            Some(i) => own.push((i, *value)),
-            None => {
-                return Err(Failure::BadInput(format!(
-                    "--weights: unknown shape `{name}`: not a canonical or ARKit name, nor a shape of {} (run `headmotion info{}` for the names)",
-                    a.view
-                        .head
-                        .as_deref()
-                        .map_or("the bundled head".to_string(), |p| p.display().to_string()),
-                    a.view
-                        .head
-                        .as_deref()
-                        .map_or(String::new(), |p| format!(" --head {}", p.display()))
-                )))
-            }
-        }
-    }
     let mut renderer = Renderer::new(rig, a.view.render_config())?;
-    renderer.set_own_weights(own);
+    renderer.set_extra_names(&names);
     warn_missing(&renderer);
     let frame = renderer.render_frame(&input)?;
     let png = encode_png(&frame)?;

@@ -205,6 +205,14 @@ pub enum Framing {
 }
 
 impl Rig {
+    /// The index of the rig's own shape called `name`, matched after
+    /// folding ([`names::same_name`]).
+    pub fn shape_named(&self, name: &str) -> Option<usize> {
+        self.shape_names
+            .iter()
+            .position(|n| names::same_name(n, name))
+    }
+
     /// The box (min, max) that `framing` shows: from the parts that turn
     /// with the head (the whole rig when none does). The face is the middle
     /// of the head's height (from a sixth above its bottom to a fifth below
@@ -359,6 +367,16 @@ pub fn mesh_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
         .into_iter()
         .map(|n| n.normalize_or(Vec3::Y))
         .collect()
+}
+
+/// Linear light of an 8-bit sRGB channel (the sRGB transfer function).
+pub fn srgb_to_linear(c: u8) -> f64 {
+    let c = c as f64 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
 }
 
 /// Bounding box (min, max) of points; infinite and inverted when empty.

@@ -25,8 +25,8 @@ mod obj;
 
 use crate::face::bundled::{CAMERA_POSITION, CAMERA_YFOV, JAW_DROP_DEG, MOUTH_STRETCH_DEG, PIVOT};
 use crate::face::glb::GlbBuilder;
-use crate::face::mesh_normals;
 use crate::face::names::SHAPE_NAMES;
+use crate::face::{mesh_normals, point_bounds, srgb_to_linear};
 use glam::{Vec2, Vec3};
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -276,6 +276,7 @@ fn part_meshes(kit: &Kit) -> Result<Vec<PartMesh>, String> {
 
 /// Normals of a part with coincident vertices (the kit's seams between
 /// face and back of the head) welded, so no seam shows in the shading.
+/// Welded per shape: seams that a shape opens (the lips) stay apart.
 fn welded_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
     let key = |p: &Vec3| {
         let q = (*p / 1e-6).round();
@@ -404,14 +405,7 @@ fn lash_roots(kit: &Kit, lashes: &PartMesh, skin: &PartMesh) -> BTreeMap<usize, 
 
 /// Linear-light colour from 8-bit sRGB.
 fn srgb(r: u8, g: u8, b: u8) -> Vec3 {
-    let lin = |c: u8| {
-        let c = c as f32 / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    };
+    let lin = |c: u8| srgb_to_linear(c) as f32;
     Vec3::new(lin(r), lin(g), lin(b))
 }
 
@@ -590,14 +584,7 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
         .collect::<Result<_, String>>()?;
     let eye_centre = |name: &str| -> Vec3 {
         let p = parts.iter().find(|p| p.name == name).expect("eye part");
-        let (lo, hi) = p
-            .kit_vertices
-            .iter()
-            .map(|&v| kit.neutral.positions[v])
-            .fold(
-                (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
-                |(lo, hi), q| (lo.min(q), hi.max(q)),
-            );
+        let (lo, hi) = point_bounds(p.kit_vertices.iter().map(|&v| &kit.neutral.positions[v]));
         (lo + hi) * 0.5
     };
     // Pass 1: every part whole, at rest and under each shape, with the

@@ -14,7 +14,7 @@
 //! was rendered, and lavapipe's rasteriser is deterministic across thread
 //! counts.
 
-use crate::face::{morph_part, Attach, Rig, ShapeMap, SHAPE_COUNT};
+use crate::face::{morph_part, srgb_to_linear, Attach, Rig, ShapeMap, SHAPE_COUNT};
 use crate::motion::{gaze_quat, Pose};
 pub use crate::track::FrameInput;
 use glam::{Mat4, Vec3};
@@ -154,9 +154,6 @@ pub struct Renderer {
     last_weights: Option<[f32; SHAPE_COUNT]>,
     last_gaze: Option<(f32, f32)>,
     last_pose: Option<Pose>,
-    /// Weights set on the rig's own shapes by index, over what the
-    /// canonical weights give them.
-    own_weights: Vec<(usize, f32)>,
     /// The rig shape each of a track's extra weights sets
     /// ([`FrameInput::extra`]), where the rig has one of that name.
     extra_slots: Vec<Option<usize>>,
@@ -169,15 +166,6 @@ pub struct Renderer {
 
 /// The WGSL source of the head shader.
 pub const SHADER_SOURCE: &str = include_str!("../../shaders/head.wgsl");
-
-fn srgb_to_linear(c: u8) -> f64 {
-    let c = c as f64 / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
 
 impl Renderer {
     /// Opens the Vulkan device and uploads the rig, in named steps.
@@ -225,7 +213,6 @@ impl Renderer {
             last_weights: None,
             last_gaze: None,
             last_pose: None,
-            own_weights: Vec::new(),
             extra_slots: Vec::new(),
             last_extra: None,
             gaze_by_shapes,
@@ -234,27 +221,13 @@ impl Renderer {
         })
     }
 
-    /// Sets weights of the rig's own shapes (by index into its shape
-    /// names), kept for every frame over what the canonical weights give.
-    pub fn set_own_weights(&mut self, weights: Vec<(usize, f32)>) {
-        self.own_weights = weights;
-        self.last_weights = None;
-    }
-
     /// Names the extra weights of the frames to come (a track's columns
-    /// that name no canonical shape, [`crate::track::Track::extra`]): each
-    /// sets the rig's shape of that name (folded as in
+    /// that name no canonical shape, [`crate::track::Track::extra`], or
+    /// `still --weights` of the rig's own shapes): each sets, over what the
+    /// canonical weights give it, the rig's shape of that name (folded as in
     /// [`crate::face::names::same_name`]). Returns the names the rig lacks.
     pub fn set_extra_names(&mut self, names: &[String]) -> Vec<String> {
-        self.extra_slots = names
-            .iter()
-            .map(|name| {
-                self.rig
-                    .shape_names
-                    .iter()
-                    .position(|n| crate::face::names::same_name(n, name))
-            })
-            .collect();
+        self.extra_slots = names.iter().map(|n| self.rig.shape_named(n)).collect();
         self.last_weights = None;
         names
             .iter()
@@ -320,11 +293,6 @@ impl Renderer {
             self.shape_map.apply(&input.weights, &mut self.rig_weights);
             if self.gaze_by_shapes {
                 self.shape_map.apply_gaze(input.gaze, &mut self.rig_weights);
-            }
-            for &(i, w) in &self.own_weights {
-                if let Some(slot) = self.rig_weights.get_mut(i) {
-                    *slot = w;
-                }
             }
             for (slot, &w) in self.extra_slots.iter().zip(&input.extra) {
                 if let Some(weight) = slot.and_then(|i| self.rig_weights.get_mut(i)) {
