@@ -411,7 +411,9 @@ fn arkit_named_rig_is_driven_by_the_canonical_set() {
 }
 
 /// The FLIP score between renders of two rigs of the same `input` at
-/// `size`², transparent background (None: no renderer here).
+/// `size`², transparent background, every triangle drawn (the level of
+/// detail would simplify two different meshes differently; None: no
+/// renderer here).
 fn flip_between(
     a: Rig,
     b: Rig,
@@ -423,6 +425,7 @@ fn flip_between(
         height: size,
         msaa: 1,
         background: Background::Transparent,
+        lod_pixels: 0.0,
     };
     let mut ra = common::renderer(a, config)?;
     let mut rb = common::renderer(b, config)?;
@@ -741,6 +744,7 @@ fn eyes_of_several_pieces_turn_as_one_ball_and_gaze_moves_the_iris() {
         height: 160,
         msaa: 1,
         background: Background::Transparent,
+        ..Default::default()
     };
     let Some(mut r) = common::renderer(rig, config) else {
         return;
@@ -887,6 +891,7 @@ fn a_textured_rig_shows_its_texture_and_bad_textures_are_clear_errors() {
         height: 96,
         msaa: 1,
         background: Background::Transparent,
+        ..Default::default()
     };
     if let Some(mut r) = common::renderer(rig, config) {
         let f = r.render_frame(&FrameInput::default()).unwrap();
@@ -980,6 +985,7 @@ fn a_rig_without_eyeballs_looks_through_its_eye_direction_shapes() {
         height: 96,
         msaa: 1,
         background: Background::Transparent,
+        ..Default::default()
     };
     let Some(mut r) = common::renderer(rig, config) else {
         return;
@@ -1086,6 +1092,7 @@ fn centre_pixel(
         height: 32,
         msaa: 1,
         background: Background::Solid([0, 0, 0]),
+        ..Default::default()
     };
     let mut r = common::renderer(rig, config)?;
     let f = r.render_frame(&FrameInput::default()).unwrap();
@@ -1248,6 +1255,7 @@ fn a_skinned_avatar_turns_its_head_at_the_head_joint_and_keeps_its_body() {
         height: 96,
         msaa: 1,
         background: Background::Transparent,
+        ..Default::default()
     };
     let Some(mut r) = common::renderer(rig, config) else {
         return;
@@ -1303,6 +1311,7 @@ fn framing_fills_the_frame_at_any_aspect_ratio() {
             height: h,
             msaa: 1,
             background: Background::Transparent,
+            ..Default::default()
         };
         let Some(mut r) = common::renderer(rig, config) else {
             return;

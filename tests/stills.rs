@@ -22,6 +22,7 @@ fn config(msaa: u32, background: Background) -> RenderConfig {
         height: SIZE,
         msaa,
         background,
+        ..Default::default()
     }
 }
 
@@ -382,4 +383,43 @@ fn blendshapes_change_their_region_only() {
         right > 20 && right > 4 * left,
         "smile_L changed {left} pixels left, {right} right"
     );
+}
+
+/// The level of detail draws fewer triangles at smaller sizes and stays
+/// close to the full mesh: at 512×512 (the most simplified of the sizes
+/// here) the bundled head with `lod_pixels` 0.5 against every triangle, in
+/// a turned pose with the jaw open and a blink under way.
+#[test]
+fn level_of_detail_is_close_to_the_full_mesh() {
+    let rig = common::bundled_rig();
+    let full_count = rig.triangle_count();
+    let at = |width, height, lod_pixels| RenderConfig {
+        width,
+        height,
+        lod_pixels,
+        ..Default::default()
+    };
+    let Some(mut full) = common::renderer(rig.clone(), at(512, 512, 0.0)) else {
+        return;
+    };
+    let mut lod = Renderer::new(rig.clone(), at(512, 512, 0.5)).unwrap();
+    let hd = Renderer::new(rig, at(1920, 1080, 0.5)).unwrap();
+    assert_eq!(full.drawn_triangles(), full_count);
+    assert!(
+        lod.drawn_triangles() * 10 < full_count * 7,
+        "512²: {} of {full_count} triangles",
+        lod.drawn_triangles()
+    );
+    assert!(hd.drawn_triangles() > lod.drawn_triangles() && hd.drawn_triangles() < full_count);
+    let mut input = posed(8.0, 22.0, -5.0);
+    input.weights = weights(&[
+        ("AU26_JawDrop", 0.6),
+        ("AU25_LipsPart", 1.0),
+        ("AU45_Blink_L", 0.5),
+        ("AU45_Blink_R", 0.5),
+    ]);
+    let a = to_image(full.render_frame(&input).unwrap());
+    let b = to_image(lod.render_frame(&input).unwrap());
+    let (score, _) = flip_images(&a, &b);
+    assert!(score.mean < 0.015 && score.p99 < 0.15, "{score:?}");
 }

@@ -459,6 +459,18 @@ pub struct ViewArgs {
     /// distance follows; default: the rig camera's, or 24 with --framing).
     #[arg(long, value_parser = fov)]
     pub fov: Option<f32>,
+    /// Level of detail: how many output pixels the simplified mesh may
+    /// stray from the full one, 0 to 4 (0: draw every triangle).
+    #[arg(long, default_value_t = headmotion::render::DEFAULT_LOD_PIXELS, value_parser = lod_pixels)]
+    pub lod: f32,
+}
+
+/// A level-of-detail error bound in pixels, 0..=4.
+pub fn lod_pixels(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(v) if (0.0..=4.0).contains(&v) => Ok(v),
+        _ => Err(format!("`{s}`: expected an error in pixels, 0 to 4")),
+    }
 }
 
 /// What `--framing` shows.
@@ -510,6 +522,7 @@ impl ViewArgs {
             height: self.size.1,
             msaa: self.msaa,
             background: self.background,
+            lod_pixels: self.lod,
         }
     }
 }

@@ -28,6 +28,9 @@ pub struct BenchArgs {
     /// each configuration then runs every rig in turn.
     #[arg(long)]
     pub head: Vec<PathBuf>,
+    /// Level of detail, pixels of error (0: every triangle).
+    #[arg(long, default_value_t = headmotion::render::DEFAULT_LOD_PIXELS, value_parser = super::args::lod_pixels)]
+    pub lod: f32,
 }
 
 /// Peak resident memory of this process in MiB (Linux), if known.
@@ -88,6 +91,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
                 height,
                 msaa,
                 background: Background::Solid([40, 44, 52]),
+                lod_pixels: a.lod,
             };
             let mut renderer = Renderer::new(rig.clone(), config)?;
             // Warm up (pipeline compilation, first allocations).
@@ -110,8 +114,9 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
             let t = renderer.times;
             let per = |d: std::time::Duration| d.as_secs_f64() * 1000.0 / a.frames as f64;
             println!(
-            "rig {} {name:>10} {width}x{height} msaa {msaa}: {:7.1} frames/s | per frame: morph {:.2} ms, submit {:.2} ms, render+copy wait {:.2} ms, readback {:.2} ms, encode {:.2} ms, write {:.2} ms (encode/write on {workers} threads) | {:.0} KiB/frame | peak RSS {:.0} MiB after {quarter} frames, {:.0} MiB after {}",
+            "rig {} {name:>10} {width}x{height} msaa {msaa}, {} triangles drawn: {:7.1} frames/s | per frame: morph {:.2} ms, submit {:.2} ms, render+copy wait {:.2} ms, readback {:.2} ms, encode {:.2} ms, write {:.2} ms (encode/write on {workers} threads) | {:.0} KiB/frame | peak RSS {:.0} MiB after {quarter} frames, {:.0} MiB after {}",
             i + 1,
+            renderer.drawn_triangles(),
             a.frames as f64 / wall,
             per(t.morph),
             per(t.submit),

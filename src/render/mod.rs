@@ -21,10 +21,13 @@ use glam::{Mat4, Vec3};
 use std::time::{Duration, Instant};
 
 pub mod bench;
+pub mod lod;
 mod setup;
 
 /// Row pitch of texture-to-buffer copies must be a multiple of this.
 const ROW_ALIGN: u32 = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+/// The level of detail's default error bound, in output pixels.
+pub const DEFAULT_LOD_PIXELS: f32 = 0.5;
 /// Frames in flight between drawing and readback.
 const RING: usize = 3;
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -63,6 +66,9 @@ pub struct RenderConfig {
     /// 1 (off) or 4.
     pub msaa: u32,
     pub background: Background,
+    /// Level of detail: how far, in output pixels, the simplified mesh may
+    /// stray from the full one (0: every triangle; see [`lod`]).
+    pub lod_pixels: f32,
 }
 
 impl Default for RenderConfig {
@@ -72,6 +78,7 @@ impl Default for RenderConfig {
             height: 512,
             msaa: 1,
             background: Background::Solid([40, 44, 52]),
+            lod_pixels: DEFAULT_LOD_PIXELS,
         }
     }
 }
@@ -180,7 +187,10 @@ impl Renderer {
         let (pipelines, globals_layout, model_layout) =
             setup::build_pipeline(&device, config.msaa, &keys);
         let (globals, globals_bind) = setup::create_globals(&device, &globals_layout);
-        let parts = setup::upload_parts(&device, &queue, &rig, &model_layout);
+        // With 4× MSAA edges are resolved to half a pixel: half the error.
+        let lod_pixels = config.lod_pixels / if config.msaa > 1 { 2.0 } else { 1.0 };
+        let lod_error = lod::error_bound(&rig.parts, &rig.camera, config.height, lod_pixels);
+        let parts = setup::upload_parts(&device, &queue, &rig, &model_layout, lod_error);
         // Keep only drawable parts on the CPU side too, in the same order.
         let mut rig = rig;
         rig.parts.retain(|p| !p.indices.is_empty());
@@ -235,6 +245,11 @@ impl Renderer {
             .filter(|(_, s)| s.is_none())
             .map(|(n, _)| n.clone())
             .collect()
+    }
+
+    /// Triangles drawn per frame, after the level of detail.
+    pub fn drawn_triangles(&self) -> usize {
+        self.parts.iter().map(|g| g.index_count as usize / 3).sum()
     }
 
     pub fn adapter_name(&self) -> &str {
@@ -471,15 +486,21 @@ impl Renderer {
         let t1 = Instant::now();
         self.times.gpu_wait += t1 - t0;
         let (w, h) = (self.config.width as usize, self.config.height as usize);
-        let mut rgba = vec![0u8; w * h * 4];
+        // Rows copied straight into uninitialised capacity (zeroing 8 MB
+        // first cost a tenth of the readback at 1080p).
+        let mut rgba = Vec::with_capacity(w * h * 4);
         {
             let buffer = &self.slots[slot].buffer;
             let mapped = buffer
                 .get_mapped_range(..)
                 .map_err(|e| RenderError::Gpu(format!("readback: {e:?}")))?;
             let row = self.padded_row as usize;
-            for (y, out) in rgba.chunks_exact_mut(w * 4).enumerate() {
-                out.copy_from_slice(&mapped[y * row..y * row + w * 4]);
+            if row == w * 4 {
+                rgba.extend_from_slice(&mapped[..w * h * 4]);
+            } else {
+                for y in 0..h {
+                    rgba.extend_from_slice(&mapped[y * row..y * row + w * 4]);
+                }
             }
         }
         self.slots[slot].buffer.unmap();

@@ -321,6 +321,7 @@ pub(super) fn upload_parts(
     queue: &wgpu::Queue,
     rig: &Rig,
     model_layout: &wgpu::BindGroupLayout,
+    lod_error: f32,
 ) -> Vec<GpuPart> {
     rig.parts
         .iter()
@@ -338,9 +339,10 @@ pub(super) fn upload_parts(
                 contents: bytemuck::cast_slice(&p.colors),
                 usage: wgpu::BufferUsages::VERTEX,
             });
+            let triangles = super::lod::simplified_indices(p, lod_error);
             let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("indices"),
-                contents: bytemuck::cast_slice(&p.indices),
+                contents: bytemuck::cast_slice(&triangles),
                 usage: wgpu::BufferUsages::INDEX,
             });
             let uniform = device.create_buffer(&wgpu::BufferDescriptor {
@@ -389,7 +391,7 @@ pub(super) fn upload_parts(
                 uvs,
                 key,
                 indices,
-                index_count: p.indices.len() as u32,
+                index_count: triangles.len() as u32,
                 uniform,
                 bind_group,
                 morphed: !p.targets.is_empty(),

@@ -21,7 +21,8 @@ pub fn partial_path(path: &Path) -> PathBuf {
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder
-/// and a rename, so readers never see a partial file under `path`.
+/// and a rename, so readers never see a partial file under `path`; the
+/// data reaches the disk before the rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     write_atomic_with(path, |w| w.write_all(bytes))
 }
@@ -33,6 +34,24 @@ pub fn write_atomic_with(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), WriteError> {
+    write_renamed_with(path, true, write)
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename, without
+/// waiting for the disk: for the many files of a frame sequence, whose
+/// folder is flushed once at the end by [`sync_folder`]. If the program
+/// stops at any point, a file under its final name is complete; only a
+/// crash of the whole machine before the flush can leave one empty or
+/// short (which `--resume` checks for).
+pub fn write_renamed(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    write_renamed_with(path, false, |w| w.write_all(bytes))
+}
+
+fn write_renamed_with(
+    path: &Path,
+    sync: bool,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), WriteError> {
     let io = |source| WriteError {
         path: path.to_path_buf(),
         source,
@@ -42,7 +61,10 @@ pub fn write_atomic_with(
         let mut w = std::io::BufWriter::new(f);
         write(&mut w)?;
         w.flush()?;
-        w.get_ref().sync_data()
+        if sync {
+            w.get_ref().sync_data()?;
+        }
+        Ok(())
     });
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
@@ -52,6 +74,22 @@ pub fn write_atomic_with(
         let _ = std::fs::remove_file(&tmp);
         io(e)
     })
+}
+
+/// Makes everything written into `dir` durable: on Linux one `syncfs` of
+/// its file system (a single journal commit for a whole frame sequence,
+/// where a sync per file cost a tenth of the CPU time of a 512×512
+/// render); elsewhere a sync of the folder itself.
+pub fn sync_folder(dir: &Path) -> Result<(), WriteError> {
+    let io = |source| WriteError {
+        path: dir.to_path_buf(),
+        source,
+    };
+    let folder = std::fs::File::open(dir).map_err(io)?;
+    #[cfg(target_os = "linux")]
+    return rustix::fs::syncfs(&folder).map_err(|e| io(e.into()));
+    #[cfg(not(target_os = "linux"))]
+    folder.sync_all().map_err(io)
 }
 
 /// Writes `bytes` to `path` atomically, or to standard output for `-`. A

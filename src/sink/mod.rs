@@ -13,7 +13,10 @@ pub mod atomic;
 pub mod png;
 pub mod video;
 
-pub use atomic::{write_atomic, write_atomic_with, write_output, write_output_with, WriteError};
+pub use atomic::{
+    sync_folder, write_atomic, write_atomic_with, write_output, write_output_with, write_renamed,
+    WriteError,
+};
 pub use png::{encode_png, frame_name, PngSink};
 pub use video::{VideoError, VideoSink};
 

@@ -5,9 +5,11 @@
 //! PNGs use fast DEFLATE with the Up filter: measured here at about 0.7 ms
 //! per 512×512 frame against 36 ms at the default level, for files about a
 //! third larger. Each file is written under a temporary name and renamed,
-//! so a file with the final name is always complete.
+//! so a file with the final name is complete whenever the program stops;
+//! the folder is flushed to disk once, when the sequence is finished (see
+//! [`write_renamed`]).
 
-use super::atomic::write_atomic;
+use super::atomic::{sync_folder, write_renamed};
 use super::{FrameSink, SinkError};
 use crate::render::Frame;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
@@ -37,10 +39,23 @@ pub fn encode_png(frame: &Frame) -> Result<Vec<u8>, SinkError> {
     Ok(out)
 }
 
-/// Frame `k` is already in `dir` under its final name (complete, since
-/// frames are written under a temporary name and renamed).
+/// Frame `k` is already in `dir` under its final name and whole: frames
+/// are written under a temporary name and renamed, and the file starts
+/// with the PNG signature and ends with the image-end chunk (which a file
+/// cut short by a machine crash before the folder was flushed lacks).
 pub fn frame_exists(dir: &Path, k: u64) -> bool {
-    dir.join(frame_name(k)).is_file()
+    use std::io::{Read, Seek, SeekFrom};
+    const SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
+    const END: [u8; 12] = [0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xae, 0x42, 0x60, 0x82];
+    let check = || -> std::io::Result<bool> {
+        let mut f = std::fs::File::open(dir.join(frame_name(k)))?;
+        let (mut head, mut tail) = ([0u8; 8], [0u8; 12]);
+        f.read_exact(&mut head)?;
+        f.seek(SeekFrom::End(-12))?;
+        f.read_exact(&mut tail)?;
+        Ok(head == SIGNATURE && tail == END)
+    };
+    check().unwrap_or(false)
 }
 
 /// Removes `frame_*.png.partial` left by a render that was killed outright.
@@ -74,6 +89,7 @@ pub struct PngSink {
     sender: Option<mpsc::SyncSender<(u64, Frame)>>,
     workers: Vec<JoinHandle<()>>,
     shared: Arc<Mutex<Shared>>,
+    dir: std::path::PathBuf,
 }
 
 impl PngSink {
@@ -100,7 +116,7 @@ impl PngSink {
                     let t0 = Instant::now();
                     let result = encode_png(&frame).and_then(|png| {
                         let t1 = Instant::now();
-                        write_atomic(&dir.join(frame_name(k)), &png)
+                        write_renamed(&dir.join(frame_name(k)), &png)
                             .map_err(SinkError::from)
                             .map(|_| (t1 - t0, t1.elapsed(), png.len()))
                     });
@@ -125,6 +141,7 @@ impl PngSink {
             sender: Some(sender),
             workers: handles,
             shared,
+            dir: dir.to_path_buf(),
         }
     }
 
@@ -148,7 +165,8 @@ impl PngSink {
         Ok(())
     }
 
-    /// Waits for every queued frame to be written.
+    /// Waits for every queued frame to be written, and flushes the folder
+    /// to disk.
     pub fn finish(mut self) -> Result<SinkTimes, SinkError> {
         self.close()
     }
@@ -158,9 +176,11 @@ impl PngSink {
         for w in self.workers.drain(..) {
             let _ = w.join();
         }
+        let synced = sync_folder(&self.dir);
         if let Some(e) = self.take_error() {
             return Err(e);
         }
+        synced?;
         Ok(self.shared.lock().map(|s| s.times).unwrap_or_default())
     }
 }
@@ -185,6 +205,27 @@ impl FrameSink for PngSink {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn only_whole_frames_count_as_written() {
+        let dir = std::env::temp_dir().join(format!("headmotion-png-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let frame = Frame {
+            width: 4,
+            height: 4,
+            rgba: vec![128; 64],
+        };
+        let png = encode_png(&frame).unwrap();
+        write_renamed(&dir.join(frame_name(0)), &png).unwrap();
+        sync_folder(&dir).unwrap();
+        assert!(frame_exists(&dir, 0));
+        // What a machine crash before the flush can leave: an empty or cut
+        // file under the final name.
+        std::fs::write(dir.join(frame_name(1)), b"").unwrap();
+        std::fs::write(dir.join(frame_name(2)), &png[..png.len() - 5]).unwrap();
+        assert!(!frame_exists(&dir, 1) && !frame_exists(&dir, 2) && !frame_exists(&dir, 3));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn png_round_trip() {
