@@ -1,8 +1,9 @@
 // Head shading: diffuse from a warm key (wrapped, for a soft skin
 // falloff) and a cool fill, a rim light from behind and a sky/ground
 // ambient term (per vertex), soft Blinn-Phong specular (per pixel).
-// Colours are linear; the render target is sRGB, so the hardware encodes
-// on write.
+// Colours are linear. On an sRGB render target the hardware encodes them on
+// write; on a plain 8-bit target (ENCODE_SRGB, chosen by the renderer where
+// nothing is blended or multisampled) the shader encodes them itself.
 
 struct Globals {
     view_proj: mat4x4<f32>,
@@ -17,6 +18,9 @@ struct Model {
     // eyes (a sharp, bright key highlight: the catch light).
     material: vec4<f32>,
 };
+
+// The shader, not the target, encodes sRGB (a pipeline constant).
+override ENCODE_SRGB: bool = false;
 
 @group(0) @binding(0) var<uniform> globals: Globals;
 @group(1) @binding(0) var<uniform> model: Model;
@@ -136,6 +140,16 @@ fn fs_textured(in: VsOutTextured) -> @location(0) vec4<f32> {
     return vec4<f32>(shaded.rgb, select(1.0, alpha, model.material.x == 2.0));
 }
 
+// Linear to sRGB within 0.03 of a code (an off-by-one code in under 2 % of
+// values): a fit in the square and fourth roots, far cheaper on a software
+// rasteriser than the exact power curve.
+fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
+    let s1 = sqrt(c);
+    let s2 = sqrt(s1);
+    let curve = 0.91274829 * s1 + 0.25446496 * s2 - 0.13226604 * c + 0.03565983 * c * s1 - 0.07050633;
+    return select(curve, 12.92 * c, c <= vec3<f32>(0.0031308));
+}
+
 fn shade_pixel(lit: vec3<f32>, normal: vec3<f32>, half_key: vec3<f32>, half_fill: vec3<f32>) -> vec4<f32> {
     let n = normalize(normal);
     // The interpolated half vectors are not renormalised: they stay within
@@ -150,6 +164,9 @@ fn shade_pixel(lit: vec3<f32>, normal: vec3<f32>, half_key: vec3<f32>, half_fill
     if (model.material.z > 0.0) {
         catch_light = 1.2 * pow16(pow16(max(dot(n, CATCH_DIR), 0.0)));
     }
-    let color = lit + vec3<f32>(0.16 * key2 + catch_light) + vec3<f32>(0.05) * fill;
-    return vec4<f32>(min(color, vec3<f32>(1.0)), 1.0);
+    let color = min(lit + vec3<f32>(0.16 * key2 + catch_light) + vec3<f32>(0.05) * fill, vec3<f32>(1.0));
+    if (ENCODE_SRGB) {
+        return vec4<f32>(encode_srgb(color), 1.0);
+    }
+    return vec4<f32>(color, 1.0);
 }

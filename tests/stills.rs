@@ -423,3 +423,43 @@ fn level_of_detail_is_close_to_the_full_mesh() {
     let (score, _) = flip_images(&a, &b);
     assert!(score.mean < 0.015 && score.p99 < 0.15, "{score:?}");
 }
+
+/// Where nothing is blended or multisampled the shader encodes sRGB into a
+/// plain target (cheaper on lavapipe); elsewhere the sRGB target does. The
+/// two agree: the background exactly, the skin inside the forehead and
+/// cheeks (no edges there for MSAA to change) within one code.
+#[test]
+fn shader_and_target_srgb_encoding_agree() {
+    let solid = Background::Solid([40, 44, 52]);
+    // Every triangle in both (MSAA halves the level of detail's bound).
+    let full = |msaa| RenderConfig {
+        lod_pixels: 0.0,
+        ..config(msaa, solid)
+    };
+    let Some(mut plain) = common::renderer(common::bundled_rig(), full(1)) else {
+        return;
+    };
+    let mut srgb = Renderer::new(common::bundled_rig(), full(4)).unwrap();
+    let input = posed(0.0, 10.0, 0.0);
+    let a = to_image(plain.render_frame(&input).unwrap());
+    let b = to_image(srgb.render_frame(&input).unwrap());
+    assert_eq!(a.get_pixel(2, 2).0, [40, 44, 52, 255]);
+    assert_eq!(b.get_pixel(2, 2).0, [40, 44, 52, 255]);
+    let mut worst = 0;
+    let mut skin = 0;
+    for (x0, y0) in [(112, 48), (98, 132), (160, 140)] {
+        for y in y0..y0 + 10 {
+            for x in x0..x0 + 10 {
+                let (p, q) = (a.get_pixel(x, y).0, b.get_pixel(x, y).0);
+                if p[0] > 120 {
+                    skin += 1;
+                }
+                for c in 0..3 {
+                    worst = worst.max((p[c] as i32 - q[c] as i32).abs());
+                }
+            }
+        }
+    }
+    assert_eq!(skin, 300, "the regions are not all skin");
+    assert!(worst <= 1, "codes differ by {worst}");
+}

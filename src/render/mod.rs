@@ -30,7 +30,6 @@ const ROW_ALIGN: u32 = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
 pub const DEFAULT_LOD_PIXELS: f32 = 0.5;
 /// Frames in flight between drawing and readback.
 const RING: usize = 3;
-const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 #[derive(Debug, thiserror::Error)]
@@ -167,6 +166,8 @@ pub struct Renderer {
     last_extra: Option<Vec<f32>>,
     /// The rig has no eye parts but eye-direction shapes.
     gaze_by_shapes: bool,
+    /// The colour target's format, and whether the shader encodes sRGB.
+    color: setup::ColorTarget,
     pub times: StageTimes,
     adapter_name: String,
 }
@@ -184,8 +185,9 @@ impl Renderer {
             .filter(|p| !p.indices.is_empty())
             .map(setup::PipelineKey::of)
             .collect();
+        let color = setup::ColorTarget::choose(&config, &keys);
         let (pipelines, globals_layout, model_layout) =
-            setup::build_pipeline(&device, config.msaa, &keys);
+            setup::build_pipeline(&device, config.msaa, &keys, color);
         let (globals, globals_bind) = setup::create_globals(&device, &globals_layout);
         // With 4× MSAA edges are resolved to half a pixel: half the error.
         let lod_pixels = config.lod_pixels / if config.msaa > 1 { 2.0 } else { 1.0 };
@@ -194,7 +196,8 @@ impl Renderer {
         // Keep only drawable parts on the CPU side too, in the same order.
         let mut rig = rig;
         rig.parts.retain(|p| !p.indices.is_empty());
-        let (color_target, msaa_target, depth_target) = setup::create_targets(&device, &config);
+        let (color_target, msaa_target, depth_target) =
+            setup::create_targets(&device, &config, color);
         let (slots, padded_row) = setup::create_readback_slots(&device, &config);
         let shape_map = ShapeMap::new(&rig.shape_names);
         let rig_weights = vec![0.0; rig.shape_names.len()];
@@ -226,6 +229,7 @@ impl Renderer {
             extra_slots: Vec::new(),
             last_extra: None,
             gaze_by_shapes,
+            color,
             times: StageTimes::default(),
             adapter_name,
         })
@@ -373,6 +377,14 @@ impl Renderer {
 
         let clear = match self.config.background {
             Background::Transparent => wgpu::Color::TRANSPARENT,
+            // The colour as stored: sRGB codes on a plain target, linear
+            // on an sRGB one.
+            Background::Solid(c) if self.color.shader_encodes => wgpu::Color {
+                r: c[0] as f64 / 255.0,
+                g: c[1] as f64 / 255.0,
+                b: c[2] as f64 / 255.0,
+                a: 1.0,
+            },
             Background::Solid(c) => wgpu::Color {
                 r: srgb_to_linear(c[0]),
                 g: srgb_to_linear(c[1]),

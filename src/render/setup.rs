@@ -94,7 +94,9 @@ pub(super) fn build_pipeline(
     device: &wgpu::Device,
     msaa: u32,
     keys: &[PipelineKey],
+    target: ColorTarget,
 ) -> (Pipelines, wgpu::BindGroupLayout, wgpu::BindGroupLayout) {
+    let constants = [("ENCODE_SRGB", if target.shader_encodes { 1.0 } else { 0.0 })];
     let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("head.wgsl"),
         source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
@@ -206,9 +208,12 @@ pub(super) fn build_pipeline(
             fragment: Some(wgpu::FragmentState {
                 module: &shader,
                 entry_point: Some(fs),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    ..Default::default()
+                },
                 targets: &[Some(wgpu::ColorTargetState {
-                    format: COLOR_FORMAT,
+                    format: target.format,
                     blend,
                     write_mask: wgpu::ColorWrites::ALL,
                 })],
@@ -400,10 +405,37 @@ pub(super) fn upload_parts(
         .collect()
 }
 
+/// The colour target's format, and who encodes sRGB.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ColorTarget {
+    pub format: wgpu::TextureFormat,
+    /// The fragment shader writes sRGB-encoded values into a plain target.
+    pub shader_encodes: bool,
+}
+
+impl ColorTarget {
+    /// lavapipe's encoding on write to an sRGB target took a tenth of a
+    /// 1080p frame, so the shader encodes where it can: where no part is
+    /// blended and nothing is multisampled (blending and the MSAA resolve
+    /// must average linear values, which only an sRGB target does).
+    pub fn choose(config: &RenderConfig, keys: &[PipelineKey]) -> ColorTarget {
+        let shader_encodes = config.msaa == 1 && !keys.iter().any(|k| k.blend);
+        ColorTarget {
+            format: if shader_encodes {
+                wgpu::TextureFormat::Rgba8Unorm
+            } else {
+                wgpu::TextureFormat::Rgba8UnormSrgb
+            },
+            shader_encodes,
+        }
+    }
+}
+
 /// Colour (and multisampled colour) and depth targets.
 pub(super) fn create_targets(
     device: &wgpu::Device,
     config: &RenderConfig,
+    color: ColorTarget,
 ) -> (wgpu::Texture, Option<wgpu::Texture>, wgpu::Texture) {
     let size = wgpu::Extent3d {
         width: config.width,
@@ -425,14 +457,14 @@ pub(super) fn create_targets(
     let color_target = texture(
         "color",
         1,
-        COLOR_FORMAT,
+        color.format,
         wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
     );
     let msaa_target = (config.msaa > 1).then(|| {
         texture(
             "color-msaa",
             config.msaa,
-            COLOR_FORMAT,
+            color.format,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
         )
     });
