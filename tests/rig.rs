@@ -147,6 +147,16 @@ fn culled_triangles_are_never_seen() {
             "pitch {pitch}, yaw {yaw}, roll {roll}, {weights:?}: {score:?}"
         );
     }
+    // `--framing bust` (the culled head's, for both) sees the whole bust
+    // down to its lower edge.
+    let (mut whole, mut culled) = (whole, culled);
+    culled.camera = culled.framed_camera(headmotion::face::Framing::Bust, 1.0, 24f32.to_radians());
+    whole.camera = culled.camera;
+    let score = flip_between(whole, culled, 384, &FrameInput::default()).unwrap();
+    assert!(
+        score.mean < 5e-4 && score.p99 < 0.01,
+        "bust framing: {score:?}"
+    );
 }
 
 fn target_displacements(rig: &Rig, name: &str) -> Vec<(Vec3, Vec3)> {

@@ -1,8 +1,8 @@
 //! Which triangles of the bundled head can ever be seen: a small software
 //! rasteriser renders the head from many views (head poses to ±90° yaw,
 //! ±45° pitch and ±30° roll, gaze to ±30°, expressions that open the mouth,
-//! show the tongue, close or widen the eyes, three cameras from the default
-//! bust view to a wide-angle close-up) and keeps every front-facing
+//! show the tongue, close or widen the eyes, four cameras from a distant
+//! view of the whole bust to a wide-angle close-up) and keeps every front-facing
 //! triangle that wins a pixel, or whose centre or a corner lies on the
 //! visible surface, in any of them. The rest — the inside of the mouth and
 //! throat behind the teeth, the molars' hidden faces, the inside of the
@@ -110,9 +110,12 @@ const GAZES: [(f32, f32); 5] = [
 ];
 
 fn views() -> Vec<View> {
-    // The default bust camera, a face close-up, a wide-angle close-up.
+    // The default bust camera, a distant one that sees the whole bust down
+    // to its lower edge (as `--framing bust` does at tall aspect ratios), a
+    // face close-up, a wide-angle close-up.
     let cameras = [
         (super::CAMERA_POSITION, super::CAMERA_YFOV),
+        (Vec3::new(0.0, -0.12, 1.6), 0.5),
         (Vec3::new(0.0, 0.02, 0.42), 0.42),
         (Vec3::new(0.0, 0.0, 0.30), 1.2),
     ];
