@@ -1357,6 +1357,52 @@ fn framing_fills_the_frame_at_any_aspect_ratio() {
     }
 }
 
+/// The default view of a tall frame: the rig's camera keeps the view
+/// across of a square frame, so the bundled bust is whole and centred, its
+/// shoulders inside the frame with room above the head.
+#[test]
+fn tall_frames_show_the_whole_bust_by_default() {
+    let rig = common::bundled_rig();
+    assert_eq!(rig.camera.fitted(16.0 / 9.0), rig.camera);
+    assert_eq!(rig.camera.fitted(1.0), rig.camera);
+    let (w, h) = (90u32, 160u32);
+    let mut tall = rig.clone();
+    tall.camera = rig.camera.fitted(w as f32 / h as f32);
+    assert!(tall.camera.yfov > rig.camera.yfov);
+    let config = RenderConfig {
+        width: w,
+        height: h,
+        background: Background::Transparent,
+        ..Default::default()
+    };
+    let Some(mut r) = common::renderer(tall, config) else {
+        return;
+    };
+    let f = r.render_frame(&FrameInput::default()).unwrap();
+    let img = image::RgbaImage::from_raw(w, h, f.rgba).unwrap();
+    let drawn: Vec<(u32, u32)> = img
+        .enumerate_pixels()
+        .filter(|(_, _, p)| p[3] > 0)
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    let x0 = drawn.iter().map(|p| p.0).min().unwrap();
+    let x1 = drawn.iter().map(|p| p.0).max().unwrap();
+    let y0 = drawn.iter().map(|p| p.1).min().unwrap();
+    assert!(x0 > 0 && x1 < w - 1, "the shoulders are cut: {x0}..{x1}");
+    assert!(
+        (x1 - x0 + 1) as f32 > 0.6 * w as f32,
+        "the bust is small: {x0}..{x1}"
+    );
+    assert!(
+        ((x0 + x1) as f32 / 2.0 - w as f32 / 2.0).abs() < 3.0,
+        "off centre: {x0}..{x1}"
+    );
+    assert!(
+        y0 as f32 > 0.1 * h as f32,
+        "no room above the head: top at {y0}"
+    );
+}
+
 #[test]
 fn weights_can_name_the_rigs_own_shapes() {
     let dir = common::scratch("own-shapes");

@@ -509,9 +509,14 @@ impl ViewArgs {
                 aspect,
                 self.fov.unwrap_or(24.0).to_radians(),
             ),
-            None => headmotion::face::Camera {
-                yfov: self.fov.map_or(rig.camera.yfov, f32::to_radians),
-                ..rig.camera
+            // An explicit --fov is the vertical field as given; the rig's
+            // own is fitted to tall frames.
+            None => match self.fov {
+                Some(fov) => headmotion::face::Camera {
+                    yfov: fov.to_radians(),
+                    ..rig.camera
+                },
+                None => rig.camera.fitted(aspect),
             },
         }
     }

@@ -102,6 +102,21 @@ impl Camera {
     pub fn projection(&self, aspect: f32) -> Mat4 {
         Mat4::perspective_rh(self.yfov, aspect, self.znear, self.zfar)
     }
+
+    /// The camera for a frame of `aspect` (width / height): unchanged for
+    /// square and wide frames; a tall frame keeps the view across that a
+    /// square one has (its vertical field widens, as Blender's automatic
+    /// sensor fit does), so a portrait frame shows the whole bust with room
+    /// above and below rather than a crop of its middle.
+    pub fn fitted(self, aspect: f32) -> Camera {
+        if !(aspect > 0.0 && aspect < 1.0) {
+            return self;
+        }
+        Camera {
+            yfov: 2.0 * ((self.yfov / 2.0).tan() / aspect).atan(),
+            ..self
+        }
+    }
 }
 
 /// A loaded head rig.
