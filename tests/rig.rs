@@ -1310,37 +1310,40 @@ fn a_skinned_avatar_turns_its_head_at_the_head_joint_and_keeps_its_body() {
     );
 }
 
+/// The box (x0, x1, y0, y1) of the pixels `rig` covers at rest in a `w`×`h`
+/// frame on a transparent background (None: no renderer here).
+fn drawn_box(rig: Rig, w: u32, h: u32) -> Option<(u32, u32, u32, u32)> {
+    let config = RenderConfig {
+        width: w,
+        height: h,
+        background: Background::Transparent,
+        ..Default::default()
+    };
+    let mut r = common::renderer(rig, config)?;
+    let f = r.render_frame(&FrameInput::default()).unwrap();
+    let img = image::RgbaImage::from_raw(w, h, f.rgba).unwrap();
+    let drawn: Vec<(u32, u32)> = img
+        .enumerate_pixels()
+        .filter(|(_, _, p)| p[3] > 0)
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    Some((
+        drawn.iter().map(|p| p.0).min().unwrap(),
+        drawn.iter().map(|p| p.0).max().unwrap(),
+        drawn.iter().map(|p| p.1).min().unwrap(),
+        drawn.iter().map(|p| p.1).max().unwrap(),
+    ))
+}
+
 #[test]
 fn framing_fills_the_frame_at_any_aspect_ratio() {
     use headmotion::face::Framing;
     for (w, h) in [(160u32, 90u32), (90, 160)] {
         let mut rig = common::bundled_rig();
         rig.camera = rig.framed_camera(Framing::Head, w as f32 / h as f32, 24f32.to_radians());
-        let config = RenderConfig {
-            width: w,
-            height: h,
-            msaa: 1,
-            background: Background::Transparent,
-            ..Default::default()
-        };
-        let Some(mut r) = common::renderer(rig, config) else {
+        let Some((x0, x1, y0, y1)) = drawn_box(rig, w, h) else {
             return;
         };
-        let f = r.render_frame(&FrameInput::default()).unwrap();
-        let img = image::RgbaImage::from_raw(w, h, f.rgba).unwrap();
-        let drawn: Vec<(u32, u32)> = img
-            .enumerate_pixels()
-            .filter(|(_, _, p)| p[3] > 0)
-            .map(|(x, y, _)| (x, y))
-            .collect();
-        let (x0, x1) = (
-            drawn.iter().map(|p| p.0).min().unwrap(),
-            drawn.iter().map(|p| p.0).max().unwrap(),
-        );
-        let (y0, y1) = (
-            drawn.iter().map(|p| p.1).min().unwrap(),
-            drawn.iter().map(|p| p.1).max().unwrap(),
-        );
         // The head's box fills the tighter side to within the margin (the
         // neck below it is in view too, so the drawn height may reach the
         // frame's edge).
@@ -1369,25 +1372,9 @@ fn tall_frames_show_the_whole_bust_by_default() {
     let mut tall = rig.clone();
     tall.camera = rig.camera.fitted(w as f32 / h as f32);
     assert!(tall.camera.yfov > rig.camera.yfov);
-    let config = RenderConfig {
-        width: w,
-        height: h,
-        background: Background::Transparent,
-        ..Default::default()
-    };
-    let Some(mut r) = common::renderer(tall, config) else {
+    let Some((x0, x1, y0, _)) = drawn_box(tall, w, h) else {
         return;
     };
-    let f = r.render_frame(&FrameInput::default()).unwrap();
-    let img = image::RgbaImage::from_raw(w, h, f.rgba).unwrap();
-    let drawn: Vec<(u32, u32)> = img
-        .enumerate_pixels()
-        .filter(|(_, _, p)| p[3] > 0)
-        .map(|(x, y, _)| (x, y))
-        .collect();
-    let x0 = drawn.iter().map(|p| p.0).min().unwrap();
-    let x1 = drawn.iter().map(|p| p.0).max().unwrap();
-    let y0 = drawn.iter().map(|p| p.1).min().unwrap();
     assert!(x0 > 0 && x1 < w - 1, "the shoulders are cut: {x0}..{x1}");
     assert!(
         (x1 - x0 + 1) as f32 > 0.6 * w as f32,
