@@ -467,9 +467,14 @@ pub struct ViewArgs {
 
 /// A level-of-detail error bound in pixels, 0..=4.
 pub fn lod_pixels(s: &str) -> Result<f32, String> {
+    number_in(s, 0.0, 4.0, "an error in pixels")
+}
+
+/// A number in `lo..=hi`; the error names `what` was expected.
+fn number_in(s: &str, lo: f32, hi: f32, what: &str) -> Result<f32, String> {
     match s.trim().parse::<f32>() {
-        Ok(v) if (0.0..=4.0).contains(&v) => Ok(v),
-        _ => Err(format!("`{s}`: expected an error in pixels, 0 to 4")),
+        Ok(v) if (lo..=hi).contains(&v) => Ok(v),
+        _ => Err(format!("`{s}`: expected {what}, {lo} to {hi}")),
     }
 }
 
@@ -486,12 +491,7 @@ pub enum FramingArg {
 
 /// A vertical field of view in degrees, 1..=120.
 pub fn fov(s: &str) -> Result<f32, String> {
-    match s.trim().parse::<f32>() {
-        Ok(v) if (1.0..=120.0).contains(&v) => Ok(v),
-        _ => Err(format!(
-            "`{s}`: expected a field of view in degrees, 1 to 120"
-        )),
-    }
+    number_in(s, 1.0, 120.0, "a field of view in degrees")
 }
 
 impl ViewArgs {

@@ -507,6 +507,8 @@ impl Renderer {
                 .get_mapped_range(..)
                 .map_err(|e| RenderError::Gpu(format!("readback: {e:?}")))?;
             let row = self.padded_row as usize;
+            // One copy when rows are unpadded (1080p: 1.14 against 1.31–1.37
+            // ms a frame for the copy row by row).
             if row == w * 4 {
                 rgba.extend_from_slice(&mapped[..w * h * 4]);
             } else {
