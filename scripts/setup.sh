@@ -18,6 +18,9 @@ have_lavapipe() {
 }
 packages=()
 have_lavapipe || packages+=(libvulkan1 mesa-vulkan-drivers)
+# The meshopt crate builds meshoptimizer's C++ sources (a C++ compiler
+# beside the C one Rust links with).
+command -v c++ >/dev/null || packages+=(g++)
 if [ "${1:-}" = "--test-tools" ]; then
     command -v blender >/dev/null || packages+=(blender)
     dpkg -s python3-numpy >/dev/null 2>&1 || packages+=(python3-numpy)
