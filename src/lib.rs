@@ -42,6 +42,7 @@ pub mod formats;
 pub mod fuzzing;
 pub mod headkit;
 pub mod interrupt;
+pub mod logistic;
 pub mod model;
 pub mod motion;
 pub mod params;

@@ -1,6 +1,6 @@
 //! Statistics shared by the stages: mean and standard deviation, nearest-rank
-//! percentiles, Pearson correlation, moving averages and the first canonical
-//! correlation (CCA). Plain numbers in, plain numbers out; it imports nothing
+//! percentiles, Pearson correlation, moving averages, the first canonical
+//! correlation (CCA) and symmetric positive definite solves. Plain numbers in, plain numbers out; it imports nothing
 //! from the crate, so the pitch tracker, the face animation and the
 //! evaluation can all use it without an import circle.
 
@@ -69,6 +69,20 @@ fn forward(l: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
         z[i] = (b[i] - s) / l[i][i];
     }
     z
+}
+
+/// Solves A x = b for a symmetric positive definite A (Cholesky).
+pub fn solve_spd(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
+    let l = cholesky(a);
+    let z = forward(&l, b);
+    // Back substitution with Lᵀ.
+    let n = z.len();
+    let mut x = vec![0.0; n];
+    for i in (0..n).rev() {
+        let s: f64 = (i + 1..n).map(|k| l[k][i] * x[k]).sum();
+        x[i] = (z[i] - s) / l[i][i];
+    }
+    x
 }
 
 /// First canonical correlation between the rows of `x` and `y`: the largest

@@ -108,19 +108,57 @@ fn features_csv_has_one_row_per_frame_and_the_tracked_pitch() {
     assert_eq!(stdout, text);
 }
 
+/// GPE and FFE of the table row that starts with `label`.
+fn gpe_ffe(table: &str, label: &str) -> (f64, f64) {
+    let line = table.lines().find(|l| l.starts_with(label)).unwrap();
+    let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+    (cells[3].parse().unwrap(), cells[5].parse().unwrap())
+}
+
 #[test]
 fn keele_scores_stay_at_their_measured_level() {
     let Some(keele) = shared("keele") else { return };
     let (code, out, err) = run(&["pitch-eval", keele.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    let all = out.lines().find(|l| l.starts_with("| **all**")).unwrap();
-    let cells: Vec<&str> = all.split('|').map(str::trim).collect();
-    let gpe: f64 = cells[3].parse().unwrap();
-    let ffe: f64 = cells[5].parse().unwrap();
-    // A guard against regressions around the measured 0.97 % / 5.04 % (the
-    // target FFE <= 5 % is missed narrowly; see the README).
+    // The targets (FFE <= 5 %, GPE <= 1.5 %) on the tuning and the held-out
+    // speakers, and a guard around the measured 1.07 % / 4.64 % overall.
+    for label in ["| **tuning**", "| **held out**"] {
+        let (gpe, ffe) = gpe_ffe(&out, label);
+        assert!(
+            gpe <= 1.5 && ffe <= 5.0,
+            "{label}: GPE {gpe} %, FFE {ffe} %"
+        );
+    }
+    let (gpe, ffe) = gpe_ffe(&out, "| **all**");
     assert!(gpe < 1.2, "GPE {gpe} %");
-    assert!(ffe < 5.3, "FFE {ffe} %");
+    assert!(ffe < 4.8, "FFE {ffe} %");
+    // Without the voicing cue the tracker is the correlation-only one, and
+    // worse where the cue helps most (held out: 5.42 %).
+    let (code, out, err) = run(&[
+        "pitch-eval",
+        keele.to_str().unwrap(),
+        "--pitch",
+        "voicing_cue_weight=0",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(gpe_ffe(&out, "| **held out**").1 > 5.2, "{out}");
+}
+
+#[test]
+fn bundled_voicing_cue_is_reproduced_by_make_voicing() {
+    let Some(keele) = shared("keele") else { return };
+    let out = scratch("voicing").join("voicing.json");
+    let status = Command::new(env!("CARGO_BIN_EXE_make-voicing"))
+        .args([keele.as_os_str(), out.as_os_str()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert!(
+        std::fs::read(&out).unwrap()
+            == std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/voicing.json"))
+                .unwrap(),
+        "assets/voicing.json differs: run make-voicing"
+    );
 }
 
 #[test]

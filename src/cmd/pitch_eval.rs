@@ -5,7 +5,9 @@
 use super::args;
 use super::exit::{bad, bad_input, Failure};
 use clap::Args;
-use headmotion::pitch::{read_reference, score, track_pitch, PitchParams, PitchScores};
+use headmotion::pitch::{
+    read_reference, score, voicing, Analyzer, PitchParams, PitchScores, VoicingModel,
+};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -23,6 +25,20 @@ pub struct PitchEvalArgs {
     /// voicing_switch_energy, voicing_bias, silence_db.
     #[arg(long, default_value = "", value_parser = args::pitch_params)]
     pub pitch: PitchParams,
+    /// Fit the voicing cue afresh instead of using the bundled one: each
+    /// tuning file is tracked with a cue fitted on the other tuning files
+    /// (leave one speaker out), each held-out file with one fitted on all
+    /// tuning files (how the bundled cue is made).
+    #[arg(long)]
+    pub cross_validate: bool,
+}
+
+/// One recording with its reference.
+struct Recording {
+    stem: String,
+    audio: headmotion::audio::Audio,
+    reference: Vec<(f64, f64)>,
+    held_out: bool,
 }
 
 /// The reference rows of `path`.
@@ -56,6 +72,30 @@ pub fn run(a: PitchEvalArgs) -> Result<(), Failure> {
     if wavs.is_empty() {
         return Err(bad(format!("{}: no .wav files", a.folder.display())));
     }
+    let mut recordings = Vec::with_capacity(wavs.len());
+    for wav in &wavs {
+        let stem = wav
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let reference = read_f0_reference(&wav.with_file_name(format!("{stem}.f0.csv")))?;
+        let audio = headmotion::audio::read_audio_file(wav).map_err(bad_input)?;
+        let held_out = a
+            .holdout
+            .iter()
+            .any(|h| !h.is_empty() && stem.starts_with(h));
+        recordings.push(Recording {
+            stem,
+            audio,
+            reference,
+            held_out,
+        });
+    }
+    let models = if a.cross_validate {
+        Some(cross_validated_models(&recordings, params)?)
+    } else {
+        None
+    };
     let (mut tuning, mut held, mut all) = (
         PitchScores::default(),
         PitchScores::default(),
@@ -64,30 +104,25 @@ pub fn run(a: PitchEvalArgs) -> Result<(), Failure> {
     let (mut seconds, mut busy) = (0.0, 0.0);
     println!("| file | frames | GPE % | VDE % (missed + false) | FFE % |");
     println!("|---|---|---|---|---|");
-    for wav in &wavs {
-        let stem = wav
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let reference = read_f0_reference(&wav.with_file_name(format!("{stem}.f0.csv")))?;
-        let audio = headmotion::audio::read_audio_file(wav).map_err(bad_input)?;
+    for (i, r) in recordings.iter().enumerate() {
+        let mut analyzer = Analyzer::new(r.audio.rate, params);
+        if let Some(m) = &models {
+            analyzer = analyzer.with_voicing(m[i].clone());
+        }
         let start = Instant::now();
-        let track = track_pitch(&audio, params);
+        analyzer.push(&r.audio.samples);
+        let track = analyzer.finish();
         busy += start.elapsed().as_secs_f64();
-        seconds += audio.duration();
-        let s = score(&track.f0_hz, params.frame_rate, &reference);
-        let is_held = a
-            .holdout
-            .iter()
-            .any(|h| !h.is_empty() && stem.starts_with(h));
-        if is_held {
+        seconds += r.audio.duration();
+        let s = score(&track.f0_hz, params.frame_rate, &r.reference);
+        if r.held_out {
             held.add(&s);
         } else {
             tuning.add(&s);
         }
         all.add(&s);
         row(
-            &format!("{stem}{}", if is_held { " (held out)" } else { "" }),
+            &format!("{}{}", r.stem, if r.held_out { " (held out)" } else { "" }),
             &s,
         );
     }
@@ -101,4 +136,34 @@ pub fn run(a: PitchEvalArgs) -> Result<(), Failure> {
         seconds / busy.max(1e-9)
     );
     Ok(())
+}
+
+/// The voicing cue for each recording under `--cross-validate`: fitted on
+/// the tuning recordings other than itself (all of them for a held-out one).
+fn cross_validated_models(
+    recordings: &[Recording],
+    params: &PitchParams,
+) -> Result<Vec<VoicingModel>, Failure> {
+    let rows: Vec<Option<_>> = recordings
+        .iter()
+        .map(|r| (!r.held_out).then(|| voicing::recording_rows(&r.audio, &r.reference, params)))
+        .collect();
+    if rows.iter().flatten().count() < 2 {
+        return Err(bad(
+            "--cross-validate needs at least two recordings outside --holdout".to_string(),
+        ));
+    }
+    Ok((0..recordings.len())
+        .map(|i| {
+            let (mut x, mut y, mut names) = (Vec::new(), Vec::new(), Vec::new());
+            for (k, r) in rows.iter().enumerate() {
+                if let (Some((rx, ry)), true) = (r, k != i) {
+                    x.extend_from_slice(rx);
+                    y.extend_from_slice(ry);
+                    names.push(format!("{}.wav", recordings[k].stem));
+                }
+            }
+            VoicingModel::fit(&x, &y, names)
+        })
+        .collect())
 }

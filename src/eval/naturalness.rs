@@ -11,6 +11,7 @@
 //! classifier's features summarise.
 
 use super::metrics::angular_speed;
+use crate::logistic::Logistic;
 use crate::motion::Pose;
 use crate::stats::{mean_std, moving_average, pearson, percentile};
 
@@ -95,70 +96,6 @@ pub fn windows(poses: &[Pose], energy_db: &[f32], rate: f64) -> Vec<[f64; FEATUR
     out
 }
 
-/// A logistic regression on standardised features, trained by gradient
-/// descent with the two classes weighted equally.
-struct Logistic {
-    mean: [f64; FEATURES],
-    scale: [f64; FEATURES],
-    w: [f64; FEATURES],
-    b: f64,
-}
-
-impl Logistic {
-    fn fit(x: &[[f64; FEATURES]], y: &[bool]) -> Logistic {
-        let n = x.len().max(1) as f64;
-        let mut mean = [0f64; FEATURES];
-        let mut scale = [1f64; FEATURES];
-        for d in 0..FEATURES {
-            let col: Vec<f64> = x.iter().map(|r| r[d]).collect();
-            let (m, s) = mean_std(&col);
-            mean[d] = m;
-            scale[d] = if s > 1e-9 { s } else { 1.0 };
-        }
-        let z: Vec<[f64; FEATURES]> = x
-            .iter()
-            .map(|r| std::array::from_fn(|d| (r[d] - mean[d]) / scale[d]))
-            .collect();
-        let positives = y.iter().filter(|v| **v).count().max(1) as f64;
-        let negatives = (y.len() as f64 - positives).max(1.0);
-        let weight = |v: bool| {
-            if v {
-                n / (2.0 * positives)
-            } else {
-                n / (2.0 * negatives)
-            }
-        };
-        let (mut w, mut b) = ([0f64; FEATURES], 0f64);
-        let (rate, l2) = (0.5, 1e-3);
-        for _ in 0..400 {
-            let mut gw = [0f64; FEATURES];
-            let mut gb = 0.0;
-            for (r, &t) in z.iter().zip(y) {
-                let s: f64 = b + (0..FEATURES).map(|d| w[d] * r[d]).sum::<f64>();
-                let p = 1.0 / (1.0 + (-s).exp());
-                let g = weight(t) * (p - if t { 1.0 } else { 0.0 });
-                for d in 0..FEATURES {
-                    gw[d] += g * r[d];
-                }
-                gb += g;
-            }
-            for d in 0..FEATURES {
-                w[d] -= rate * (gw[d] / n + l2 * w[d]);
-            }
-            b -= rate * gb / n;
-        }
-        Logistic { mean, scale, w, b }
-    }
-
-    fn predict(&self, r: &[f64; FEATURES]) -> bool {
-        let s: f64 = self.b
-            + (0..FEATURES)
-                .map(|d| self.w[d] * (r[d] - self.mean[d]) / self.scale[d])
-                .sum::<f64>();
-        s > 0.0
-    }
-}
-
 /// One take's real and candidate motion, with its speech energy.
 pub struct TakeMotion<'a> {
     pub real: &'a [Pose],
@@ -193,7 +130,7 @@ pub fn leave_one_take_out(takes: &[TakeMotion], rate: f64) -> f64 {
         if x.is_empty() || !y.contains(&true) || !y.contains(&false) {
             continue;
         }
-        let model = Logistic::fit(&x, &y);
+        let model = Logistic::fit_balanced(&x, &y);
         let (r, c) = &feats[held];
         real_total += r.len();
         real_right += r.iter().filter(|w| !model.predict(w)).count();

@@ -11,10 +11,12 @@
 
 pub mod params;
 pub mod score;
+pub mod voicing;
 
 use crate::audio::Audio;
 pub use params::{apply_overrides, PitchParamError, PitchParams};
 pub use score::{read_reference, score, PitchScores, ReferenceError};
+pub use voicing::VoicingModel;
 
 /// Analysis rate of the fine pass; the coarse pass runs at half of it.
 pub const ANALYSIS_RATE: u32 = 16_000;
@@ -53,6 +55,9 @@ struct Candidate {
     cost: f64,
     /// Correlation at the refined peak.
     r: f64,
+    /// Correlation at the peak's (whole-sample) lag measured `edge_shift_ms`
+    /// before, at and after the frame centre; `r` is about their maximum.
+    sides: [f64; 3],
 }
 
 /// Normalised cross-correlation between the two segments of length `n`
@@ -201,6 +206,8 @@ pub struct Analyzer {
     filters: [Biquad; 3],
     /// The phone recogniser's front end, when asked for.
     cepstra: Option<crate::phones::frontend::Frontend>,
+    /// The voicing cue's weights; the bundled ones when `None`.
+    voicing: Option<VoicingModel>,
     input_samples: u64,
     next_frame: usize,
     geometry: Geometry,
@@ -274,6 +281,7 @@ impl Analyzer {
             band_sq: [Vec::new(), Vec::new(), Vec::new()],
             filters,
             cepstra: None,
+            voicing: None,
             input_samples: 0,
             next_frame: 0,
             geometry,
@@ -285,6 +293,13 @@ impl Analyzer {
     /// (for lip sync; the tracker alone does not need them).
     pub fn with_cepstra(mut self) -> Analyzer {
         self.cepstra = Some(crate::phones::frontend::Frontend::new());
+        self
+    }
+
+    /// The same analyzer with other voicing-cue weights (for
+    /// cross-validation; the bundled ones otherwise).
+    pub fn with_voicing(mut self, model: VoicingModel) -> Analyzer {
+        self.voicing = Some(model);
         self
     }
 
@@ -412,30 +427,35 @@ impl Analyzer {
             peaks.sort_by(|a, b| b.1.total_cmp(&a.1));
             peaks.truncate(p.max_candidates);
             // Refine each at the fine rate, also measured `shift` either
-            // side of the centre.
-            let r_at = |lag: usize| -> f64 {
+            // side of the centre (before, at, after).
+            let sides_at = |lag: usize| -> [f64; 3] {
                 let centred = fine.nccf(fc, lag);
                 if g.shift == 0 {
-                    return centred;
+                    return [centred; 3];
                 }
-                centred
-                    .max(fine.nccf(fc - g.shift, lag))
-                    .max(fine.nccf(fc + g.shift, lag))
+                [
+                    fine.nccf(fc - g.shift, lag),
+                    centred,
+                    fine.nccf(fc + g.shift, lag),
+                ]
             };
+            let best_of = |[before, at, after]: [f64; 3]| at.max(before).max(after);
+            let r_at = |lag: usize| best_of(sides_at(lag));
             let mut frame_candidates: Vec<Candidate> = Vec::with_capacity(peaks.len());
             let mut best_r = 0.0f64;
             for (k, _) in peaks {
                 let centre = 2 * k;
                 let lo = centre.saturating_sub(2).max(g.f_lo);
                 let hi = (centre + 2).min(g.f_hi);
-                let mut best = (lo, f64::NEG_INFINITY);
+                let mut best = (lo, f64::NEG_INFINITY, [0.0; 3]);
                 for lag in lo..=hi {
-                    let v = r_at(lag);
+                    let sides = sides_at(lag);
+                    let v = best_of(sides);
                     if v > best.1 {
-                        best = (lag, v);
+                        best = (lag, v, sides);
                     }
                 }
-                let (lag, v) = best;
+                let (lag, v, sides) = best;
                 let offset = if lag > g.f_lo && lag < g.f_hi {
                     parabolic(r_at(lag - 1), v, r_at(lag + 1))
                 } else {
@@ -451,7 +471,12 @@ impl Analyzer {
                 }
                 best_r = best_r.max(v);
                 let cost = 1.0 - v * (1.0 - p.lag_weight * lag_f / g.f_hi as f64);
-                frame_candidates.push(Candidate { f0, cost, r: v });
+                frame_candidates.push(Candidate {
+                    f0,
+                    cost,
+                    r: v,
+                    sides,
+                });
             }
             self.out.strength.push(best_r.max(0.0) as f32);
             self.out.candidates.push(frame_candidates);
@@ -477,6 +502,25 @@ impl Analyzer {
 
     /// Ends the input: analyses the last frames and chooses the path.
     pub fn finish(mut self) -> PitchTrack {
+        self.analyse_rest();
+        let model = self.voicing.take();
+        let model = model.as_ref().unwrap_or_else(|| VoicingModel::bundled());
+        let mut track = decide(std::mem::take(&mut self.out), &self.params, model);
+        if let Some(c) = self.cepstra.take() {
+            track.cepstra = c.cepstra;
+        }
+        track
+    }
+
+    /// Ends the input and returns each frame's voicing evidence instead of a
+    /// track (for fitting the voicing cue).
+    pub fn finish_cues(mut self) -> Vec<voicing::Cues> {
+        self.analyse_rest();
+        first_pass(self.out, &self.params).cues()
+    }
+
+    /// Flushes the resamplers and analyses the frames still waiting.
+    fn analyse_rest(&mut self) {
         let mut fine = Vec::new();
         self.to_fine.finish(&mut fine);
         self.add_fine(&fine);
@@ -490,61 +534,152 @@ impl Analyzer {
             let end = (self.next_frame + BLOCK_FRAMES).min(frames);
             self.analyse_frames(end, Some(total));
         }
-        let mut track = decide(self.out, &self.params);
-        if let Some(c) = self.cepstra.take() {
-            track.cepstra = c.cepstra;
-        }
-        track
     }
 }
 
-/// The voicing decision and the F0 path, from the per-frame analysis.
-fn decide(out: Frames, params: &PitchParams) -> PitchTrack {
-    let Frames {
-        energy,
-        bands,
-        strength,
-        mut candidates,
-    } = out;
+/// The search state after the first pass: candidates with their quiet
+/// penalty, the first pass's path and the speaker's F0 range from it.
+struct FirstPass {
+    frames: Frames,
+    f0: Vec<f32>,
+    /// Second-pass F0 range, when the first pass found enough voicing.
+    range: Option<(f64, f64)>,
+}
+
+/// The first pass: every candidate, voicing from the correlation alone.
+fn first_pass(mut frames: Frames, params: &PitchParams) -> FirstPass {
     // The level quiet frames are measured against (100th percentile: the
     // loudest frame).
-    let loudest = crate::stats::percentile(&energy, params.reference_percentile) as f64;
-    let mut unvoiced_cost = Vec::with_capacity(energy.len());
-    for (j, frame) in candidates.iter_mut().enumerate() {
+    let loudest = crate::stats::percentile(&frames.energy, params.reference_percentile) as f64;
+    for (frame, e) in frames.candidates.iter_mut().zip(&frames.energy) {
         // Quiet frames: voicing made expensive in proportion to how far
         // below the silence threshold they fall.
-        let below = ((loudest - params.silence_db) - energy[j] as f64).max(0.0);
+        let below = ((loudest - params.silence_db) - *e as f64).max(0.0);
         let quiet = (below / 10.0).min(1.0);
         for c in frame.iter_mut() {
             c.cost += quiet;
         }
-        unvoiced_cost.push(params.voicing_bias + strength[j] as f64);
     }
-    let mut f0 = choose_path(&candidates, &unvoiced_cost, &energy, params);
-    // Second pass within the speaker's own range: candidates more than
-    // `speaker_range_octaves` from the median voiced F0 of the first pass
-    // are dropped (they are formant ringing or sub-harmonics), and the
-    // voicing cost counts only the candidates that remain.
+    let unvoiced_cost: Vec<f64> = frames
+        .strength
+        .iter()
+        .map(|s| params.voicing_bias + *s as f64)
+        .collect();
+    let f0 = choose_path(&frames.candidates, &unvoiced_cost, &frames.energy, params);
     let mut voiced: Vec<f32> = f0.iter().copied().filter(|v| *v > 0.0).collect();
-    if params.speaker_range_octaves > 0.0 && voiced.len() >= 50 {
+    let range = (params.speaker_range_octaves > 0.0 && voiced.len() >= 50).then(|| {
         voiced.sort_by(f32::total_cmp);
         let median = voiced[voiced.len() / 2] as f64;
         let factor = 2f64.powf(params.speaker_range_octaves);
-        let (lo, hi) = (median / factor, median * factor);
-        for (j, frame) in candidates.iter_mut().enumerate() {
-            frame.retain(|c| (lo..=hi).contains(&c.f0));
-            let best = frame.iter().map(|c| c.r).fold(0.0, f64::max);
-            unvoiced_cost[j] = params.voicing_bias + best;
+        (median / factor, median * factor)
+    });
+    FirstPass { frames, f0, range }
+}
+
+impl FirstPass {
+    fn in_range(&self, f0: f64) -> bool {
+        self.range.is_none_or(|(lo, hi)| (lo..=hi).contains(&f0))
+    }
+
+    /// Each frame's evidence for the voicing cue ([`voicing::CUE_NAMES`]).
+    fn cues(&self) -> Vec<voicing::Cues> {
+        let Frames {
+            energy,
+            bands,
+            candidates,
+            ..
+        } = &self.frames;
+        // Levels are taken relative to the median level of the first
+        // pass's voiced frames (the loudest frame where none is voiced).
+        let mut voiced: Vec<f32> = energy
+            .iter()
+            .zip(&self.f0)
+            .filter(|(_, f)| **f > 0.0)
+            .map(|(e, _)| *e)
+            .collect();
+        voiced.sort_by(f32::total_cmp);
+        let reference = match voiced.get(voiced.len() / 2) {
+            Some(v) => *v as f64,
+            None => energy.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64,
+        };
+        let ln = |p: f32| (p as f64 + 1e-12).ln();
+        (0..energy.len())
+            .map(|j| {
+                let frame = &candidates[j];
+                let best = frame.iter().max_by(|a, b| a.r.total_cmp(&b.r));
+                let (r, [before, at, after]) = best.map_or((0.0, [0.0; 3]), |c| (c.r, c.sides));
+                let in_range = frame
+                    .iter()
+                    .filter(|c| self.in_range(c.f0))
+                    .map(|c| c.r)
+                    .fold(0.0, f64::max);
+                let b = bands[j];
+                let step = if j == 0 {
+                    0.0
+                } else {
+                    energy[j] - energy[j - 1]
+                };
+                [
+                    r,
+                    before,
+                    at,
+                    after,
+                    in_range,
+                    ((energy[j] as f64 - reference) / 10.0).max(-6.0),
+                    (ln(b[0]) - ln(b[2])) / 5.0,
+                    (ln(b[1]) - ln(b[2])) / 5.0,
+                    frame.len().min(6) as f64 / 6.0,
+                    step as f64 / 10.0,
+                ]
+            })
+            .collect()
+    }
+
+    /// The second pass: candidates within the speaker's range only, voicing
+    /// from the best of them plus the weighted voicing cue.
+    fn second_pass(mut self, params: &PitchParams, log_odds: Option<&[f64]>) -> PitchTrack {
+        if self.range.is_some() || log_odds.is_some() {
+            let mut candidates = std::mem::take(&mut self.frames.candidates);
+            let unvoiced_cost: Vec<f64> = candidates
+                .iter_mut()
+                .enumerate()
+                .map(|(j, frame)| {
+                    frame.retain(|c| self.in_range(c.f0));
+                    let best = frame.iter().map(|c| c.r).fold(0.0, f64::max);
+                    let cue = log_odds.map_or(0.0, |z| params.voicing_cue_weight * z[j]);
+                    params.voicing_bias + best + cue
+                })
+                .collect();
+            self.f0 = choose_path(&candidates, &unvoiced_cost, &self.frames.energy, params);
         }
-        f0 = choose_path(&candidates, &unvoiced_cost, &energy, params);
+        let Frames {
+            energy,
+            bands,
+            strength,
+            ..
+        } = self.frames;
+        PitchTrack {
+            f0_hz: self.f0,
+            strength,
+            energy_db: energy,
+            bands,
+            cepstra: Vec::new(),
+        }
     }
-    PitchTrack {
-        f0_hz: f0,
-        strength,
-        energy_db: energy,
-        bands,
-        cepstra: Vec::new(),
+}
+
+/// The voicing decision and the F0 path, from the per-frame analysis: a
+/// first pass over every candidate finds the speaker's range; a second
+/// within it (candidates more than `speaker_range_octaves` from the first
+/// pass's median voiced F0 are formant ringing or sub-harmonics), its
+/// voicing cost from the best remaining correlation and the voicing cue.
+fn decide(out: Frames, params: &PitchParams, model: &VoicingModel) -> PitchTrack {
+    let first = first_pass(out, params);
+    if params.voicing_cue_weight == 0.0 {
+        return first.second_pass(params, None);
     }
+    let log_odds = model.log_odds(&first.cues());
+    first.second_pass(params, Some(&log_odds))
 }
 
 /// Viterbi over each frame's candidates plus an unvoiced state.

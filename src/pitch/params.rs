@@ -7,7 +7,7 @@
 pub struct PitchParamError(pub String);
 
 /// Tracker parameters. The defaults were tuned on six Keele speakers (f1–f3,
-/// m1–m3) and checked once on the other four (see `headmotion pitch-eval`).
+/// m1–m3) and checked on the other four (see `headmotion pitch-eval`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PitchParams {
     /// Lowest F0 searched, Hz. 50 covers low male voices.
@@ -51,6 +51,10 @@ pub struct PitchParams {
     /// Second pass: only F0 within this many octaves of the first pass's
     /// median voiced F0 (0 = one pass over the whole range).
     pub speaker_range_octaves: f64,
+    /// Weight of the voicing cue's log-odds ([`super::voicing`]) in the
+    /// second pass's unvoiced cost (0 = correlation alone, the tracker
+    /// before the cue).
+    pub voicing_cue_weight: f64,
 }
 
 impl Default for PitchParams {
@@ -72,6 +76,7 @@ impl Default for PitchParams {
             reference_percentile: 100.0,
             edge_shift_ms: 6.0,
             speaker_range_octaves: 1.0,
+            voicing_cue_weight: 0.15,
         }
     }
 }
@@ -104,6 +109,7 @@ pub fn apply_overrides(params: &mut PitchParams, spec: &str) -> Result<(), Pitch
             "reference_percentile" => &mut params.reference_percentile,
             "edge_shift_ms" => &mut params.edge_shift_ms,
             "speaker_range_octaves" => &mut params.speaker_range_octaves,
+            "voicing_cue_weight" => &mut params.voicing_cue_weight,
             "max_candidates" => {
                 params.max_candidates = v.max(1.0) as usize;
                 continue;
@@ -148,6 +154,12 @@ impl PitchParams {
             return Err(PitchParamError(
                 "edge_shift_ms expected 0..20, speaker_range_octaves 0..4".into(),
             ));
+        }
+        if !(0.0..=5.0).contains(&self.voicing_cue_weight) {
+            return Err(PitchParamError(format!(
+                "voicing_cue_weight {}: expected 0..5",
+                self.voicing_cue_weight
+            )));
         }
         if !(1.0..=1000.0).contains(&self.frame_rate) {
             return Err(PitchParamError(format!(
