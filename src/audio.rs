@@ -598,7 +598,7 @@ impl Resampler {
             Some(t) => {
                 let k = &t[phase * self.taps..(phase + 1) * self.taps];
                 let k = &k[(first - (base - self.reach)) as usize..];
-                slice.iter().zip(k).map(|(x, w)| x * w).sum::<f32>()
+                crate::stats::dot(slice, &k[..slice.len()])
             }
             None => {
                 let centre = num as f64 / self.l as f64;

@@ -1,8 +1,29 @@
 //! Statistics shared by the stages: mean and standard deviation, nearest-rank
 //! percentiles, Pearson correlation, moving averages, the first canonical
-//! correlation (CCA) and symmetric positive definite solves. Plain numbers in, plain numbers out; it imports nothing
+//! correlation (CCA), symmetric positive definite solves and a vectorisable dot
+//! product. Plain numbers in, plain numbers out; it imports nothing
 //! from the crate, so the pitch tracker, the face animation and the
 //! evaluation can all use it without an import circle.
+
+/// Dot product with eight independent partial sums, so the compiler can
+/// keep them in one SIMD register (a single running sum cannot be
+/// reordered and stays scalar).
+pub fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0f32; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f32 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(p, q)| p * q)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for i in 0..8 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    acc.iter().sum::<f32>() + tail
+}
 
 /// Mean and (population) standard deviation; (0, 0) when empty.
 pub fn mean_std(v: &[f64]) -> (f64, f64) {

@@ -22,7 +22,9 @@ pub struct PitchEvalArgs {
     /// Tracker overrides, NAME=VALUE,...: min_f0_hz, max_f0_hz,
     /// correlation_window_ms, candidate_threshold, max_candidates,
     /// lag_weight, frequency_weight, octave_jump_cost, voicing_switch_cost,
-    /// voicing_switch_energy, voicing_bias, silence_db.
+    /// voicing_switch_energy, voicing_bias, silence_db, reference_percentile,
+    /// edge_shift_ms, speaker_range_octaves, voicing_cue_weight (0 = no
+    /// learned voicing cue).
     #[arg(long, default_value = "", value_parser = args::pitch_params)]
     pub pitch: PitchParams,
     /// Fit the voicing cue afresh instead of using the bundled one: each

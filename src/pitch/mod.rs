@@ -86,7 +86,7 @@ impl<'a> Correlator<'a> {
         let start = (c - ((self.n + lag) / 2) as i64).max(0) as usize;
         let a = &self.x[start..start + self.n];
         let b = &self.x[start + lag..start + lag + self.n];
-        let dot = dot(a, b);
+        let dot = crate::stats::dot(a, b);
         let e0 = self.sq[start + self.n] - self.sq[start];
         let e1 = self.sq[start + lag + self.n] - self.sq[start + lag];
         let denom = (e0 * e1).sqrt();
@@ -96,26 +96,6 @@ impl<'a> Correlator<'a> {
             dot as f64 / denom
         }
     }
-}
-
-/// Dot product with eight independent partial sums, so the compiler can
-/// keep them in one SIMD register (a single running sum cannot be
-/// reordered and stays scalar).
-fn dot(a: &[f32], b: &[f32]) -> f32 {
-    let mut acc = [0f32; 8];
-    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let tail: f32 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(p, q)| p * q)
-        .sum();
-    for (x, y) in ca.zip(cb) {
-        for i in 0..8 {
-            acc[i] += x[i] * y[i];
-        }
-    }
-    acc.iter().sum::<f32>() + tail
 }
 
 /// Parabolic peak offset in (−0.5, 0.5) from three neighbouring values.
