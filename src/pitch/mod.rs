@@ -582,7 +582,20 @@ impl FirstPass {
             Some(v) => *v as f64,
             None => energy.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64,
         };
+        // Spectral tilt: band powers against the 4.5 kHz band's, taken
+        // relative to their median over the same voiced frames, so a
+        // microphone's or channel's own tilt does not shift the cue.
         let ln = |p: f32| (p as f64 + 1e-12).ln();
+        let tilt = |j: usize, k: usize| (ln(bands[j][k]) - ln(bands[j][2])) / 5.0;
+        let voiced_median = |k: usize| {
+            let mut v: Vec<f64> = (0..energy.len())
+                .filter(|&j| self.f0[j] > 0.0)
+                .map(|j| tilt(j, k))
+                .collect();
+            v.sort_by(f64::total_cmp);
+            v.get(v.len() / 2).copied().unwrap_or(0.0)
+        };
+        let tilt_reference = [voiced_median(0), voiced_median(1)];
         (0..energy.len())
             .map(|j| {
                 let frame = &candidates[j];
@@ -593,7 +606,6 @@ impl FirstPass {
                     .filter(|c| self.in_range(c.f0))
                     .map(|c| c.r)
                     .fold(0.0, f64::max);
-                let b = bands[j];
                 let step = if j == 0 {
                     0.0
                 } else {
@@ -606,8 +618,8 @@ impl FirstPass {
                     after,
                     in_range,
                     ((energy[j] as f64 - reference) / 10.0).max(-6.0),
-                    (ln(b[0]) - ln(b[2])) / 5.0,
-                    (ln(b[1]) - ln(b[2])) / 5.0,
+                    tilt(j, 0) - tilt_reference[0],
+                    tilt(j, 1) - tilt_reference[1],
                     frame.len().min(6) as f64 / 6.0,
                     step as f64 / 10.0,
                 ]

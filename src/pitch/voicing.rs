@@ -24,8 +24,8 @@ pub const CUE_NAMES: [&str; CUES] = [
     "its correlation edge_shift_ms after the centre",
     "best correlation within the speaker's range",
     "level re the median voiced level, /10 dB (at least -6)",
-    "ln(power 500 Hz band / power 4.5 kHz band) / 5",
-    "ln(power 1.5 kHz band / power 4.5 kHz band) / 5",
+    "ln(power 500 Hz band / power 4.5 kHz band) / 5, re its median over voiced frames",
+    "ln(power 1.5 kHz band / power 4.5 kHz band) / 5, re its median over voiced frames",
     "correlation peaks kept (at most 6) / 6",
     "level change from the previous frame, /10 dB",
 ];
@@ -173,7 +173,7 @@ mod tests {
             .any(|f| ["f4", "f5", "m4", "m5"].iter().any(|h| f.starts_with(h))));
         // A strongly periodic, loud stretch is voiced; a silent one with no
         // correlation peak is not.
-        let voiced: Cues = [0.95, 0.95, 0.95, 0.95, 0.95, 0.0, 1.0, 0.5, 0.3, 0.0];
+        let voiced: Cues = [0.95, 0.95, 0.95, 0.95, 0.95, 0.0, 0.0, 0.0, 0.3, 0.0];
         let silent: Cues = [0.0, 0.0, 0.0, 0.0, 0.0, -6.0, 0.0, 0.0, 0.0, 0.0];
         let z = m.log_odds(&[voiced; 9]);
         assert!(z[4] > 2.0, "periodic frame log-odds {}", z[4]);
