@@ -29,8 +29,9 @@ pub struct PitchEvalArgs {
     pub pitch: PitchParams,
     /// Fit the voicing cue afresh instead of using the bundled one: each
     /// tuning file is tracked with a cue fitted on the other tuning files
-    /// (leave one speaker out), each held-out file with one fitted on all
-    /// tuning files (how the bundled cue is made).
+    /// (leave one file out: one speaker per file in Keele), each held-out
+    /// file with one fitted on all tuning files (how the bundled cue is
+    /// made).
     #[arg(long)]
     pub cross_validate: bool,
 }
