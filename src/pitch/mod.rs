@@ -569,33 +569,26 @@ impl FirstPass {
             candidates,
             ..
         } = &self.frames;
-        // Levels are taken relative to the median level of the first
-        // pass's voiced frames (the loudest frame where none is voiced).
-        let mut voiced: Vec<f32> = energy
-            .iter()
-            .zip(&self.f0)
-            .filter(|(_, f)| **f > 0.0)
-            .map(|(e, _)| *e)
-            .collect();
-        voiced.sort_by(f32::total_cmp);
-        let reference = match voiced.get(voiced.len() / 2) {
-            Some(v) => *v as f64,
-            None => energy.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64,
+        // The upper median of a per-frame value over the first pass's
+        // voiced frames (None when none is voiced).
+        let voiced_median = |value: &dyn Fn(usize) -> f64| {
+            let mut v: Vec<f64> = (0..energy.len())
+                .filter(|&j| self.f0[j] > 0.0)
+                .map(value)
+                .collect();
+            v.sort_by(f64::total_cmp);
+            v.get(v.len() / 2).copied()
         };
+        // Levels are taken relative to the median voiced level (the
+        // loudest frame's where none is voiced).
+        let reference = voiced_median(&|j| energy[j] as f64)
+            .unwrap_or_else(|| energy.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64);
         // Spectral tilt: band powers against the 4.5 kHz band's, taken
         // relative to their median over the same voiced frames, so a
         // microphone's or channel's own tilt does not shift the cue.
         let ln = |p: f32| (p as f64 + 1e-12).ln();
         let tilt = |j: usize, k: usize| (ln(bands[j][k]) - ln(bands[j][2])) / 5.0;
-        let voiced_median = |k: usize| {
-            let mut v: Vec<f64> = (0..energy.len())
-                .filter(|&j| self.f0[j] > 0.0)
-                .map(|j| tilt(j, k))
-                .collect();
-            v.sort_by(f64::total_cmp);
-            v.get(v.len() / 2).copied().unwrap_or(0.0)
-        };
-        let tilt_reference = [voiced_median(0), voiced_median(1)];
+        let tilt_reference = [0, 1].map(|k| voiced_median(&|j| tilt(j, k)).unwrap_or(0.0));
         (0..energy.len())
             .map(|j| {
                 let frame = &candidates[j];
