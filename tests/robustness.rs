@@ -102,11 +102,19 @@ fn a_killed_render_resumes_to_the_same_frames() {
             assert!(&want.1 == bytes, "{signal}: {name} differs");
         }
         if !finished_early {
-            assert_eq!(status.code(), Some(130), "{signal} after {delay:?}");
-            assert!(
-                got.len() < expected.len(),
-                "{signal}: nothing was left to do"
-            );
+            // A signal that lands after the last frame is written finds
+            // nothing to interrupt: the render completes and exits 0.
+            // Either way the exit code must say which happened.
+            match status.code() {
+                Some(0) => assert!(got == expected, "{signal}: exit 0 but incomplete"),
+                code => {
+                    assert_eq!(code, Some(130), "{signal} after {delay:?}");
+                    assert!(
+                        got.len() < expected.len(),
+                        "{signal}: exit 130 with nothing left to do"
+                    );
+                }
+            }
         }
         let mut args = vec![
             "render",
