@@ -82,8 +82,7 @@ fn a_killed_render_resumes_to_the_same_frames() {
             }
             std::thread::sleep(Duration::from_millis(10));
         }
-        let finished_early = child.try_wait().unwrap().is_some();
-        if !finished_early {
+        if child.try_wait().unwrap().is_none() {
             let _ = Command::new("kill")
                 .args([format!("-{signal}"), child.id().to_string()])
                 .status();
@@ -101,19 +100,17 @@ fn a_killed_render_resumes_to_the_same_frames() {
             let want = expected.iter().find(|(n, _)| n == name).unwrap();
             assert!(&want.1 == bytes, "{signal}: {name} differs");
         }
-        if !finished_early {
-            // A signal that lands after the last frame is written finds
-            // nothing to interrupt: the render completes and exits 0.
-            // Either way the exit code must say which happened.
-            match status.code() {
-                Some(0) => assert!(got == expected, "{signal}: exit 0 but incomplete"),
-                code => {
-                    assert_eq!(code, Some(130), "{signal} after {delay:?}");
-                    assert!(
-                        got.len() < expected.len(),
-                        "{signal}: exit 130 with nothing left to do"
-                    );
-                }
+        // A render that finished before the signal, or that the signal
+        // reached after its last frame was written, has nothing to stop: it
+        // completes and exits 0. The exit code must say which happened.
+        match status.code() {
+            Some(0) => assert!(got == expected, "{signal}: exit 0 but incomplete"),
+            code => {
+                assert_eq!(code, Some(130), "{signal} after {delay:?}");
+                assert!(
+                    got.len() < expected.len(),
+                    "{signal}: exit 130 with nothing left to do"
+                );
             }
         }
         let mut args = vec![

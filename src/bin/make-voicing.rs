@@ -6,7 +6,7 @@
 //! `assets/voicing.json`.
 
 use anyhow::Context;
-use headmotion::pitch::{read_reference, voicing, PitchParams, VoicingModel};
+use headmotion::pitch::{read_reference_file, voicing, PitchParams, VoicingModel};
 use std::path::PathBuf;
 
 /// The tuning speakers' recordings.
@@ -24,8 +24,7 @@ fn main() -> anyhow::Result<()> {
         let wav = dir.join(format!("{stem}.wav"));
         let csv = dir.join(format!("{stem}.f0.csv"));
         let audio = headmotion::audio::read_audio_file(&wav)?;
-        let file = std::fs::File::open(&csv).with_context(|| format!("{}", csv.display()))?;
-        let reference = read_reference(std::io::BufReader::new(file), &csv.display().to_string())?;
+        let reference = read_reference_file(&csv)?;
         let (rows, labels) = voicing::recording_rows(&audio, &reference, &params);
         x.extend(rows);
         y.extend(labels);

@@ -6,9 +6,9 @@ use super::args;
 use super::exit::{bad, bad_input, Failure};
 use clap::Args;
 use headmotion::pitch::{
-    read_reference, score, voicing, Analyzer, PitchParams, PitchScores, VoicingModel,
+    read_reference_file, score, voicing, Analyzer, PitchParams, PitchScores, VoicingModel,
 };
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(Args, Debug)]
@@ -44,13 +44,6 @@ struct Recording {
     held_out: bool,
 }
 
-/// The reference rows of `path`.
-fn read_f0_reference(path: &Path) -> Result<Vec<(f64, f64)>, Failure> {
-    let file = std::fs::File::open(path)
-        .map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
-    read_reference(std::io::BufReader::new(file), &path.display().to_string()).map_err(bad_input)
-}
-
 /// One table row: label, frames, GPE, VDE (missed + false), FFE.
 fn row(label: &str, s: &PitchScores) {
     println!(
@@ -81,7 +74,8 @@ pub fn run(a: PitchEvalArgs) -> Result<(), Failure> {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let reference = read_f0_reference(&wav.with_file_name(format!("{stem}.f0.csv")))?;
+        let reference = read_reference_file(&wav.with_file_name(format!("{stem}.f0.csv")))
+            .map_err(bad_input)?;
         let audio = headmotion::audio::read_audio_file(wav).map_err(bad_input)?;
         let held_out = a
             .holdout

@@ -15,7 +15,7 @@ pub mod voicing;
 
 use crate::audio::Audio;
 pub use params::{apply_overrides, PitchParamError, PitchParams};
-pub use score::{read_reference, score, PitchScores, ReferenceError};
+pub use score::{read_reference, read_reference_file, score, PitchScores, ReferenceError};
 pub use voicing::VoicingModel;
 
 /// Analysis rate of the fine pass; the coarse pass runs at half of it.

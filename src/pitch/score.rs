@@ -81,6 +81,16 @@ pub struct ReferenceError {
     pub message: String,
 }
 
+/// [`read_reference`] of the file at `path` (errors name the path).
+pub fn read_reference_file(path: &std::path::Path) -> Result<Vec<(f64, f64)>, ReferenceError> {
+    let name = path.display().to_string();
+    let file = std::fs::File::open(path).map_err(|e| ReferenceError {
+        name: name.clone(),
+        message: format!("cannot read: {e}"),
+    })?;
+    read_reference(std::io::BufReader::new(file), &name)
+}
+
 /// Reads a reference F0 CSV: a header, then `time_s,f0_hz` rows (f0 > 0
 /// voiced, 0 unvoiced, negative uncertain); quoted fields, a byte-order mark
 /// and CRLF line ends are accepted.
