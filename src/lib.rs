@@ -4,9 +4,10 @@
 //! data to the next and importing only stages before it (DESIGN.md):
 //!
 //! - foundations: `random` (counter-based seeded randomness), `stats`
-//!   (means, percentiles, correlation, CCA), `params` (the range error every
+//!   (means, percentiles, correlation, CCA, smoothing), `parallel` (fan-out
+//!   over threads that re-raises a worker's panic), `params` (the range error every
 //!   stage returns), `shapes` (the 46 blendshape names and the name map),
-//!   `text` (line numbers for CSV records), `interrupt` (clean stops on
+//!   `text` (line numbers for CSV records),
 //!   SIGINT/SIGTERM), `viterbi` (search through a loop of small HMMs);
 //! - `audio` (WAV decoding, mono mix, resampling) → `phones` (cepstra and
 //!   the phone recogniser) → `pitch` (F0 tracker, and the cepstra in the
@@ -41,10 +42,10 @@ pub mod face;
 pub mod formats;
 pub mod fuzzing;
 pub mod headkit;
-pub mod interrupt;
 pub mod logistic;
 pub mod model;
 pub mod motion;
+pub mod parallel;
 pub mod params;
 pub mod perform;
 pub mod phones;

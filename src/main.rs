@@ -77,7 +77,7 @@ fn main() {
             }
         },
     };
-    headmotion::interrupt::install();
+    cmd::interrupt::install();
     if let Err(failure) = cmd::run(cli) {
         match &failure {
             Failure::BadInput(m) | Failure::Runtime(m) => eprintln!("headmotion: error: {m}"),

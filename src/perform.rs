@@ -17,7 +17,7 @@ use crate::face::animate::{animate, FaceParams};
 use crate::model::hmm::Obs;
 use crate::model::{Model, SynthParams};
 use crate::motion::{quat_exp, quat_log, Pose};
-use crate::params::{check_range, RangeError};
+use crate::params::{check_range, Param, RangeError};
 use crate::prosody::{split_utterances, Prosody, SegmentParams};
 use crate::track::Track;
 use glam::Quat;
@@ -49,11 +49,11 @@ impl Key {
     /// A key pose; the time must be finite and >= 0 s and the angles finite.
     pub fn new(time: f64, pose: Pose) -> Result<Key, RangeError> {
         if !(time.is_finite() && time >= 0.0) {
-            return Err(RangeError::new("key time", time, "a time >= 0 s"));
+            return Err(RangeError::new(Param::KeyTime, time, "a time >= 0 s"));
         }
         if !pose.is_finite() {
             return Err(RangeError::new(
-                "key pose",
+                Param::KeyPose,
                 format!("{},{},{}", pose.pitch, pose.yaw, pose.roll),
                 "finite angles in degrees",
             ));
@@ -79,20 +79,20 @@ impl PerformanceParams {
     /// Checks the controls: motion scale 0..=5, blinks 0..=120 per minute,
     /// gaze spread 0..=20 degrees, mouth gain 0..=3.
     pub fn check(&self) -> Result<(), RangeError> {
-        check_range("motion_scale", self.motion_scale as f64, 0.0..=5.0, "")?;
+        check_range(Param::MotionScale, self.motion_scale as f64, 0.0..=5.0, "")?;
         check_range(
-            "blinks_per_minute",
+            Param::BlinksPerMinute,
             self.face.blinks_per_minute,
             0.0..=120.0,
             "",
         )?;
         check_range(
-            "gaze_spread",
+            Param::GazeSpread,
             self.face.gaze_spread_deg,
             0.0..=20.0,
             " degrees",
         )?;
-        check_range("mouth_gain", self.face.mouth_gain as f64, 0.0..=3.0, "")?;
+        check_range(Param::MouthGain, self.face.mouth_gain as f64, 0.0..=3.0, "")?;
         Ok(())
     }
 }

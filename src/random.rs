@@ -15,6 +15,14 @@ pub enum Stream {
     Blinks = 5,
     Gaze = 6,
     MotionUnits = 7,
+    /// Whether a blink moves to a pause.
+    BlinkAtPause = 8,
+    /// A blink's speed.
+    BlinkSpeed = 9,
+    /// Whether a fixation returns to the camera.
+    GazeReturn = 10,
+    /// Where a fixation away from the camera looks (yaw, pitch).
+    GazeTarget = 11,
 }
 
 fn mix(mut z: u64) -> u64 {

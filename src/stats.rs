@@ -1,7 +1,7 @@
 //! Statistics shared by the stages: mean and standard deviation, nearest-rank
-//! percentiles, Pearson correlation, moving averages, the first canonical
-//! correlation (CCA), symmetric positive definite solves and a vectorisable dot
-//! product. Plain numbers in, plain numbers out; it imports nothing
+//! percentiles, Pearson correlation, moving averages, zero-phase smoothing,
+//! the first canonical correlation (CCA), symmetric positive definite solves
+//! and a vectorisable dot product. Plain numbers in, plain numbers out; it imports nothing
 //! from the crate, so the pitch tracker, the face animation and the
 //! evaluation can all use it without an import circle.
 
@@ -169,6 +169,29 @@ pub fn percentile(v: &[f32], p: f64) -> f32 {
     sorted.sort_by(f32::total_cmp);
     let i = ((p / 100.0) * (sorted.len() - 1) as f64).round() as usize;
     sorted[i.min(sorted.len() - 1)]
+}
+
+/// Zero-phase smoothing: a one-pole low-pass with time constant `tau_s`
+/// seconds run forward then backward over samples at `rate` per second, so
+/// nothing is delayed (an edge starts a little before it comes, as
+/// coarticulation does). `tau_s <= 0` returns the input.
+pub fn smooth_zero_phase(x: &[f32], tau_s: f64, rate: f64) -> Vec<f32> {
+    if x.is_empty() || tau_s <= 0.0 {
+        return x.to_vec();
+    }
+    let a = (-1.0 / (tau_s * rate)).exp() as f32;
+    let mut y = x.to_vec();
+    let mut s = y[0];
+    for v in y.iter_mut() {
+        s = a * s + (1.0 - a) * *v;
+        *v = s;
+    }
+    let mut s = *y.last().unwrap_or(&0.0);
+    for v in y.iter_mut().rev() {
+        s = a * s + (1.0 - a) * *v;
+        *v = s;
+    }
+    y
 }
 
 /// Centred moving average over `window` frames.

@@ -4,7 +4,7 @@
 //! linearly, frame k at t = k / fps. Also written as column-wise JSON.
 
 use crate::motion::{slerp, Pose};
-use crate::params::RangeError;
+use crate::params::{Param, RangeError};
 use crate::shapes::{SHAPE_COUNT, SHAPE_NAMES};
 
 /// A frame rate as an exact fraction, frames per second = `num / den`:
@@ -27,7 +27,7 @@ impl FrameRate {
         let rate = num as f64 / den.max(1) as f64;
         if num == 0 || den == 0 || rate > Self::MAX || den > 1_000_000 {
             return Err(RangeError::new(
-                "frame rate",
+                Param::FrameRate,
                 format!("{num}/{den}"),
                 "a rate in (0, 10000] frames per second",
             ));

@@ -76,8 +76,7 @@ fn pearson(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn every_format_gives_the_wav_performance() {
-    if !headmotion::sink::video::ffmpeg_available() {
-        eprintln!("skipped: ffmpeg is not installed (it makes the test files)");
+    if !common::ffmpeg() {
         return;
     }
     let dir = common::scratch("audio-formats");
@@ -140,8 +139,7 @@ fn every_format_gives_the_wav_performance() {
 
 #[test]
 fn formats_that_cannot_be_read_are_one_clear_line() {
-    if !headmotion::sink::video::ffmpeg_available() {
-        eprintln!("skipped: ffmpeg is not installed (it makes the test files)");
+    if !common::ffmpeg() {
         return;
     }
     let dir = common::scratch("audio-unreadable");

@@ -16,14 +16,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn blender() -> bool {
-    let ok = Command::new("blender")
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        eprintln!("skipped: blender is not installed (apt-get install blender python3-numpy)");
-    }
-    ok
+    common::tool("blender", "scripts/setup.sh --test-tools")
 }
 
 fn script(name: &str) -> PathBuf {

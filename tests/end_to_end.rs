@@ -213,8 +213,7 @@ fn video_has_the_audio_in_sync_and_y4m_goes_to_stdout() {
     let frame = 6 + 64 * 48 * 3;
     assert_eq!((o.stdout.len() - header_end - 1) % frame, 0);
     assert_eq!((o.stdout.len() - header_end - 1) / frame, 37); // 0 ..= 36
-    if !headmotion::sink::video::ffmpeg_available() {
-        eprintln!("skipped the MP4 half: ffmpeg is not installed");
+    if !common::ffmpeg() {
         return;
     }
     let mp4 = dir.join("clip.mp4");
@@ -454,8 +453,7 @@ fn ntsc_rates_are_exact_in_video_and_exports() {
         text.contains("Frames: 48\nFrame Time: 0.04170833\n"),
         "{text:.300}"
     );
-    if !headmotion::sink::video::ffmpeg_available() {
-        eprintln!("skipped the MP4 half: ffmpeg is not installed");
+    if !common::ffmpeg() {
         return;
     }
     let mp4 = dir.join("ntsc.mp4");
@@ -535,8 +533,7 @@ fn video_outputs_are_checked_first_and_follow_the_extension() {
         assert!(err.contains(v) && err.contains(needle), "{v}: {err}");
         assert!(!frames.exists(), "{v}: frames rendered before the check");
     }
-    if !headmotion::sink::video::ffmpeg_available() {
-        eprintln!("skipped the encoding half: ffmpeg is not installed");
+    if !common::ffmpeg() {
         return;
     }
     for (name, background, want) in [

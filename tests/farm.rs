@@ -3,7 +3,7 @@
 //! frames its chunked tasks write equal a direct render byte for byte, and
 //! its encode step makes the video. `scripts/setup.sh --test-tools` installs
 //! openjd-cli into `target/tools/`; without it the test skips, unless
-//! `HEADMOTION_REQUIRE_OPENJD=1` (set by `.ci/run`) says it must run.
+//! `HEADMOTION_REQUIRE` names `openjd` (`.ci/run` does).
 
 mod common;
 
@@ -12,14 +12,13 @@ use std::process::Command;
 
 fn openjd() -> Option<PathBuf> {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/tools/bin/openjd");
-    if p.is_file() {
-        return Some(p);
-    }
-    if std::env::var("HEADMOTION_REQUIRE_OPENJD").as_deref() == Ok("1") {
-        panic!("openjd-cli is required here: run scripts/setup.sh --test-tools");
-    }
-    eprintln!("skipped: openjd-cli is not installed (scripts/setup.sh --test-tools)");
-    None
+    let present = p.is_file();
+    common::available(
+        "openjd",
+        present,
+        "openjd-cli is not installed (scripts/setup.sh --test-tools)",
+    )
+    .then_some(p)
 }
 
 #[test]
@@ -79,8 +78,7 @@ fn the_farm_template_renders_the_same_frames_in_chunks() {
         );
     }
     assert!(!farm.join("frame_000014.png").exists());
-    if !headmotion::sink::video::ffmpeg_available() {
-        eprintln!("skipped the encode step: ffmpeg is not installed");
+    if !common::ffmpeg() {
         return;
     }
     let o = params("Encode").output().unwrap();

@@ -9,7 +9,8 @@ mod common;
 
 use common::run;
 use headmotion::face::animate::{animate, FaceParams};
-use headmotion::phones::PhoneSegment;
+use headmotion::face::mouth::MouthDriver;
+use headmotion::phones::{Phone, PhoneSegment};
 use headmotion::prosody::Prosody;
 use headmotion::shapes::SHAPE_NAMES;
 use std::path::Path;
@@ -203,16 +204,20 @@ fn lips_together_weights_show_closed_lips() {
         f0_hz: vec![120.0; n],
         energy_db: vec![-20.0; n],
         phones: vec![
-            seg("SIL", 0.0, 0.2),
-            seg("M", 0.2, 0.28),
-            seg("AA", 0.28, 0.5),
-            seg("M", 0.5, 0.58),
-            seg("AA", 0.58, 0.8),
-            seg("SIL", 0.8, 1.0),
+            seg(Phone::Sil, 0.0, 0.2),
+            seg(Phone::M, 0.2, 0.28),
+            seg(Phone::Aa, 0.28, 0.5),
+            seg(Phone::M, 0.5, 0.58),
+            seg(Phone::Aa, 0.58, 0.8),
+            seg(Phone::Sil, 0.8, 1.0),
         ],
         ..Default::default()
     };
-    let face = animate(&prosody, &FaceParams::default());
+    let params = FaceParams {
+        mouth: MouthDriver::Phones,
+        ..Default::default()
+    };
+    let face = animate(&prosody, &params);
     let dir = common::scratch("lips-pixels");
     let mut dark = Vec::new();
     for (label, frame) in [("m", 29usize), ("aa", 46), ("m2", 65)] {
@@ -258,12 +263,7 @@ fn table_row(out: &str, starts: &str) -> Vec<f64> {
 
 #[test]
 fn word_timed_synthetic_speech_closes_the_lips_at_bilabial_onsets() {
-    if std::process::Command::new("espeak-ng")
-        .arg("--version")
-        .output()
-        .is_err()
-    {
-        eprintln!("skipped: espeak-ng is not installed (scripts/setup.sh --test-tools)");
+    if !common::tool("espeak-ng", "scripts/setup.sh --test-tools") {
         return;
     }
     let out = ok(&run(&["lipsync-eval", "--espeak"]));
@@ -276,11 +276,9 @@ fn word_timed_synthetic_speech_closes_the_lips_at_bilabial_onsets() {
 
 #[test]
 fn transcribed_natural_speech_meets_the_closure_targets() {
-    let keele = Path::new("../shared/data/keele");
-    if !keele.is_dir() {
-        eprintln!("skipped: ../shared/data/keele is absent");
+    let Some(keele) = common::shared_data("keele") else {
         return;
-    }
+    };
     let out = ok(&run(&[
         "lipsync-eval",
         keele.to_str().unwrap(),
@@ -299,8 +297,11 @@ fn transcribed_natural_speech_meets_the_closure_targets() {
 #[test]
 fn the_bundled_phone_files_rebuild_byte_for_byte() {
     let src = Path::new("/usr/share/pocketsphinx/model/en-us");
-    if !src.join("en-us/mdef").exists() {
-        eprintln!("skipped: pocketsphinx-en-us is not installed (scripts/setup.sh --test-tools)");
+    if !common::available(
+        "pocketsphinx",
+        src.join("en-us/mdef").exists(),
+        "pocketsphinx-en-us is not installed (scripts/setup.sh --test-tools)",
+    ) {
         return;
     }
     let (model, dict) = headmotion::phones::build_bundled(src).unwrap();

@@ -10,15 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn shared(sub: &str) -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data")
-        .join(sub);
-    if p.is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipped: {} is absent", p.display());
-        None
-    }
+    common::shared_data(sub)
 }
 
 /// A speech-like signal: harmonic "syllables" of rising and falling pitch

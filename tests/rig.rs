@@ -7,7 +7,7 @@ use glam::Vec3;
 use headmotion::face::bundled;
 use headmotion::face::load::{load_gltf_bytes, load_rig};
 use headmotion::face::{
-    morph_part, morph_part_reference, shape_index, Attach, Rig, ShapeMap, SHAPE_NAMES,
+    morph_part, morph_part_reference, Attach, Rig, Shape, ShapeMap, SHAPE_NAMES,
 };
 use headmotion::render::{Background, FrameInput, RenderConfig};
 use std::fmt::Write as _;
@@ -65,11 +65,9 @@ fn bundled_head_structure() {
 /// The ICT-FaceKit archive the bundled head is built from, when present.
 fn kit() -> Option<headmotion::headkit::Kit> {
     let archive = Path::new(env!("CARGO_MANIFEST_DIR")).join(headmotion::headkit::KIT_ARCHIVE);
-    if !archive.exists() {
-        eprintln!("skipped: {} is absent", archive.display());
-        return None;
-    }
-    Some(headmotion::headkit::read_kit(&archive).unwrap())
+    let present = archive.exists();
+    common::available("data", present, &format!("{} is absent", archive.display()))
+        .then(|| headmotion::headkit::read_kit(&archive).unwrap())
 }
 
 #[test]
@@ -137,7 +135,7 @@ fn culled_triangles_are_never_seen() {
             ..Default::default()
         };
         for (n, w) in weights {
-            input.weights[shape_index(n).unwrap()] = *w;
+            input.weights[Shape::named(n).unwrap()] = *w;
         }
         let Some(score) = flip_between(whole.clone(), culled.clone(), 384, &input) else {
             return;
@@ -286,9 +284,9 @@ fn sparse_morph_matches_dense_reference() {
     let rig = common::bundled_rig();
     let part = head_part(&rig);
     let mut weights = vec![0.0; rig.shape_names.len()];
-    weights[shape_index("AU26_JawDrop").unwrap()] = 0.7;
-    weights[shape_index("AU45_Blink_L").unwrap()] = 1.0;
-    weights[shape_index("AU12_LipCornerPuller_R").unwrap()] = -0.3;
+    weights[Shape::JawDrop.index()] = 0.7;
+    weights[Shape::BlinkL.index()] = 1.0;
+    weights[Shape::LipCornerPullerR.index()] = -0.3;
     let mut fast = Vec::new();
     morph_part(part, &weights, &mut fast);
     let slow = morph_part_reference(part, &weights);
@@ -380,8 +378,8 @@ fn obj_set_and_gltf_give_the_same_render() {
         gaze: (10.0, 5.0),
         ..Default::default()
     };
-    input.weights[shape_index("AU26_JawDrop").unwrap()] = 0.8;
-    input.weights[shape_index("AU45_Blink_R").unwrap()] = 1.0;
+    input.weights[Shape::JawDrop] = 0.8;
+    input.weights[Shape::BlinkR] = 1.0;
     let Some(score) = flip_between(gltf_rig, obj_rig, 192, &input) else {
         return;
     };
@@ -407,7 +405,7 @@ fn arkit_named_rig_is_driven_by_the_canonical_set() {
     let map = ShapeMap::new(&rig.shape_names);
     assert_eq!(map.missing.len(), 44, "two of the 46 are present");
     let mut canonical = [0.0; 46];
-    canonical[shape_index("AU26_JawDrop").unwrap()] = 0.75;
+    canonical[Shape::JawDrop] = 0.75;
     let mut out = vec![0.0; rig.shape_names.len()];
     map.apply(&canonical, &mut out);
     let jaw = rig.shape_names.iter().position(|n| n == "jawOpen").unwrap();
@@ -682,10 +680,7 @@ fn sibling_parts_turn_with_the_head_and_the_body_stays() {
     );
     // Maya's `blendShape1.` prefix and the plain name both drive the jaw.
     let map = ShapeMap::new(&split.shape_names);
-    assert!(map
-        .sources
-        .iter()
-        .all(|s| s == &[shape_index("AU26_JawDrop").unwrap()]));
+    assert!(map.sources.iter().all(|s| s == &[Shape::JawDrop]));
     // Split and merged render alike with the head turned.
     let mut merged = load_gltf_bytes(&sibling_rig(true), path).unwrap();
     merged.pivot = split.pivot;
@@ -694,7 +689,7 @@ fn sibling_parts_turn_with_the_head_and_the_body_stays() {
         pose: headmotion::motion::Pose::new(10.0, 30.0, 5.0),
         ..Default::default()
     };
-    input.weights[shape_index("AU26_JawDrop").unwrap()] = 1.0;
+    input.weights[Shape::JawDrop] = 1.0;
     let Some(score) = flip_between(split, merged, 160, &input) else {
         return;
     };

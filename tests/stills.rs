@@ -8,7 +8,7 @@
 mod common;
 
 use headmotion::compare::flip_images;
-use headmotion::face::shape_index;
+use headmotion::face::Shape;
 use headmotion::motion::Pose;
 use headmotion::render::{Background, Frame, FrameInput, RenderConfig, Renderer};
 use image::RgbaImage;
@@ -29,7 +29,7 @@ fn config(msaa: u32, background: Background) -> RenderConfig {
 fn weights(pairs: &[(&str, f32)]) -> [f32; 46] {
     let mut w = [0.0; 46];
     for (n, v) in pairs {
-        w[shape_index(n).unwrap()] = *v;
+        w[Shape::named(n).unwrap()] = *v;
     }
     w
 }

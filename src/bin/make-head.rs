@@ -36,13 +36,14 @@ fn main() -> anyhow::Result<()> {
     );
     // The sample track: 4 s at 30 samples/s of the benchmark's moving head
     // (turns, speech-like jaw, blinks, gaze), resampled to 120 fps on render.
+    use headmotion::shapes::Shape;
     let shapes = [
-        "AU26_JawDrop",
-        "AU25_LipsPart",
-        "AU12_LipCornerPuller_L",
-        "AU12_LipCornerPuller_R",
-        "AU45_Blink_L",
-        "AU45_Blink_R",
+        Shape::JawDrop,
+        Shape::LipsPart,
+        Shape::LipCornerPullerL,
+        Shape::LipCornerPullerR,
+        Shape::BlinkL,
+        Shape::BlinkR,
     ];
     let mut csv = csv::Writer::from_writer(Vec::new());
     let mut header = vec![
@@ -53,7 +54,7 @@ fn main() -> anyhow::Result<()> {
         "gaze_yaw_deg",
         "gaze_pitch_deg",
     ];
-    header.extend(shapes);
+    header.extend(shapes.map(Shape::name));
     csv.write_record(&header)?;
     for i in 0..=120 {
         let t = i as f64 / 30.0;
@@ -63,8 +64,7 @@ fn main() -> anyhow::Result<()> {
             [f.pose.pitch, f.pose.yaw, f.pose.roll, f.gaze.0, f.gaze.1].map(|v| format!("{v:.4}")),
         );
         for s in shapes {
-            let k = headmotion::face::shape_index(s).expect("known shape");
-            row.push(format!("{:.4}", f.weights[k]));
+            row.push(format!("{:.4}", f.weights[s]));
         }
         csv.write_record(&row)?;
     }

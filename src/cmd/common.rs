@@ -3,7 +3,8 @@
 
 use super::args::{LipSyncArg, PerformArgs};
 use super::exit::{bad_input, Failure};
-use headmotion::face::{Rig, SHAPE_COUNT, SHAPE_NAMES};
+use headmotion::face::mouth::MouthDriver;
+use headmotion::face::{Rig, SHAPE_COUNT};
 use headmotion::formats::ReadOptions;
 use headmotion::model::{Method, Model, SynthParams};
 use headmotion::perform::{perform_source, PerformanceParams, Source};
@@ -109,6 +110,9 @@ impl Performer {
                 blinks_per_minute: p.blinks_per_minute,
                 mouth_gain: p.mouth_gain,
                 gaze_spread_deg: p.gaze_spread,
+                // Set per input by `run`, once it knows whether phones
+                // were found.
+                mouth: MouthDriver::Loudness,
             },
             motion_scale: p.motion_scale,
             keys: p.keys.clone(),
@@ -161,8 +165,16 @@ impl Performer {
                 .map_err(bad_input)
             })
             .transpose()?;
+        let mut params = self.params.clone();
         if let (Some(p), Some(path), true) = (prosody.as_mut(), audio, phones) {
-            self.add_phones(p, path)?;
+            // Recordings that do not sound like speech, and those where
+            // nothing was heard, keep the loudness mouth.
+            if let Some(recognition) = recognise(p, path, self.text.as_deref())? {
+                if !recognition.segments.is_empty() {
+                    p.phones = recognition.segments;
+                    params.face.mouth = MouthDriver::Phones;
+                }
+            }
         }
         let track = self
             .track
@@ -175,14 +187,13 @@ impl Performer {
             (None, Some(pr)) => (Source::Audio(pr), audio),
             (None, None) => unreachable!("checked above"),
         };
-        let performance =
-            perform_source(&self.model, source, &self.params).map_err(|e| match e {
-                headmotion::perform::PerformError::Range(r) => r.into(),
-                headmotion::perform::PerformError::KeyAfterEnd { .. } => {
-                    Failure::BadInput(format!("--key: {e}"))
-                }
-                other => bad_input(other),
-            })?;
+        let performance = perform_source(&self.model, source, &params).map_err(|e| match e {
+            headmotion::perform::PerformError::Range(r) => r.into(),
+            headmotion::perform::PerformError::KeyAfterEnd { .. } => {
+                Failure::BadInput(format!("--key: {e}"))
+            }
+            other => bad_input(other),
+        })?;
         for w in &performance.warnings {
             eprintln!(
                 "headmotion: warning: {}: {w}",
@@ -190,17 +201,6 @@ impl Performer {
             );
         }
         Ok(performance.track)
-    }
-}
-
-impl Performer {
-    /// Recognises the phones of `audio` (or aligns its transcript) for lip
-    /// sync.
-    fn add_phones(&self, prosody: &mut Prosody, audio: &Path) -> Result<(), Failure> {
-        prosody.phones = recognise(prosody, audio, self.text.as_deref())?
-            .map(|r| r.segments)
-            .unwrap_or_default();
-        Ok(())
     }
 }
 
@@ -255,7 +255,7 @@ pub fn create_parent(output: &Path) -> Result<(), Failure> {
 pub fn warn_missing(renderer: &Renderer) {
     let missing = renderer.missing_shapes();
     if !missing.is_empty() && missing.len() < SHAPE_COUNT {
-        let names: Vec<&str> = missing.iter().map(|i| SHAPE_NAMES[*i]).collect();
+        let names: Vec<&str> = missing.iter().map(|s| s.name()).collect();
         eprintln!(
             "headmotion: warning: the rig lacks {} of the 46 shapes; they are ignored: {}",
             missing.len(),

@@ -4,7 +4,7 @@
 //! GPU failure, no ffmpeg); 130 stopped by SIGINT or SIGTERM. Library errors
 //! are classified here, in one place; range errors get the flag's name.
 
-use headmotion::params::RangeError;
+use headmotion::params::{Param, RangeError};
 use headmotion::render::RenderError;
 use headmotion::sink::{LoopError, SinkError, VideoError, WriteError};
 
@@ -43,31 +43,35 @@ pub fn bad_input(e: impl std::fmt::Display) -> Failure {
     Failure::BadInput(e.to_string())
 }
 
-/// The flag that sets a library parameter.
-fn flag_of(parameter: &str) -> Option<&'static str> {
-    Some(match parameter {
-        "clusters" => "--clusters",
-        "states" => "--states",
-        "mixtures" => "--mixtures",
-        "keyframe_rate" => "--keyframe-rate",
-        "noise" => "--noise",
-        "grammar_weight" => "--grammar-weight",
-        "insertion_penalty" => "--insertion-penalty",
-        "motion_scale" => "--motion-scale",
-        "blinks_per_minute" => "--blinks-per-minute",
-        "gaze_spread" => "--gaze-spread",
-        "mouth_gain" => "--mouth-gain",
-        "key time" | "key pose" => "--key",
-        _ => return None,
-    })
+/// The flag that sets a library parameter: every parameter has one (a new
+/// [`Param`] fails to compile until it is named here).
+fn flag_of(param: Param) -> String {
+    match param {
+        Param::Clusters => "--clusters".into(),
+        Param::States => "--states".into(),
+        Param::Mixtures => "--mixtures".into(),
+        Param::KeyframeRate => "--keyframe-rate".into(),
+        Param::Noise => "--noise".into(),
+        Param::GrammarWeight => "--grammar-weight".into(),
+        Param::InsertionPenalty => "--insertion-penalty".into(),
+        Param::MotionScale => "--motion-scale".into(),
+        Param::BlinksPerMinute => "--blinks-per-minute".into(),
+        Param::GazeSpread => "--gaze-spread".into(),
+        Param::MouthGain => "--mouth-gain".into(),
+        Param::KeyTime | Param::KeyPose => "--key".into(),
+        Param::FrameRate => "--fps".into(),
+        Param::Pitch(field) => format!("--pitch {field}"),
+    }
 }
 
 impl From<RangeError> for Failure {
     fn from(e: RangeError) -> Self {
-        match flag_of(e.name) {
-            Some(flag) => bad(format!("{flag} {}: expected {}", e.value, e.expected)),
-            None => bad(e.to_string()),
-        }
+        bad(format!(
+            "{} {}: expected {}",
+            flag_of(e.param),
+            e.value,
+            e.expected
+        ))
     }
 }
 

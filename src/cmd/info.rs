@@ -5,7 +5,7 @@
 use super::common::{load_head, load_model};
 use super::exit::Failure;
 use clap::Args;
-use headmotion::face::{Attach, SHAPE_NAMES};
+use headmotion::face::Attach;
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
@@ -175,7 +175,7 @@ pub fn run(a: InfoArgs) -> Result<(), Failure> {
             unmapped.push(name.as_str());
             continue;
         }
-        let canonical: Vec<&str> = sources.iter().map(|i| SHAPE_NAMES[*i]).collect();
+        let canonical: Vec<&str> = sources.iter().map(|s| s.name()).collect();
         if canonical.len() == 1 && canonical[0] == name {
             println!("  {name}");
         } else {
@@ -191,7 +191,7 @@ pub fn run(a: InfoArgs) -> Result<(), Failure> {
             unmapped.join(", ")
         );
     }
-    let missing: Vec<&str> = map.missing.iter().map(|i| SHAPE_NAMES[*i]).collect();
+    let missing: Vec<&str> = map.missing.iter().map(|s| s.name()).collect();
     if missing.is_empty() {
         println!("all 46 canonical shapes are present");
     } else {

@@ -16,7 +16,8 @@ use headmotion::eval::lipsync::{
     TimedWord,
 };
 use headmotion::face::animate::{animate, FaceParams};
-use headmotion::phones::{DecodeParams, Recogniser, Transcript};
+use headmotion::face::mouth::MouthDriver;
+use headmotion::phones::{DecodeParams, Phone, Recogniser, Transcript};
 use headmotion::prosody::Prosody;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -67,7 +68,11 @@ pub fn run(a: LipsyncEvalArgs) -> Result<(), Failure> {
 fn shut_with(prosody: &Prosody, phones: &[headmotion::phones::PhoneSegment]) -> Vec<bool> {
     let mut p = prosody.clone();
     p.phones = phones.to_vec();
-    lips_shut(&animate(&p, &FaceParams::default()).weights)
+    let params = FaceParams {
+        mouth: MouthDriver::Phones,
+        ..Default::default()
+    };
+    lips_shut(&animate(&p, &params).weights)
 }
 
 fn natural(rec: &Recogniser, folder: &Path, text: Option<&Path>) -> Result<(), Failure> {
@@ -117,7 +122,7 @@ fn natural(rec: &Recogniser, folder: &Path, text: Option<&Path>) -> Result<(), F
             &shut_with(&prosody, reference),
             prosody.frame_rate,
         );
-        let count = reference.iter().filter(|p| p.phone != "SIL").count();
+        let count = reference.iter().filter(|p| p.phone != Phone::Sil).count();
         println!(
             "| {} | {seconds:.1} | {count} | {per:.1} | {:.1} ({}/{}) | {:.1} | {:.1} | {:.1} | {:.0} |",
             wav.file_name().map(|n| n.to_string_lossy()).unwrap_or_default(),
@@ -213,7 +218,7 @@ fn synthetic(rec: &Recogniser) -> Result<(), Failure> {
     let reference: Vec<headmotion::phones::PhoneSegment> = words
         .iter()
         .flat_map(|w| pronounce(&w.word))
-        .map(|p| headmotion::phones::PhoneSegment::new(&p, 0.0, 0.0))
+        .map(|p| headmotion::phones::PhoneSegment::new(p, 0.0, 0.0))
         .collect();
     println!("\n| espeak-ng word-timed speech | p/b/m word onsets closed % | lips shut in words without p/b/m % | PER % vs dictionary |");
     println!("|---|---|---|---|");

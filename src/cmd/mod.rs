@@ -16,6 +16,7 @@ pub mod exit;
 pub mod export;
 pub mod features;
 pub mod info;
+pub mod interrupt;
 pub mod lipsync_eval;
 pub mod pitch_eval;
 pub mod render;

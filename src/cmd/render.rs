@@ -327,7 +327,8 @@ fn render(
     }
     let start = Instant::now();
     let mut pushed = Vec::new();
-    let outcome = render_frames(renderer, &track, a.fps, &todo, sinks, &mut |k| {
+    let stop = super::interrupt::cooperate();
+    let outcome = render_frames(renderer, &track, a.fps, &todo, sinks, stop, &mut |k| {
         pushed.push(k);
         progress.inc()
     });

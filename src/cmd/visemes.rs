@@ -6,7 +6,7 @@
 use super::common::{create_parent, recognise};
 use super::exit::{bad_input, Failure};
 use clap::{Args, ValueEnum};
-use headmotion::face::lipsync::{loudness_cues, mouth_cues};
+use headmotion::face::mouth::cues::{loudness_cues, mouth_cues};
 use headmotion::phones::PhoneSegment;
 use headmotion::sink::write_output;
 use std::fmt::Write as _;
@@ -75,7 +75,7 @@ fn phones_in(phones: &[PhoneSegment], start: f64, end: f64) -> Vec<&str> {
     phones
         .iter()
         .filter(|p| p.start < end - 1e-9 && p.end > start + 1e-9)
-        .map(|p| p.phone.as_str())
+        .map(|p| p.phone.name())
         .collect()
 }
 
@@ -115,7 +115,7 @@ fn json(
     if with {
         doc["phones"] = phones
             .iter()
-            .map(|p| serde_json::json!({"start": round(p.start), "end": round(p.end), "value": p.phone}))
+            .map(|p| serde_json::json!({"start": round(p.start), "end": round(p.end), "value": p.phone.name()}))
             .collect();
     }
     let mut s = serde_json::to_string_pretty(&doc).unwrap_or_default();

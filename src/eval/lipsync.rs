@@ -5,44 +5,20 @@
 //! `AU26_JawDrop` are at most [`SHUT`] (the bundled head then shows the
 //! lips meeting).
 
-use crate::phones::PhoneSegment;
-use crate::shapes::{shape_index, SHAPE_COUNT};
+use crate::phones::{Phone, PhoneSegment};
+use crate::shapes::{Shape, SHAPE_COUNT};
 
 /// Lips-part and jaw-drop weight at or below which the lips are shut.
 pub const SHUT: f32 = 0.05;
 
 /// Whether the lips are shut in each frame.
 pub fn lips_shut(weights: &[[f32; SHAPE_COUNT]]) -> Vec<bool> {
-    let part = shape_index("AU25_LipsPart").unwrap_or(0);
-    let jaw = shape_index("AU26_JawDrop").unwrap_or(0);
+    let part = Shape::LipsPart;
+    let jaw = Shape::JawDrop;
     weights
         .iter()
         .map(|w| w[part] <= SHUT && w[jaw] <= SHUT)
         .collect()
-}
-
-fn is_bilabial(p: &str) -> bool {
-    matches!(p, "P" | "B" | "M")
-}
-
-fn is_vowel(p: &str) -> bool {
-    matches!(
-        p,
-        "AA" | "AE"
-            | "AH"
-            | "AO"
-            | "AW"
-            | "AY"
-            | "EH"
-            | "ER"
-            | "EY"
-            | "IH"
-            | "IY"
-            | "OW"
-            | "OY"
-            | "UH"
-            | "UW"
-    )
 }
 
 /// Counts over the reference phones.
@@ -81,13 +57,13 @@ pub fn closure_counts(reference: &[PhoneSegment], shut: &[bool], rate: f64) -> C
         return c;
     }
     for p in reference {
-        if is_bilabial(&p.phone) {
+        if p.phone.is_bilabial() {
             c.bilabials += 1;
             let (a, b) = (frame(p.start), frame(p.end));
             if (a..=b.max(a)).any(|j| shut[j]) {
                 c.bilabials_closed += 1;
             }
-        } else if is_vowel(&p.phone) {
+        } else if p.phone.is_vowel() {
             c.vowels += 1;
             if shut[frame(0.5 * (p.start + p.end))] {
                 c.vowels_shut += 1;
@@ -101,17 +77,17 @@ pub fn closure_counts(reference: &[PhoneSegment], shut: &[bool], rate: f64) -> C
 /// deletions) between the phone sequences, silences left out, over the
 /// reference length.
 pub fn phone_error_rate(hypothesis: &[PhoneSegment], reference: &[PhoneSegment]) -> f64 {
-    let strip = |s: &[PhoneSegment]| -> Vec<String> {
+    let strip = |s: &[PhoneSegment]| -> Vec<Phone> {
         s.iter()
-            .filter(|p| p.phone != "SIL")
-            .map(|p| p.phone.clone())
+            .filter(|p| p.phone != Phone::Sil)
+            .map(|p| p.phone)
             .collect()
     };
     let (h, r) = (strip(hypothesis), strip(reference));
     100.0 * edit_distance(&h, &r) as f64 / r.len().max(1) as f64
 }
 
-fn edit_distance(a: &[String], b: &[String]) -> usize {
+fn edit_distance(a: &[Phone], b: &[Phone]) -> usize {
     let mut prev: Vec<usize> = (0..=b.len()).collect();
     for (i, x) in a.iter().enumerate() {
         let mut row = vec![i + 1; b.len() + 1];
@@ -165,7 +141,7 @@ impl OnsetCounts {
 /// Scores `shut` on words whose phones (`pronounce`) and times are known.
 pub fn onset_counts(
     words: &[TimedWord],
-    pronounce: impl Fn(&str) -> Vec<String>,
+    pronounce: impl Fn(&str) -> Vec<Phone>,
     shut: &[bool],
     rate: f64,
 ) -> OnsetCounts {
@@ -176,13 +152,13 @@ pub fn onset_counts(
     }
     for w in words {
         let phones = pronounce(&w.word);
-        if phones.first().is_some_and(|p| is_bilabial(p)) {
+        if phones.first().is_some_and(|p| p.is_bilabial()) {
             c.onsets += 1;
             if (frame(w.start - 0.06)..=frame(w.start + 0.03)).any(|j| shut[j]) {
                 c.onsets_closed += 1;
             }
         }
-        if !phones.iter().any(|p| is_bilabial(p)) {
+        if !phones.iter().any(|p| p.is_bilabial()) {
             for j in frame(w.start)..frame(w.end) {
                 c.open_frames += 1;
                 c.open_frames_shut += shut[j] as usize;
@@ -199,10 +175,10 @@ mod tests {
     #[test]
     fn scores_count_what_they_say() {
         let reference = [
-            PhoneSegment::new("M", 0.0, 0.1),
-            PhoneSegment::new("AA", 0.1, 0.3),
-            PhoneSegment::new("B", 0.3, 0.4),
-            PhoneSegment::new("IY", 0.4, 0.6),
+            PhoneSegment::new(Phone::M, 0.0, 0.1),
+            PhoneSegment::new(Phone::Aa, 0.1, 0.3),
+            PhoneSegment::new(Phone::B, 0.3, 0.4),
+            PhoneSegment::new(Phone::Iy, 0.4, 0.6),
         ];
         // Shut for the first 0.1 s and from 0.45 s on (10 frames/s).
         let shut: Vec<bool> = (0..7).map(|j| !(1..5).contains(&j)).collect();
@@ -212,10 +188,10 @@ mod tests {
             (2, 1, 2, 1)
         );
         let h = [
-            PhoneSegment::new("M", 0.0, 0.1),
-            PhoneSegment::new("SIL", 0.1, 0.2),
-            PhoneSegment::new("AH", 0.2, 0.3),
-            PhoneSegment::new("B", 0.3, 0.4),
+            PhoneSegment::new(Phone::M, 0.0, 0.1),
+            PhoneSegment::new(Phone::Sil, 0.1, 0.2),
+            PhoneSegment::new(Phone::Ah, 0.2, 0.3),
+            PhoneSegment::new(Phone::B, 0.3, 0.4),
         ];
         // AA→AH substituted, IY deleted: 2 errors in 4.
         assert_eq!(phone_error_rate(&h, &reference), 50.0);

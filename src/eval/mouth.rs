@@ -9,8 +9,9 @@
 
 use super::Take;
 use crate::face::animate::{animate, FaceParams};
+use crate::face::mouth::MouthDriver;
 use crate::phones::{DecodeParams, Recogniser};
-use crate::shapes::shape_index;
+use crate::shapes::Shape;
 use crate::stats::pearson;
 
 /// One captured curve against its prediction.
@@ -34,21 +35,21 @@ pub struct MouthRow {
 }
 
 /// The Live Link curves compared, with the weights that predict them.
-const LIVE_LINK: [(&str, &[&str], &[&str]); 5] = [
-    ("JawOpen", &["JawOpen"], &["AU26_JawDrop"]),
-    ("MouthClose", &["MouthClose"], &["AU24_LipPressor"]),
-    ("MouthFunnel", &["MouthFunnel"], &["AU22_LipFunneler"]),
-    ("MouthPucker", &["MouthPucker"], &["AU18_LipPucker"]),
+const LIVE_LINK: [(&str, &[&str], &[Shape]); 5] = [
+    ("JawOpen", &["JawOpen"], &[Shape::JawDrop]),
+    ("MouthClose", &["MouthClose"], &[Shape::LipPressor]),
+    ("MouthFunnel", &["MouthFunnel"], &[Shape::LipFunneler]),
+    ("MouthPucker", &["MouthPucker"], &[Shape::LipPucker]),
     (
         "MouthSmile",
         &["MouthSmileLeft", "MouthSmileRight"],
-        &["AU12_LipCornerPuller_L", "AU12_LipCornerPuller_R"],
+        &[Shape::LipCornerPullerL, Shape::LipCornerPullerR],
     ),
 ];
 
 /// A captured curve per feature frame: its name, values, and the weights
 /// that predict it.
-type CapturedCurve = (&'static str, Vec<f64>, &'static [&'static str]);
+type CapturedCurve = (&'static str, Vec<f64>, &'static [Shape]);
 
 /// The [`LIVE_LINK`] curves of a Live Link Face CSV (each the mean of its
 /// columns), resampled to the take's feature frames (sample i at i / 60 s),
@@ -120,11 +121,10 @@ fn take_cepstra(t: &Take) -> Option<Vec<[f32; crate::phones::frontend::CEPSTRA]>
 }
 
 /// Sum of the named weights per frame.
-fn weight_curve(weights: &[[f32; crate::shapes::SHAPE_COUNT]], names: &[&str]) -> Vec<f64> {
-    let idx: Vec<usize> = names.iter().filter_map(|n| shape_index(n)).collect();
+fn weight_curve(weights: &[[f32; crate::shapes::SHAPE_COUNT]], shapes: &[Shape]) -> Vec<f64> {
     weights
         .iter()
-        .map(|w| idx.iter().map(|i| w[*i] as f64).sum::<f64>() / idx.len().max(1) as f64)
+        .map(|w| shapes.iter().map(|s| w[*s] as f64).sum::<f64>() / shapes.len().max(1) as f64)
         .collect()
 }
 
@@ -170,16 +170,20 @@ pub fn mouth_rows(takes: &[Take]) -> Vec<MouthRow> {
         with_phones.phones = recogniser
             .recognise(&cepstra, None, &DecodeParams::default())
             .segments;
-        let face = animate(&with_phones, &FaceParams::default());
+        let lip_sync = FaceParams {
+            mouth: MouthDriver::Phones,
+            ..Default::default()
+        };
+        let face = animate(&with_phones, &lip_sync);
         let energy: Vec<f64> = t.prosody.energy_db.iter().map(|v| *v as f64).collect();
         let reach = (0.1 * rate).round() as usize;
-        let mut row = |curve: &str, real: Vec<f64>, names: &[&str]| {
+        let mut row = |curve: &str, real: Vec<f64>, names: &[Shape]| {
             let predicted = weight_curve(&face.weights, names);
             let (r_best, lag) = best_lag(&predicted, &real, reach);
             out.push(MouthRow {
                 take: format!("{}/{}", t.source, t.name),
                 curve: curve.to_string(),
-                predicted_by: names.join("+"),
+                predicted_by: names.iter().map(|s| s.name()).collect::<Vec<_>>().join("+"),
                 r: pearson(&predicted, &real),
                 r_best,
                 lag_ms: lag as f64 / rate * 1000.0,
@@ -195,7 +199,7 @@ pub fn mouth_rows(takes: &[Take]) -> Vec<MouthRow> {
             row(
                 "jaw",
                 jaw.iter().map(|v| *v as f64).collect(),
-                &["AU26_JawDrop"],
+                &[Shape::JawDrop],
             );
         }
     }

@@ -4,14 +4,13 @@
 //! head's jaw shapes use.
 
 use crate::face::bundled::{JAW_DROP_DEG, JAW_JOINT, MOUTH_STRETCH_DEG, PIVOT};
-use crate::face::shape_index;
+use crate::shapes::Shape;
 use crate::track::{FrameRate, Track};
 use glam::EulerRot;
 
 /// Jaw angle of the canonical weights, degrees (+X opens).
 pub fn jaw_degrees(weights: &[f32; crate::face::SHAPE_COUNT]) -> f32 {
-    let w = |n: &str| shape_index(n).map_or(0.0, |i| weights[i]);
-    JAW_DROP_DEG * w("AU26_JawDrop") + MOUTH_STRETCH_DEG * w("AU27_MouthStretch")
+    JAW_DROP_DEG * weights[Shape::JawDrop] + MOUTH_STRETCH_DEG * weights[Shape::MouthStretch]
 }
 
 /// The BVH text of `track` at `fps`.

@@ -13,7 +13,7 @@
 //! Head angles follow the reader's assumption (ARKit's face-anchor axes are
 //! DESIGN.md's), so an exported take reads back as the same track.
 
-use crate::shapes::{shape_index, ARKIT_MAP, SHAPE_COUNT};
+use crate::shapes::{Shape, ARKIT_MAP, SHAPE_COUNT};
 use crate::track::{FrameInput, FrameRate, Track};
 
 /// The 52 ARKit curves in the order Live Link Face writes them.
@@ -77,12 +77,10 @@ pub const EYE_LOOK_FULL_DEG: f32 = 30.0;
 
 /// How each curve is read from the canonical weights: (shape, factor) pairs
 /// whose mean is the curve.
-fn curve_sources() -> Vec<Vec<(usize, f32)>> {
+fn curve_sources() -> Vec<Vec<(Shape, f32)>> {
     let mut total_gain = [0f32; SHAPE_COUNT];
-    for (_, canonical, gain) in ARKIT_MAP {
-        if let Some(i) = shape_index(canonical) {
-            total_gain[i] += gain;
-        }
+    for (_, shape, gain) in ARKIT_MAP {
+        total_gain[*shape] += gain;
     }
     LIVELINK_CURVES
         .iter()
@@ -90,19 +88,18 @@ fn curve_sources() -> Vec<Vec<(usize, f32)>> {
             ARKIT_MAP
                 .iter()
                 .filter(|(arkit, _, _)| arkit.eq_ignore_ascii_case(curve))
-                .filter_map(|(_, canonical, _)| shape_index(canonical))
-                .map(|i| (i, 1.0 / total_gain[i].max(1e-6)))
+                .map(|(_, shape, _)| (*shape, 1.0 / total_gain[*shape].max(1e-6)))
                 .collect()
         })
         .collect()
 }
 
 /// The 52 curves of one frame.
-fn curves(frame: &FrameInput, sources: &[Vec<(usize, f32)>]) -> [f32; 52] {
+fn curves(frame: &FrameInput, sources: &[Vec<(Shape, f32)>]) -> [f32; 52] {
     let mut out = [0f32; 52];
     for (c, src) in sources.iter().enumerate() {
         if !src.is_empty() {
-            let sum: f32 = src.iter().map(|(i, f)| frame.weights[*i] * f).sum();
+            let sum: f32 = src.iter().map(|(s, f)| frame.weights[*s] * f).sum();
             out[c] = (sum / src.len() as f32).clamp(0.0, 1.0);
         }
     }
@@ -192,9 +189,9 @@ mod tests {
     #[test]
     fn an_exported_take_reads_back_as_the_track() {
         let mut track = Track::default();
-        let jaw = shape_index("AU26_JawDrop").unwrap();
-        let blink = shape_index("AU45_Blink_L").unwrap();
-        let press = shape_index("AU24_LipPressor").unwrap();
+        let jaw = Shape::JawDrop;
+        let blink = Shape::BlinkL;
+        let press = Shape::LipPressor;
         for k in 0..=60 {
             let s = k as f32 / 60.0;
             track.times.push(k as f64 / 60.0);

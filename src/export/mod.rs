@@ -33,8 +33,8 @@ impl ExportError {
 mod tests {
     use super::*;
     use crate::face::bundled::{BUNDLED_HEAD, JAW_DROP_DEG};
-    use crate::face::shape_index;
     use crate::motion::{gaze_quat, Pose};
+    use crate::shapes::Shape;
     use crate::track::{FrameRate, Track};
     use glam::Quat;
     use std::path::Path;
@@ -46,7 +46,7 @@ mod tests {
             t.times.push(k as f64 / 60.0);
             t.poses.push(Pose::new(10.0 * s, -25.0 * s, 5.0 - 10.0 * s));
             let mut w = [0f32; crate::face::SHAPE_COUNT];
-            w[shape_index("AU26_JawDrop").unwrap()] = s;
+            w[Shape::JawDrop] = s;
             t.weights.push(w);
             t.gaze.push((3.0 * s, -2.0 * s));
         }
@@ -119,8 +119,8 @@ mod tests {
                     if node == "Skin" {
                         seen.2 = true;
                         assert_eq!(targets, 46);
-                        let jaw = shape_index("AU26_JawDrop").unwrap();
-                        assert!((w[30 * 46 + jaw] - 1.0).abs() < 1e-6);
+                        let jaw = Shape::JawDrop;
+                        assert!((w[30 * 46 + jaw.index()] - 1.0).abs() < 1e-6);
                     }
                 }
                 _ => panic!("unexpected channel"),

@@ -4,15 +4,8 @@
 //! and a gaze direction per feature frame (120 per second), so the face
 //! lines up with the head track frame for frame.
 //!
-//! Mouth: three band energies (F1 region 250–900 Hz, F2 region 900–2500 Hz,
-//! frication 2.5–8 kHz) over 25 ms windows. Loudness (dB above a floor 35 dB
-//! under the input's 95th-percentile level) opens the jaw and parts the
-//! lips; F2-region energy (front vowels) stretches the lips; energy
-//! concentrated low (rounded back vowels) puckers them; frication raises the
-//! upper lip a little. (Letting the F1 share open the jaw further lowered the
-//! correlation with captured jaws, so the jaw follows loudness alone.) Everything is gated shut in silence and smoothed
-//! forward and backward (zero phase, so lips move slightly ahead of the
-//! sound, as coarticulation does).
+//! Mouth: [`super::mouth`], by the driver the caller chose in
+//! [`FaceParams::mouth`].
 //!
 //! Blinks: about 20 a minute (Bentivoglio et al. 1997 measured 17/min at
 //! rest and 26/min in conversation), intervals gamma-distributed with at
@@ -23,11 +16,12 @@
 //! Every random draw comes from `random` keyed by (seed, stream, event), so
 //! the whole animation is a pure function of the audio and the seed.
 
-use super::names::shape_index;
+use super::mouth::{mouth, MouthDriver};
 use super::SHAPE_COUNT;
 use crate::prosody::Prosody;
 use crate::random::{uniform, Stream};
-use crate::stats::percentile;
+use crate::shapes::Shape;
+use crate::stats::{percentile, smooth_zero_phase};
 
 /// Face animation settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,6 +34,8 @@ pub struct FaceParams {
     /// Gaze spread, degrees (standard deviation of fixation targets in yaw;
     /// half of it in pitch). 0 keeps the eyes on the camera.
     pub gaze_spread_deg: f64,
+    /// What drives the mouth.
+    pub mouth: MouthDriver,
 }
 
 impl Default for FaceParams {
@@ -49,6 +45,7 @@ impl Default for FaceParams {
             blinks_per_minute: 20.0,
             mouth_gain: 1.0,
             gaze_spread_deg: 3.0,
+            mouth: MouthDriver::Loudness,
         }
     }
 }
@@ -63,141 +60,8 @@ pub struct FaceTrack {
 impl FaceTrack {
     /// The jaw-drop weight per frame (the mouth opening), for evaluation.
     pub fn jaw_open(&self) -> Vec<f32> {
-        let i = shape_index("AU26_JawDrop").unwrap_or(0);
-        self.weights.iter().map(|w| w[i]).collect()
+        self.weights.iter().map(|w| w[Shape::JawDrop]).collect()
     }
-}
-
-/// Zero-phase smoothing: a one-pole low-pass run forward then backward.
-pub fn smooth(x: &[f32], tau_s: f64, frame_rate: f64) -> Vec<f32> {
-    if x.is_empty() || tau_s <= 0.0 {
-        return x.to_vec();
-    }
-    let a = (-1.0 / (tau_s * frame_rate)).exp() as f32;
-    let mut y = x.to_vec();
-    let mut s = y[0];
-    for v in y.iter_mut() {
-        s = a * s + (1.0 - a) * *v;
-        *v = s;
-    }
-    let mut s = *y.last().unwrap_or(&0.0);
-    for v in y.iter_mut().rev() {
-        s = a * s + (1.0 - a) * *v;
-        *v = s;
-    }
-    y
-}
-
-fn set(w: &mut [f32; SHAPE_COUNT], name: &str, v: f32) {
-    if let Some(i) = shape_index(name) {
-        w[i] = v.clamp(0.0, 1.0);
-    }
-}
-
-/// 1 within 0.25 s of a voiced frame, else 0: the mouth moves only near
-/// voiced speech (noise, breath and silence alone keep it shut).
-fn near_voice(prosody: &Prosody) -> Vec<f32> {
-    let frames = prosody.len();
-    let fr = prosody.frame_rate;
-    let reach = (0.25 * fr) as usize;
-    let mut near_voice = vec![0f32; frames];
-    let mut last_voiced: Option<usize> = None;
-    for j in 0..frames {
-        if prosody.f0_hz[j] > 0.0 {
-            last_voiced = Some(j);
-        }
-        if last_voiced.is_some_and(|v| j - v <= reach) {
-            near_voice[j] = 1.0;
-        }
-    }
-    let mut next_voiced: Option<usize> = None;
-    for j in (0..frames).rev() {
-        if prosody.f0_hz[j] > 0.0 {
-            next_voiced = Some(j);
-        }
-        if next_voiced.is_some_and(|v| v - j <= reach) {
-            near_voice[j] = 1.0;
-        }
-    }
-    near_voice
-}
-
-/// Mouth shapes per frame: from the phones when the prosody has them (lip
-/// sync, [`super::lipsync`]), else from the loudness and spectral shape.
-fn mouth(prosody: &Prosody, gain: f32) -> Vec<Vec<(&'static str, f32)>> {
-    if prosody.phones.is_empty() {
-        return mouth_from_loudness(prosody, gain)
-            .into_iter()
-            .map(|m| m.to_vec())
-            .collect();
-    }
-    let gate = near_voice(prosody);
-    super::lipsync::mouth_from_phones(prosody, &prosody.phones, gain)
-        .into_iter()
-        .zip(gate)
-        .map(|(m, g)| m.iter().map(|(n, v)| (*n, v * g)).collect())
-        .collect()
-}
-
-/// Mouth shapes per frame from the loudness and spectral shape.
-pub(crate) fn mouth_from_loudness(prosody: &Prosody, gain: f32) -> Vec<[(&'static str, f32); 9]> {
-    let frames = prosody.len();
-    let fr = prosody.frame_rate;
-    let band = |k: usize| -> Vec<f64> { prosody.bands.iter().map(|b| b[k] as f64).collect() };
-    let (low, mid, high) = (band(0), band(1), band(2));
-    let top = percentile(&prosody.energy_db, 95.0);
-    let floor = top - 35.0;
-    let mut jaw = Vec::with_capacity(frames);
-    let mut part = Vec::with_capacity(frames);
-    let mut wide = Vec::with_capacity(frames);
-    let mut round = Vec::with_capacity(frames);
-    let mut upper = Vec::with_capacity(frames);
-    for j in 0..frames {
-        let loud = ((prosody.energy_db[j] - floor) / 30.0).clamp(0.0, 1.0);
-        let total = (low[j] + mid[j] + high[j]).max(1e-20);
-        let (ls, ms, hs) = (
-            (low[j] / total) as f32,
-            (mid[j] / total) as f32,
-            (high[j] / total) as f32,
-        );
-        let voiced = prosody.f0_hz[j] > 0.0;
-        let voicing = if voiced { 1.0 } else { 0.45 };
-        jaw.push(0.8 * loud.powf(1.5) * if voiced { 1.0 } else { 0.8 });
-        part.push((1.3 * loud.powf(1.2)).min(1.0) * if voiced { 1.0 } else { 0.7 });
-        wide.push(loud * ((ms - 0.25) * 2.5).clamp(0.0, 1.0));
-        round.push(loud * ((ls - 0.7) * 3.5).clamp(0.0, 1.0) * voicing);
-        upper.push(loud * (hs * 1.5).min(1.0) * 0.4);
-    }
-    let near_voice = near_voice(prosody);
-    for v in [&mut jaw, &mut part, &mut wide, &mut round, &mut upper] {
-        for (x, g) in v.iter_mut().zip(&near_voice) {
-            *x *= g;
-        }
-    }
-    let tau = 0.03;
-    let (jaw, part, wide, round, upper) = (
-        smooth(&jaw, tau, fr),
-        smooth(&part, tau, fr),
-        smooth(&wide, tau, fr),
-        smooth(&round, tau, fr),
-        smooth(&upper, tau, fr),
-    );
-    (0..frames)
-        .map(|j| {
-            let g = gain;
-            [
-                ("AU26_JawDrop", g * jaw[j]),
-                ("AU25_LipsPart", g * part[j]),
-                ("AU20_LipStretcher_L", g * 0.6 * wide[j]),
-                ("AU20_LipStretcher_R", g * 0.6 * wide[j]),
-                ("AU18_LipPucker", g * 0.7 * round[j]),
-                ("AU22_LipFunneler", g * 0.5 * round[j]),
-                ("AU10_UpperLipRaiser_L", g * upper[j]),
-                ("AU10_UpperLipRaiser_R", g * upper[j]),
-                ("AU16_LowerLipDepressor_L", g * 0.3 * jaw[j]),
-            ]
-        })
-        .collect()
 }
 
 /// Frames where a pause begins: speech (voiced, or loud) followed by at
@@ -256,11 +120,11 @@ pub fn blinks(prosody: &Prosody, params: &FaceParams) -> Vec<f32> {
         // A pause starting before the planned blink (and long enough after
         // the last one) takes the blink, most of the time.
         if let Some(&p) = pauses.iter().find(|&&p| p > last + 0.6 && p < t) {
-            if uniform(params.seed, Stream::Blinks, 1_000_000 + event) < 0.7 {
+            if uniform(params.seed, Stream::BlinkAtPause, event) < 0.7 {
                 t = p + 0.05;
             }
         }
-        let scale = 0.8 + 0.5 * uniform(params.seed, Stream::Blinks, 2_000_000 + event);
+        let scale = 0.8 + 0.5 * uniform(params.seed, Stream::BlinkSpeed, event);
         let (close, hold, open) = (0.075 * scale, 0.025 * scale, 0.16 * scale);
         let start = t;
         let a = (start * fr).floor().max(0.0) as usize;
@@ -310,14 +174,14 @@ pub fn gaze(frames: usize, frame_rate: f64, params: &FaceParams) -> Vec<(f32, f3
     let mut from = (0.0f64, 0.0f64);
     let mut event = 0u64;
     while (t * frame_rate) < frames as f64 {
-        let length = 1.2 * (0.5 * normal(params.seed, Stream::Gaze, 3 * event)).exp();
-        let centre = uniform(params.seed, Stream::Gaze, 1_000_000 + event) < 0.5;
+        let length = 1.2 * (0.5 * normal(params.seed, Stream::Gaze, event)).exp();
+        let centre = uniform(params.seed, Stream::GazeReturn, event) < 0.5;
         let to = if centre {
             (0.0, 0.0)
         } else {
             (
-                (s * normal(params.seed, Stream::Gaze, 3 * event + 1)).clamp(-3.0 * s, 3.0 * s),
-                (0.5 * s * normal(params.seed, Stream::Gaze, 3 * event + 2))
+                (s * normal(params.seed, Stream::GazeTarget, 2 * event)).clamp(-3.0 * s, 3.0 * s),
+                (0.5 * s * normal(params.seed, Stream::GazeTarget, 2 * event + 1))
                     .clamp(-1.5 * s, 1.5 * s),
             )
         };
@@ -362,34 +226,28 @@ fn brows(prosody: &Prosody) -> Vec<f32> {
             }
         })
         .collect();
-    smooth(&raw, 0.08, prosody.frame_rate)
+    smooth_zero_phase(&raw, 0.08, prosody.frame_rate)
 }
 
-/// The whole face animation for `audio` (its prosody already computed).
+/// The whole face animation for `prosody`, the mouth by `params.mouth`.
 pub fn animate(prosody: &Prosody, params: &FaceParams) -> FaceTrack {
-    let m = mouth(prosody, params.mouth_gain);
+    let m = mouth(prosody, params.mouth, params.mouth_gain);
     let b = blinks(prosody, params);
     let brow = brows(prosody);
     let g = gaze(prosody.len(), prosody.frame_rate, params);
     let weights = (0..prosody.len())
         .map(|j| {
             let mut w = [0f32; SHAPE_COUNT];
-            for (name, v) in &m[j] {
-                set(&mut w, name, *v);
+            for (shape, v) in &m[j] {
+                w[*shape] = v.clamp(0.0, 1.0);
             }
-            set(&mut w, "AU45_Blink_L", b[j]);
-            set(&mut w, "AU45_Blink_R", b[j]);
-            for side in ["L", "R"] {
-                set(
-                    &mut w,
-                    &format!("AU1_InnerBrowRaiser_{side}"),
-                    0.35 * brow[j],
-                );
-                set(
-                    &mut w,
-                    &format!("AU2_OuterBrowRaiser_{side}"),
-                    0.25 * brow[j],
-                );
+            w[Shape::BlinkL] = b[j].clamp(0.0, 1.0);
+            w[Shape::BlinkR] = b[j].clamp(0.0, 1.0);
+            for s in [Shape::InnerBrowRaiserL, Shape::InnerBrowRaiserR] {
+                w[s] = (0.35 * brow[j]).clamp(0.0, 1.0);
+            }
+            for s in [Shape::OuterBrowRaiserL, Shape::OuterBrowRaiserR] {
+                w[s] = (0.25 * brow[j]).clamp(0.0, 1.0);
             }
             w
         })
@@ -465,7 +323,18 @@ mod tests {
                 closed_frames += 1;
             }
         }
-        let per_minute = count as f64 / 2.0;
+        // The rate is a property of the process, not of one seed: its mean
+        // over ten seeds (this signal pauses every 2.5 s, and pauses pull
+        // blinks forward, so it sits above the 20/min of steady speech).
+        let closures = |b: &[f32]| {
+            (1..b.len())
+                .filter(|&j| b[j] >= 0.99 && b[j - 1] < 0.99)
+                .count()
+        };
+        let per_minute = (1..=10)
+            .map(|seed| closures(&blinks(&prosody, &FaceParams { seed, ..params })) as f64 / 2.0)
+            .sum::<f64>()
+            / 10.0;
         assert!(
             (12.0..=30.0).contains(&per_minute),
             "{per_minute} blinks/min"

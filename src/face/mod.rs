@@ -12,14 +12,14 @@
 pub mod animate;
 pub mod bundled;
 pub mod glb;
-pub mod lipsync;
 pub mod load;
+pub mod mouth;
 pub mod texture;
 
 /// The 46 shape names (a foundation module; re-exported here, where rigs
 /// and the face animation use them).
 pub use crate::shapes as names;
-pub use crate::shapes::{shape_index, SHAPE_COUNT, SHAPE_NAMES};
+pub use crate::shapes::{Shape, SHAPE_COUNT, SHAPE_NAMES};
 use glam::{Mat4, Quat, Vec3};
 
 /// What moves a part.
@@ -134,9 +134,9 @@ pub struct Rig {
 /// for each rig shape, the canonical shapes whose mean weight it takes.
 #[derive(Clone, Debug)]
 pub struct ShapeMap {
-    pub sources: Vec<Vec<usize>>,
+    pub sources: Vec<Vec<Shape>>,
     /// Canonical shapes no rig shape responds to.
-    pub missing: Vec<usize>,
+    pub missing: Vec<Shape>,
     /// The rig's eye-direction shapes (`eyeLook*`): (rig shape, direction,
     /// subject's left eye), for rigs whose eyes are not parts of their own.
     pub gaze: Vec<(usize, names::GazeShape, bool)>,
@@ -147,17 +147,18 @@ pub const GAZE_SHAPE_FULL_DEG: f32 = 30.0;
 
 impl ShapeMap {
     pub fn new(rig_shapes: &[String]) -> Self {
-        let sources: Vec<Vec<usize>> = rig_shapes
+        let sources: Vec<Vec<Shape>> = rig_shapes
             .iter()
             .map(|name| {
                 names::shape_targets(name)
                     .into_iter()
-                    .map(|(i, _)| i)
+                    .map(|(shape, _)| shape)
                     .collect()
             })
             .collect();
-        let missing = (0..SHAPE_COUNT)
-            .filter(|i| !sources.iter().any(|s| s.contains(i)))
+        let missing = Shape::ALL
+            .into_iter()
+            .filter(|shape| !sources.iter().any(|s| s.contains(shape)))
             .collect();
         let gaze = rig_shapes
             .iter()
@@ -202,7 +203,7 @@ impl ShapeMap {
             *o = if src.is_empty() {
                 0.0
             } else {
-                src.iter().map(|i| canonical[*i]).sum::<f32>() / src.len() as f32
+                src.iter().map(|s| canonical[*s]).sum::<f32>() / src.len() as f32
             };
         }
     }

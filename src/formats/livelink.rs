@@ -8,8 +8,8 @@
 
 use super::{check_increasing, FormatError, Motion};
 use crate::motion::Pose;
-use crate::shapes::arkit_targets;
 use crate::shapes::SHAPE_COUNT;
+use crate::shapes::{arkit_targets, Shape};
 use crate::text::LineCounter;
 use std::io::Read;
 
@@ -51,7 +51,7 @@ pub fn read_livelink(reader: impl Read, name: &str) -> Result<LiveLinkTake, Form
     };
     let timecode = col("Timecode");
     let jaw_col = col("JawOpen");
-    let curves: Vec<(usize, Vec<(usize, f32)>)> = header
+    let curves: Vec<(usize, Vec<(Shape, f32)>)> = header
         .iter()
         .enumerate()
         .map(|(i, h)| (i, arkit_targets(h).collect::<Vec<_>>()))
@@ -139,7 +139,6 @@ pub fn read_livelink(reader: impl Read, name: &str) -> Result<LiveLinkTake, Form
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shapes::shape_index;
 
     const TAKE: &str = "Timecode,BlendShapeCount,JawOpen,EyeBlinkLeft,HeadYaw,HeadPitch,HeadRoll\n\
         00:00:01:00.000,52,0.5,1,0.1,0,0\n\
@@ -153,7 +152,7 @@ mod tests {
         let yaw = Pose::from_quat(take.motion.rotations[1]).yaw;
         assert!((yaw - 0.2f32.to_degrees()).abs() < 1e-3, "{yaw}");
         assert_eq!(take.motion.jaw.as_deref(), Some(&[0.5, 0.25][..]));
-        let blink = shape_index("AU45_Blink_L").unwrap();
+        let blink = Shape::BlinkL;
         assert_eq!(take.weights[0][blink], 1.0);
     }
 

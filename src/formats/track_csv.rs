@@ -8,7 +8,7 @@
 
 use super::FormatError;
 use crate::motion::Pose;
-use crate::shapes::shape_targets;
+use crate::shapes::{shape_targets, Shape};
 use crate::shapes::{SHAPE_COUNT, SHAPE_NAMES};
 use crate::text::LineCounter;
 use crate::track::{Track, MAX_DURATION_S};
@@ -21,7 +21,7 @@ enum Column {
     Roll,
     GazeYaw,
     GazePitch,
-    Shapes(Vec<(usize, f32)>),
+    Shapes(Vec<(Shape, f32)>),
     /// A column that names no canonical shape: kept by name (a rig's own
     /// shape, looked up when the rig is known), index into `track.extra`.
     Extra(usize),
@@ -283,10 +283,7 @@ mod tests {
         assert_eq!(t.extra, vec![("tongueCurl".to_string(), vec![0.25, 0.75])]);
         assert_eq!(t.unknown_columns, vec!["note".to_string()]);
         assert!((t.sample(0.5).extra[0] - 0.5).abs() < 1e-6);
-        assert!(
-            (t.sample(0.5).weights[crate::face::shape_index("AU26_JawDrop").unwrap()] - 0.75).abs()
-                < 1e-6
-        );
+        assert!((t.sample(0.5).weights[Shape::JawDrop] - 0.75).abs() < 1e-6);
     }
 
     #[test]
@@ -306,8 +303,8 @@ mod tests {
             "time_s,yaw_deg,pitch_deg,roll_deg,JawDrop,eyeBlinkLeft,whatever\n0,0,0,0,0.5,1,3\n",
         )
         .unwrap();
-        let jaw = crate::shapes::shape_index("AU26_JawDrop").unwrap();
-        let blink = crate::shapes::shape_index("AU45_Blink_L").unwrap();
+        let jaw = Shape::JawDrop;
+        let blink = Shape::BlinkL;
         assert_eq!(t.weights[0][jaw], 0.5);
         assert_eq!(t.weights[0][blink], 1.0);
         // A number column of another name is kept for a rig's own shape.

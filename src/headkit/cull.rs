@@ -11,6 +11,7 @@
 //! frame.
 
 use crate::motion::{gaze_quat, Pose};
+use crate::shapes::Shape;
 use glam::{Quat, Vec3};
 
 /// How a part moves with the head pose.
@@ -43,61 +44,61 @@ struct View {
     tan_half_fov: f32,
     pose: Quat,
     gaze: Quat,
-    weights: &'static [(&'static str, f32)],
+    weights: &'static [(Shape, f32)],
 }
 
 const SIZE: usize = 512;
 /// A point counts as on the visible surface within this depth (metres).
 const DEPTH_EPS: f32 = 4e-4;
 
-const EXPRESSIONS: [&[(&str, f32)]; 11] = [
+const EXPRESSIONS: [&[(Shape, f32)]; 11] = [
     &[],
-    &[("AU27_MouthStretch", 1.0), ("AU25_LipsPart", 1.0)],
-    &[("AU19_TongueShow", 1.0), ("AU25_LipsPart", 0.5)],
+    &[(Shape::MouthStretch, 1.0), (Shape::LipsPart, 1.0)],
+    &[(Shape::TongueShow, 1.0), (Shape::LipsPart, 0.5)],
     &[
-        ("AU12_LipCornerPuller_L", 1.0),
-        ("AU12_LipCornerPuller_R", 1.0),
-        ("AU25_LipsPart", 1.0),
-        ("AU26_JawDrop", 0.5),
+        (Shape::LipCornerPullerL, 1.0),
+        (Shape::LipCornerPullerR, 1.0),
+        (Shape::LipsPart, 1.0),
+        (Shape::JawDrop, 0.5),
     ],
-    &[("AU45_Blink_L", 1.0), ("AU45_Blink_R", 1.0)],
+    &[(Shape::BlinkL, 1.0), (Shape::BlinkR, 1.0)],
     &[
-        ("AU5_UpperLidRaiser_L", 1.0),
-        ("AU5_UpperLidRaiser_R", 1.0),
-        ("AU1_InnerBrowRaiser_L", 1.0),
-        ("AU1_InnerBrowRaiser_R", 1.0),
-        ("AU2_OuterBrowRaiser_L", 1.0),
-        ("AU2_OuterBrowRaiser_R", 1.0),
-    ],
-    &[
-        ("AU18_LipPucker", 1.0),
-        ("AU22_LipFunneler", 1.0),
-        ("AU26_JawDrop", 0.3),
+        (Shape::UpperLidRaiserL, 1.0),
+        (Shape::UpperLidRaiserR, 1.0),
+        (Shape::InnerBrowRaiserL, 1.0),
+        (Shape::InnerBrowRaiserR, 1.0),
+        (Shape::OuterBrowRaiserL, 1.0),
+        (Shape::OuterBrowRaiserR, 1.0),
     ],
     &[
-        ("AU30_JawSideways_L", 1.0),
-        ("AU26_JawDrop", 0.6),
-        ("AU25_LipsPart", 0.6),
+        (Shape::LipPucker, 1.0),
+        (Shape::LipFunneler, 1.0),
+        (Shape::JawDrop, 0.3),
     ],
     &[
-        ("AU30_JawSideways_R", 1.0),
-        ("AU26_JawDrop", 0.6),
-        ("AU25_LipsPart", 0.6),
+        (Shape::JawSidewaysL, 1.0),
+        (Shape::JawDrop, 0.6),
+        (Shape::LipsPart, 0.6),
     ],
     &[
-        ("AU20_LipStretcher_L", 1.0),
-        ("AU20_LipStretcher_R", 1.0),
-        ("AU16_LowerLipDepressor_L", 1.0),
-        ("AU16_LowerLipDepressor_R", 1.0),
-        ("AU26_JawDrop", 0.5),
-        ("AU25_LipsPart", 1.0),
+        (Shape::JawSidewaysR, 1.0),
+        (Shape::JawDrop, 0.6),
+        (Shape::LipsPart, 0.6),
     ],
     &[
-        ("AU10_UpperLipRaiser_L", 1.0),
-        ("AU10_UpperLipRaiser_R", 1.0),
-        ("AU9_NoseWrinkler_L", 1.0),
-        ("AU9_NoseWrinkler_R", 1.0),
-        ("AU25_LipsPart", 0.5),
+        (Shape::LipStretcherL, 1.0),
+        (Shape::LipStretcherR, 1.0),
+        (Shape::LowerLipDepressorL, 1.0),
+        (Shape::LowerLipDepressorR, 1.0),
+        (Shape::JawDrop, 0.5),
+        (Shape::LipsPart, 1.0),
+    ],
+    &[
+        (Shape::UpperLipRaiserL, 1.0),
+        (Shape::UpperLipRaiserR, 1.0),
+        (Shape::NoseWrinklerL, 1.0),
+        (Shape::NoseWrinklerR, 1.0),
+        (Shape::LipsPart, 0.5),
     ],
 ];
 
@@ -185,7 +186,7 @@ fn posed(parts: &[CullPart], view: &View) -> Vec<Vec<Vec3>> {
             let weights: Vec<(usize, f32)> = view
                 .weights
                 .iter()
-                .filter_map(|(n, w)| crate::face::shape_index(n).map(|i| (i, *w)))
+                .map(|(s, w)| (s.index(), *w))
                 .filter(|(i, _)| *i < part.shapes.len())
                 .collect();
             part.positions
@@ -313,9 +314,7 @@ fn rasterise(t: [Screen; 3], tri_id: u32, depth: &mut [f32], id: &mut [u32]) {
 /// Per part, per triangle: whether any view sees it.
 pub fn visible_triangles(parts: &[CullPart]) -> Vec<Vec<bool>> {
     let views = views();
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .clamp(1, 8);
+    let threads = crate::parallel::workers(views.len(), 8);
     let empty = || -> Vec<Vec<bool>> {
         parts
             .iter()
@@ -324,23 +323,12 @@ pub fn visible_triangles(parts: &[CullPart]) -> Vec<Vec<bool>> {
     };
     // Each thread marks its share of the views; the union does not depend
     // on how they are shared.
-    let marks: Vec<Vec<Vec<bool>>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads)
-            .map(|k| {
-                let views = &views;
-                scope.spawn(move || {
-                    let mut seen = empty();
-                    for view in views.iter().skip(k).step_by(threads) {
-                        mark_view(parts, view, &mut seen);
-                    }
-                    seen
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-            .collect()
+    let marks = crate::parallel::fan_out(threads, |k| {
+        let mut seen = empty();
+        for view in views.iter().skip(k).step_by(threads) {
+            mark_view(parts, view, &mut seen);
+        }
+        seen
     });
     let mut seen = empty();
     for m in marks {

@@ -18,7 +18,7 @@ pub mod units;
 pub mod vq;
 
 use crate::motion::{smooth_keyframes, Pose};
-use crate::params::{check_range, RangeError};
+use crate::params::{check_range, Param, RangeError};
 use crate::prosody::DIM;
 use crate::random::{pick, uniform, Stream};
 use bigram::Bigram;
@@ -63,14 +63,14 @@ impl ModelConfig {
     /// Checks the ranges (K 2..=64, S 1..=10, M 1..=8); the error names the
     /// parameter, the value and the range.
     pub fn validate(&self) -> Result<(), RangeError> {
-        for (name, value, range) in [
-            ("clusters", self.clusters, 2..=64),
-            ("states", self.states, 1..=10),
-            ("mixtures", self.mixtures, 1..=8),
+        for (param, value, range) in [
+            (Param::Clusters, self.clusters, 2..=64),
+            (Param::States, self.states, 1..=10),
+            (Param::Mixtures, self.mixtures, 1..=8),
         ] {
             if !range.contains(&value) {
                 return Err(RangeError::new(
-                    name,
+                    param,
                     value,
                     format!("{}..={}", range.start(), range.end()),
                 ));
@@ -162,22 +162,22 @@ impl SynthDefaults {
     /// Checks the ranges of [`SynthDefaults::with_overrides`].
     pub fn check(&self) -> Result<(), RangeError> {
         check_range(
-            "keyframe_rate",
+            Param::KeyframeRate,
             self.keyframe_rate,
             0.0..=120.0,
             " key poses per second (0 = no smoothing)",
         )?;
-        check_range("noise", self.noise_deg, 0.0..=10.0, " degrees")?;
+        check_range(Param::Noise, self.noise_deg, 0.0..=10.0, " degrees")?;
         if !(self.grammar_weight.is_finite() && self.grammar_weight >= 0.0) {
             return Err(RangeError::new(
-                "grammar_weight",
+                Param::GrammarWeight,
                 self.grammar_weight,
                 "a number >= 0",
             ));
         }
         if !self.insertion_penalty.is_finite() {
             return Err(RangeError::new(
-                "insertion_penalty",
+                Param::InsertionPenalty,
                 self.insertion_penalty,
                 "a finite number",
             ));
@@ -379,31 +379,17 @@ pub fn train(
         variance_floor: params.variance_floor,
     };
     // Clusters train independently: spread them over the cores.
-    let workers = std::thread::available_parallelism()
-        .map_or(2, |n| n.get())
-        .min(config.clusters);
-    type Trained = Result<(Hmm, Vec<f64>), hmm::HmmError>;
-    let results: Vec<(usize, Trained)> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..workers)
-            .map(|w| {
-                let per_cluster = &per_cluster;
-                let hmm_params = &hmm_params;
-                let floor = &floor;
-                scope.spawn(move || {
-                    (w..per_cluster.len())
-                        .step_by(workers)
-                        .map(|c| (c, hmm::train(&per_cluster[c], hmm_params, floor)))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        let mut all: Vec<_> = handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
-            .collect();
-        all.sort_by_key(|(c, _)| *c);
-        all
-    });
+    let workers = crate::parallel::workers(config.clusters, usize::MAX);
+    let mut results: Vec<_> = crate::parallel::fan_out(workers, |w| {
+        (w..per_cluster.len())
+            .step_by(workers)
+            .map(|c| (c, hmm::train(&per_cluster[c], &hmm_params, &floor)))
+            .collect::<Vec<_>>()
+    })
+    .into_iter()
+    .flatten()
+    .collect();
+    results.sort_by_key(|(c, _)| *c);
     let mut hmms = Vec::with_capacity(config.clusters);
     let mut iterations = Vec::with_capacity(config.clusters);
     for (c, r) in results {

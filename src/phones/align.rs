@@ -36,7 +36,10 @@ pub fn units(rec: &Recogniser, words: &[String]) -> (Vec<Unit>, Vec<String>) {
         if !known && !unknown.contains(w) {
             unknown.push(w.clone());
         }
-        let ids: Vec<usize> = phones.iter().filter_map(|p| model.index(p)).collect();
+        let ids: Vec<usize> = phones
+            .iter()
+            .filter_map(|p| model.index(p.name()))
+            .collect();
         if ids.is_empty() {
             continue;
         }

@@ -1,31 +1,37 @@
 //! Words to phones: the CMU pronouncing dictionary (first pronunciation of
 //! each word), with letter-to-sound rules for words it lacks.
 
+use super::Phone;
 use std::collections::HashMap;
 
-/// Pronunciations by lower-case word; phones by name.
+/// Pronunciations by lower-case word.
 #[derive(Clone, Debug, Default)]
 pub struct Dictionary {
-    words: HashMap<String, Vec<String>>,
+    words: HashMap<String, Vec<Phone>>,
 }
 
 impl Dictionary {
     /// Parses `word PH PH …` lines (the `cmudict-en-us.dict` layout);
     /// alternative pronunciations (`word(2)`) after the first are skipped.
-    pub fn parse(text: &str) -> Dictionary {
+    /// A phone outside the CMU set is an error naming its line.
+    pub fn parse(text: &str) -> Result<Dictionary, String> {
         let mut words = HashMap::new();
-        for line in text.lines() {
+        for (n, line) in text.lines().enumerate() {
             let mut it = line.split_whitespace();
             let Some(word) = it.next() else { continue };
             if word.ends_with(')') {
                 continue;
             }
-            let phones: Vec<String> = it.map(str::to_string).collect();
+            let phones = it
+                .map(|p| {
+                    Phone::parse(p).ok_or_else(|| format!("line {}: unknown phone {p}", n + 1))
+                })
+                .collect::<Result<Vec<Phone>, String>>()?;
             if !phones.is_empty() {
                 words.entry(word.to_lowercase()).or_insert(phones);
             }
         }
-        Dictionary { words }
+        Ok(Dictionary { words })
     }
 
     /// The dictionary's text in the same layout, sorted by word.
@@ -37,7 +43,7 @@ impl Dictionary {
             out.push_str(k);
             for p in &self.words[k] {
                 out.push(' ');
-                out.push_str(p);
+                out.push_str(p.name());
             }
             out.push('\n');
         }
@@ -53,13 +59,13 @@ impl Dictionary {
     }
 
     /// All pronunciations (for the phone bigram).
-    pub fn pronunciations(&self) -> impl Iterator<Item = &Vec<String>> {
+    pub fn pronunciations(&self) -> impl Iterator<Item = &Vec<Phone>> {
         self.words.values()
     }
 
     /// The phones of `word` (lower case), and whether they came from the
     /// dictionary (false: guessed by the letter-to-sound rules).
-    pub fn phones(&self, word: &str) -> (Vec<String>, bool) {
+    pub fn phones(&self, word: &str) -> (Vec<Phone>, bool) {
         match self.words.get(word) {
             Some(p) => (p.clone(), true),
             None => (letters_to_sounds(word), false),
@@ -105,46 +111,47 @@ pub fn words(text: &str) -> Vec<String> {
 /// A rough spelling-to-phones guess for words the dictionary lacks: the
 /// common English digraphs, then one phone per letter (doubled consonants
 /// read once, a final silent e, soft c and g before e, i, y).
-pub fn letters_to_sounds(word: &str) -> Vec<String> {
-    const GROUPS: &[(&str, &[&str])] = &[
-        ("tch", &["CH"]),
-        ("sch", &["S", "K"]),
-        ("igh", &["AY"]),
-        ("ch", &["CH"]),
-        ("sh", &["SH"]),
-        ("th", &["TH"]),
-        ("ph", &["F"]),
-        ("wh", &["W"]),
-        ("ck", &["K"]),
-        ("ng", &["NG"]),
-        ("qu", &["K", "W"]),
+pub fn letters_to_sounds(word: &str) -> Vec<Phone> {
+    use Phone::*;
+    const GROUPS: &[(&str, &[Phone])] = &[
+        ("tch", &[Ch]),
+        ("sch", &[S, K]),
+        ("igh", &[Ay]),
+        ("ch", &[Ch]),
+        ("sh", &[Sh]),
+        ("th", &[Th]),
+        ("ph", &[F]),
+        ("wh", &[W]),
+        ("ck", &[K]),
+        ("ng", &[Ng]),
+        ("qu", &[K, W]),
         ("gh", &[]),
-        ("ee", &["IY"]),
-        ("ea", &["IY"]),
-        ("oo", &["UW"]),
-        ("ou", &["AW"]),
-        ("ow", &["OW"]),
-        ("oi", &["OY"]),
-        ("oy", &["OY"]),
-        ("ai", &["EY"]),
-        ("ay", &["EY"]),
-        ("au", &["AO"]),
-        ("aw", &["AO"]),
-        ("ie", &["IY"]),
-        ("ei", &["EY"]),
-        ("er", &["ER"]),
-        ("ir", &["ER"]),
-        ("ur", &["ER"]),
-        ("ar", &["AA", "R"]),
-        ("or", &["AO", "R"]),
+        ("ee", &[Iy]),
+        ("ea", &[Iy]),
+        ("oo", &[Uw]),
+        ("ou", &[Aw]),
+        ("ow", &[Ow]),
+        ("oi", &[Oy]),
+        ("oy", &[Oy]),
+        ("ai", &[Ey]),
+        ("ay", &[Ey]),
+        ("au", &[Ao]),
+        ("aw", &[Ao]),
+        ("ie", &[Iy]),
+        ("ei", &[Ey]),
+        ("er", &[Er]),
+        ("ir", &[Er]),
+        ("ur", &[Er]),
+        ("ar", &[Aa, R]),
+        ("or", &[Ao, R]),
     ];
     let w: Vec<u8> = word.bytes().filter(|b| b.is_ascii_lowercase()).collect();
-    let mut out: Vec<String> = Vec::new();
+    let mut out: Vec<Phone> = Vec::new();
     let mut i = 0;
     'outer: while i < w.len() {
         for (g, phones) in GROUPS {
             if w[i..].starts_with(g.as_bytes()) {
-                out.extend(phones.iter().map(|p| p.to_string()));
+                out.extend_from_slice(phones);
                 i += g.len();
                 continue 'outer;
             }
@@ -152,48 +159,48 @@ pub fn letters_to_sounds(word: &str) -> Vec<String> {
         let c = w[i];
         let next = w.get(i + 1).copied();
         let soft = matches!(next, Some(b'e' | b'i' | b'y'));
-        let phones: &[&str] = match c {
-            b'a' => &["AE"],
-            b'b' => &["B"],
-            b'c' if soft => &["S"],
-            b'c' => &["K"],
-            b'd' => &["D"],
+        let phones: &[Phone] = match c {
+            b'a' => &[Ae],
+            b'b' => &[B],
+            b'c' if soft => &[S],
+            b'c' => &[K],
+            b'd' => &[D],
             b'e' if i + 1 == w.len() && i > 0 => &[],
-            b'e' => &["EH"],
-            b'f' => &["F"],
-            b'g' if soft => &["JH"],
-            b'g' => &["G"],
-            b'h' => &["HH"],
-            b'i' => &["IH"],
-            b'j' => &["JH"],
-            b'k' => &["K"],
-            b'l' => &["L"],
-            b'm' => &["M"],
-            b'n' => &["N"],
-            b'o' => &["AA"],
-            b'p' => &["P"],
-            b'q' => &["K"],
-            b'r' => &["R"],
-            b's' => &["S"],
-            b't' => &["T"],
-            b'u' => &["AH"],
-            b'v' => &["V"],
-            b'w' => &["W"],
-            b'x' => &["K", "S"],
-            b'y' if i == 0 => &["Y"],
-            b'y' => &["IY"],
-            b'z' => &["Z"],
+            b'e' => &[Eh],
+            b'f' => &[F],
+            b'g' if soft => &[Jh],
+            b'g' => &[G],
+            b'h' => &[Hh],
+            b'i' => &[Ih],
+            b'j' => &[Jh],
+            b'k' => &[K],
+            b'l' => &[L],
+            b'm' => &[M],
+            b'n' => &[N],
+            b'o' => &[Aa],
+            b'p' => &[P],
+            b'q' => &[K],
+            b'r' => &[R],
+            b's' => &[S],
+            b't' => &[T],
+            b'u' => &[Ah],
+            b'v' => &[V],
+            b'w' => &[W],
+            b'x' => &[K, S],
+            b'y' if i == 0 => &[Y],
+            b'y' => &[Iy],
+            b'z' => &[Z],
             _ => &[],
         };
         // A doubled consonant is one sound.
         let doubled = i > 0 && w[i - 1] == c && !b"aeiou".contains(&c);
         if !doubled {
-            out.extend(phones.iter().map(|p| p.to_string()));
+            out.extend_from_slice(phones);
         }
         i += 1;
     }
     if out.is_empty() {
-        out.push("AH".to_string());
+        out.push(Phone::Ah);
     }
     out
 }
@@ -213,16 +220,19 @@ mod tests {
 
     #[test]
     fn dictionary_words_come_from_the_dictionary_and_others_are_guessed() {
-        let d = Dictionary::parse("mama M AA M AH\nmama(2) M AH M AH\nthe DH AH\n");
+        use Phone::*;
+        let d = Dictionary::parse("mama M AA M AH\nmama(2) M AH M AH\nthe DH AH\n").unwrap();
         assert_eq!(d.len(), 2);
-        assert_eq!(
-            d.phones("mama"),
-            (vec!["M".into(), "AA".into(), "M".into(), "AH".into()], true)
-        );
+        assert_eq!(d.phones("mama"), (vec![M, Aa, M, Ah], true));
         let (guess, known) = d.phones("bimple");
         assert!(!known);
-        assert_eq!(guess, ["B", "IH", "M", "P", "L"]);
-        assert_eq!(letters_to_sounds("shoot"), ["SH", "UW", "T"]);
-        assert_eq!(letters_to_sounds("cell"), ["S", "EH", "L"]);
+        assert_eq!(guess, [B, Ih, M, P, L]);
+        assert_eq!(letters_to_sounds("shoot"), [Sh, Uw, T]);
+        assert_eq!(letters_to_sounds("cell"), [S, Eh, L]);
+        assert_eq!(d.to_text(), "mama M AA M AH\nthe DH AH\n");
+        assert_eq!(
+            Dictionary::parse("the DH AH\nbad B QQ D\n").unwrap_err(),
+            "line 2: unknown phone QQ"
+        );
     }
 }

@@ -15,7 +15,10 @@ pub mod align;
 pub mod dict;
 pub mod frontend;
 pub mod model;
+pub mod phone;
 pub mod score;
+
+pub use phone::{Phone, Viseme};
 
 use crate::viterbi::{switch_scores, LoopNetwork};
 use frontend::{features, frame_time, CEPSTRA};
@@ -35,20 +38,16 @@ pub enum PhoneError {
 /// One recognised phone.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PhoneSegment {
-    /// Sphinx phone name (`AA`, `M`, `SIL`, …).
-    pub phone: String,
+    /// The phone (fillers and noise read as [`Phone::Sil`]).
+    pub phone: Phone,
     /// Seconds from the start of the audio.
     pub start: f64,
     pub end: f64,
 }
 
 impl PhoneSegment {
-    pub fn new(phone: &str, start: f64, end: f64) -> PhoneSegment {
-        PhoneSegment {
-            phone: phone.to_string(),
-            start,
-            end,
-        }
+    pub fn new(phone: Phone, start: f64, end: f64) -> PhoneSegment {
+        PhoneSegment { phone, start, end }
     }
 }
 
@@ -135,11 +134,10 @@ impl Recogniser {
             let ok = flate2::read::GzDecoder::new(self.dict_source)
                 .read_to_string(&mut text)
                 .is_ok();
-            if ok {
-                dict::Dictionary::parse(&text)
-            } else {
-                dict::Dictionary::default()
-            }
+            // The bundled dictionary is checked by the tests; a broken
+            // copy leaves every word to the letter-to-sound rules.
+            let parsed = ok.then(|| dict::Dictionary::parse(&text).ok()).flatten();
+            parsed.unwrap_or_default()
         })
     }
 
@@ -230,7 +228,10 @@ pub fn build_bundled(src: &std::path::Path) -> Result<(Vec<u8>, Vec<u8>), PhoneE
         name: dict_path.display().to_string(),
         message: e.to_string(),
     })?;
-    let dict = dict::Dictionary::parse(&text);
+    let dict = dict::Dictionary::parse(&text).map_err(|message| PhoneError::Model {
+        name: dict_path.display().to_string(),
+        message,
+    })?;
     let model = PhoneModel::from_sphinx(&src.join("en-us"), &dict)?;
     let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
     std::io::Write::write_all(&mut gz, dict.to_text().as_bytes())
@@ -349,14 +350,13 @@ pub fn segments(
     let mut out: Vec<PhoneSegment> = Vec::new();
     let half = 0.5 / frontend::FRAME_RATE;
     for (t, &label) in labels.iter().enumerate() {
-        let ph = &model.phones[phone_of(label)];
-        let name = if ph.filler { "SIL" } else { ph.name.as_str() };
+        let phone = model.phones[phone_of(label)].phone;
         let (start, end) = (frame_time(t) - half, frame_time(t) + half);
-        let same = t > 0 && (labels[t - 1] == label || name == "SIL");
+        let same = t > 0 && (labels[t - 1] == label || phone == Phone::Sil);
         match out.last_mut() {
-            Some(last) if same && last.phone == name => last.end = end,
+            Some(last) if same && last.phone == phone => last.end = end,
             _ => out.push(PhoneSegment {
-                phone: name.to_string(),
+                phone,
                 start: if out.is_empty() { 0.0 } else { start },
                 end,
             }),
@@ -415,8 +415,11 @@ mod tests {
         let rec = Recogniser::bundled().unwrap();
         let d = rec.dictionary();
         assert!(d.len() > 100_000, "{}", d.len());
-        assert_eq!(d.phones("mama").0, ["M", "AA", "M", "AH"]);
-        assert_eq!(d.phones("the").0, ["DH", "AH"]);
+        assert_eq!(
+            d.phones("mama").0,
+            [Phone::M, Phone::Aa, Phone::M, Phone::Ah]
+        );
+        assert_eq!(d.phones("the").0, [Phone::Dh, Phone::Ah]);
     }
 
     #[test]
@@ -430,7 +433,7 @@ mod tests {
         let speechy = r
             .segments
             .iter()
-            .filter(|s| s.phone != "SIL")
+            .filter(|s| s.phone != Phone::Sil)
             .map(|s| s.end - s.start);
         assert!(speechy.sum::<f64>() < 0.3, "{:?}", r.segments);
         assert!(Transcript::parse(" ,.; ", "t.txt").is_err());

@@ -26,7 +26,17 @@
 //! one boundary in five), add-one smoothed.
 
 use super::dict::Dictionary;
-use super::PhoneError;
+use super::{Phone, PhoneError};
+
+/// The phone a model phone is: silence for the fillers, else its name in
+/// the CMU set (`None`: a phone the lip sync would not know).
+fn phone_of(name: &str, filler: bool) -> Option<Phone> {
+    if filler {
+        Some(Phone::Sil)
+    } else {
+        Phone::parse(name)
+    }
+}
 
 /// Emitting states per phone.
 pub const STATES: usize = 3;
@@ -44,6 +54,8 @@ const VERSION: u32 = 1;
 #[derive(Clone, Debug, PartialEq)]
 pub struct PhoneHmm {
     pub name: String,
+    /// The phone it is: [`Phone::Sil`] for silence and the fillers.
+    pub phone: Phone,
     /// Noise and filler phones (`+NSN+`, `+SPN+`), never in a word.
     pub filler: bool,
     /// `[i][j]`: log-probability from state i to state j; j = 3 leaves.
@@ -167,8 +179,11 @@ impl PhoneModel {
                     "phone {name} has a variance that is not positive"
                 )));
             }
+            let phone =
+                phone_of(&name, filler).ok_or_else(|| bad(&format!("unknown phone {name}")))?;
             phones.push(PhoneHmm {
                 name,
+                phone,
                 filler,
                 log_trans,
                 log_weights,
@@ -262,6 +277,8 @@ impl PhoneModel {
             }
             phones.push(PhoneHmm {
                 name: name.clone(),
+                phone: phone_of(name, mdef.filler[p])
+                    .ok_or_else(|| err("mdef", &format!("unknown phone {name}")))?,
                 filler: mdef.filler[p],
                 log_trans,
                 log_weights,
@@ -287,7 +304,7 @@ impl PhoneModel {
 /// The phone bigram counted over the dictionary (see the module notes).
 fn phone_bigram(names: &[String], silence: usize, dict: &Dictionary) -> Vec<Vec<f32>> {
     let k = names.len();
-    let index = |p: &str| names.iter().position(|n| n == p);
+    let index = |p: &Phone| names.iter().position(|n| n == p.name());
     let mut within = vec![vec![0f64; k]; k];
     let mut ends = vec![0f64; k];
     let mut starts = vec![0f64; k];

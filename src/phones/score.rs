@@ -65,22 +65,11 @@ impl Scorer {
     /// the phones shared among the available cores.
     pub fn score_all(&self, frames: &[[f32; FEATURE_DIM]]) -> Vec<Vec<f32>> {
         let phones = self.codebooks.len();
-        let threads = std::thread::available_parallelism()
-            .map_or(1, |n| n.get())
-            .clamp(1, 8)
-            .min(phones);
+        let threads = crate::parallel::workers(phones, 8);
         let per = phones.div_ceil(threads);
-        let parts: Vec<(usize, Vec<Vec<f32>>)> = std::thread::scope(|scope| {
-            let handles: Vec<_> = (0..threads)
-                .map(|i| {
-                    let range = i * per..((i + 1) * per).min(phones);
-                    scope.spawn(move || (range.start, self.score_phones(frames, range)))
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-                .collect()
+        let parts = crate::parallel::fan_out(threads, |i| {
+            let range = (i * per).min(phones)..((i + 1) * per).min(phones);
+            (range.start, self.score_phones(frames, range))
         });
         let mut out = vec![vec![0f32; self.states()]; frames.len()];
         for (first, part) in parts {
@@ -188,6 +177,39 @@ fn top_n(v: &[f32; GAUSSIANS]) -> [usize; TOP_N] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The AVX2 build of the scorer runs the portable code's operations in
+    /// the same order, so its scores must equal the portable ones bit for
+    /// bit (what keeps recognition identical across machines).
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx2_scorer_gives_the_portable_scores_bit_for_bit() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("skipped: this processor has no AVX2");
+            return;
+        }
+        let model = &crate::phones::Recogniser::bundled().unwrap().model;
+        let scorer = Scorer::new(model);
+        // Speech-like features: cepstra of a few voiced and noisy frames.
+        let frames: Vec<[f32; FEATURE_DIM]> = (0..40)
+            .map(|t| {
+                std::array::from_fn(|d| {
+                    let h = ((t * FEATURE_DIM + d) as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                    ((h >> 40) % 2000) as f32 / 100.0 - 10.0
+                })
+            })
+            .collect();
+        let phones = 0..model.phones.len();
+        let portable = scorer.score_phones_portable(&frames, phones.clone());
+        // SAFETY: AVX2 was found above.
+        #[allow(unsafe_code)]
+        let avx2 = unsafe { scorer.score_phones_avx2(&frames, phones) };
+        let bits = |rows: &[Vec<f32>]| -> Vec<u32> {
+            rows.iter().flatten().map(|v| v.to_bits()).collect()
+        };
+        assert_eq!(bits(&portable), bits(&avx2));
+        assert!(portable.iter().flatten().all(|v| v.is_finite()));
+    }
 
     #[test]
     fn top_n_finds_the_largest_values_wherever_they_are() {

@@ -14,7 +14,7 @@ pub mod score;
 pub mod voicing;
 
 use crate::audio::Audio;
-pub use params::{apply_overrides, PitchParamError, PitchParams};
+pub use params::{apply_overrides, PitchParams};
 pub use score::{read_reference, read_reference_file, score, PitchScores, ReferenceError};
 pub use voicing::VoicingModel;
 

@@ -1,10 +1,7 @@
 //! The pitch tracker's parameters, in physical terms (Hz, ms, dB), their
 //! defaults and their checks, and `NAME=VALUE` overrides for experiments.
 
-/// A tracker parameter that is unknown, malformed or out of its range.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{0}")]
-pub struct PitchParamError(pub String);
+use crate::params::{check_range, Param, RangeError};
 
 /// Tracker parameters. The defaults were tuned on six Keele speakers (f1–f3,
 /// m1–m3) and checked on the other four (see `headmotion pitch-eval`).
@@ -82,21 +79,24 @@ impl Default for PitchParams {
 }
 
 /// Sets parameters from `name=value` pairs (the field names above), for
-/// experiments from the command line.
-pub fn apply_overrides(params: &mut PitchParams, spec: &str) -> Result<(), PitchParamError> {
+/// experiments from the command line, and checks the result. The message
+/// names the item that is not `NAME=VALUE`, not a number, or unknown, or
+/// the parameter out of its range.
+pub fn apply_overrides(params: &mut PitchParams, spec: &str) -> Result<(), String> {
     for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let (name, value) = item
             .split_once('=')
-            .ok_or_else(|| PitchParamError(format!("`{item}` is not NAME=VALUE")))?;
+            .ok_or_else(|| format!("`{item}` is not NAME=VALUE"))?;
         let v: f64 = value
             .trim()
             .parse()
             .ok()
             .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| PitchParamError(format!("`{item}`: not a finite number")))?;
+            .ok_or_else(|| format!("`{item}`: not a finite number"))?;
         let slot = match name.trim() {
             "min_f0_hz" => &mut params.min_f0_hz,
             "max_f0_hz" => &mut params.max_f0_hz,
+            "frame_rate" => &mut params.frame_rate,
             "correlation_window_ms" => &mut params.correlation_window_ms,
             "candidate_threshold" => &mut params.candidate_threshold,
             "lag_weight" => &mut params.lag_weight,
@@ -111,62 +111,134 @@ pub fn apply_overrides(params: &mut PitchParams, spec: &str) -> Result<(), Pitch
             "speaker_range_octaves" => &mut params.speaker_range_octaves,
             "voicing_cue_weight" => &mut params.voicing_cue_weight,
             "max_candidates" => {
-                params.max_candidates = v.max(1.0) as usize;
+                // A count: a fraction is refused, not rounded.
+                if v.fract() != 0.0 || !(1.0..=MAX_CANDIDATES as f64).contains(&v) {
+                    return Err(RangeError::new(
+                        Param::Pitch("max_candidates"),
+                        v,
+                        format!("a whole number 1..={MAX_CANDIDATES}"),
+                    )
+                    .to_string());
+                }
+                params.max_candidates = v as usize;
                 continue;
             }
-            other => {
-                return Err(PitchParamError(format!(
-                    "unknown pitch parameter `{other}`"
-                )))
-            }
+            other => return Err(format!("unknown pitch parameter `{other}`")),
         };
         *slot = v;
     }
-    params.validate()
+    params.validate().map_err(|e| e.to_string())
 }
 
+/// Most correlation peaks a frame keeps.
+pub const MAX_CANDIDATES: usize = 32;
+
 impl PitchParams {
-    /// Checks ranges; the message names the parameter and the valid range.
-    pub fn validate(&self) -> Result<(), PitchParamError> {
-        if !(20.0..=2000.0).contains(&self.min_f0_hz)
-            || !(self.min_f0_hz * 1.5..=2000.0).contains(&self.max_f0_hz)
-        {
-            return Err(PitchParamError(format!(
-                "F0 range {}..{} Hz: expected 20 <= min, 1.5 * min <= max <= 2000",
-                self.min_f0_hz, self.max_f0_hz
-            )));
-        }
-        if !(2.0..=50.0).contains(&self.correlation_window_ms) {
-            return Err(PitchParamError(format!(
-                "correlation_window_ms {}: expected 2..50",
-                self.correlation_window_ms
-            )));
-        }
-        if !(1.0..=100.0).contains(&self.reference_percentile) {
-            return Err(PitchParamError(format!(
-                "reference_percentile {}: expected 1..100",
-                self.reference_percentile
-            )));
-        }
-        if !(0.0..=20.0).contains(&self.edge_shift_ms)
-            || !(0.0..=4.0).contains(&self.speaker_range_octaves)
-        {
-            return Err(PitchParamError(
-                "edge_shift_ms expected 0..20, speaker_range_octaves 0..4".into(),
+    /// Checks every field's range; the error names the field, its value
+    /// and the range.
+    pub fn validate(&self) -> Result<(), RangeError> {
+        let f = |name: &'static str, v: f64, range: std::ops::RangeInclusive<f64>, unit: &str| {
+            check_range(Param::Pitch(name), v, range, unit).map(|_| ())
+        };
+        f("min_f0_hz", self.min_f0_hz, 20.0..=2000.0, " Hz")?;
+        f(
+            "max_f0_hz",
+            self.max_f0_hz,
+            1.5 * self.min_f0_hz..=2000.0,
+            " Hz (at least 1.5 × min_f0_hz)",
+        )?;
+        f("frame_rate", self.frame_rate, 1.0..=1000.0, " frames/s")?;
+        f(
+            "correlation_window_ms",
+            self.correlation_window_ms,
+            2.0..=50.0,
+            " ms",
+        )?;
+        f(
+            "candidate_threshold",
+            self.candidate_threshold,
+            0.0..=1.0,
+            "",
+        )?;
+        if !(1..=MAX_CANDIDATES).contains(&self.max_candidates) {
+            return Err(RangeError::new(
+                Param::Pitch("max_candidates"),
+                self.max_candidates,
+                format!("1..={MAX_CANDIDATES}"),
             ));
         }
-        if !(0.0..=5.0).contains(&self.voicing_cue_weight) {
-            return Err(PitchParamError(format!(
-                "voicing_cue_weight {}: expected 0..5",
-                self.voicing_cue_weight
-            )));
-        }
-        if !(1.0..=1000.0).contains(&self.frame_rate) {
-            return Err(PitchParamError(format!(
-                "frame rate {}: expected 1..1000",
-                self.frame_rate
-            )));
-        }
+        f("lag_weight", self.lag_weight, 0.0..=1.0, "")?;
+        f("frequency_weight", self.frequency_weight, 0.0..=10.0, "")?;
+        f("octave_jump_cost", self.octave_jump_cost, 0.0..=10.0, "")?;
+        f(
+            "voicing_switch_cost",
+            self.voicing_switch_cost,
+            0.0..=10.0,
+            "",
+        )?;
+        f(
+            "voicing_switch_energy",
+            self.voicing_switch_energy,
+            0.0..=10.0,
+            "",
+        )?;
+        f("voicing_bias", self.voicing_bias, -5.0..=5.0, "")?;
+        f("silence_db", self.silence_db, 0.0..=120.0, " dB")?;
+        f(
+            "reference_percentile",
+            self.reference_percentile,
+            1.0..=100.0,
+            "",
+        )?;
+        f("edge_shift_ms", self.edge_shift_ms, 0.0..=20.0, " ms")?;
+        f(
+            "speaker_range_octaves",
+            self.speaker_range_octaves,
+            0.0..=4.0,
+            " octaves",
+        )?;
+        f("voicing_cue_weight", self.voicing_cue_weight, 0.0..=5.0, "")?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_field_is_checked_and_counts_are_not_rounded() {
+        assert_eq!(PitchParams::default().validate(), Ok(()));
+        for spec in [
+            "min_f0_hz=10",
+            "max_f0_hz=60",
+            "frame_rate=0",
+            "correlation_window_ms=1",
+            "candidate_threshold=1.5",
+            "max_candidates=0",
+            "max_candidates=2.5",
+            "lag_weight=-1",
+            "frequency_weight=11",
+            "octave_jump_cost=-0.1",
+            "voicing_switch_cost=20",
+            "voicing_switch_energy=-1",
+            "voicing_bias=9",
+            "silence_db=-3",
+            "reference_percentile=0",
+            "edge_shift_ms=30",
+            "speaker_range_octaves=5",
+            "voicing_cue_weight=6",
+        ] {
+            let mut p = PitchParams::default();
+            let e = apply_overrides(&mut p, spec).unwrap_err();
+            let name = spec.split('=').next().unwrap();
+            assert!(e.starts_with(name), "{spec}: {e}");
+        }
+        let mut p = PitchParams::default();
+        apply_overrides(&mut p, "max_candidates=8, voicing_bias=0.2").unwrap();
+        assert_eq!((p.max_candidates, p.voicing_bias), (8, 0.2));
+        assert!(apply_overrides(&mut p, "nonsense=1")
+            .unwrap_err()
+            .contains("unknown"));
     }
 }

@@ -1,8 +1,8 @@
 //! A moving head for benchmarks: slow turns, speech-like jaw, blinks and
 //! gaze, a pure function of time.
 
-use crate::face::shape_index;
 use crate::motion::Pose;
+use crate::shapes::Shape;
 use crate::track::FrameInput;
 
 /// A moving head at time `t`: slow turns, speech-like jaw, blinks.
@@ -14,23 +14,13 @@ pub fn moving_frame(t: f64) -> FrameInput {
         gaze: (6.0 * s(0.17, 0.2), 3.0 * s(0.13, 0.9)),
         ..Default::default()
     };
-    let set = |input: &mut FrameInput, name: &str, v: f32| {
-        if let Some(i) = shape_index(name) {
-            input.weights[i] = v.clamp(0.0, 1.0);
-        }
+    let set = |input: &mut FrameInput, shape: Shape, v: f32| {
+        input.weights[shape] = v.clamp(0.0, 1.0);
     };
-    set(&mut input, "AU26_JawDrop", 0.5 + 0.5 * s(3.1, 0.0));
-    set(&mut input, "AU25_LipsPart", 0.5 + 0.5 * s(2.3, 0.4));
-    set(
-        &mut input,
-        "AU12_LipCornerPuller_L",
-        0.3 + 0.3 * s(0.2, 0.0),
-    );
-    set(
-        &mut input,
-        "AU12_LipCornerPuller_R",
-        0.3 + 0.3 * s(0.2, 0.0),
-    );
+    set(&mut input, Shape::JawDrop, 0.5 + 0.5 * s(3.1, 0.0));
+    set(&mut input, Shape::LipsPart, 0.5 + 0.5 * s(2.3, 0.4));
+    set(&mut input, Shape::LipCornerPullerL, 0.3 + 0.3 * s(0.2, 0.0));
+    set(&mut input, Shape::LipCornerPullerR, 0.3 + 0.3 * s(0.2, 0.0));
     // A 150 ms blink every 2.7 s.
     let phase = (t % 2.7) / 0.15;
     let blink = if phase < 1.0 {
@@ -38,7 +28,7 @@ pub fn moving_frame(t: f64) -> FrameInput {
     } else {
         0.0
     };
-    set(&mut input, "AU45_Blink_L", blink);
-    set(&mut input, "AU45_Blink_R", blink);
+    set(&mut input, Shape::BlinkL, blink);
+    set(&mut input, Shape::BlinkR, blink);
     input
 }

@@ -265,7 +265,7 @@ impl Renderer {
     }
 
     /// Canonical shapes this rig cannot show.
-    pub fn missing_shapes(&self) -> &[usize] {
+    pub fn missing_shapes(&self) -> &[crate::shapes::Shape] {
         &self.shape_map.missing
     }
 

@@ -22,6 +22,7 @@ pub use video::{VideoError, VideoSink};
 
 use crate::render::{Frame, RenderError, Renderer};
 use crate::track::{FrameRate, Track};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A frame that could not be stored.
 #[derive(Debug, thiserror::Error)]
@@ -63,22 +64,23 @@ pub struct LoopOutcome {
 }
 
 /// Renders `frames` of `track` at `fps` (frame k at t = k · den / num) into every
-/// sink; `on_frame` is called after each frame with its number. On a stop
-/// signal the frames in flight are completed and the sinks finished (PNG) or
-/// abandoned (a video cut short is removed); on an error every sink is
-/// abandoned.
+/// sink; `on_frame` is called after each frame with its number. When `stop`
+/// is raised (the binary raises it on SIGINT or SIGTERM) the frames in
+/// flight are completed and the sinks finished (PNG) or abandoned (a video
+/// cut short is removed); on an error every sink is abandoned.
 pub fn render_frames(
     renderer: &mut Renderer,
     track: &Track,
     fps: FrameRate,
     frames: &[u64],
     mut sinks: Vec<Box<dyn FrameSink>>,
+    stop: &AtomicBool,
     on_frame: &mut dyn FnMut(u64),
 ) -> Result<LoopOutcome, LoopError> {
-    crate::interrupt::cooperate();
+    let stopped = || stop.load(Ordering::SeqCst);
     let inputs = frames
         .iter()
-        .take_while(|_| !crate::interrupt::requested())
+        .take_while(|_| !stopped())
         .map(|&k| (k, track.sample(fps.time_of(k))));
     let mut written = 0u64;
     let result = renderer.render_sequence(inputs, |k, frame| -> Result<(), LoopError> {
@@ -95,7 +97,7 @@ pub fn render_frames(
         on_frame(k);
         Ok(())
     });
-    let interrupted = crate::interrupt::requested() && written < frames.len() as u64;
+    let interrupted = stopped() && written < frames.len() as u64;
     match result {
         Err(e) => {
             for s in sinks {
