@@ -1,18 +1,10 @@
 //! Training corpora: folders of takes, each a WAV plus the head motion that
-//! went with it, as BVH (`bvh`), a Live Link Face CSV, the project's track
-//! CSV, or TRC markers (`trc`). Every take comes out the same way: prosody
-//! at 120 frames/s and one head pose per feature frame, in the DESIGN.md
-//! convention and relative to the take's mean orientation (speakers differ
-//! in how they hold their heads; the model learns the motion about it), cut
-//! into utterances at pauses.
-
-//! Training corpora: folders of takes, each a WAV plus the head motion that
 //! went with it in any of the `formats` (BVH, Live Link Face CSV, track CSV,
 //! TRC). Every take comes out the same way: prosody at 120 frames/s and one
-//! head pose per feature frame, in the DESIGN.md convention and relative to
-//! the take's mean orientation (speakers differ in how they hold their
-//! heads; the model learns the motion about it), cut into utterances at
-//! pauses. Takes become the model's training units here.
+//! head pose per feature frame, in the head-pose convention (docs/DESIGN.md,
+//! Conventions) and relative to the take's mean orientation (speakers differ
+//! in how they hold their heads; the model learns the motion about it), cut
+//! into utterances at pauses. Takes become the model's training units here.
 
 use crate::audio::read_audio_file;
 use crate::formats::{read_motion, FormatError, Motion, ReadOptions, Torso};

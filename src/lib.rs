@@ -1,7 +1,8 @@
 //! headmotion: talking-head animation from speech.
 //!
 //! The library is a chain of stages in data-flow order, each passing plain
-//! data to the next and importing only stages before it (DESIGN.md):
+//! data to the next and importing only stages before it
+//! (docs/DESIGN.md, Module layout):
 //!
 //! - foundations: `random` (counter-based seeded randomness), `stats`
 //!   (means, percentiles, correlation, CCA), `params` (the range error every

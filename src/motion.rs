@@ -1,7 +1,7 @@
 //! Head-pose conventions: Euler angles ↔ rotations, and slerp resampling.
 //!
 //! Every stage that touches a head pose goes through this module so the one
-//! convention of DESIGN.md holds everywhere:
+//! convention holds everywhere (docs/DESIGN.md, Conventions):
 //! `R = Ry(yaw) · Rx(pitch) · Rz(roll)` (column vectors, degrees), which
 //! makes +pitch turn the face down, +yaw turn it toward the subject's left
 //! (the viewer's right) and +roll tilt it toward the subject's right
@@ -9,7 +9,7 @@
 
 use glam::{Mat3, Quat, Vec3};
 
-/// A head pose in degrees, in the DESIGN.md convention.
+/// A head pose in degrees, in the convention of docs/DESIGN.md (Conventions).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Pose {
     pub pitch: f32,

@@ -1,8 +1,8 @@
-//! Counter-based randomness (see Randomness in DESIGN.md): every random
-//! number is a pure function of (seed, stream, index), so a frame's noise,
-//! blinks or sampled path never depend on which other frames were made, or
-//! in what order. The mixing function is SplitMix64's finaliser, applied to
-//! the three keys folded together.
+//! Counter-based randomness (docs/DESIGN.md, Conventions, Randomness): every
+//! random number is a pure function of (seed, stream, index), so a frame's
+//! noise, blinks or sampled path never depend on which other frames were
+//! made, or in what order. The mixing function is SplitMix64's finaliser,
+//! applied to the three keys folded together.
 
 /// Named streams, so two uses of the same seed never share numbers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

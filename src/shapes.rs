@@ -1,7 +1,8 @@
 //! The 46 blendshape names every part of the pipeline agrees on, and the
 //! look-up that lets users and foreign rigs refer to them loosely.
 //!
-//! The set follows FACS action units with left/right splits (DESIGN.md).
+//! The set follows FACS action units with left/right splits
+//! (docs/DESIGN.md, The 46 blendshapes).
 //! Names are `AU<n>_<Description>[_L|_R]`; `_L` is the subject's left (+X).
 //! They are stable: model files, tracks and user rigs refer to them.
 //! Apple ARKit's 52 names map onto this set so ARKit-rigged heads and

@@ -1,4 +1,4 @@
-//! Golden images of posed stills, and the rotation signs of DESIGN.md read
+//! Golden images of posed stills, and the rotation signs of docs/DESIGN.md read
 //! back from the rendered pixels.
 //!
 //! Goldens live in `tests/golden/`. A missing golden fails; `UPDATE_GOLDEN=1`

@@ -12,7 +12,8 @@ use crate::model::{train, Model, ModelConfig, SynthParams, TrainError, TrainPara
 use crate::motion::Pose;
 use crate::stats::{cca, mean_std};
 
-/// The paper's eight configurations (Table 1 of DESIGN.md).
+/// The paper's eight configurations (its Table 1, in docs/DESIGN.md, The
+/// method).
 pub fn paper_configs() -> Vec<ModelConfig> {
     let c = |clusters, states, mixtures, topology| ModelConfig {
         clusters,

@@ -1,9 +1,9 @@
 //! The glTF export: the rig itself (the bundled head, or a user's GLB) with
 //! one animation added: the pivot node's rotation (the head pose, in the
-//! DESIGN.md convention, which is glTF's own axes), the eye nodes' rotation
-//! (gaze) and the morph weights of every morphed mesh, keyed at the output
-//! rate with LINEAR interpolation. Blender, three.js and other glTF tools
-//! play it as it is.
+//! convention of docs/DESIGN.md, Conventions, in glTF's own axes), the eye
+//! nodes' rotation (gaze) and the morph weights of every morphed mesh, keyed
+//! at the output rate with LINEAR interpolation. Blender, three.js and other
+//! glTF tools play it as it is.
 //!
 //! The document is read into and written from the `gltf-json` types (re-
 //! exported by the `gltf` crate), so everything else in the rig — materials,

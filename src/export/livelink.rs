@@ -11,7 +11,8 @@
 //! and `mouthPressRight`, which share `AU24_LipPressor`, both read its
 //! weight). Curves for gaze (`eyeLook*`) come from the gaze, full at 30°.
 //! Head angles follow the reader's assumption (ARKit's face-anchor axes are
-//! DESIGN.md's), so an exported take reads back as the same track.
+//! ours: docs/DESIGN.md, Conventions), so an exported take reads back as the
+//! same track.
 
 use crate::shapes::{shape_index, ARKIT_MAP, SHAPE_COUNT};
 use crate::track::{FrameInput, FrameRate, Track};

@@ -3,7 +3,8 @@
 //! neck pivot, the eyes, the default camera, the jaw joint and how far the
 //! jaw shapes turn it (the BVH export's jaw). They live here, with the
 //! head, so the exporter and the converter read the same numbers and
-//! neither borrows from the other. Metres, the axes of DESIGN.md.
+//! neither borrows from the other. Metres, the project's axes
+//! (docs/DESIGN.md, Conventions).
 
 use super::load::{load_gltf_bytes, load_rig, RigError};
 use super::Rig;

@@ -2,9 +2,10 @@
 //! and the global orientation of one joint composed along its chain.
 //!
 //! BVH is Y-up with the performer facing +Z in its rest pose, the same axes
-//! as DESIGN.md, so a global rotation read here is already in the project's
-//! frame. Each joint's rotation is the product of its rotation channels in
-//! the order listed (`Zrotation Xrotation Yrotation` means Rz·Rx·Ry).
+//! as ours (docs/DESIGN.md, Conventions), so a global rotation read here is
+//! already in the project's frame. Each joint's rotation is the product of
+//! its rotation channels in the order listed
+//! (`Zrotation Xrotation Yrotation` means Rz·Rx·Ry).
 
 use super::{read_text, FormatError, Motion, Torso};
 use glam::{Quat, Vec3};

@@ -1,10 +1,10 @@
 //! Live Link Face CSV, as the iPhone app records it: `Timecode` as
 //! `HH:MM:SS:FF.fff`, `BlendShapeCount`, the 52 ARKit curves (0..1) and the
 //! head angles `HeadYaw`, `HeadPitch`, `HeadRoll` in radians. The angles are
-//! ARKit's face-anchor angles, whose axes are those of DESIGN.md (x toward
-//! the subject's left, y up, z out of the face), so they are taken as
-//! (pitch, yaw, roll) in the project's convention. The curves become
-//! canonical weights through the ARKit name map.
+//! ARKit's face-anchor angles, whose axes are ours (docs/DESIGN.md,
+//! Conventions: x toward the subject's left, y up, z out of the face), so
+//! they are taken as (pitch, yaw, roll) in the project's convention. The
+//! curves become canonical weights through the ARKit name map.
 
 use super::{check_increasing, FormatError, Motion};
 use crate::motion::Pose;

@@ -45,7 +45,7 @@ impl FormatError {
 pub struct Motion {
     /// Seconds from the start of the WAV, increasing.
     pub times: Vec<f64>,
-    /// Global head orientation per sample, DESIGN.md axes.
+    /// Global head orientation per sample, in the axes of docs/DESIGN.md.
     pub rotations: Vec<Quat>,
     /// Jaw opening per sample where the source has it: degrees of jaw-joint
     /// rotation (BVH) or ARKit `JawOpen` 0..1 (Live Link Face).

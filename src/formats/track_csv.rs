@@ -1,10 +1,10 @@
 //! The project's track CSV: a header naming at least
-//! `time_s,pitch_deg,yaw_deg,roll_deg` (any order; angles in the DESIGN.md
-//! convention), optionally blendshape weight columns named by shape
-//! (canonical, short or ARKit names) and `gaze_yaw_deg,gaze_pitch_deg`;
-//! times strictly increasing, at any rate. Read and written with the `csv`
-//! crate, so quoted fields, a byte-order mark and CRLF line ends are fine;
-//! lines starting with `#` are comments.
+//! `time_s,pitch_deg,yaw_deg,roll_deg` (any order; angles in the head-pose
+//! convention of docs/DESIGN.md, Conventions), optionally blendshape weight
+//! columns named by shape (canonical, short or ARKit names) and
+//! `gaze_yaw_deg,gaze_pitch_deg`; times strictly increasing, at any rate.
+//! Read and written with the `csv` crate, so quoted fields, a byte-order
+//! mark and CRLF line ends are fine; lines starting with `#` are comments.
 
 use super::FormatError;
 use crate::motion::Pose;

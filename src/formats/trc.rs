@@ -4,7 +4,8 @@
 //! best maps the neutral frame's markers onto the frame's, from the SVD of
 //! their cross-covariance, with the reflection case handled.
 //!
-//! Axes are taken as written: Y up, the subject facing +Z (as DESIGN.md).
+//! Axes are taken as written: Y up, the subject facing +Z (docs/DESIGN.md,
+//! Conventions).
 
 use super::{read_text, FormatError, Motion};
 use glam::{DMat3, DVec3, Quat};

@@ -2,19 +2,19 @@
 //! ICT Face Model Light (ICT-FaceKit, MIT licence, USC Institute for
 //! Creative Technologies; `../shared/data/ict-facekit/`).
 //!
-//! The kit is a scanned-topology bust in centimetres with the axes of
-//! DESIGN.md (+Y up, face toward +Z, +X the subject's left): skin, gums and
-//! tongue, teeth, eyeballs, lashes, and 57 ARKit-style expression shapes
-//! sharing one vertex order. The converter keeps the skin, mouth, teeth,
-//! lashes and eyeballs (the translucent overlay shells over the eyes are
-//! left out), scales to metres, colours the vertices (skin, lips, brows,
-//! short hair, sclera, iris and pupil, teeth, gums), and makes exactly the
-//! 46 canonical shapes from the kit's shapes by the FACS relation of its
-//! documentation (left and right kept apart), deriving the ones the kit
-//! lacks. The eyeballs sit on nodes of their own that gaze rotates; the
-//! skin is skinned to two joints, the body and the head, with the head's
-//! share falling from 1 under the jaw to 0 at the base of the neck, so the
-//! neck bends smoothly when the head turns.
+//! The kit is a scanned-topology bust in centimetres with the project's axes
+//! (docs/DESIGN.md, Conventions: +Y up, face toward +Z, +X the subject's
+//! left): skin, gums and tongue, teeth, eyeballs, lashes, and 57 ARKit-style
+//! expression shapes sharing one vertex order. The converter keeps the skin,
+//! mouth, teeth, lashes and eyeballs (the translucent overlay shells over
+//! the eyes are left out), scales to metres, colours the vertices (skin,
+//! lips, brows, short hair, sclera, iris and pupil, teeth, gums), and makes
+//! exactly the 46 canonical shapes from the kit's shapes by the FACS
+//! relation of its documentation (left and right kept apart), deriving the
+//! ones the kit lacks. The eyeballs sit on nodes of their own that gaze
+//! rotates; the skin is skinned to two joints, the body and the head, with
+//! the head's share falling from 1 under the jaw to 0 at the base of the
+//! neck, so the neck bends smoothly when the head turns.
 //!
 //! Run with `cargo run --release --bin make-head` (reads the archive,
 //! writes `assets/head.glb`). The same archive gives the same bytes, which a
