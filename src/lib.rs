@@ -6,10 +6,11 @@
 //!
 //! - foundations: `random` (counter-based seeded randomness), `stats`
 //!   (means, percentiles, correlation, CCA, smoothing), `parallel` (fan-out
-//!   over threads that re-raises a worker's panic), `params` (the range error every
-//!   stage returns), `shapes` (the 46 blendshape names and the name map),
-//!   `text` (line numbers for CSV records),
-//!   SIGINT/SIGTERM), `viterbi` (search through a loop of small HMMs);
+//!   over threads that re-raises a worker's panic), `params` (the range
+//!   error every stage returns, keyed by `Param`), `shapes` (the 46
+//!   blendshapes as the `Shape` enum, and the name map), `text` (line
+//!   numbers for CSV records), `viterbi` (search through a loop of small
+//!   HMMs);
 //! - `audio` (WAV decoding, mono mix, resampling) → `phones` (cepstra and
 //!   the phone recogniser) → `pitch` (F0 tracker, and the cepstra in the
 //!   same pass) → `prosody` (features at 120 frames/s, utterances);
@@ -17,8 +18,8 @@
 //!   cluster HMMs, bigram, decoding, training);
 //! - `track` (poses, weights and gaze over time) → `formats` (BVH, TRC, Live
 //!   Link Face, track CSV) → `corpus` (takes for training);
-//! - `face` (face animation from audio and phones, lip sync, rigs,
-//!   morphing) →
+//! - `face` (face animation from prosody and phones: the mouth with its
+//!   loudness and phone drivers, brows, blinks, gaze; rigs, morphing) →
 //!   `perform` (audio or a track → a performance);
 //! - `render` (wgpu, the only GPU code) → `sink` (PNG, video, the render
 //!   loop, atomic files) → `export` (glTF, BVH) → `eval` (protocols, plots)

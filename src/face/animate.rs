@@ -1,5 +1,5 @@
-//! Face animation from speech: the mouth and jaw from the signal's loudness
-//! and spectral shape, brows lifted on pitch accents, blinks with the timing
+//! Face animation from speech: the mouth and jaw (from the phones or the
+//! loudness, as the caller chooses), brows lifted on pitch accents, blinks with the timing
 //! statistics of real blinking, and small gaze shifts. One set of 46 weights
 //! and a gaze direction per feature frame (120 per second), so the face
 //! lines up with the head track frame for frame.
