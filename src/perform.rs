@@ -31,8 +31,6 @@ pub enum PerformError {
     KeyAfterEnd { time: f64, duration: f64 },
     #[error("key poses shape synthesized motion; they cannot be used with a given track")]
     KeysWithTrack,
-    #[error("nothing to animate: give an audio file or a track")]
-    NothingToAnimate,
 }
 
 /// A pose the head must pass through.

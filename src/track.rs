@@ -198,8 +198,8 @@ impl Track {
     /// The track as JSON, column-wise: `format`, `version`, the convention
     /// in words, `time_s`, `pitch_deg`, `yaw_deg`, `roll_deg`, and when
     /// present `weights` (an object of one array per shape) and
-    /// `gaze_yaw_deg`, `gaze_pitch_deg`.
-    pub fn to_json(&self) -> String {
+    /// `gaze_yaw_deg`, `gaze_pitch_deg`. An error, never an empty text, when it cannot be written.
+    pub fn to_json(&self) -> Result<String, serde_json::Error> {
         let round = |v: f64, d: i32| {
             let f = 10f64.powi(d);
             (v * f).round() / f
@@ -239,7 +239,7 @@ impl Track {
                 .map(|g| round(g.1 as f64, 3))
                 .collect::<Vec<_>>());
         }
-        serde_json::to_string(&doc).unwrap_or_default()
+        serde_json::to_string(&doc)
     }
 }
 

@@ -4,7 +4,7 @@
 use super::args::{self, PerformArgs};
 use super::batch;
 use super::common::{create_parent, Performer};
-use super::exit::Failure;
+use super::exit::{bad_input, Failure};
 use clap::Args;
 use headmotion::formats::track_csv::TrackCsvWriter;
 use headmotion::sink::{write_output, write_output_with};
@@ -69,7 +69,8 @@ fn synth(a: &SynthArgs, audio: &Path, output: &Path, performer: &Performer) -> R
                 track.gaze.push(f.gaze);
             }
         }
-        return Ok(write_output(output, track.to_json().as_bytes())?);
+        let text = track.to_json().map_err(bad_input)?;
+        return Ok(write_output(output, text.as_bytes())?);
     }
     // CSV rows are written as they are sampled, so an hour of audio never
     // holds its text in memory.

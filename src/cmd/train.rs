@@ -56,7 +56,8 @@ pub fn run(a: TrainArgs) -> Result<(), Failure> {
         .map(|t| format!("{}/{}", t.source, t.name))
         .collect();
     let model = headmotion::model::train(&units, &params, names).map_err(bad_input)?;
-    write_atomic(&a.output, model.to_json().as_bytes())?;
+    let text = model.to_json().map_err(bad_input)?;
+    write_atomic(&a.output, text.as_bytes())?;
     eprintln!(
         "headmotion: trained {} on {} takes, {} utterances, {} frames ({:.1} s of speech) in {:.2} s ({:.2} s reading and features); wrote {}",
         config.label(),

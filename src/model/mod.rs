@@ -573,8 +573,11 @@ impl Model {
     }
 
     /// Serialises to the JSON model file.
-    pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(self).unwrap_or_default()
+    /// The model file's text; an error (never an empty file) when a value
+    /// cannot be written as JSON.
+    pub fn to_json(&self) -> Result<String, ModelError> {
+        serde_json::to_string_pretty(self)
+            .map_err(|e| ModelError(format!("cannot write the model as JSON: {e}")))
     }
 
     /// The bundled model, trained by `scripts/train-bundled.sh`.
@@ -787,7 +790,7 @@ mod tests {
             ..Default::default()
         };
         let model = train(&units, &params, vec!["synthetic".into()]).unwrap();
-        let text = model.to_json();
+        let text = model.to_json().unwrap();
         let back = Model::from_json(&text).unwrap();
         assert_eq!(back.config, model.config);
         assert_eq!(back.codebook.len(), 4);
@@ -813,13 +816,13 @@ mod tests {
             .contains("version 2 is not supported"));
         let mut bad = model.clone();
         bad.codebook[0].covariance = [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        assert!(Model::from_json(&bad.to_json())
+        assert!(Model::from_json(&bad.to_json().unwrap())
             .unwrap_err()
             .0
             .contains("not positive definite"));
         let mut bad = model.clone();
         bad.hmms[1].states[0].variances[0][2] = -1.0;
-        assert!(Model::from_json(&bad.to_json())
+        assert!(Model::from_json(&bad.to_json().unwrap())
             .unwrap_err()
             .0
             .contains("variances"));
