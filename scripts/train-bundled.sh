@@ -7,6 +7,8 @@
 # styles: `calm` (the stillest speakers: an iPhone capture, a TV interview,
 # two lectures) and `lively` (the BEAT2 mocap monologue and the speeches
 # with the most head motion). BVH heads are taken relative to the chest.
+# Training also measures each capture type (optical, video, phone) for the
+# calibration and the nod layer (docs/MOTION.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 data=${1:-../shared/data/headmotion}

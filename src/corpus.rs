@@ -15,7 +15,8 @@
 //! pauses. Takes become the model's training units here.
 
 use crate::audio::read_audio_file;
-use crate::formats::{read_motion, FormatError, Motion, ReadOptions, Torso};
+use crate::formats::{read_motion_and_format, Format, FormatError, Motion, ReadOptions, Torso};
+use crate::model::capture::Capture;
 use crate::model::Utterance;
 use crate::motion::{mean_quat, slerp, Pose};
 use crate::pitch::PitchParams;
@@ -65,6 +66,19 @@ pub struct Take {
     pub jaw: Option<Vec<f32>>,
     /// Frame ranges of the utterances, in order, covering the take.
     pub utterances: Vec<Range<usize>>,
+    /// How the motion was measured (from its file format).
+    pub capture: Capture,
+}
+
+/// The capture type a motion format stands for: BVH and TRC come from
+/// optical motion capture, Live Link Face from a phone's depth camera, the
+/// track CSV from face trackers fitted to video.
+pub fn capture_of(format: Format) -> Capture {
+    match format {
+        Format::Bvh | Format::Trc => Capture::Optical,
+        Format::LiveLink => Capture::Phone,
+        Format::TrackCsv => Capture::Video,
+    }
 }
 
 impl Take {
@@ -91,6 +105,7 @@ pub fn utterance_units(takes: &[Take]) -> Vec<Utterance> {
                 obs: t.prosody.observations(r.clone()),
                 poses: t.poses[r.clone()].to_vec(),
                 take: i,
+                capture: t.capture,
             })
         })
         .collect()
@@ -141,7 +156,7 @@ pub fn load_take(
         name: wav.display().to_string(),
         message: strip_name(&e.to_string(), &wav.display().to_string()),
     })?;
-    let motion = read_motion(motion_path, &options.read)?;
+    let (motion, format) = read_motion_and_format(motion_path, &options.read)?;
     let motion_end = *motion.times.last().unwrap_or(&0.0);
     let audio_end = audio.duration();
     if (motion_end - audio_end).abs() > (0.1 * audio_end).max(1.5) {
@@ -170,6 +185,7 @@ pub fn load_take(
         poses,
         jaw,
         utterances,
+        capture: capture_of(format),
     })
 }
 

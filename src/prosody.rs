@@ -15,8 +15,9 @@ use crate::pitch::{track_pitch, PitchParams};
 use std::io::Write;
 use std::ops::Range;
 
-/// Feature frames per second: one per video frame at the default 120 fps.
-pub const FRAME_RATE: f64 = 120.0;
+/// Feature frames per second: one per video frame at the default 120 fps
+/// (defined beside the pitch tracker, whose frames these are).
+pub use crate::pitch::params::FRAME_RATE;
 
 /// Dimension of the observation vector: F0, energy, ΔF0, Δenergy, ΔΔF0,
 /// ΔΔenergy.

@@ -15,6 +15,7 @@ pub enum Stream {
     Blinks = 5,
     Gaze = 6,
     MotionUnits = 7,
+    Nods = 8,
 }
 
 fn mix(mut z: u64) -> u64 {

@@ -331,6 +331,14 @@ fn styles_move_the_head_differently_and_bad_choices_are_refused() {
         out.contains("synthesis: method units") && out.contains("style calm: spread"),
         "{out}"
     );
+    // The capture calibration and the nod layer, per style.
+    assert!(
+        out.contains("capture video: ")
+            && out.contains("nods found in optical capture: ")
+            && out.contains("nods added, style calm: ")
+            && out.contains("nods added, style lively: "),
+        "{out}"
+    );
     // A model file from before the motion library: the paper's method,
     // and no units or styles.
     let bundled =

@@ -11,7 +11,9 @@ use super::exit::{bad, bad_input, Failure};
 use clap::Args;
 use headmotion::corpus::utterance_units;
 use headmotion::eval::protocol::paper_configs;
-use headmotion::model::hmm::{baum_welch_step_with, initialise, HmmParams, Obs, VarianceCentre};
+use headmotion::model::hmm::{
+    baum_welch_step_with, initialise, usable_segments, HmmParams, Obs, VarianceCentre,
+};
 use headmotion::model::{cluster_segments, pose_point, train, vq, SynthParams, TrainParams};
 use headmotion::sink::write_atomic;
 use std::path::PathBuf;
@@ -135,16 +137,11 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
     let book = vq::lbg(&points, config.clusters);
     let means: Vec<[f64; 3]> = book.iter().map(|c| c.mean).collect();
     let (per_cluster, _) = cluster_segments(&units, &means);
-    // The segments a left-to-right model of S states can pass through.
-    let usable = |c: usize| {
-        per_cluster[c]
-            .iter()
-            .filter(move |s| s.len() >= config.states)
-    };
+    let usable = |c: usize| usable_segments(&per_cluster[c], config.states, config.topology);
     let largest = (0..config.clusters)
-        .max_by_key(|&c| usable(c).map(|s| s.len()).sum::<usize>())
+        .max_by_key(|&c| usable(c).iter().map(|s| s.len()).sum::<usize>())
         .unwrap_or(0);
-    let seqs: Vec<&[Obs]> = usable(largest).copied().collect();
+    let seqs: Vec<&[Obs]> = usable(largest);
     let frames: usize = seqs.iter().map(|s| s.len()).sum();
     let hmm_params = HmmParams {
         states: config.states,

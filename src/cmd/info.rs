@@ -83,6 +83,50 @@ fn describe_model(path: Option<&std::path::Path>) -> Result<(), Failure> {
                     names.join(", ")
                 );
             }
+            for c in &lib.calibration {
+                println!(
+                    "capture {}: {:.1} s, spread pitch {:.1}°, yaw {:.1}°, roll {:.1}° as recorded; gains {:.2} / {:.2} / {:.2}; low-pass {}; above 3 Hz {:.3}° -> {:.3}°",
+                    c.capture.name(),
+                    c.seconds,
+                    c.spread_deg[0],
+                    c.spread_deg[1],
+                    c.spread_deg[2],
+                    c.gains[0],
+                    c.gains[1],
+                    c.gains[2],
+                    c.low_pass_hz.map_or("none".to_string(), |f| format!("{f} Hz")),
+                    c.high_pass_rms_deg,
+                    c.high_pass_rms_filtered_deg
+                );
+            }
+        }
+    }
+    match &model.nods {
+        None => println!("nods: none"),
+        Some(n) => {
+            for (c, m) in &n.measured {
+                println!(
+                    "nods found in {} capture: {} in {:.1} s ({:.1}/min), median {:.1}°, {:.2} s",
+                    c.name(),
+                    m.count,
+                    m.seconds,
+                    m.rate_per_minute,
+                    m.amplitude_deg,
+                    m.duration_s
+                );
+            }
+            let p = n.params;
+            println!(
+                "nods added: {:.1}/min, {:.1}°, {:.2} s ({})",
+                p.rate_per_minute, p.amplitude_deg, p.duration_s, n.source
+            );
+            let styles = model.library.as_ref().map_or(&[][..], |l| &l.styles[..]);
+            for (style, p) in styles.iter().zip(&n.styles) {
+                println!(
+                    "nods added, style {}: {:.1}/min, {:.1}°",
+                    style.name, p.rate_per_minute, p.amplitude_deg
+                );
+            }
         }
     }
     Ok(())

@@ -63,7 +63,7 @@ pub fn run(a: TrainArgs) -> Result<(), Failure> {
         takes.len(),
         model.training.utterances,
         model.training.frames,
-        model.training.frames as f64 / 120.0,
+        model.training.frames as f64 / headmotion::prosody::FRAME_RATE,
         start.elapsed().as_secs_f64(),
         loaded,
         a.output.display()

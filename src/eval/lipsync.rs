@@ -25,26 +25,6 @@ fn is_bilabial(p: &str) -> bool {
     matches!(p, "P" | "B" | "M")
 }
 
-fn is_vowel(p: &str) -> bool {
-    matches!(
-        p,
-        "AA" | "AE"
-            | "AH"
-            | "AO"
-            | "AW"
-            | "AY"
-            | "EH"
-            | "ER"
-            | "EY"
-            | "IH"
-            | "IY"
-            | "OW"
-            | "OY"
-            | "UH"
-            | "UW"
-    )
-}
-
 /// Counts over the reference phones.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ClosureCounts {
@@ -87,7 +67,7 @@ pub fn closure_counts(reference: &[PhoneSegment], shut: &[bool], rate: f64) -> C
             if (a..=b.max(a)).any(|j| shut[j]) {
                 c.bilabials_closed += 1;
             }
-        } else if is_vowel(&p.phone) {
+        } else if crate::phones::is_vowel(&p.phone) {
             c.vowels += 1;
             if shut[frame(0.5 * (p.start + p.end))] {
                 c.vowels_shut += 1;

@@ -7,6 +7,7 @@
 //! `report` turns the results into Markdown and `plot` draws the tracks;
 //! the command writes the files.
 
+pub mod gestures;
 pub mod lipsync;
 pub mod metrics;
 pub mod mouth;
@@ -71,6 +72,8 @@ pub struct MethodRow {
     pub label: String,
     pub takes: Vec<TakeScores>,
     pub naturalness: Naturalness,
+    /// Nods, pauses, smoothness and spread: all takes, then per capture.
+    pub gestures: Vec<gestures::GestureSummary>,
 }
 
 /// One configuration's row of the 80/20 protocol.
@@ -273,6 +276,7 @@ pub fn evaluate(
         .map(|(m, takes)| MethodRow {
             label: m.label(&settings.styles),
             naturalness: naturalness(&takes, crate::prosody::FRAME_RATE),
+            gestures: gestures::summarise(&takes, crate::prosody::FRAME_RATE),
             takes,
         })
         .collect();

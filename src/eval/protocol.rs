@@ -68,6 +68,7 @@ pub fn score_split(
         let big = model.poses_from_path(
             &model.sample_path(u.obs.len(), params.seed + i as u64),
             &[],
+            &[],
             params,
         );
         d_all.extend(distances(&own, &u.poses));
@@ -119,6 +120,11 @@ pub struct TakeScores {
     pub synthesized: Vec<Pose>,
     pub mismatched: Vec<Pose>,
     pub energy_db: Vec<f32>,
+    /// The tracker's F0 per frame (0 unvoiced), for pauses.
+    pub f0_hz: Vec<f32>,
+    /// Frames of the prosodic accents (candidate nod times) of its audio.
+    pub accents: Vec<usize>,
+    pub capture: crate::model::capture::Capture,
 }
 
 /// Trains on `train_takes`, synthesizes each of `test_takes` from its own
@@ -204,6 +210,12 @@ fn score_takes(
             synthesized: own,
             mismatched: mis,
             energy_db: take.prosody.energy_db.clone(),
+            f0_hz: take.prosody.f0_hz.clone(),
+            accents: crate::model::nods::accents(&refs, rate, &[])
+                .iter()
+                .map(|a| a.frame)
+                .collect(),
+            capture: take.capture,
         });
     }
     out

@@ -123,6 +123,7 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
             n.speed_ratio
         );
     }
+    gesture_tables(&mut md, e);
     let _ = writeln!(md, "\n## Leave one source out ({cv})\n");
     let _ = writeln!(
         md,
@@ -164,4 +165,46 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
     }
     let _ = writeln!(md, "\nEvaluation took {seconds:.1} s.");
     md
+}
+
+/// Nods, pauses, smoothness and spread per method and capture type.
+fn gesture_tables(md: &mut String, e: &Evaluation) {
+    let opt =
+        |v: Option<f64>, scale: f64| v.map_or("–".to_string(), |x| format!("{:.2}", x * scale));
+    let _ = writeln!(
+        md,
+        "\n### Nods, pauses, smoothness (leave one take out)\n\nMedians over takes, real / synthesized. Nods: down-up pitch swings of at least {:.1}° a side, 0.1–0.8 s, found between turning points of the pitch. On accent: share of nod peaks within ±{:.0} ms of a prosodic accent (an energy peak with F0 above the utterance mean or rising into it; phone stress is not used here), beside the share of speech time that near one (chance). Pause/speech: mean angular speed in unvoiced stretches of at least {:.1} s over that elsewhere. Above 3 Hz: RMS of the angles high-passed at 3 Hz (zero-phase Butterworth), degrees. Spread: per-axis standard deviation, degrees.\n\n| method | takes | nods/min | on accent (chance) | pause/speech speed | above 3 Hz ° | spread pitch / yaw / roll ° |\n|---|---|---|---|---|---|---|",
+        crate::model::nods::MIN_NOD_DEG,
+        1000.0 * super::gestures::ON_ACCENT_S,
+        super::gestures::PAUSE_S,
+    );
+    for m in &e.methods {
+        for g in &m.gestures {
+            let who = match g.capture {
+                None => m.label.clone(),
+                Some(c) => format!("{}, {} capture", m.label, c.name()),
+            };
+            let (r, s) = (&g.real, &g.synthesized);
+            let _ = writeln!(
+                md,
+                "| {who} | {} | {:.1} / {:.1} | {} / {} ({:.2}) | {} / {} | {:.3} / {:.3} | {:.2} / {:.2} / {:.2} vs {:.2} / {:.2} / {:.2} |",
+                g.takes,
+                r.nods_per_minute,
+                s.nods_per_minute,
+                opt(r.nods_on_accent, 1.0),
+                opt(s.nods_on_accent, 1.0),
+                g.chance_on_accent,
+                opt(r.pause_speed_ratio, 1.0),
+                opt(s.pause_speed_ratio, 1.0),
+                r.high_pass_rms_deg,
+                s.high_pass_rms_deg,
+                r.spread[0],
+                r.spread[1],
+                r.spread[2],
+                s.spread[0],
+                s.spread[1],
+                s.spread[2],
+            );
+        }
+    }
 }

@@ -152,9 +152,17 @@ fn open(path: &Path) -> Result<(Vec<u8>, String, Format), FormatError> {
 /// Reads any supported motion file for a corpus: the global head
 /// orientation per sample (and the jaw where the format has it).
 pub fn read_motion(path: &Path, options: &ReadOptions) -> Result<Motion, FormatError> {
+    read_motion_and_format(path, options).map(|(m, _)| m)
+}
+
+/// [`read_motion`], and the format the file was read as.
+pub fn read_motion_and_format(
+    path: &Path,
+    options: &ReadOptions,
+) -> Result<(Motion, Format), FormatError> {
     let (bytes, name, format) = open(path)?;
     let data = bytes.as_slice();
-    match format {
+    let motion = match format {
         Format::Bvh => bvh::read_bvh(data, &name, &options.head_joint, &options.torso),
         Format::Trc => trc::read_trc(data, &name, &options.reference_marker),
         Format::LiveLink => livelink::read_livelink(data, &name).map(|take| take.motion),
@@ -166,7 +174,8 @@ pub fn read_motion(path: &Path, options: &ReadOptions) -> Result<Motion, FormatE
                 jaw: None,
             })
         }
-    }
+    }?;
+    Ok((motion, format))
 }
 
 /// A track relative to its mean orientation (how takes are played back:

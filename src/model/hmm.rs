@@ -16,6 +16,10 @@ pub type Obs = [f32; DIM];
 
 const LOG_2PI: f64 = 1.837_877_066_409_345_5;
 
+/// Most Gaussians a state may have: the fast scorer keeps the component
+/// values on the stack, and model files and training refuse more.
+pub const MAX_MIXTURES: usize = 8;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Topology {
@@ -100,8 +104,9 @@ impl FastMixture {
 
     pub fn log_density(&self, x: &Obs) -> f64 {
         let mut best = f64::NEG_INFINITY;
-        let mut vals = [0f64; 8];
-        let n = self.log_consts.len();
+        let mut vals = [0f64; MAX_MIXTURES];
+        // Checked on load and in training; a longer mixture cannot get here.
+        let n = self.log_consts.len().min(MAX_MIXTURES);
         for m in 0..n {
             let mut q = 0f32;
             for d in 0..DIM {
@@ -109,12 +114,10 @@ impl FastMixture {
                 q += diff * diff * self.inv_var[m][d];
             }
             let v = self.log_consts[m] - 0.5 * q as f64;
-            if m < 8 {
-                vals[m] = v;
-            }
+            vals[m] = v;
             best = best.max(v);
         }
-        if n == 1 || n > 8 {
+        if n == 1 {
             return best;
         }
         best + vals[..n].iter().map(|v| (v - best).exp()).sum::<f64>().ln()
@@ -301,6 +304,8 @@ pub fn viterbi(hmm: &Hmm, seq: &[Obs]) -> Vec<usize> {
 /// Why a model cannot be trained.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum HmmError {
+    #[error("{mixtures} mixtures per state: expected 1..={MAX_MIXTURES}")]
+    Mixtures { mixtures: usize },
     #[error("{frames} frames in {segments} usable segments: too few for {states} states × {mixtures} mixtures (needs at least {needed} frames); use fewer clusters, states or mixtures, or more data")]
     TooLittleData {
         frames: usize,
@@ -400,6 +405,23 @@ fn allowed(topology: Topology, s: usize) -> Vec<Vec<bool>> {
         .collect()
 }
 
+/// The segments a model of `states` states can pass through: a
+/// left-to-right model needs one frame per state, an ergodic one a frame.
+pub fn usable_segments<'a>(
+    segments: &[&'a [Obs]],
+    states: usize,
+    topology: Topology,
+) -> Vec<&'a [Obs]> {
+    segments
+        .iter()
+        .copied()
+        .filter(|s| match topology {
+            Topology::Lr => s.len() >= states,
+            Topology::Ergodic => !s.is_empty(),
+        })
+        .collect()
+}
+
 /// Initial model from the known segmentation (segmental k-means): each
 /// segment cut evenly into S parts, state Gaussians by k-means, then three
 /// rounds of Viterbi re-alignment and re-fitting.
@@ -409,14 +431,12 @@ pub fn initialise(
     floor: &[f64; DIM],
 ) -> Result<Hmm, HmmError> {
     let s_count = params.states;
-    let usable: Vec<&[Obs]> = segments
-        .iter()
-        .copied()
-        .filter(|seg| match params.topology {
-            Topology::Lr => seg.len() >= s_count,
-            Topology::Ergodic => !seg.is_empty(),
-        })
-        .collect();
+    if !(1..=MAX_MIXTURES).contains(&params.mixtures) {
+        return Err(HmmError::Mixtures {
+            mixtures: params.mixtures,
+        });
+    }
+    let usable = usable_segments(segments, s_count, params.topology);
     let frames: usize = usable.iter().map(|s| s.len()).sum();
     let needed = s_count * params.mixtures * FRAMES_PER_GAUSSIAN;
     if frames < needed || usable.is_empty() {
@@ -629,14 +649,7 @@ pub fn train(
     floor: &[f64; DIM],
 ) -> Result<(Hmm, Vec<f64>), HmmError> {
     let mut hmm = initialise(segments, params, floor)?;
-    let usable: Vec<&[Obs]> = segments
-        .iter()
-        .copied()
-        .filter(|s| match params.topology {
-            Topology::Lr => s.len() >= params.states,
-            Topology::Ergodic => !s.is_empty(),
-        })
-        .collect();
+    let usable = usable_segments(segments, params.states, params.topology);
     let mut history = Vec::new();
     for _ in 0..params.max_iterations {
         let ll = baum_welch_step(&mut hmm, &usable, floor);
@@ -802,6 +815,24 @@ mod tests {
             e.to_string().contains("too few for 5 states × 4 mixtures"),
             "{e}"
         );
+        // More Gaussians than the scorer holds: refused, not truncated.
+        let many: Vec<Obs> = (0..2000).map(|i| [i as f32; DIM]).collect();
+        let params = HmmParams {
+            states: 1,
+            mixtures: MAX_MIXTURES + 1,
+            ..Default::default()
+        };
+        let e = train(&[&many], &params, &[0.01; DIM]).unwrap_err();
+        assert_eq!(e, HmmError::Mixtures { mixtures: 9 });
+        assert_eq!(e.to_string(), "9 mixtures per state: expected 1..=8");
+    }
+
+    #[test]
+    fn usable_segments_depend_on_the_topology() {
+        let (short, long) = (vec![[0.0; DIM]; 2], vec![[0.0; DIM]; 3]);
+        let segs: Vec<&[Obs]> = vec![&short, &[], &long];
+        assert_eq!(usable_segments(&segs, 3, Topology::Lr).len(), 1);
+        assert_eq!(usable_segments(&segs, 3, Topology::Ergodic).len(), 2);
     }
 
     #[test]

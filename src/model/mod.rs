@@ -5,15 +5,20 @@
 //! key poses by squad, and adds seeded uniform noise (`Method::Paper`).
 //! Beyond the paper (`Method::Units`, the default of models trained now):
 //! the decoded path is realised with windows of real motion from the
-//! training takes that follow it (`units`), optionally of one named style.
+//! training takes that follow it (`units`), optionally of one named style,
+//! each capture type's motion calibrated to the optical capture's axis
+//! balance and smoothness (`capture`), settled in pauses, and nods added on
+//! accented syllables and phrase ends (`nods`).
 //!
 //! The model file is JSON (`"format": "headmotion-model"`, `"version": 1`),
 //! every field named in the paper's terms; it is checked on load (shapes,
 //! probabilities, positive variances, positive-definite covariances).
 
 pub mod bigram;
+pub mod capture;
 pub mod decode;
 pub mod hmm;
+pub mod nods;
 pub mod units;
 pub mod vq;
 
@@ -22,8 +27,10 @@ use crate::params::{check_range, RangeError};
 use crate::prosody::DIM;
 use crate::random::{pick, uniform, Stream};
 use bigram::Bigram;
+use capture::Capture;
 use decode::{decode, FrameBias, NetworkParams};
 use hmm::{Hmm, HmmParams, Obs, Topology};
+use nods::{Accent, NodLayer, NodStats};
 use serde::{Deserialize, Serialize};
 use units::{Library, Style};
 use vq::Cluster;
@@ -60,13 +67,13 @@ impl Default for ModelConfig {
 }
 
 impl ModelConfig {
-    /// Checks the ranges (K 2..=64, S 1..=10, M 1..=8); the error names the
+    /// Checks the ranges (K 2..=64, S 1..=10, M 1..=[`hmm::MAX_MIXTURES`]); the error names the
     /// parameter, the value and the range.
     pub fn validate(&self) -> Result<(), RangeError> {
         for (name, value, range) in [
             ("clusters", self.clusters, 2..=64),
             ("states", self.states, 1..=10),
-            ("mixtures", self.mixtures, 1..=8),
+            ("mixtures", self.mixtures, 1..=hmm::MAX_MIXTURES),
         ] {
             if !range.contains(&value) {
                 return Err(RangeError::new(
@@ -223,6 +230,9 @@ pub struct Model {
     /// Real motion for `Method::Units` (absent in older model files).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub library: Option<Library>,
+    /// Nods added to motion units (absent in older model files).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nods: Option<NodLayer>,
 }
 
 /// One training or test unit: normalised prosody and the poses with it.
@@ -232,6 +242,8 @@ pub struct Utterance {
     pub poses: Vec<Pose>,
     /// Index of the take it comes from.
     pub take: usize,
+    /// How its motion was measured.
+    pub capture: Capture,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -423,6 +435,7 @@ pub fn train(
             }
         }
     }
+    let (library, nod_layer) = library_and_nods(units, params.styles.clone());
     Ok(Model {
         format: MODEL_FORMAT.into(),
         version: MODEL_VERSION,
@@ -437,12 +450,81 @@ pub fn train(
             frames: points.len(),
             iterations,
         },
-        library: Some(Library::build(
-            units,
-            crate::prosody::FRAME_RATE,
-            params.styles.clone(),
-        )),
+        library: Some(library),
+        nods: Some(nod_layer),
     })
+}
+
+/// The library of `units` with its capture calibration, and the nod layer
+/// learned from the same motion (everything measured at the feature rate).
+fn library_and_nods(units: &[Utterance], styles: Vec<Style>) -> (Library, NodLayer) {
+    let rate = crate::prosody::FRAME_RATE;
+    let angles: Vec<Vec<[f32; 3]>> = units
+        .iter()
+        .map(|u| u.poses.iter().map(|p| [p.pitch, p.yaw, p.roll]).collect())
+        .collect();
+    let calibration = capture::calibrate(
+        &units
+            .iter()
+            .zip(&angles)
+            .map(|(u, a)| capture::CaptureMotion {
+                capture: u.capture,
+                angles: a,
+            })
+            .collect::<Vec<_>>(),
+        rate,
+    );
+    let pitch = |a: &[[f32; 3]]| a.iter().map(|f| f[0]).collect::<Vec<f32>>();
+    let measured: Vec<(Capture, NodStats)> = Capture::ALL
+        .iter()
+        .filter_map(|&c| {
+            let pieces: Vec<Vec<f32>> = units
+                .iter()
+                .zip(&angles)
+                .filter(|(u, _)| u.capture == c)
+                .map(|(_, a)| pitch(a))
+                .collect();
+            (!pieces.is_empty()).then(|| {
+                (
+                    c,
+                    NodStats::measure(pieces.iter().map(|p| p.as_slice()), rate),
+                )
+            })
+        })
+        .collect();
+    // The library as the units draw it: calibrated.
+    let calibrated: Vec<Vec<f32>> = units
+        .iter()
+        .zip(&angles)
+        .map(|(u, a)| {
+            let mut a = a.clone();
+            if let Some(cal) = calibration.iter().find(|c| c.capture == u.capture) {
+                capture::apply(&mut a, rate, cal);
+            }
+            pitch(&a)
+        })
+        .collect();
+    let stats_of = |keep: &dyn Fn(&Utterance) -> bool| {
+        NodStats::measure(
+            units
+                .iter()
+                .zip(&calibrated)
+                .filter(|(u, _)| keep(u))
+                .map(|(_, p)| p.as_slice()),
+            rate,
+        )
+    };
+    let library_stats = stats_of(&|_: &Utterance| true);
+    let style_stats: Vec<NodStats> = styles
+        .iter()
+        .map(|s| stats_of(&|u: &Utterance| s.takes.contains(&u.take)))
+        .collect();
+    let mut library = Library::build(units, rate, styles);
+    library.calibration = calibration;
+    (
+        library,
+        NodLayer::learn(measured, library_stats, &style_stats),
+    )
 }
 
 /// Synthesis settings for one run.
@@ -504,13 +586,15 @@ impl Model {
     }
 
     /// Poses from a cluster path, with the normalised speech energy per
-    /// frame (empty: none): library windows (`Method::Units`, where the
-    /// model has a library), or means, key poses and squad (the paper's);
-    /// then the noise.
+    /// frame (empty: none) and the candidate nods: library windows
+    /// (`Method::Units`, where the model has a library), settled in pauses,
+    /// with the nod layer on top; or means, key poses and squad (the
+    /// paper's), then its noise.
     pub fn poses_from_path(
         &self,
         path: &[usize],
         energy: &[f32],
+        accents: &[Accent],
         params: &SynthParams,
     ) -> Vec<Pose> {
         let quats: Vec<glam::Quat> = path
@@ -521,14 +605,34 @@ impl Model {
             })
             .collect();
         let smooth = match (&self.library, params.method) {
-            (Some(lib), Method::Units) => units::realise(
-                lib,
-                &smooth_keyframes(&quats, params.frame_rate, units::TARGET_KEY_RATE),
-                energy,
-                params.frame_rate,
-                params.style,
-                params.seed,
-            ),
+            (Some(lib), Method::Units) => {
+                let mut q = units::realise(
+                    lib,
+                    &smooth_keyframes(&quats, params.frame_rate, units::TARGET_KEY_RATE),
+                    energy,
+                    params.frame_rate,
+                    params.style,
+                    params.seed,
+                );
+                units::settle(&mut q, energy, params.frame_rate);
+                if let Some(layer) = &self.nods {
+                    let pitch = nods::nod_track(
+                        accents,
+                        q.len(),
+                        params.frame_rate,
+                        &layer.for_style(params.style),
+                        params.seed,
+                    );
+                    for (q, p) in q.iter_mut().zip(pitch) {
+                        // Pitch about the head's own x axis, after yaw:
+                        // R = Ry · Rx · Rz, so the nod goes between the
+                        // yaw and the rest.
+                        let pose = Pose::from_quat(*q);
+                        *q = Pose::new(pose.pitch + p, pose.yaw, pose.roll).to_quat();
+                    }
+                }
+                q
+            }
             _ if params.keyframe_rate > 0.0 => {
                 smooth_keyframes(&quats, params.frame_rate, params.keyframe_rate)
             }
@@ -554,11 +658,25 @@ impl Model {
             .collect()
     }
 
-    /// Synthesises poses for consecutive utterances.
+    /// Synthesises poses for consecutive utterances (nods timed from the
+    /// prosody alone).
     pub fn synthesize(&self, units: &[&[Obs]], params: &SynthParams) -> Vec<Pose> {
+        self.synthesize_with_vowels(units, &[], params)
+    }
+
+    /// Synthesises poses for consecutive utterances, nods placed on the
+    /// given vowels (seconds from the first utterance's start; empty:
+    /// prosody alone).
+    pub fn synthesize_with_vowels(
+        &self,
+        units: &[&[Obs]],
+        vowels: &[nods::Vowel],
+        params: &SynthParams,
+    ) -> Vec<Pose> {
         let path = self.decode_units(units, &params.network, None);
         let energy: Vec<f32> = units.iter().flat_map(|u| u.iter().map(|o| o[1])).collect();
-        self.poses_from_path(&path, &energy, params)
+        let accents = nods::accents(units, params.frame_rate, vowels);
+        self.poses_from_path(&path, &energy, &accents, params)
     }
 
     /// A cluster path of `frames` drawn from the bigram and the models' own
@@ -635,6 +753,20 @@ impl Model {
         if let Some(lib) = &self.library {
             lib.validate()
                 .map_err(|e| ModelError(format!("motion library: {e}")))?;
+        }
+        if let Some(n) = &self.nods {
+            for p in std::iter::once(&n.params).chain(&n.styles) {
+                let ok = |v: f64, lo: f64, hi: f64| v.is_finite() && (lo..=hi).contains(&v);
+                if !(ok(p.rate_per_minute, 0.0, 600.0)
+                    && ok(p.amplitude_deg, 0.0, 30.0)
+                    && ok(p.duration_s, 0.05, 2.0))
+                {
+                    return Err(ModelError(format!(
+                        "nods: {} per minute, {}°, {} s: expected 0..=600 per minute, 0..=30°, 0.05..=2 s",
+                        p.rate_per_minute, p.amplitude_deg, p.duration_s
+                    )));
+                }
+            }
         }
         let stochastic = |v: &[f64], what: &str| -> Result<(), ModelError> {
             if v.iter().any(|x| !x.is_finite() || *x < 0.0) {
@@ -783,6 +915,11 @@ mod tests {
                     obs,
                     poses,
                     take: u % 3,
+                    capture: if u % 3 == 0 {
+                        Capture::Optical
+                    } else {
+                        Capture::Video
+                    },
                 }
             })
             .collect()
@@ -841,6 +978,22 @@ mod tests {
             .unwrap_err()
             .0
             .contains("not a headmotion model"));
+        // The nod layer and the capture calibration travel with the model
+        // and are checked.
+        assert_eq!(back.nods, model.nods);
+        assert_eq!(lib.calibration.len(), 2, "optical and video takes");
+        let mut bad = model.clone();
+        bad.nods.as_mut().unwrap().params.amplitude_deg = 100.0;
+        assert!(Model::from_json(&bad.to_json())
+            .unwrap_err()
+            .0
+            .contains("nods: "));
+        let mut bad = model.clone();
+        bad.library.as_mut().unwrap().calibration[1].gains[0] = 0.0;
+        assert!(Model::from_json(&bad.to_json())
+            .unwrap_err()
+            .0
+            .contains("calibration of video capture"));
     }
 
     #[test]
@@ -884,6 +1037,22 @@ mod tests {
         assert_eq!(u.len(), test.poses.len());
         assert!(u != poses, "motion units give the paper's poses");
         assert!(u == model.synthesize(&[&test.obs], &units_params));
+        // The nod layer adds pitch only, and only down (face toward the
+        // chest) at its nods.
+        let mut without = model.clone();
+        without.nods = None;
+        let plain = without.synthesize(&[&test.obs], &units_params);
+        let added: Vec<f32> = u
+            .iter()
+            .zip(&plain)
+            .map(|(a, b)| a.pitch - b.pitch)
+            .collect();
+        assert!(added.iter().any(|d| *d > 0.5), "no nod added");
+        assert!(added.iter().all(|d| *d > -1e-3), "a nod went up");
+        assert!(u
+            .iter()
+            .zip(&plain)
+            .all(|(a, b)| (a.yaw - b.yaw).abs() < 1e-3 && (a.roll - b.roll).abs() < 1e-3));
         let path = model.sample_path(500, 3);
         assert_eq!(path.len(), 500);
         assert_eq!(path, model.sample_path(500, 3));

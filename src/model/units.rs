@@ -10,13 +10,16 @@
 //! chosen by the seed among the best few, and joined to what came before by
 //! a fading offset (the rotation that continues the last step, faded out
 //! over 0.2 s). Prosody → cluster HMMs + bigram → decoded path stays the
-//! paper's; only the last step draws on the data.
+//! paper's; only the last step draws on the data. Windows come from the
+//! library as its capture calibration makes them (`capture`), and
+//! [`settle`] slows the result in pauses.
 //!
 //! The library is stored in the model at 30 frames/s (the rate most of the
 //! training captures have), every frame pitch, yaw, roll in degrees and the
 //! utterance-normalised speech energy. Styles are named subsets of the
 //! training takes: a style draws its windows from its own takes only.
 
+use super::capture::{self, Capture, CaptureCalibration};
 use super::Utterance;
 use crate::motion::{squad_resample, Pose};
 use crate::random::{uniform, Stream};
@@ -54,6 +57,10 @@ pub struct Library {
     pub units: Vec<LibraryUnit>,
     #[serde(default)]
     pub styles: Vec<Style>,
+    /// Per capture type: the gains and low-pass applied to its units when
+    /// windows are drawn (empty in older model files: none).
+    #[serde(default)]
+    pub calibration: Vec<CaptureCalibration>,
 }
 
 /// One training utterance's motion.
@@ -61,6 +68,9 @@ pub struct Library {
 pub struct LibraryUnit {
     /// Index of its take in the model's training takes.
     pub take: usize,
+    /// How the motion was measured.
+    #[serde(default)]
+    pub capture: Capture,
     /// Per frame: pitch, yaw, roll (degrees) and normalised speech energy,
     /// written as one string of numbers (four per frame).
     #[serde(with = "frames_text")]
@@ -131,6 +141,7 @@ impl Library {
                 };
                 LibraryUnit {
                     take: u.take,
+                    capture: u.capture,
                     frames: (0..frames)
                         .map(|j| {
                             let i = ((j as f64 * step).round() as usize).min(n - 1);
@@ -145,7 +156,17 @@ impl Library {
             rate: LIBRARY_RATE,
             units,
             styles,
+            calibration: Vec::new(),
         }
+    }
+
+    /// A unit's angles with its capture's calibration applied.
+    pub fn calibrated(&self, unit: &LibraryUnit) -> Vec<[f32; 3]> {
+        let mut angles: Vec<[f32; 3]> = unit.frames.iter().map(|f| [f[0], f[1], f[2]]).collect();
+        if let Some(cal) = self.calibration.iter().find(|c| c.capture == unit.capture) {
+            capture::apply(&mut angles, self.rate, cal);
+        }
+        angles
     }
 
     /// Checks the rate and the styles (each named once, with takes that
@@ -169,6 +190,33 @@ impl Library {
                 return Err(format!("style `{}` has no motion in the library", s.name));
             }
         }
+        self.validate_calibration()
+    }
+
+    /// Checks the calibration: finite gains in 0.1..=10 and cutoffs below
+    /// the library's Nyquist rate.
+    fn validate_calibration(&self) -> Result<(), String> {
+        for c in &self.calibration {
+            if c.gains
+                .iter()
+                .any(|g| !(g.is_finite() && (0.1..=10.0).contains(g)))
+            {
+                return Err(format!(
+                    "calibration of {} capture: gains {:?}, expected 0.1..=10",
+                    c.capture.name(),
+                    c.gains
+                ));
+            }
+            if let Some(f) = c.low_pass_hz {
+                if !(f.is_finite() && f > 0.0 && f < self.rate / 2.0) {
+                    return Err(format!(
+                        "calibration of {} capture: low-pass {f} Hz, expected between 0 and {} Hz",
+                        c.capture.name(),
+                        self.rate / 2.0
+                    ));
+                }
+            }
+        }
         Ok(())
     }
 
@@ -178,13 +226,13 @@ impl Library {
     }
 
     /// Per-axis spread (standard deviation, degrees) of a style's motion,
-    /// or of the whole library.
+    /// or of the whole library, as the units draw it (calibrated).
     pub fn spread(&self, style: Option<usize>) -> [f64; 3] {
-        let frames: Vec<&[f32; 4]> = self
+        let frames: Vec<[f32; 3]> = self
             .units
             .iter()
             .filter(|u| style.is_none_or(|s| self.styles[s].takes.contains(&u.take)))
-            .flat_map(|u| u.frames.iter())
+            .flat_map(|u| self.calibrated(u))
             .collect();
         let n = frames.len().max(1) as f64;
         std::array::from_fn(|a| {
@@ -232,8 +280,8 @@ impl Index {
             if u.frames.is_empty() {
                 continue;
             }
-            let keys: Vec<Quat> = u
-                .frames
+            let keys: Vec<Quat> = lib
+                .calibrated(u)
                 .iter()
                 .map(|f| Pose::new(f[0], f[1], f[2]).to_quat())
                 .collect();
@@ -373,6 +421,45 @@ pub fn realise(
     out
 }
 
+/// Time constant of the head in a pause, seconds: motion faster than
+/// about 1 / (2π · 0.35 s) ≈ 0.45 Hz is damped there, the slow drift kept.
+const PAUSE_TAU_S: f64 = 0.35;
+/// Normalised energy (per utterance, z-score) below which a frame is
+/// pause, and above which it is speech; in between the two blend.
+const PAUSE_ENERGY: (f32, f32) = (-1.2, -0.4);
+/// Seconds over which the energy is averaged and the settling fades in and
+/// out, so a pause's start and end do not jerk the head.
+const SETTLE_RAMP_S: f64 = 0.25;
+
+/// Heads settle in pauses: where the normalised speech `energy` (one value
+/// per frame at `rate`; empty: no settling) stays low, `poses` follow
+/// their own course through a one-pole lag of [`PAUSE_TAU_S`], which
+/// slows the motion there and keeps its slow drift; in speech they are
+/// untouched.
+pub fn settle(poses: &mut [Quat], energy: &[f32], rate: f64) {
+    if energy.len() < poses.len() || poses.is_empty() {
+        return;
+    }
+    let n = poses.len();
+    let reach = ((SETTLE_RAMP_S * rate / 2.0).round() as usize).max(1);
+    let mut prefix = Vec::with_capacity(n + 1);
+    prefix.push(0f64);
+    for e in &energy[..n] {
+        prefix.push(prefix.last().copied().unwrap_or(0.0) + *e as f64);
+    }
+    let pause_alpha = 1.0 - (-1.0 / (PAUSE_TAU_S * rate)).exp();
+    let mut out = poses[0];
+    for (t, q) in poses.iter_mut().enumerate() {
+        let (a, b) = (t.saturating_sub(reach), (t + reach + 1).min(n));
+        let e = ((prefix[b] - prefix[a]) / (b - a) as f64) as f32;
+        let x = ((e - PAUSE_ENERGY.0) / (PAUSE_ENERGY.1 - PAUSE_ENERGY.0)).clamp(0.0, 1.0);
+        let speech = (x * x * (3.0 - 2.0 * x)) as f64;
+        let alpha = pause_alpha + (1.0 - pause_alpha) * speech;
+        out = out.slerp(*q, alpha as f32).normalize();
+        *q = out;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -381,6 +468,7 @@ mod tests {
     fn two_takes() -> Library {
         let unit = |take: usize, phase: f32| LibraryUnit {
             take,
+            capture: Capture::Video,
             frames: (0..300)
                 .map(|j| {
                     let a = 6.0 * (j as f32 * 0.2 + phase).sin();
@@ -395,6 +483,7 @@ mod tests {
         };
         Library {
             rate: LIBRARY_RATE,
+            calibration: Vec::new(),
             units: vec![unit(0, 0.0), unit(1, 0.5), unit(0, 1.0), unit(1, 1.5)],
             styles: vec![
                 Style {
@@ -444,6 +533,51 @@ mod tests {
         // Seeded: the same seed repeats, another seed chooses otherwise.
         assert_eq!(all, realise(&lib, &target, &energy, 120.0, None, 1));
         assert_ne!(all, realise(&lib, &target, &energy, 120.0, None, 2));
+    }
+
+    #[test]
+    fn heads_settle_in_pauses_and_keep_their_drift() {
+        let rate = 120.0;
+        let sway = |j: usize| {
+            let t = j as f32 / 120.0;
+            let tau = std::f32::consts::TAU;
+            Pose::new(
+                0.0,
+                3.0 * (tau * 2.0 * t).sin() + 5.0 * (tau * 0.1 * t).sin(),
+                0.0,
+            )
+            .to_quat()
+        };
+        let original: Vec<Quat> = (0..720).map(sway).collect();
+        // Speech, a 2 s pause from 2 s to 4 s, speech.
+        let energy: Vec<f32> = (0..720)
+            .map(|j| if (240..480).contains(&j) { -2.0 } else { 1.0 })
+            .collect();
+        let mut settled = original.clone();
+        settle(&mut settled, &energy, rate);
+        let speed = |q: &[Quat], r: std::ops::Range<usize>| {
+            r.map(|j| q[j].angle_between(q[j + 1])).sum::<f32>()
+        };
+        let ratio = speed(&settled, 300..420) / speed(&original, 300..420);
+        assert!(ratio < 0.4, "pause speed kept at {ratio}");
+        // Speech before the pause is untouched.
+        assert!(original[..200]
+            .iter()
+            .zip(&settled)
+            .all(|(a, b)| a.angle_between(*b) < 1e-4));
+        // The slow drift stays: mean yaw in the pause within 1.5°.
+        let mean_yaw = |q: &[Quat]| {
+            q[300..420]
+                .iter()
+                .map(|q| Pose::from_quat(*q).yaw)
+                .sum::<f32>()
+                / 120.0
+        };
+        assert!((mean_yaw(&settled) - mean_yaw(&original)).abs() < 1.5);
+        // No energy: nothing changes.
+        let mut same = original.clone();
+        settle(&mut same, &[], rate);
+        assert_eq!(same, original);
     }
 
     #[test]

@@ -52,6 +52,27 @@ impl PhoneSegment {
     }
 }
 
+/// Whether `phone` (a Sphinx / CMUdict name) is a vowel.
+pub fn is_vowel(phone: &str) -> bool {
+    matches!(
+        phone,
+        "AA" | "AE"
+            | "AH"
+            | "AO"
+            | "AW"
+            | "AY"
+            | "EH"
+            | "ER"
+            | "EY"
+            | "IH"
+            | "IY"
+            | "OW"
+            | "OY"
+            | "UH"
+            | "UW"
+    )
+}
+
 /// Phones of a recording, and how they were found.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Recognition {

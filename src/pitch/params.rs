@@ -1,6 +1,10 @@
 //! The pitch tracker's parameters, in physical terms (Hz, ms, dB), their
 //! defaults and their checks, and `NAME=VALUE` overrides for experiments.
 
+/// Feature frames per second: one per video frame at the default 120 fps.
+/// The one definition of the rate; `prosody::FRAME_RATE` is this constant.
+pub const FRAME_RATE: f64 = 120.0;
+
 /// A tracker parameter that is unknown, malformed or out of its range.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{0}")]
@@ -62,7 +66,7 @@ impl Default for PitchParams {
         PitchParams {
             min_f0_hz: 50.0,
             max_f0_hz: 500.0,
-            frame_rate: 120.0,
+            frame_rate: FRAME_RATE,
             correlation_window_ms: 15.0,
             candidate_threshold: 0.3,
             max_candidates: 6,
