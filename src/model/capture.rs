@@ -297,7 +297,7 @@ mod tests {
         assert!(rms(&filtfilt(&fast, lp)[60..540]) < 0.1);
         let hp = Biquad::high_pass(rate, 3.0);
         assert!(rms(&filtfilt(&slow, hp)[60..540]) < 0.02);
-        assert!(rms(&filtfilt(&fast, hp)[60..540]) > 0.9);
+        assert!(rms(&filtfilt(&fast, hp)[60..540]) > 0.9 * rms(&fast[60..540]));
         // A constant passes a low-pass unchanged.
         let flat = filtfilt(&[2.5; 50], lp);
         assert!(flat.iter().all(|v| (v - 2.5).abs() < 1e-9));
