@@ -15,14 +15,16 @@ pub enum Stream {
     Blinks = 5,
     Gaze = 6,
     MotionUnits = 7,
+    /// When nods fall (the nod layer after the motion units).
+    Nods = 8,
     /// Whether a blink moves to a pause.
-    BlinkAtPause = 8,
+    BlinkAtPause = 9,
     /// A blink's speed.
-    BlinkSpeed = 9,
+    BlinkSpeed = 10,
     /// Whether a fixation returns to the camera.
-    GazeReturn = 10,
+    GazeReturn = 11,
     /// Where a fixation away from the camera looks (yaw, pitch).
-    GazeTarget = 11,
+    GazeTarget = 12,
 }
 
 fn mix(mut z: u64) -> u64 {

@@ -3,6 +3,10 @@
 
 use crate::params::{check_range, Param, RangeError};
 
+/// Feature frames per second: one per video frame at the default 120 fps.
+/// The one definition of the rate; `prosody::FRAME_RATE` is this constant.
+pub const FRAME_RATE: f64 = 120.0;
+
 /// Tracker parameters. The defaults were tuned on six Keele speakers (f1–f3,
 /// m1–m3) and checked on the other four (see `headmotion pitch-eval`).
 #[derive(Clone, Debug, PartialEq)]
@@ -59,7 +63,7 @@ impl Default for PitchParams {
         PitchParams {
             min_f0_hz: 50.0,
             max_f0_hz: 500.0,
-            frame_rate: 120.0,
+            frame_rate: FRAME_RATE,
             correlation_window_ms: 15.0,
             candidate_threshold: 0.3,
             max_candidates: 6,
