@@ -5,7 +5,8 @@
 # (the glTF importer needs it) for the convention cross-checks, ffmpeg
 # (and ffprobe) for the video tests, and procps (kill) for the interruption
 # test, and openjd-cli (Open Job Description, in a venv at target/tools/)
-# for the render-farm template test, espeak-ng and pocketsphinx-en-us for
+# for the render-farm template test, usd-core (Pixar's OpenUSD, in the same
+# venv) for the USD export test, espeak-ng and pocketsphinx-en-us for
 # the lip-sync tests. Those tests skip, saying so, when the tools are
 # absent.
 set -euo pipefail
@@ -44,4 +45,9 @@ if [ "${1:-}" = "--test-tools" ] && [ ! -x target/tools/bin/openjd ]; then
     echo "setup: installing openjd-cli into target/tools" >&2
     python3 -m venv target/tools
     target/tools/bin/pip install -q --disable-pip-version-check 'openjd-cli==0.8.0'
+fi
+if [ "${1:-}" = "--test-tools" ] && ! target/tools/bin/python -c 'import pxr' 2>/dev/null; then
+    echo "setup: installing usd-core into target/tools" >&2
+    [ -x target/tools/bin/python ] || python3 -m venv target/tools
+    target/tools/bin/pip install -q --disable-pip-version-check 'usd-core==26.11'
 fi

@@ -183,3 +183,54 @@ fn exported_animation_plays_back_in_blender_as_the_track() {
     );
     assert!(text.contains(": OK"), "{text}");
 }
+
+/// 3. The add-on: `tests/blender/addon.py` installs the zip that
+///    `scripts/make-blender-addon.sh` makes, animates a rig of its own with
+///    `bpy.ops.headmotion.animate` and checks every frame against the track
+///    (shape keys <= 1e-4, head and eye bones <= 0.05°).
+#[test]
+fn the_blender_addon_keys_a_rig_as_the_track() {
+    if !blender() {
+        return;
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = common::scratch("blender-addon");
+    let zip = dir.join("headmotion_blender.zip");
+    let made = Command::new(root.join("scripts/make-blender-addon.sh"))
+        .arg(&zip)
+        .output()
+        .unwrap();
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let wav = root.join("assets/sample.wav");
+    let csv = dir.join("track.csv");
+    // The add-on exports at the scene's rate (set to 23.976 by the script)
+    // with the default seed.
+    headmotion(&[
+        "synth",
+        wav.to_str().unwrap(),
+        "-o",
+        csv.to_str().unwrap(),
+        "--fps",
+        "24000/1001",
+    ]);
+    // The add-on installs into a scratch user folder, not the user's own.
+    let out = Command::new("blender")
+        .args(["-b", "--factory-startup", "--python"])
+        .arg(script("addon.py"))
+        .arg("--")
+        .args([&zip, &common::bin(), &wav, &csv])
+        .env("BLENDER_USER_SCRIPTS", dir.join("scripts"))
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    eprintln!("{text}");
+    assert!(out.status.success(), "addon.py failed:\n{text}");
+    assert!(!text.contains("Traceback"), "addon.py:\n{text}");
+    assert!(text.contains(": OK"), "{text}");
+}

@@ -77,7 +77,7 @@ pub const EYE_LOOK_FULL_DEG: f32 = 30.0;
 
 /// How each curve is read from the canonical weights: (shape, factor) pairs
 /// whose mean is the curve.
-fn curve_sources() -> Vec<Vec<(usize, f32)>> {
+pub(crate) fn curve_sources() -> Vec<Vec<(usize, f32)>> {
     let mut total_gain = [0f32; SHAPE_COUNT];
     for (_, canonical, gain) in ARKIT_MAP {
         if let Some(i) = shape_index(canonical) {
@@ -98,7 +98,7 @@ fn curve_sources() -> Vec<Vec<(usize, f32)>> {
 }
 
 /// The 52 curves of one frame.
-fn curves(frame: &FrameInput, sources: &[Vec<(usize, f32)>]) -> [f32; 52] {
+pub(crate) fn curves(frame: &FrameInput, sources: &[Vec<(usize, f32)>]) -> [f32; 52] {
     let mut out = [0f32; 52];
     for (c, src) in sources.iter().enumerate() {
         if !src.is_empty() {

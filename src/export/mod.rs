@@ -1,16 +1,25 @@
 //! Animation exports for other tools, from a performance's track: glTF
-//! (`gltf`, the rig with one animation), BVH (`bvh`, head and jaw) and Live
-//! Link Face CSV (`livelink`, ARKit curves and head angles for Unreal).
+//! (`gltf`, the rig with one animation), BVH (`bvh`, head and jaw), Live
+//! Link Face CSV (`livelink`, ARKit curves and head angles for Unreal), USD
+//! (`usd`, UsdSkel: the rig with its animation, or the animation alone;
+//! `usdz` packs a layer) and a JSON take (`take`, keys under a rig's own
+//! shape names, for the Blender add-on).
 //! Takes a [`Track`](crate::track::Track) and a key rate; gives the file's
 //! bytes (the command writes them atomically).
 
 pub mod bvh;
 pub mod gltf;
 pub mod livelink;
+pub mod take;
+pub mod usd;
+pub mod usdz;
 
 pub use self::bvh::{bvh, jaw_degrees};
 pub use self::gltf::{animated_glb, split_glb};
 pub use self::livelink::livelink_csv;
+pub use self::take::{ShapeNaming, Take};
+pub use self::usd::{usd_animation, usd_stage};
+pub use self::usdz::usdz;
 
 /// A rig that cannot carry the exported animation.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
