@@ -88,13 +88,13 @@ impl Skeleton {
 
 /// The layer's metadata: axes, units, the time range and rate.
 fn header(out: &mut String, default_prim: &str, frames: usize, fps: FrameRate, doc: &str) {
+    const CONVENTION: &str = "head joint R = Ry(yaw) Rx(pitch) Rz(roll) about the neck pivot; +pitch face down, +yaw toward the subject's left, +roll toward the subject's right shoulder; +Y up, face along +Z, metres; time code k = frame k at t = k / fps";
     let rate = fps.as_f64();
+    let doc = quote_free(doc);
+    let last = frames.saturating_sub(1);
     let _ = write!(
         out,
-        "#usda 1.0\n(\n    customLayerData = {{\n        string headmotionConvention = \"{}\"\n        string headmotionFrameRate = \"{fps}\"\n    }}\n    defaultPrim = \"{default_prim}\"\n    doc = \"{}\"\n    endTimeCode = {}\n    framesPerSecond = {rate}\n    metersPerUnit = 1\n    startTimeCode = 0\n    timeCodesPerSecond = {rate}\n    upAxis = \"Y\"\n)\n\n",
-        "head joint R = Ry(yaw) Rx(pitch) Rz(roll) about the neck pivot; +pitch face down, +yaw toward the subject's left, +roll toward the subject's right shoulder; +Y up, face along +Z, metres; time code k = frame k at t = k / fps",
-        quote_free(doc),
-        frames.saturating_sub(1),
+        "#usda 1.0\n(\n    customLayerData = {{\n        string headmotionConvention = \"{CONVENTION}\"\n        string headmotionFrameRate = \"{fps}\"\n    }}\n    defaultPrim = \"{default_prim}\"\n    doc = \"{doc}\"\n    endTimeCode = {last}\n    framesPerSecond = {rate}\n    metersPerUnit = 1\n    startTimeCode = 0\n    timeCodesPerSecond = {rate}\n    upAxis = \"Y\"\n)\n\n",
     );
 }
 
@@ -530,9 +530,11 @@ mod tests {
     #[test]
     fn the_stage_states_axes_units_and_the_exact_rate() {
         let rig = crate::face::bundled::bundled_head().unwrap();
-        let mut track = Track::default();
-        track.times = vec![0.0, 0.1];
-        track.poses = vec![crate::motion::Pose::NEUTRAL; 2];
+        let track = Track {
+            times: vec![0.0, 0.1],
+            poses: vec![crate::motion::Pose::NEUTRAL; 2],
+            ..Default::default()
+        };
         let fps = FrameRate::new(24000, 1001).unwrap();
         let text = usd_animation(&rig, &track, fps, &ShapeNaming::Arkit);
         assert!(text.starts_with("#usda 1.0\n"));
