@@ -324,7 +324,8 @@ fn exports_and_bad_requests() {
     }
     let o = run(&["export", w, "-o", dir.join("a.fbx").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains(".glb, .bvh or .csv"));
+    assert!(String::from_utf8_lossy(&o.stderr)
+        .contains(".glb, .bvh, .csv (Live Link Face), .usda, .usdz or .json"));
     // A Live Link Face take: the app's header, one row per key, and it
     // plays back as a track.
     let take = dir.join("take.csv");
