@@ -195,7 +195,10 @@ mod tests {
         for k in 0..=24 {
             let s = k as f32 / 24.0;
             t.times.push(k as f64 / 24.0);
-            t.poses.push(Pose::new(5.0 * s, -250.0 * s, 2.0));
+            // Yaw from 170° through 180° to -170° (as angles wrap).
+            let yaw = 170.0 + 20.0 * s;
+            let yaw = if yaw > 180.0 { yaw - 360.0 } else { yaw };
+            t.poses.push(Pose::new(5.0 * s, yaw, 2.0));
             let mut w = [0f32; crate::face::SHAPE_COUNT];
             w[shape_index("AU26_JawDrop").unwrap()] = s;
             w[shape_index("AU1_InnerBrowRaiser_L").unwrap()] = 1.0;
@@ -217,7 +220,8 @@ mod tests {
         let t = take.times[last];
         assert!((t - last as f64 * 1001.0 / 24000.0).abs() < 1e-12);
         let w = &take.weights[last];
-        assert!((w[0] - (t * 24.0) as f32).abs() < 1e-5, "{w:?}");
+        // The jaw opens linearly over the 1 s track: weight t at time t.
+        assert!((w[0] - t as f32).abs() < 1e-5, "{w:?}");
         // browInnerUp is the mean of both inner brows (one of them at 1).
         assert!((w[1] - 0.5).abs() < 1e-6, "{w:?}");
         assert!(w[2] > 0.4 && w[2] < 0.5, "{w:?}");
@@ -252,8 +256,13 @@ mod tests {
         for (k, pair) in q.windows(2).enumerate() {
             assert!(pair[0].dot(pair[1]) > 0.0, "frame {k}");
         }
+        // The same rotations (q and -q are one rotation).
         for (k, r) in q.iter().enumerate() {
-            assert!(r.angle_between(take.poses[k].to_quat()) < 1e-3);
+            let d = r.dot(take.poses[k].to_quat()).abs();
+            assert!(d > 1.0 - 1e-6, "frame {k}: {d}");
         }
+        // The yaw passes 180°, where a rotation's quaternion changes sign:
+        // the flip must have happened.
+        assert!(q.last().unwrap().dot(take.poses[24].to_quat()) < 0.0);
     }
 }
