@@ -78,7 +78,7 @@ pub const EYE_LOOK_FULL_DEG: f32 = 30.0;
 
 /// How each curve is read from the canonical weights: (shape, factor) pairs
 /// whose mean is the curve.
-fn curve_sources() -> Vec<Vec<(Shape, f32)>> {
+pub(crate) fn curve_sources() -> Vec<Vec<(Shape, f32)>> {
     let mut total_gain = [0f32; SHAPE_COUNT];
     for (_, shape, gain) in ARKIT_MAP {
         total_gain[*shape] += gain;
@@ -96,7 +96,7 @@ fn curve_sources() -> Vec<Vec<(Shape, f32)>> {
 }
 
 /// The 52 curves of one frame.
-fn curves(frame: &FrameInput, sources: &[Vec<(Shape, f32)>]) -> [f32; 52] {
+pub(crate) fn curves(frame: &FrameInput, sources: &[Vec<(Shape, f32)>]) -> [f32; 52] {
     let mut out = [0f32; 52];
     for (c, src) in sources.iter().enumerate() {
         if !src.is_empty() {
