@@ -1,17 +1,20 @@
 # Open Job Description job template: renders a speech recording with
-# headmotion in contiguous frame chunks (one task per chunk, any number of
-# workers), then encodes the frames and the audio into a video.
+# headmotion, the whole clip whatever its length, in Parts tasks of
+# contiguous frames (`render --part I/N`: each task takes the I-th of N equal
+# parts of the frames the audio makes; a part with no frame succeeds), then
+# encodes the frames and the audio into a video (`headmotion encode`, the
+# same encoder, colour tags and exact frame rate as `render --video`).
 #
 # Locally:   openjd run farm/headmotion-render.yaml --step Render \
-#              -p Audio=assets/sample.wav -p OutDir=out/farm -p Frames=0-239
+#              -p Audio=assets/sample.wav -p OutDir=out/farm -p Parts=8
 #            openjd run farm/headmotion-render.yaml --step Encode -p ...
 # Deadline Cloud: submit this file as the job template (deadline bundle
 #   submit, or the Deadline Cloud monitor), with the same parameters.
-# Every task is deterministic: a chunk's frames are byte-identical to the
-# same frames of a full render on any worker, so failed chunks can rerun.
+# `headmotion info AUDIO --fps F` tells the clip's frame count in advance.
+# Every task is deterministic: a part's frames are byte-identical to the
+# same frames of a full render on any worker, so failed tasks can rerun
+# (they keep the frames already written: --resume).
 specificationVersion: 'jobtemplate-2023-09'
-extensions:
-- TASK_CHUNKING
 name: headmotion render {{RawParam.Audio}}
 parameterDefinitions:
 - name: Audio
@@ -24,15 +27,12 @@ parameterDefinitions:
   objectType: DIRECTORY
   dataFlow: OUT
   description: Folder for frame_NNNNNN.png and the video.
-- name: Frames
-  type: STRING
-  description: The frames to render, A-B inclusive (e.g. 0-239), or a list 0-99,200-299.
-  default: '0-239'
-- name: ChunkSize
+- name: Parts
   type: INT
-  description: Frames per task (contiguous).
-  default: 60
+  description: Tasks the clip is split into (contiguous frames each); any clip length works.
+  default: 8
   minValue: 1
+  maxValue: 10000
 - name: Headmotion
   type: STRING
   description: The headmotion program to run (a path, or a name on PATH).
@@ -53,12 +53,9 @@ steps:
 - name: Render
   parameterSpace:
     taskParameterDefinitions:
-    - name: Frame
-      type: CHUNK[INT]
-      range: '{{Param.Frames}}'
-      chunks:
-        defaultTaskCount: '{{Param.ChunkSize}}'
-        rangeConstraint: CONTIGUOUS
+    - name: Part
+      type: INT
+      range: '1-{{Param.Parts}}'
   script:
     actions:
       onRun:
@@ -68,8 +65,8 @@ steps:
         - '{{Param.Audio}}'
         - -o
         - '{{Param.OutDir}}'
-        - --frames
-        - '{{Task.Param.Frame}}'
+        - --part
+        - '{{Task.Param.Part}}/{{Param.Parts}}'
         - --resume
         - --size
         - '{{Param.Size}}'
@@ -83,31 +80,13 @@ steps:
   script:
     actions:
       onRun:
-        command: ffmpeg
+        command: '{{Param.Headmotion}}'
         args:
-        - -hide_banner
-        - -loglevel
-        - error
-        - -y
-        - -framerate
-        - '{{Param.Fps}}'
-        - -start_number
-        - '0'
-        - -i
-        - '{{Param.OutDir}}/frame_%06d.png'
-        - -i
+        - encode
+        - '{{Param.OutDir}}'
+        - --audio
         - '{{Param.Audio}}'
-        - -map
-        - 0:v
-        - -map
-        - 1:a
-        - -c:v
-        - libx264
-        - -pix_fmt
-        - yuv420p
-        - -vf
-        - pad=ceil(iw/2)*2:ceil(ih/2)*2
-        - -c:a
-        - aac
-        - -shortest
+        - --fps
+        - '{{Param.Fps}}'
+        - -o
         - '{{Param.OutDir}}/{{Param.Video}}'

@@ -80,8 +80,10 @@ fn main() {
     headmotion::interrupt::install();
     if let Err(failure) = cmd::run(cli) {
         match &failure {
-            Failure::BadInput(m) | Failure::Runtime(m) => eprintln!("headmotion: error: {m}"),
+            Failure::BadInput(m) | Failure::Runtime(m) => cmd::report::error(None, m),
             Failure::CompareFailed => {}
+            // In JSON the render has said so in its `interrupted` event.
+            Failure::Interrupted(_) if cmd::report::is_json() => {}
             Failure::Interrupted(m) => eprintln!("headmotion: {m}"),
         }
         std::process::exit(failure.exit_code());

@@ -130,6 +130,13 @@ pub struct Track {
     pub extra: Vec<(String, Vec<f32>)>,
 }
 
+/// Number of video frames at `fps` covering `seconds` (the time of the
+/// last sample): frames 0 to floor(seconds · fps) inclusive.
+pub fn frame_count(seconds: f64, fps: FrameRate) -> u64 {
+    let frames = seconds * fps.num as f64 / fps.den as f64;
+    ((frames + 1e-9).floor() as u64).saturating_add(1)
+}
+
 impl Track {
     /// Duration in seconds (time of the last sample).
     pub fn duration(&self) -> f64 {
@@ -139,8 +146,7 @@ impl Track {
     /// Number of video frames at `fps` covering the track: frames 0 to
     /// floor(duration · fps) inclusive.
     pub fn frame_count(&self, fps: FrameRate) -> u64 {
-        let frames = self.duration() * fps.num as f64 / fps.den as f64;
-        ((frames + 1e-9).floor() as u64).saturating_add(1)
+        frame_count(self.duration(), fps)
     }
 
     /// Every video frame at `fps`: (t = k / fps, its frame input), for

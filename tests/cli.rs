@@ -125,7 +125,7 @@ fn compare_exit_codes() {
     let s = |p: &Path| p.to_str().unwrap().to_string();
     let o = run(&["compare", &s(&a), &s(&b)]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("FLIP mean 0.000000"));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("identical"));
     let diff = dir.join("diff.png");
     let o = run(&["compare", &s(&a), &s(&c), "--diff", &s(&diff)]);
     assert_eq!(o.status.code(), Some(1));
@@ -401,4 +401,15 @@ fn info_reports_the_rig_and_its_name_mapping_in_words() {
         "{text}"
     );
     assert!(text.contains("the rig lacks (44 of 46)"), "{text}");
+}
+
+#[test]
+fn info_model_names_the_bundled_models_data_terms() {
+    let o = run(&["info", "--model"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("non-commercial") && text.contains("CC BY-NC 4.0"),
+        "{text}"
+    );
 }

@@ -1507,3 +1507,33 @@ fn malformed_skins_and_texture_coordinates_are_errors_not_panics() {
         .to_string();
     assert!(e.contains("TEXCOORD_0"), "{e}");
 }
+
+/// `export --head` of a skinned rig keys the joint `render` turns it at
+/// (`Head`, not `Neck` 10 cm below it).
+#[test]
+fn export_of_a_skinned_rig_keys_the_joint_render_turns() {
+    let dir = common::scratch("export-skinned");
+    let rig = dir.join("avatar.glb");
+    std::fs::write(&rig, skinned_column()).unwrap();
+    let out = dir.join("anim.glb");
+    let audio = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sample.wav");
+    let o = common::run(&[
+        "export",
+        audio.to_str().unwrap(),
+        "--head",
+        rig.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--fps",
+        "10",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let gltf = gltf::Gltf::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+    let turned: Vec<String> = gltf
+        .animations()
+        .flat_map(|a| a.channels().collect::<Vec<_>>())
+        .filter(|c| c.target().property() == gltf::animation::Property::Rotation)
+        .map(|c| c.target().node().name().unwrap_or("").to_string())
+        .collect();
+    assert_eq!(turned, ["Head"], "rotation channels");
+}

@@ -77,25 +77,27 @@ pub fn fps(s: &str) -> Result<FrameRate, String> {
         let d: u64 = d.trim().parse().map_err(|_| err())?;
         (n, d)
     } else {
-        let ntsc = [
-            ("23.976", 24_000),
-            ("23.98", 24_000),
-            ("29.97", 30_000),
-            ("47.952", 48_000),
-            ("59.94", 60_000),
-            ("119.88", 120_000),
-        ];
-        if let Some((_, n)) = ntsc.iter().find(|(d, _)| *d == s) {
-            (*n, 1001)
+        let (whole, frac) = s.split_once('.').unwrap_or((s, ""));
+        if whole.is_empty() && frac.is_empty()
+            || !whole.chars().all(|c| c.is_ascii_digit())
+            || !frac.chars().all(|c| c.is_ascii_digit())
+            || frac.len() > 12
+        {
+            return Err(err());
+        }
+        // A decimal of two or more places that is an NTSC rate (N·1000/1001)
+        // rounded to those places means that rate: 23.976, 23.98,
+        // 23.976023976, 29.97, 59.94, 119.88.
+        let value: f64 = s.parse().map_err(|_| err())?;
+        let ntsc = [24_000u64, 30_000, 48_000, 60_000, 120_000, 240_000]
+            .into_iter()
+            .find(|n| {
+                let exact = *n as f64 / 1001.0;
+                frac.len() >= 2 && (value - exact).abs() <= 0.5 * 10f64.powi(-(frac.len() as i32)) + 1e-12
+            });
+        if let Some(n) = ntsc {
+            (n, 1001)
         } else {
-            let (whole, frac) = s.split_once('.').unwrap_or((s, ""));
-            if whole.is_empty() && frac.is_empty()
-                || !whole.chars().all(|c| c.is_ascii_digit())
-                || !frac.chars().all(|c| c.is_ascii_digit())
-                || frac.len() > 6
-            {
-                return Err(err());
-            }
             let den = 10u64.pow(frac.len() as u32);
             let num = format!("{whole}{frac}").parse::<u64>().map_err(|_| err())?;
             (num, den)
@@ -176,10 +178,13 @@ pub struct FrameRange {
 }
 
 pub fn frame_range(s: &str) -> Result<FrameRange, String> {
-    let err = || "expected A..B or A-B (inclusive), or A.. to the end".to_string();
+    let err = || "expected A..B or A-B (inclusive), A.. to the end, or one frame N".to_string();
+    // One frame, as a farm's one-frame chunk names it.
+    let single = (s.trim(), s.trim());
     let (a, b) = s
         .split_once("..")
         .or_else(|| s.split_once('-'))
+        .or(s.trim().parse::<u64>().is_ok().then_some(single))
         .ok_or_else(err)?;
     let first: u64 = a.trim().parse().map_err(|_| err())?;
     let last: Option<u64> = if b.trim().is_empty() {
@@ -210,6 +215,27 @@ impl FrameRange {
         }
         Ok((self.first, last))
     }
+}
+
+/// `I/N`: the I-th of N parts of a clip (1 ≤ I ≤ N).
+pub fn part(s: &str) -> Result<(u64, u64), String> {
+    let err = || "expected I/N, the I-th of N equal parts (1 <= I <= N)".to_string();
+    let (i, n) = s.split_once('/').ok_or_else(err)?;
+    let i: u64 = i.trim().parse().map_err(|_| err())?;
+    let n: u64 = n.trim().parse().map_err(|_| err())?;
+    if i == 0 || i > n {
+        return Err(err());
+    }
+    Ok((i, n))
+}
+
+/// The frames `first..=last` of part `i` of `n` of a clip of `count`
+/// frames, `None` when the part holds none (more parts than frames). The
+/// parts are contiguous, cover the clip and differ in length by at most one.
+pub fn part_frames((i, n): (u64, u64), count: u64) -> Option<(u64, u64)> {
+    let at = |k: u64| (k as u128 * count as u128 / n as u128) as u64;
+    let (first, end) = (at(i - 1), at(i));
+    (end > first).then(|| (first, end - 1))
 }
 
 /// Pitch tracker overrides `NAME=VALUE,...`, checked.
@@ -599,6 +625,17 @@ mod tests {
             ("59.94", 60_000, 1001),
             ("12.5", 25, 2),
             ("25.0", 25, 1),
+            // Long decimals of the NTSC rates, as tools print them.
+            ("23.976023976", 24_000, 1001),
+            ("23.976024", 24_000, 1001),
+            ("23.98", 24_000, 1001),
+            ("29.97002997", 30_000, 1001),
+            ("59.9400599401", 60_000, 1001),
+            ("119.88011988", 120_000, 1001),
+            // Near an NTSC rate but not it at the places given.
+            ("23.97", 2397, 100),
+            ("24.00", 24, 1),
+            ("23.9760", 24_000, 1001),
         ] {
             let r = fps(text).unwrap();
             assert_eq!((r.num(), r.den()), (num, den), "{text}");
@@ -616,6 +653,7 @@ mod tests {
             ("240-479", 240, Some(479)),
             ("5..", 5, None),
             ("5-", 5, None),
+            ("12", 12, Some(12)),
         ] {
             let r = frame_range(text).unwrap();
             assert_eq!((r.first, r.last), (first, last), "{text}");
@@ -624,4 +662,26 @@ mod tests {
             assert!(frame_range(bad).is_err(), "{bad}");
         }
     }
+
+    #[test]
+    fn parts_cover_any_clip_without_overlap() {
+        for count in [1u64, 2, 7, 89, 240, 1001] {
+            for n in [1u64, 2, 3, 8, 100, 2000] {
+                let mut next = 0;
+                for i in 1..=n {
+                    if let Some((first, last)) = part_frames((i, n), count) {
+                        assert_eq!(first, next, "{i}/{n} of {count}");
+                        assert!(last - first < count.div_ceil(n), "{i}/{n} of {count}");
+                        next = last + 1;
+                    }
+                }
+                assert_eq!(next, count, "{n} parts of {count}");
+            }
+        }
+        assert_eq!(part("3/8"), Ok((3, 8)));
+        for bad in ["0/8", "9/8", "3", "a/b", "1/0"] {
+            assert!(part(bad).is_err(), "{bad}");
+        }
+    }
+
 }

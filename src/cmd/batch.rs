@@ -5,6 +5,10 @@
 //! go on, and a summary closes the run with the first failure's exit code.
 
 use super::exit::{bad, Failure};
+use super::report;
+
+/// Failures named in a batch's summary line.
+const SHOWN: usize = 5;
 use std::path::{Path, PathBuf};
 
 /// The inputs: the positional files, then those of `list` (blank lines and
@@ -90,27 +94,38 @@ pub fn run_all(
             }
             Err(f) => {
                 if let Failure::BadInput(m) | Failure::Runtime(m) = &f {
-                    eprintln!("headmotion: error: {m}");
+                    report::error(Some(&input.display().to_string()), m);
                 }
                 failed.push((input.clone(), f));
             }
         }
     }
-    if failed.is_empty() {
-        if !quiet {
-            eprintln!("headmotion: all {done} files done");
-        }
-        return Ok(());
-    }
     let names: Vec<String> = failed
         .iter()
         .map(|(p, _)| p.display().to_string())
         .collect();
+    if report::is_json() {
+        report::event(
+            serde_json::json!({
+                "event": "batch", "total": inputs.len(), "done": done, "failed": failed.len(),
+                "first_failures": names.iter().take(SHOWN).collect::<Vec<_>>(),
+            }),
+            None,
+        );
+    }
+    if failed.is_empty() {
+        if !quiet && !report::is_json() {
+            eprintln!("headmotion: all {done} files done");
+        }
+        return Ok(());
+    }
+    // Bounded, however long the batch: the counts and the first failures
+    // (each was reported in full as it happened).
     let summary = format!(
         "{done} of {} files done; {} failed: {}",
         inputs.len(),
         failed.len(),
-        names.join(", ")
+        report::first_of(&names, SHOWN)
     );
     let code = failed[0].1.exit_code();
     Err(if code == 3 {

@@ -3,6 +3,7 @@
 
 use super::args::{LipSyncArg, PerformArgs};
 use super::exit::{bad_input, Failure};
+use super::report;
 use headmotion::face::{Rig, SHAPE_COUNT, SHAPE_NAMES};
 use headmotion::formats::ReadOptions;
 use headmotion::model::{Method, Model, SynthParams};
@@ -183,11 +184,9 @@ impl Performer {
                 }
                 other => bad_input(other),
             })?;
+        let about = about.map(|p| p.display().to_string());
         for w in &performance.warnings {
-            eprintln!(
-                "headmotion: warning: {}: {w}",
-                about.map(|p| p.display().to_string()).unwrap_or_default()
-            );
+            report::warn(about.as_deref(), w);
         }
         Ok(performance.track)
     }
@@ -221,9 +220,9 @@ pub fn recognise(
         None => None,
     };
     if let Err(why) = prosody.speech_check() {
-        eprintln!(
-            "headmotion: warning: {}: {why}; the mouth follows loudness instead of phones",
-            audio.display()
+        report::warn(
+            Some(&audio.display().to_string()),
+            &format!("{why}; the mouth follows loudness instead of phones"),
         );
         return Ok(None);
     }
@@ -234,7 +233,7 @@ pub fn recognise(
         &DecodeParams::default(),
     );
     for w in &recognition.warnings {
-        eprintln!("headmotion: warning: {w}");
+        report::warn(None, w);
     }
     Ok(Some(recognition))
 }
@@ -251,19 +250,45 @@ pub fn create_parent(output: &Path) -> Result<(), Failure> {
     }
 }
 
-/// Warns when the rig lacks some of the 46 shapes.
-pub fn warn_missing(renderer: &Renderer) {
-    let missing = renderer.missing_shapes();
-    if !missing.is_empty() && missing.len() < SHAPE_COUNT {
-        let names: Vec<&str> = missing.iter().map(|i| SHAPE_NAMES[*i]).collect();
-        eprintln!(
-            "headmotion: warning: the rig lacks {} of the 46 shapes; they are ignored: {}",
-            missing.len(),
-            names.join(", ")
-        );
-    } else if missing.len() == SHAPE_COUNT {
-        eprintln!(
-            "headmotion: warning: the rig has none of the 46 shapes; only the head pose moves it"
+/// Notes, once, that the rig lacks some of the 46 shapes: a count and
+/// where to see which (`info` lists them in the rig's terms); `-q`
+/// silences it. `head` is the `--head` given.
+pub fn warn_missing(renderer: &Renderer, head: Option<&Path>) {
+    let missing = renderer.missing_shapes().len();
+    if missing == 0 {
+        return;
+    }
+    let info = match head {
+        Some(p) => format!("headmotion info --head {}", p.display()),
+        None => "headmotion info".to_string(),
+    };
+    let message = if missing == SHAPE_COUNT {
+        format!("the rig drives none of the 46 shapes; only the head pose moves it (see {info})")
+    } else {
+        format!(
+            "the rig drives {} of the 46 shapes; the others are ignored (see {info})",
+            SHAPE_COUNT - missing
+        )
+    };
+    report::note(None, &message);
+}
+
+/// Warns about weights given for shapes the rig lacks (by the names the
+/// user gave them).
+pub fn warn_unused_weights(renderer: &Renderer, weights: &[f32; SHAPE_COUNT]) {
+    let unused: Vec<String> = renderer
+        .missing_shapes()
+        .iter()
+        .filter(|&&i| weights[i] != 0.0)
+        .map(|&i| SHAPE_NAMES[i].to_string())
+        .collect();
+    if !unused.is_empty() {
+        report::warn(
+            None,
+            &format!(
+                "--weights: the rig has no shape for {}; ignored",
+                report::first_of(&unused, 8)
+            ),
         );
     }
 }

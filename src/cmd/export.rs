@@ -90,10 +90,13 @@ fn export(
     }
     let track = performer.perform(audio)?;
     if !track.extra.is_empty() {
-        let names: Vec<&str> = track.extra.iter().map(|(n, _)| n.as_str()).collect();
-        eprintln!(
-            "headmotion: warning: the export carries the 46 canonical shapes; ignoring track columns that name none: {}",
-            names.join(", ")
+        let names: Vec<String> = track.extra.iter().map(|(n, _)| n.clone()).collect();
+        super::report::warn(
+            None,
+            &format!(
+                "the export carries the 46 canonical shapes; ignoring track columns that name none: {}",
+                super::report::first_of(&names, 8)
+            ),
         );
     }
     create_parent(output)?;

@@ -1,15 +1,27 @@
 //! `headmotion info`: what a rig holds (parts, triangles, shapes) and which
 //! of the 46 canonical shapes it lacks; with `--model`, what a head-motion
-//! model holds (structure, synthesis defaults, training takes, styles).
+//! model holds (structure, synthesis defaults, training takes, styles,
+//! the terms of its data); given an AUDIO file, how long the clip is and how
+//! many frames `render` makes of it at `--fps` (for farm submitters that
+//! split a clip into frame ranges).
 
 use super::common::{load_head, load_model};
-use super::exit::Failure;
+use super::exit::{bad, bad_input, Failure};
 use clap::Args;
 use headmotion::face::{Attach, SHAPE_NAMES};
-use std::path::PathBuf;
+use headmotion::track::FrameRate;
+use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
 pub struct InfoArgs {
+    /// A speech recording: print its duration and the clip's frame count.
+    pub audio: Option<PathBuf>,
+    /// Frames per second the frame count is for (with AUDIO).
+    #[arg(long, default_value = "120", value_parser = super::args::fps)]
+    pub fps: headmotion::track::FrameRate,
+    /// With AUDIO: one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
     /// Rig to describe (default: the bundled head).
     #[arg(long)]
     pub head: Option<PathBuf>,
@@ -28,6 +40,9 @@ fn describe_model(path: Option<&std::path::Path>) -> Result<(), Failure> {
             .to_string())
     );
     println!("structure: {}", model.config.label());
+    if path.is_none() {
+        println!("{BUNDLED_TERMS}");
+    }
     println!(
         "synthesis: method {}; for the paper's method key poses {}/s, noise ±{}°; grammar weight {}, insertion penalty {}",
         d.method.name(),
@@ -92,7 +107,52 @@ fn mm(v: glam::Vec3) -> String {
     format!("({:.1}, {:.1}, {:.1}) mm", v.x * 1e3, v.y * 1e3, v.z * 1e3)
 }
 
+/// The data terms of the bundled model (its motion library holds the
+/// recordings' head rotations themselves).
+const BUNDLED_TERMS: &str = "data terms: non-commercial use only; trained on BEAT2 motion capture (CC BY-NC 4.0, PantoMatrix), StyleTalk sample clips (footage of third parties) and a NeuroSync Live Link Face take (MIT under USD 1M revenue); train your own model (headmotion train) for other uses";
+
+/// The clip `render` makes of `audio`: its duration and frame count at
+/// `fps`, from the same analysis `render` runs.
+fn describe_audio(audio: &Path, fps: FrameRate, json: bool) -> Result<(), Failure> {
+    let pitch = headmotion::pitch::PitchParams::default();
+    let prosody = headmotion::prosody::analyse_wav_file(audio, &pitch).map_err(bad_input)?;
+    let seconds = (prosody.len().max(1) - 1) as f64 / prosody.frame_rate;
+    let frames = headmotion::track::frame_count(seconds, fps);
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "audio": audio.display().to_string(),
+                "duration": seconds,
+                "fps": fps.to_string(),
+                "frames": frames,
+                "last_frame": frames - 1,
+            })
+        );
+    } else {
+        println!("audio: {}", audio.display());
+        println!("duration: {seconds:.6} s (the last feature frame)");
+        println!(
+            "frames at {fps} fps: {frames} (0..{}; the farm template's Frames=0-{})",
+            frames - 1,
+            frames - 1
+        );
+    }
+    Ok(())
+}
+
 pub fn run(a: InfoArgs) -> Result<(), Failure> {
+    if let Some(audio) = &a.audio {
+        if a.model.is_some() || a.head.is_some() {
+            return Err(bad(
+                "info describes one thing: an AUDIO file, a --head or a --model",
+            ));
+        }
+        return describe_audio(audio, a.fps, a.json);
+    }
+    if a.json {
+        return Err(bad("--json is for info AUDIO"));
+    }
     if let Some(model) = &a.model {
         return describe_model(model.as_deref());
     }

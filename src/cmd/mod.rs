@@ -11,6 +11,7 @@ pub mod bench;
 pub mod bench_model;
 pub mod common;
 pub mod compare;
+pub mod encode;
 pub mod eval;
 pub mod exit;
 pub mod export;
@@ -19,6 +20,7 @@ pub mod info;
 pub mod lipsync_eval;
 pub mod pitch_eval;
 pub mod render;
+pub mod report;
 pub mod still;
 pub mod synth;
 pub mod train;
@@ -46,7 +48,11 @@ pub enum Command {
     Render(render::RenderArgs),
     /// Compare two PNGs or two frame folders with NVIDIA FLIP.
     Compare(compare::CompareArgs),
-    /// Describe a rig: parts, triangles, shapes, and which of the 46 it lacks.
+    /// Encode a folder of rendered frames (and the speech) into a video,
+    /// as `render --video` would.
+    Encode(encode::EncodeArgs),
+    /// Describe a rig (parts, triangles, shapes, which of the 46 it lacks),
+    /// a model (--model), or the clip an AUDIO file makes (duration, frames).
     Info(info::InfoArgs),
     /// Measure rendering speed by stage (a benchmark, not a test).
     Bench(bench::BenchArgs),
@@ -83,6 +89,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Still(a) => still::run(a),
         Command::Render(a) => render::run(a),
         Command::Compare(a) => compare::run(a),
+        Command::Encode(a) => encode::run(a),
         Command::Info(a) => info::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Features(a) => features::run(a),

@@ -7,6 +7,7 @@ use super::args::{self, FrameRange, PerformArgs, ProgressKind, ViewArgs};
 use super::batch;
 use super::common::{load_head, warn_missing, Performer};
 use super::exit::{bad, Failure};
+use super::report;
 use clap::Args;
 use headmotion::render::Background;
 use headmotion::render::Renderer;
@@ -36,6 +37,11 @@ pub struct RenderArgs {
     /// Render only frames A to B inclusive (`A..B`, or `A..` to the end).
     #[arg(long, value_parser = args::frame_range)]
     pub frames: Option<FrameRange>,
+    /// Render only the I-th of N equal parts of the clip (`I/N`), whatever
+    /// its length; a part with no frame (N above the frame count) renders
+    /// nothing and succeeds. For farms: N tasks cover any clip.
+    #[arg(long, value_parser = args::part, conflicts_with = "frames")]
+    pub part: Option<(u64, u64)>,
     /// Keep frames already in the output folder; render only the missing.
     #[arg(long)]
     pub resume: bool,
@@ -72,25 +78,15 @@ enum Progress {
     Silent,
 }
 
-/// A JSON event, with the batch input it concerns.
-fn event(mut v: serde_json::Value, file: &Option<String>) -> serde_json::Value {
-    if let Some(f) = file {
-        v["file"] = f.clone().into();
-    }
-    v
-}
 
 impl Progress {
     fn new(kind: ProgressKind, quiet: bool, total: u64, file: Option<String>) -> Progress {
         match (kind, quiet) {
             (_, true) | (ProgressKind::None, _) => Progress::Silent,
             (ProgressKind::Json, _) => {
-                eprintln!(
-                    "{}",
-                    event(
-                        serde_json::json!({"event": "start", "frames": total}),
-                        &file
-                    )
+                report::event(
+                    serde_json::json!({"event": "start", "frames": total}),
+                    file.as_deref(),
                 );
                 Progress::Json {
                     total,
@@ -125,7 +121,7 @@ impl Progress {
                 if (*done).is_multiple_of(*every) || *done == *total {
                     let v =
                         serde_json::json!({"event": "progress", "done": *done, "total": *total});
-                    eprintln!("{}", event(v, file));
+                    report::event(v, file.as_deref());
                 }
             }
             Progress::Silent => {}
@@ -141,7 +137,7 @@ impl Progress {
             Progress::Json { file, .. } => {
                 let mut v = summary;
                 v["event"] = "done".into();
-                eprintln!("{}", event(v, file));
+                report::event(v, file.as_deref());
             }
             Progress::Silent => {}
         }
@@ -153,14 +149,11 @@ impl Progress {
 }
 
 pub fn run(a: RenderArgs) -> Result<(), Failure> {
-    let json = a.progress == ProgressKind::Json && !a.quiet;
-    let result = render_all(&a, json);
-    if json {
-        if let Err(Failure::BadInput(m) | Failure::Runtime(m)) = &result {
-            eprintln!("{}", serde_json::json!({"event": "error", "message": m}));
-        }
-    }
-    result
+    // Errors are reported by `main` (or by the batch, for each input), in
+    // the mode set here.
+    report::set_json(a.progress == ProgressKind::Json && !a.quiet);
+    report::set_quiet(a.quiet);
+    render_all(&a)
 }
 
 /// What one render of a batch writes.
@@ -172,16 +165,16 @@ struct Job<'a> {
     file: Option<String>,
 }
 
-fn render_all(a: &RenderArgs, json: bool) -> Result<(), Failure> {
+fn render_all(a: &RenderArgs) -> Result<(), Failure> {
     if a.output.is_none() && a.video.is_none() {
         return Err(bad("give -o DIR for PNG frames and/or --video OUT"));
     }
     if a.resume && a.output.is_none() {
         return Err(bad("--resume continues a PNG sequence: give -o DIR"));
     }
-    if a.video.is_some() && (a.resume || a.frames.is_some()) {
+    if a.video.is_some() && (a.resume || a.frames.is_some() || a.part.is_some()) {
         return Err(bad(
-            "--video encodes the whole clip in one pass; render chunks (--frames, --resume) as PNGs and encode them afterwards",
+            "--video encodes the whole clip in one pass; render chunks (--frames, --part, --resume) as PNGs and encode them afterwards (headmotion encode)",
         ));
     }
     let inputs = batch::inputs(&a.audio, a.list.as_deref())?;
@@ -224,15 +217,23 @@ fn render_all(a: &RenderArgs, json: bool) -> Result<(), Failure> {
             video: a.video.as_ref().map(|v| batch::expand(v, &stem)),
             file: Some(input.display().to_string()),
         };
-        let result = render(a, &job, &performer, &mut renderer);
-        if json {
-            if let Err(Failure::BadInput(m) | Failure::Runtime(m)) = &result {
-                let v = serde_json::json!({"event": "error", "message": m});
-                eprintln!("{}", event(v, &job.file));
-            }
-        }
-        result
+        render(a, &job, &performer, &mut renderer)
     })
+}
+
+/// Warns when the video `out` will not have the frames' size (odd sizes
+/// in H.264), saying the size it gets.
+pub fn note_padding(out: &Path, width: u32, height: u32, alpha: bool) {
+    let Ok(container) = headmotion::sink::video::Container::for_path(out) else {
+        return;
+    };
+    let (w, h) = container.encoded_size(alpha, width, height);
+    if (w, h) != (width, height) {
+        report::warn(
+            Some(&out.display().to_string()),
+            &format!("H.264 needs even sides: the video is {w}x{h}, the {width}x{height} frames padded with black at the right and bottom (use an even --size, or .webm, to keep the size)"),
+        );
+    }
 }
 
 fn render(
@@ -246,15 +247,29 @@ fn render(
     // A video that cannot be made fails now, before any frame is drawn.
     if let Some(v) = job.video.as_deref().filter(|_| !to_stdout) {
         prepare_output(v)?;
+        let alpha = config.background == Background::Transparent;
+        note_padding(v, config.width, config.height, alpha);
         if !ffmpeg_available() {
             return Err(VideoError::NoFfmpeg.into());
         }
     }
     let track = performer.perform(job.audio)?;
     let count = track.frame_count(a.fps);
-    let (first, last) = match &a.frames {
-        Some(r) => r.within(count).map_err(bad)?,
-        None => (0, count - 1),
+    let (first, last) = match (&a.frames, a.part) {
+        (Some(r), _) => r.within(count).map_err(bad)?,
+        (None, Some(part)) => match args::part_frames(part, count) {
+            Some(range) => range,
+            None => {
+                let (i, n) = part;
+                let p = Progress::new(a.progress, a.quiet, 0, job.file.clone());
+                p.finish(
+                    serde_json::json!({"frames": 0, "skipped": 0, "part": format!("{i}/{n}"), "clip_frames": count}),
+                    format!("headmotion: part {i}/{n} of a clip of {count} frames holds no frame; nothing to render"),
+                );
+                return Ok(());
+            }
+        },
+        (None, None) => (0, count - 1),
     };
     if let Some(dir) = &job.output {
         std::fs::create_dir_all(dir).map_err(|e| {
@@ -275,7 +290,7 @@ fn render(
             let mut rig = load_head(a.view.head.as_deref())?;
             rig.camera = a.view.camera(&rig);
             let r = Renderer::new(rig, config)?;
-            warn_missing(&r);
+            warn_missing(&r, a.view.head.as_deref());
             renderer.insert(r)
         }
     };
@@ -283,12 +298,12 @@ fn render(
     let names: Vec<String> = track.extra.iter().map(|(n, _)| n.clone()).collect();
     let lacking = renderer.set_extra_names(&names);
     if !lacking.is_empty() {
-        eprintln!(
-            "headmotion: warning: {}ignoring track columns that name no shape of the rig: {}",
-            job.file
-                .as_deref()
-                .map_or(String::new(), |f| format!("{f}: ")),
-            lacking.join(", ")
+        report::warn(
+            job.file.as_deref(),
+            &format!(
+                "ignoring track columns that name no shape of the rig: {}",
+                report::first_of(&lacking, 8)
+            ),
         );
     }
     let workers = a.workers.unwrap_or_else(|| {
@@ -349,9 +364,9 @@ fn render(
             "interrupted: {written} of {total} frames written whole; run the same command with --resume to finish"
         );
         if progress.is_json() {
-            eprintln!(
-                "{}",
-                serde_json::json!({"event": "interrupted", "written": written, "total": total})
+            report::event(
+                serde_json::json!({"event": "interrupted", "written": written, "total": total, "message": message}),
+                job.file.as_deref(),
             );
         }
         return Err(Failure::Interrupted(message));

@@ -1,7 +1,7 @@
 //! `headmotion still`: one posed frame to a PNG.
 
 use super::args::{self, ViewArgs};
-use super::common::{load_head, warn_missing};
+use super::common::{load_head, warn_unused_weights};
 use super::exit::Failure;
 use clap::Args;
 use headmotion::motion::Pose;
@@ -65,7 +65,7 @@ pub fn run(a: StillArgs) -> Result<(), Failure> {
     };
     let mut renderer = Renderer::new(rig, a.view.render_config())?;
     renderer.set_extra_names(&names);
-    warn_missing(&renderer);
+    warn_unused_weights(&renderer, &a.weights.canonical);
     let frame = renderer.render_frame(&input)?;
     let png = encode_png(&frame)?;
     write_atomic(&a.output, &png)?;

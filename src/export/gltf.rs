@@ -118,6 +118,30 @@ impl Keys<'_> {
     }
 }
 
+/// The rest rotation of node `k`'s parent in world axes (the product of
+/// its ancestors' rotations; identity at the root).
+fn ancestors_rotation(nodes: &[gj::Node], k: usize) -> Quat {
+    let parent = |c: usize| {
+        nodes
+            .iter()
+            .position(|n| n.children.iter().flatten().any(|x| x.value() == c))
+    };
+    let mut q = Quat::IDENTITY;
+    let mut at = k;
+    // A malformed file could hold a cycle; no chain is longer than the
+    // node count.
+    for _ in 0..nodes.len() {
+        match parent(at) {
+            Some(p) => {
+                q = node_rotation(&nodes[p]) * q;
+                at = p;
+            }
+            None => break,
+        }
+    }
+    q
+}
+
 /// The rig `rig_glb` with the animation of `track` at `fps` added.
 pub fn animated_glb(
     rig_glb: &[u8],
@@ -131,15 +155,32 @@ pub fn animated_glb(
     let nodes = root.nodes.clone();
     let meshes = root.meshes.clone();
     let name_of = |n: &gj::Node| n.name.as_deref().unwrap_or("").to_ascii_lowercase();
-    let pivot = ["headpivot", "neck", "head"]
-        .iter()
-        .find_map(|want| nodes.iter().position(|n| name_of(n) == *want))
+    // A skinned rig turns at its skin's head joint when rendered, so that
+    // joint carries the rotation here too; else the node the head hangs
+    // from.
+    let skin_head = root.skins.first().and_then(|skin| {
+        let names: Vec<&str> = skin
+            .joints
+            .iter()
+            .map(|j| nodes.get(j.value()).and_then(|n| n.name.as_deref()).unwrap_or(""))
+            .collect();
+        crate::face::load::pick_head_joint(&names).map(|k| skin.joints[k].value())
+    });
+    let pivot = skin_head
+        .or_else(|| {
+            ["headpivot", "neck", "head"]
+                .iter()
+                .find_map(|want| nodes.iter().position(|n| name_of(n) == *want))
+        })
         .ok_or_else(|| {
             ExportError::new(
                 rig_name,
-                "no node named HeadPivot, neck or head to carry the head rotation",
+                "no node named HeadPivot, neck or head, nor a skin's head joint, to carry the head rotation",
             )
         })?;
+    // The pose is a rotation in world axes; a joint's rotation is in its
+    // parent's axes, so the pose is carried into them.
+    let parent_rotation = ancestors_rotation(&nodes, pivot);
     if root.buffers.is_empty() {
         root.buffers.push(gj::Buffer {
             byte_length: USize64(0),
@@ -161,7 +202,8 @@ pub fn animated_glb(
     let rotations: Vec<[f32; 4]> = samples
         .iter()
         .map(|(_, f)| {
-            let mut q = (f.pose.to_quat() * rest).normalize();
+            let pose = parent_rotation.inverse() * f.pose.to_quat() * parent_rotation;
+            let mut q = (pose * rest).normalize();
             if q.dot(prev) < 0.0 {
                 q = -q; // keep consecutive keys in one hemisphere for LINEAR
             }

@@ -92,18 +92,10 @@ pub fn read_livelink(reader: impl Read, name: &str) -> Result<LiveLinkTake, Form
         weights.push(w.map(|v| v.clamp(0.0, 1.0)));
         if let Some(tc) = timecode {
             let s = record.get(tc).unwrap_or("");
-            let parsed: Option<Vec<f64>> = s.split(':').map(|p| p.parse::<f64>().ok()).collect();
-            match parsed.as_deref() {
-                Some([h, m, sec, ff]) => {
-                    stamps.push(h * 3600.0 + m * 60.0 + sec);
-                    frame_parts.push(*ff);
-                }
-                _ => {
-                    return Err(err(format!(
-                        "line {line}: Timecode `{s}` is not HH:MM:SS:FF"
-                    )))
-                }
-            }
+            let (seconds, ff) = parse_timecode(s)
+                .map_err(|why| err(format!("line {line}: Timecode `{s}`: {why}")))?;
+            stamps.push(seconds);
+            frame_parts.push(ff);
         }
     }
     if rotations.is_empty() {
@@ -136,8 +128,59 @@ pub fn read_livelink(reader: impl Read, name: &str) -> Result<LiveLinkTake, Form
     })
 }
 
+/// `HH:MM:SS:FF[.fff]` as (whole seconds of the day, frame with its
+/// sub-frame fraction); hours 0..23, minutes and seconds 0..59, frames
+/// 0..119 (Live Link Face records up to 60 frames/s; 120 leaves room).
+fn parse_timecode(s: &str) -> Result<(f64, f64), String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let [h, m, sec, ff] = parts.as_slice() else {
+        return Err("not HH:MM:SS:FF".into());
+    };
+    let whole = |p: &str, what: &str, limit: u32| -> Result<f64, String> {
+        match p.parse::<u32>() {
+            Ok(v) if v < limit => Ok(v as f64),
+            Ok(v) => Err(format!("{what} {v} out of 0..{}", limit - 1)),
+            Err(_) => Err(format!("{what} `{p}` is not a whole number")),
+        }
+    };
+    let seconds = whole(h, "hours", 24)? * 3600.0
+        + whole(m, "minutes", 60)? * 60.0
+        + whole(sec, "seconds", 60)?;
+    let frame = match ff.parse::<f64>() {
+        Ok(f) if f.is_finite() && (0.0..120.0).contains(&f) => f,
+        Ok(f) => return Err(format!("frame {f} out of 0..119")),
+        Err(_) => return Err(format!("frame `{ff}` is not a number")),
+    };
+    Ok((seconds, frame))
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn timecodes_out_of_range_are_named() {
+        use super::parse_timecode;
+        assert_eq!(parse_timecode("10:00:01:12.5"), Ok((36001.0, 12.5)));
+        for (bad, why) in [
+            ("99:99:99:99.999", "hours 99 out of 0..23"),
+            ("10:60:00:00", "minutes 60"),
+            ("10:00:75:00", "seconds 75"),
+            ("10:00:00:-1", "frame -1"),
+            ("10:00:00:NaN", "frame NaN"),
+            ("10:00:00", "not HH:MM:SS:FF"),
+            ("1.5:00:00:00", "hours `1.5`"),
+        ] {
+            let e = parse_timecode(bad).unwrap_err();
+            assert!(e.contains(why), "{bad}: {e}");
+        }
+        let e = super::read_livelink(
+            "Timecode,HeadYaw,HeadPitch,HeadRoll\n99:99:99:99.999,0,0,0\n".as_bytes(),
+            "t.csv",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("t.csv") && e.contains("line 2") && e.contains("hours 99"), "{e}");
+    }
+
     use super::*;
     use crate::shapes::shape_index;
 

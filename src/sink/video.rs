@@ -74,6 +74,16 @@ impl Container {
         }
     }
 
+    /// The size of the video made from `width`×`height` frames: H.264 in
+    /// 4:2:0 needs even sides, so an odd side gains one black row or column
+    /// (at the bottom, at the right); ProRes and VP9 keep any size.
+    pub fn encoded_size(&self, alpha: bool, width: u32, height: u32) -> (u32, u32) {
+        match (self, alpha) {
+            (Container::Mov, true) | (Container::Webm, _) => (width, height),
+            _ => (width + width % 2, height + height % 2),
+        }
+    }
+
     /// ffmpeg's arguments for the video (and audio) streams; `alpha` keeps
     /// the transparency where the container can.
     fn codec_args(&self, alpha: bool, audio: bool) -> Vec<&'static str> {

@@ -421,21 +421,21 @@ struct RestSkin {
 /// after a `prefix:` such as Mixamo's `mixamorig:`), else one whose name
 /// contains `head` but is not an end or top marker.
 fn head_joint(skin: &gltf::Skin) -> Option<usize> {
-    let base = |n: &gltf::Node| {
-        let n = n.name().unwrap_or("");
-        n.rsplit(':').next().unwrap_or(n).to_ascii_lowercase()
-    };
     let joints: Vec<gltf::Node> = skin.joints().collect();
-    joints
-        .iter()
-        .find(|n| base(n) == "head")
-        .or_else(|| {
-            joints.iter().find(|n| {
-                let b = base(n);
-                b.contains("head") && !b.contains("end") && !b.contains("top")
-            })
+    let names: Vec<&str> = joints.iter().map(|n| n.name().unwrap_or("")).collect();
+    pick_head_joint(&names).map(|k| joints[k].index())
+}
+
+/// Which of a skin's joint names is the head joint (its position in
+/// `names`), by the rule [`head_joint`] states; `export` keys the same one.
+pub fn pick_head_joint(names: &[&str]) -> Option<usize> {
+    let base = |n: &str| n.rsplit(':').next().unwrap_or(n).to_ascii_lowercase();
+    names.iter().position(|n| base(n) == "head").or_else(|| {
+        names.iter().position(|n| {
+            let b = base(n);
+            b.contains("head") && !b.contains("end") && !b.contains("top")
         })
-        .map(|n| n.index())
+    })
 }
 
 /// The rest pose of the primitive's skin, when its node has one and the

@@ -19,6 +19,7 @@
 
 mod checks;
 mod gltf;
+pub use gltf::pick_head_joint;
 mod obj;
 
 pub use self::gltf::load_gltf_bytes;

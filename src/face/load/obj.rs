@@ -36,13 +36,54 @@ struct ObjModel {
     material: Option<(String, Option<[f32; 3]>)>,
     /// The material's dissolve `d` (1: opaque).
     dissolve: f32,
-    /// The material's diffuse texture (`map_Kd`), relative to the OBJ.
+    /// The material's diffuse texture (`map_Kd`), resolved relative to the
+    /// `.mtl` that names it.
     texture: Option<PathBuf>,
     uvs: Vec<[f32; 2]>,
     positions: Vec<Vec3>,
     normals: Option<Vec<Vec3>>,
     colors: Option<Vec<[u8; 4]>>,
     indices: Vec<u32>,
+}
+
+/// The folder of the `.mtl` file that defines each material of the OBJ at
+/// `obj` (`mtllib` paths are relative to the OBJ; the texture paths inside
+/// a `.mtl` are relative to the `.mtl`). Unreadable files are left out.
+fn mtl_folders(obj: &Path) -> std::collections::HashMap<String, PathBuf> {
+    let base = obj.parent().unwrap_or(Path::new("."));
+    let mut folders = std::collections::HashMap::new();
+    let Ok(text) = std::fs::read_to_string(obj) else {
+        return folders;
+    };
+    for lib in text.lines().filter_map(|l| l.trim().strip_prefix("mtllib ")) {
+        let mtl = base.join(lib.trim());
+        let Ok(mtl_text) = std::fs::read_to_string(&mtl) else {
+            continue;
+        };
+        let folder = mtl.parent().unwrap_or(base).to_path_buf();
+        for name in mtl_text.lines().filter_map(|l| l.trim().strip_prefix("newmtl ")) {
+            folders
+                .entry(name.trim().to_string())
+                .or_insert_with(|| folder.clone());
+        }
+    }
+    folders
+}
+
+/// Where material `material`'s texture `file` is: beside the `.mtl` that
+/// names it, as the format says; a file found only beside the OBJ (as some
+/// exporters leave them) is taken from there.
+fn texture_path(
+    obj: &Path,
+    mtl_folders: &std::collections::HashMap<String, PathBuf>,
+    material: &str,
+    file: &str,
+) -> PathBuf {
+    let beside_obj = obj.parent().unwrap_or(Path::new(".")).join(file);
+    match mtl_folders.get(material).map(|d| d.join(file)) {
+        Some(p) if p.is_file() || !beside_obj.is_file() => p,
+        _ => beside_obj,
+    }
 }
 
 fn read_obj(path: &Path) -> Result<Vec<ObjModel>, RigError> {
@@ -56,6 +97,7 @@ fn read_obj(path: &Path) -> Result<Vec<ObjModel>, RigError> {
         tobj::load_obj(path, &opts).map_err(|e| invalid(path, format!("cannot read OBJ: {e}")))?;
     // A missing or unreadable `.mtl` leaves the default colours.
     let materials = materials.unwrap_or_default();
+    let mtl_folders = mtl_folders(path);
     let mut out = Vec::new();
     for m in models {
         let mesh = m.mesh;
@@ -101,10 +143,10 @@ fn read_obj(path: &Path) -> Result<Vec<ObjModel>, RigError> {
             .and_then(|m| m.dissolve)
             .filter(|d| d.is_finite())
             .map_or(1.0, |d| d.clamp(0.0, 1.0));
-        let texture = mat
-            .and_then(|m| m.diffuse_texture.as_deref())
-            .filter(|t| !t.trim().is_empty())
-            .map(|t| path.parent().unwrap_or(Path::new(".")).join(t.trim()));
+        let texture = mat.and_then(|m| {
+            let t = m.diffuse_texture.as_deref()?.trim();
+            (!t.is_empty()).then(|| texture_path(path, &mtl_folders, &m.name, t))
+        });
         // OBJ's v runs up from the bottom row; textures here run down.
         let uvs: Vec<[f32; 2]> = if mesh.texcoords.len() == positions.len() * 2 {
             mesh.texcoords
@@ -259,4 +301,40 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
         pivot: default_pivot(lo, hi),
         camera: Rig::framing_camera(lo, hi),
     })
+}
+
+#[cfg(test)]
+mod mtl_tests {
+    use super::*;
+
+    /// `mtllib materials/m.mtl` naming `map_Kd skin.png`: the texture is
+    /// `materials/skin.png`, not `skin.png` beside the OBJ.
+    #[test]
+    fn textures_are_found_beside_their_mtl() {
+        let dir = std::env::temp_dir().join(format!("headmotion-mtl-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("materials")).unwrap();
+        std::fs::write(
+            dir.join("materials/m.mtl"),
+            "newmtl Skin\nKd 1 1 1\nmap_Kd skin.png\n",
+        )
+        .unwrap();
+        let obj = dir.join("head.obj");
+        std::fs::write(&obj, "mtllib materials/m.mtl\nv 0 0 0\nusemtl Skin\n").unwrap();
+        let folders = mtl_folders(&obj);
+        assert_eq!(folders.get("Skin"), Some(&dir.join("materials")));
+        // Neither file exists yet: the format's place.
+        let want = dir.join("materials/skin.png");
+        assert_eq!(texture_path(&obj, &folders, "Skin", "skin.png"), want);
+        // Only beside the OBJ: taken from there.
+        std::fs::write(dir.join("skin.png"), b"x").unwrap();
+        assert_eq!(
+            texture_path(&obj, &folders, "Skin", "skin.png"),
+            dir.join("skin.png")
+        );
+        // Beside the .mtl wins when both exist.
+        std::fs::write(&want, b"x").unwrap();
+        assert_eq!(texture_path(&obj, &folders, "Skin", "skin.png"), want);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
