@@ -277,6 +277,9 @@ pub struct DecodedStream {
     pending: std::collections::VecDeque<f32>,
     /// Leading samples still to drop (encoder delay).
     skip: usize,
+    /// Samples still to hand out, where the container says how many the
+    /// track holds (AAC in MP4: its sample table's count, less the delay).
+    remaining: Option<u64>,
     done: bool,
 }
 
@@ -342,11 +345,27 @@ impl DecodedStream {
         let rate = track.codec_params.sample_rate.unwrap_or(0);
         // AAC carries one frame (1024 samples) of encoder delay that the MP4
         // reader neither reports nor trims; where a reader knows the delay
-        // (MP3's LAME header) it trims the packets itself.
+        // (MP3's LAME header, Ogg's granule positions) the decoder trims
+        // the packets itself, and the track's frame count is then the
+        // trimmed one. The MP4 sample table's count holds the real samples
+        // and the delay, not the last frame's padding, so with the delay
+        // taken off it ends the AAC track where the original ended.
         let delay = match track.codec_params.delay {
             None if codec == symphonia::core::codecs::CODEC_TYPE_AAC => 1024,
             _ => 0,
         };
+        // (Other containers count otherwise: Matroska in milliseconds.)
+        let mp4 = {
+            let mut head = [0u8; 8];
+            std::fs::File::open(path)
+                .and_then(|mut f| f.read_exact(&mut head))
+                .is_ok_and(|_| &head[4..8] == b"ftyp")
+        };
+        let remaining = track
+            .codec_params
+            .n_frames
+            .filter(|_| mp4 && delay > 0)
+            .map(|n| n.saturating_sub(delay as u64));
         if !(MIN_RATE..=MAX_RATE).contains(&rate) {
             return Err(invalid(format!(
                 "sample rate {rate} Hz is outside {MIN_RATE}..{MAX_RATE} Hz"
@@ -360,6 +379,7 @@ impl DecodedStream {
             name,
             pending: Default::default(),
             skip: delay,
+            remaining,
             done: false,
         })
     }
@@ -404,13 +424,18 @@ impl DecodedStream {
             let channels = spec.channels.count().max(1);
             let mut buffer = SampleBuffer::<f32>::new(decoded.capacity() as u64, spec);
             buffer.copy_interleaved_ref(decoded);
+            // The decoder has applied the packet's gapless trimming (its
+            // buffer holds only the frames kept); any delay left is dropped
+            // here, and nothing past the track's length is handed out.
             let frames = buffer.samples().len() / channels;
-            // Gapless trimming the container asks for, then any delay left.
-            let start = (packet.trim_start() as usize).min(frames);
-            let end = frames.saturating_sub(packet.trim_end() as usize).max(start);
-            let drop = self.skip.min(end - start);
+            let drop = self.skip.min(frames);
             self.skip -= drop;
-            let kept = &buffer.samples()[(start + drop) * channels..end * channels];
+            let mut end = frames;
+            if let Some(left) = self.remaining.as_mut() {
+                end = end.min(drop + (*left).min(usize::MAX as u64) as usize);
+                *left -= (end - drop) as u64;
+            }
+            let kept = &buffer.samples()[drop * channels..end * channels];
             for frame in kept.chunks_exact(channels) {
                 let v = frame.iter().sum::<f32>() / channels as f32;
                 self.pending.push_back(if v.is_finite() { v } else { 0.0 });

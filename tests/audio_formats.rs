@@ -181,3 +181,65 @@ fn formats_that_cannot_be_read_are_one_clear_line() {
         assert!(!out.exists());
     }
 }
+
+/// `info AUDIO --json`: the duration and the frame count at `fps`.
+fn length(audio: &Path, fps: &str) -> (f64, u64) {
+    let o = run(&["info", audio.to_str().unwrap(), "--fps", fps, "--json"]);
+    assert!(
+        o.status.success(),
+        "{}: {}",
+        audio.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    (
+        v["duration"].as_f64().unwrap(),
+        v["frames"].as_u64().unwrap(),
+    )
+}
+
+/// Every decoder gives the WAV's length: the encoders' priming and
+/// padding (MP3's LAME header, AAC's edit list) are trimmed, so the last
+/// feature frame and the clip's frame count are the WAV's exactly.
+#[test]
+fn every_decoder_gives_the_wavs_exact_length() {
+    if !headmotion::sink::video::ffmpeg_available() {
+        eprintln!("skipped: ffmpeg is not installed (it makes the test files)");
+        return;
+    }
+    let dir = common::scratch("audio-lengths");
+    let want = length(&sample(), "120");
+    let want_24 = length(&sample(), "24");
+    let formats: [(&str, &[&str]); 10] = [
+        ("speech.flac", &[]),
+        ("speech.aiff", &[]),
+        ("alac.m4a", &["-c:a", "alac"]),
+        ("speech.mp3", &["-b:a", "128k"]),
+        (
+            "stereo-44k.mp3",
+            &["-ac", "2", "-ar", "44100", "-b:a", "192k"],
+        ),
+        ("cbr-64k.mp3", &["-b:a", "64k"]),
+        ("speech.ogg", &["-c:a", "libvorbis", "-q:a", "5"]),
+        ("speech.m4a", &["-c:a", "aac", "-b:a", "128k"]),
+        (
+            "stereo-48k.m4a",
+            &["-ac", "2", "-ar", "48000", "-c:a", "aac"],
+        ),
+        ("mulaw.wav", &["-c:a", "pcm_mulaw"]),
+    ];
+    let mut wrong = Vec::new();
+    for (name, args) in formats {
+        let file = dir.join(name);
+        assert!(ffmpeg(args, &file), "ffmpeg could not make {name}");
+        let got = length(&file, "120");
+        let got_24 = length(&file, "24");
+        if got != want || got_24 != want_24 {
+            wrong.push(format!(
+                "{name}: {:.4} s, {} frames at 120 fps, {} at 24 (the WAV: {:.4} s, {}, {})",
+                got.0, got.1, got_24.1, want.0, want.1, want_24.1
+            ));
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}

@@ -93,7 +93,8 @@ pub fn fps(s: &str) -> Result<FrameRate, String> {
             .into_iter()
             .find(|n| {
                 let exact = *n as f64 / 1001.0;
-                frac.len() >= 2 && (value - exact).abs() <= 0.5 * 10f64.powi(-(frac.len() as i32)) + 1e-12
+                frac.len() >= 2
+                    && (value - exact).abs() <= 0.5 * 10f64.powi(-(frac.len() as i32)) + 1e-12
             });
         if let Some(n) = ntsc {
             (n, 1001)
@@ -683,5 +684,4 @@ mod tests {
             assert!(part(bad).is_err(), "{bad}");
         }
     }
-
 }

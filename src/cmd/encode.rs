@@ -52,7 +52,10 @@ fn count_frames(dir: &Path) -> Result<u64, Failure> {
         .collect();
     numbers.sort_unstable();
     if numbers.is_empty() {
-        return Err(bad(format!("{}: no frame_NNNNNN.png to encode", dir.display())));
+        return Err(bad(format!(
+            "{}: no frame_NNNNNN.png to encode",
+            dir.display()
+        )));
     }
     if let Some(k) = (0..).zip(&numbers).find(|(k, n)| k != *n).map(|(k, _)| k) {
         return Err(bad(format!(

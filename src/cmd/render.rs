@@ -78,7 +78,6 @@ enum Progress {
     Silent,
 }
 
-
 impl Progress {
     fn new(kind: ProgressKind, quiet: bool, total: u64, file: Option<String>) -> Progress {
         match (kind, quiet) {

@@ -162,7 +162,12 @@ pub fn animated_glb(
         let names: Vec<&str> = skin
             .joints
             .iter()
-            .map(|j| nodes.get(j.value()).and_then(|n| n.name.as_deref()).unwrap_or(""))
+            .map(|j| {
+                nodes
+                    .get(j.value())
+                    .and_then(|n| n.name.as_deref())
+                    .unwrap_or("")
+            })
             .collect();
         crate::face::load::pick_head_joint(&names).map(|k| skin.joints[k].value())
     });

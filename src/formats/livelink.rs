@@ -178,7 +178,10 @@ mod tests {
         )
         .unwrap_err()
         .to_string();
-        assert!(e.contains("t.csv") && e.contains("line 2") && e.contains("hours 99"), "{e}");
+        assert!(
+            e.contains("t.csv") && e.contains("line 2") && e.contains("hours 99"),
+            "{e}"
+        );
     }
 
     use super::*;

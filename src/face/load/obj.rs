@@ -55,13 +55,19 @@ fn mtl_folders(obj: &Path) -> std::collections::HashMap<String, PathBuf> {
     let Ok(text) = std::fs::read_to_string(obj) else {
         return folders;
     };
-    for lib in text.lines().filter_map(|l| l.trim().strip_prefix("mtllib ")) {
+    for lib in text
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("mtllib "))
+    {
         let mtl = base.join(lib.trim());
         let Ok(mtl_text) = std::fs::read_to_string(&mtl) else {
             continue;
         };
         let folder = mtl.parent().unwrap_or(base).to_path_buf();
-        for name in mtl_text.lines().filter_map(|l| l.trim().strip_prefix("newmtl ")) {
+        for name in mtl_text
+            .lines()
+            .filter_map(|l| l.trim().strip_prefix("newmtl "))
+        {
             folders
                 .entry(name.trim().to_string())
                 .or_insert_with(|| folder.clone());
