@@ -36,7 +36,9 @@ seconds() {
   local b=$1 actual=$2
   local t0 t1
   t0=$(date +%s.%N)
-  "$b" compare "$work/golden" "$actual" --max-mean 1 --max-p99 1 >/dev/null || true
+  local rc=0
+  "$b" compare "$work/golden" "$work/$actual" --max-mean 1 --max-p99 1 >/dev/null || rc=$?
+  if [ "$rc" -gt 1 ]; then echo "compare failed ($rc)" >&2; exit 1; fi
   t1=$(date +%s.%N)
   awk "BEGIN { print $t1 - $t0 }"
 }
