@@ -1,6 +1,7 @@
-// Head shading: diffuse from a warm key (wrapped, for a soft skin
-// falloff) and a cool fill, a rim light from behind and a sky/ground
-// ambient term (per vertex), soft Blinn-Phong specular (per pixel).
+// Head shading: diffuse from a key and a fill (wrapped further in red than
+// in blue, for skin's soft, warm terminator), a rim light from behind and
+// a sky/ground ambient term (per vertex), soft Blinn-Phong specular (per
+// pixel). The lights come from the light preset in the globals.
 // Colours are linear. On an sRGB render target the hardware encodes them on
 // write; on a plain 8-bit target (ENCODE_SRGB, chosen by the renderer where
 // nothing is blended or multisampled) the shader encodes them itself.
@@ -8,6 +9,21 @@
 struct Globals {
     view_proj: mat4x4<f32>,
     camera_pos: vec4<f32>,
+    // The light rig (a preset, turned with the camera): directions toward
+    // each light (xyz; w unused) and linear colours times intensity (rgb;
+    // the key's w is the strength of its specular highlight).
+    key_dir: vec4<f32>,
+    key_color: vec4<f32>,
+    fill_dir: vec4<f32>,
+    fill_color: vec4<f32>,
+    rim_dir: vec4<f32>,
+    rim_color: vec4<f32>,
+    // Ambient light from above and from below.
+    sky: vec4<f32>,
+    ground: vec4<f32>,
+    // Half vector of the eyes' catch light: a small light just up and to
+    // the left of the camera.
+    catch_dir: vec4<f32>,
 };
 
 struct Model {
@@ -64,14 +80,11 @@ struct VsOutTextured {
     @location(5) alpha: f32,
 };
 
-// Key: upper left of the viewer, warm. Fill: right, cool and weaker. Rim:
-// from behind.
-const KEY_DIR: vec3<f32> = vec3<f32>(-0.5090, 0.5090, 0.6941);
-const FILL_DIR: vec3<f32> = vec3<f32>(0.8052, 0.0537, 0.5905);
-const RIM_DIR: vec3<f32> = vec3<f32>(0.3420, 0.4397, -0.8305);
-// Half vector of the eyes' catch light: a light 20° up and to the left of
-// the camera, seen from the front.
-const CATCH_DIR: vec3<f32> = vec3<f32>(-0.1219, 0.1219, 0.9850);
+// How far each channel's key light wraps past the terminator: light
+// scattered under the skin comes out red, so red reaches furthest into
+// the shade (a cheap stand-in for subsurface scattering).
+const SKIN_WRAP: vec3<f32> = vec3<f32>(0.50, 0.30, 0.22);
+const EYE_WRAP: vec3<f32> = vec3<f32>(0.1, 0.1, 0.1);
 
 @vertex
 fn vs_main(v: VsIn) -> VsOut {
@@ -94,24 +107,25 @@ fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsO
     if (dot(n, view) < -0.2) {
         n = -n;
     }
-    // Wrapped key light: the terminator softened as skin scatters it.
-    let key = max((dot(n, KEY_DIR) + 0.25) / 1.25, 0.0);
-    let fill = max(dot(n, FILL_DIR), 0.0);
-    let sky = vec3<f32>(0.20, 0.21, 0.24);
-    let ground = vec3<f32>(0.10, 0.08, 0.07);
-    let ambient = mix(ground, sky, 0.5 + 0.5 * n.y);
-    let key_color = vec3<f32>(1.00, 0.95, 0.88);
-    let fill_color = vec3<f32>(0.38, 0.44, 0.55);
-    var lit = color.rgb * (ambient + key_color * key + fill_color * fill);
+    let key_dir = globals.key_dir.xyz;
+    let fill_dir = globals.fill_dir.xyz;
+    // Wrapped key and fill, red wrapping furthest: the terminator softened
+    // and warmed as skin scatters the light (eyes, hard and wet, barely).
+    let wrap = select(SKIN_WRAP, EYE_WRAP, model.material.z > 0.0);
+    let key = max((vec3<f32>(dot(n, key_dir)) + wrap) / (1.0 + wrap), vec3<f32>(0.0));
+    let fill = max((vec3<f32>(dot(n, fill_dir)) + 0.5 * wrap) / (1.0 + 0.5 * wrap), vec3<f32>(0.0));
+    let ambient = mix(globals.ground.rgb, globals.sky.rgb, 0.5 + 0.5 * n.y);
+    var lit = color.rgb * (ambient + globals.key_color.rgb * key + globals.fill_color.rgb * fill);
     // Rim: light from behind grazing the silhouette.
     let facing = 1.0 - max(dot(n, view), 0.0);
-    let rim = facing * facing * facing * max(dot(n, RIM_DIR) + 0.35, 0.0);
-    lit += vec3<f32>(0.55, 0.60, 0.70) * rim * 0.5;
+    let rim = facing * facing * facing * max(dot(n, globals.rim_dir.xyz) + 0.35, 0.0);
+    lit += globals.rim_color.rgb * rim * 0.5;
     out.lit = lit;
     out.normal = n;
-    // Half vectors, zeroed where the light is behind the surface.
-    out.half_key = normalize(KEY_DIR + view) * select(0.0, 1.0, dot(n, KEY_DIR) > 0.0);
-    out.half_fill = normalize(FILL_DIR + view) * select(0.0, 1.0, fill > 0.0);
+    // Half vectors, zeroed where the light is behind the surface, scaled
+    // by the highlight's strength.
+    out.half_key = normalize(key_dir + view) * select(0.0, 1.0, dot(n, key_dir) > 0.0);
+    out.half_fill = normalize(fill_dir + view) * select(0.0, 1.0, dot(n, fill_dir) > 0.0);
     return out;
 }
 
@@ -156,15 +170,21 @@ fn shade_pixel(lit: vec3<f32>, normal: vec3<f32>, half_key: vec3<f32>, half_fill
     // a fraction of a percent of unit length across a small triangle.
     let key = pow16(max(dot(n, half_key), 0.0));
     let fill = pow16(max(dot(n, half_fill), 0.0));
+    // Skin's sheen: a broad, faint lobe under a tighter one, in the key's
+    // colour (the broad one keeps the forehead from reading as plastic).
     let key2 = key * key;
+    let sheen = globals.key_color.a * (0.35 * key + 0.65 * key2);
     // The catch light: on eyes, a sharp highlight where the surface faces
     // a small light just up and left of the camera (the branch is uniform
     // over a draw).
     var catch_light = 0.0;
     if (model.material.z > 0.0) {
-        catch_light = 1.2 * pow16(pow16(max(dot(n, CATCH_DIR), 0.0)));
+        catch_light = 1.2 * pow16(pow16(max(dot(n, globals.catch_dir.xyz), 0.0)));
     }
-    let color = min(lit + vec3<f32>(0.16 * key2 + catch_light) + vec3<f32>(0.05) * fill, vec3<f32>(1.0));
+    let color = min(
+        lit + globals.key_color.rgb * sheen + vec3<f32>(catch_light) + globals.fill_color.rgb * (0.1 * fill),
+        vec3<f32>(1.0),
+    );
     if (ENCODE_SRGB) {
         return vec4<f32>(encode_srgb(color), 1.0);
     }

@@ -98,8 +98,12 @@ fn culled_triangles_are_never_seen() {
     // Poses (pitch, yaw, roll), gazes and expressions between those the
     // culling looked from.
     type Case = (f32, f32, f32, (f32, f32), &'static [(&'static str, f32)]);
-    let cases: [Case; 6] = [
+    let cases: [Case; 8] = [
         (8.0, 37.0, 8.0, (0.0, 0.0), &[]),
+        // The jaw dropped without the lips parted (`jawOpen`), turned: the
+        // teeth it uncovers were once left out and showed as shards.
+        (0.0, 20.0, 0.0, (0.0, 0.0), &[("AU26_JawDrop", 0.4)]),
+        (-6.0, -28.0, 0.0, (0.0, 0.0), &[("AU26_JawDrop", 0.85)]),
         (
             28.0,
             -52.0,
@@ -152,11 +156,25 @@ fn culled_triangles_are_never_seen() {
     let (mut whole, mut culled) = (whole, culled);
     culled.camera = culled.framed_camera(headmotion::face::Framing::Bust, 1.0, 24f32.to_radians());
     whole.camera = culled.camera;
-    let score = flip_between(whole, culled, 384, &FrameInput::default()).unwrap();
+    let score = flip_between(whole.clone(), culled.clone(), 384, &FrameInput::default()).unwrap();
     assert!(
         score.mean < 5e-4 && score.p99 < 0.01,
         "bust framing: {score:?}"
     );
+    // The camera orbited (`--camera-yaw`, `--camera-pitch`) to a
+    // three-quarter view from above and a profile from below, between the
+    // orbits the culling looked from.
+    let (lo, hi) = culled.framing_box(headmotion::face::Framing::Head);
+    for (yaw, pitch) in [(52.0, 17.0), (-80.0, -12.0)] {
+        culled.camera = whole.camera.orbited((lo + hi) * 0.5, yaw, pitch);
+        let mut whole = whole.clone();
+        whole.camera = culled.camera;
+        let score = flip_between(whole, culled.clone(), 384, &FrameInput::default()).unwrap();
+        assert!(
+            score.mean < 5e-4 && score.p99 < 0.01,
+            "camera yaw {yaw}, pitch {pitch}: {score:?}"
+        );
+    }
 }
 
 fn target_displacements(rig: &Rig, name: &str) -> Vec<(Vec3, Vec3)> {
@@ -436,6 +454,7 @@ fn flip_between(
         msaa: 1,
         background: Background::Transparent,
         lod_pixels: 0.0,
+        ..Default::default()
     };
     let mut ra = common::renderer(a, config)?;
     let mut rb = common::renderer(b, config)?;

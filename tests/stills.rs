@@ -10,7 +10,7 @@ mod common;
 use headmotion::compare::flip_images;
 use headmotion::face::shape_index;
 use headmotion::motion::Pose;
-use headmotion::render::{Background, Frame, FrameInput, RenderConfig, Renderer};
+use headmotion::render::{Background, Frame, FrameInput, LightPreset, RenderConfig, Renderer};
 use image::RgbaImage;
 use std::path::PathBuf;
 
@@ -45,12 +45,15 @@ fn to_image(f: Frame) -> RgbaImage {
     RgbaImage::from_raw(f.width, f.height, f.rgba).unwrap()
 }
 
-/// One golden: name, input, MSAA, background, FLIP limits (mean, p99).
+/// One golden: name, input, MSAA, background, light preset, camera orbit
+/// (yaw, pitch), FLIP limits (mean, p99).
 struct Golden {
     name: &'static str,
     input: FrameInput,
     msaa: u32,
     background: Background,
+    light: LightPreset,
+    orbit: (f32, f32),
     max_mean: f32,
     max_p99: f32,
 }
@@ -64,10 +67,42 @@ fn goldens() -> Vec<Golden> {
         input,
         msaa: 1,
         background: solid,
+        light: LightPreset::Portrait,
+        orbit: (0.0, 0.0),
         max_mean,
         max_p99,
     };
+    let lit = |name, light| Golden {
+        light,
+        ..g(name, FrameInput::default(), 0.002, 0.02)
+    };
+    let orbited = |name, orbit, input| Golden {
+        orbit,
+        ..g(name, input, 0.002, 0.02)
+    };
     vec![
+        lit("light-studio", LightPreset::Studio),
+        lit("light-soft", LightPreset::Soft),
+        lit("light-dramatic", LightPreset::Dramatic),
+        lit("light-rim", LightPreset::Rim),
+        orbited("camera-three-quarter", (40.0, 10.0), FrameInput::default()),
+        orbited("camera-profile", (-90.0, 0.0), FrameInput::default()),
+        Golden {
+            background: Background::Gradient {
+                top: [92, 100, 116],
+                bottom: [24, 26, 31],
+            },
+            ..g(
+                "jaw-drop-gradient",
+                FrameInput {
+                    pose: Pose::new(0.0, 20.0, 0.0),
+                    weights: weights(&[("AU26_JawDrop", 0.4)]),
+                    ..Default::default()
+                },
+                0.002,
+                0.02,
+            )
+        },
         g("neutral", FrameInput::default(), 0.002, 0.02),
         g("pitch-pos25", posed(25.0, 0.0, 0.0), 0.002, 0.02),
         g("pitch-neg25", posed(-25.0, 0.0, 0.0), 0.002, 0.02),
@@ -116,20 +151,13 @@ fn goldens() -> Vec<Golden> {
             0.02,
         ),
         Golden {
-            name: "msaa4",
-            input: posed(5.0, 15.0, 0.0),
             msaa: 4,
-            background: solid,
-            max_mean: 0.002,
-            max_p99: 0.02,
+            ..g("msaa4", posed(5.0, 15.0, 0.0), 0.002, 0.02)
         },
         Golden {
-            name: "transparent",
-            input: posed(0.0, 10.0, 0.0),
             msaa: 4,
             background: Background::Transparent,
-            max_mean: 0.002,
-            max_p99: 0.02,
+            ..g("transparent", posed(0.0, 10.0, 0.0), 0.002, 0.02)
         },
     ]
 }
@@ -139,17 +167,25 @@ fn golden_stills() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
     let update = std::env::var("UPDATE_GOLDEN").as_deref() == Ok("1");
     let mut failures = Vec::new();
-    let mut current: Option<(u32, Background, Renderer)> = None;
+    type Key = (u32, Background, LightPreset, (f32, f32));
+    let mut current: Option<(Key, Renderer)> = None;
     for g in goldens() {
-        let reuse = matches!(&current, Some((m, b, _)) if *m == g.msaa && *b == g.background);
+        let key = (g.msaa, g.background, g.light, g.orbit);
+        let reuse = matches!(&current, Some((k, _)) if *k == key);
         if !reuse {
-            let Some(r) = common::renderer(common::bundled_rig(), config(g.msaa, g.background))
-            else {
+            let mut rig = common::bundled_rig();
+            let (lo, hi) = rig.framing_box(headmotion::face::Framing::Head);
+            rig.camera = rig.camera.orbited((lo + hi) * 0.5, g.orbit.0, g.orbit.1);
+            let config = RenderConfig {
+                light: g.light,
+                ..config(g.msaa, g.background)
+            };
+            let Some(r) = common::renderer(rig, config) else {
                 return;
             };
-            current = Some((g.msaa, g.background, r));
+            current = Some((key, r));
         }
-        let renderer = &mut current.as_mut().unwrap().2;
+        let renderer = &mut current.as_mut().unwrap().1;
         let actual = to_image(renderer.render_frame(&g.input).unwrap());
         let path = dir.join(format!("{}.png", g.name));
         if update {

@@ -10,7 +10,7 @@ use headmotion::model::hmm::Topology;
 use headmotion::model::{Method, ModelConfig, SynthOverrides};
 use headmotion::motion::Pose;
 use headmotion::perform::Key;
-use headmotion::render::{Background, RenderConfig};
+use headmotion::render::{Background, LightPreset, RenderConfig};
 use headmotion::track::FrameRate;
 use std::path::PathBuf;
 
@@ -30,18 +30,51 @@ pub fn size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-/// `transparent` or an sRGB colour `#rrggbb`.
+/// `transparent`, an sRGB colour `#rrggbb`, or a vertical gradient
+/// `#top,#bottom`.
 pub fn background(s: &str) -> Result<Background, String> {
     if s.eq_ignore_ascii_case("transparent") {
         return Ok(Background::Transparent);
     }
-    let hex = s.strip_prefix('#').unwrap_or(s);
-    let err = || "expected `transparent` or a colour #rrggbb".to_string();
-    if hex.len() != 6 || !hex.chars().all(|c| c.is_ascii_hexdigit()) {
-        return Err(err());
+    let err = || {
+        "expected `transparent`, a colour #rrggbb or a vertical gradient #rrggbb,#rrggbb (top, bottom)"
+            .to_string()
+    };
+    let colour = |s: &str| -> Result<[u8; 3], String> {
+        let hex = s.trim().strip_prefix('#').unwrap_or(s.trim());
+        if hex.len() != 6 || !hex.chars().all(|c| c.is_ascii_hexdigit()) {
+            return Err(err());
+        }
+        let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).map_err(|_| err());
+        Ok([byte(0)?, byte(2)?, byte(4)?])
+    };
+    match s.split_once(',') {
+        Some((top, bottom)) => Ok(Background::Gradient {
+            top: colour(top)?,
+            bottom: colour(bottom)?,
+        }),
+        None => Ok(Background::Solid(colour(s)?)),
     }
-    let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).map_err(|_| err());
-    Ok(Background::Solid([byte(0)?, byte(2)?, byte(4)?]))
+}
+
+/// A light preset by name.
+pub fn light(s: &str) -> Result<LightPreset, String> {
+    LightPreset::named(s).ok_or_else(|| {
+        let names: Vec<&str> = LightPreset::ALL.iter().map(|p| p.name()).collect();
+        format!("`{s}`: expected one of {}", names.join(", "))
+    })
+}
+
+/// A camera orbit angle in degrees, -90..=90 (the bundled head keeps only
+/// what some view in that range sees).
+pub fn orbit_degrees(s: &str) -> Result<f32, String> {
+    number_in(s, -90.0, 90.0, "an angle in degrees")
+}
+
+/// A camera pitch in degrees, -30..=30 (as for the yaw, the range the
+/// bundled head is checked from).
+pub fn orbit_pitch(s: &str) -> Result<f32, String> {
+    number_in(s, -30.0, 30.0, "an angle in degrees")
 }
 
 /// Multisample anti-aliasing: 1 or 4.
@@ -441,9 +474,24 @@ pub struct ViewArgs {
     /// Output size, WIDTHxHEIGHT.
     #[arg(long, default_value = "512x512", value_parser = size)]
     pub size: (u32, u32),
-    /// `transparent` (alpha = coverage) or an sRGB colour `#rrggbb`.
+    /// `transparent` (alpha = coverage), an sRGB colour `#rrggbb`, or a
+    /// vertical gradient `#rrggbb,#rrggbb` (top, bottom).
     #[arg(long, default_value = "#282c34", value_parser = background)]
     pub background: Background,
+    /// Lighting: portrait, studio (three-point), soft (overcast), dramatic
+    /// (hard side light) or rim (back lights). The lights turn with the
+    /// camera.
+    #[arg(long, default_value = "portrait", value_parser = light)]
+    pub light: LightPreset,
+    /// Orbit the camera about the head, degrees: + moves it toward the
+    /// subject's left (viewer's right), so 45 is a three-quarter view of
+    /// the left cheek and 90 its profile.
+    #[arg(long, default_value = "0", allow_hyphen_values = true, value_parser = orbit_degrees)]
+    pub camera_yaw: f32,
+    /// Raise (+) or lower the orbiting camera, degrees; it keeps looking
+    /// at the head.
+    #[arg(long, default_value = "0", allow_hyphen_values = true, value_parser = orbit_pitch)]
+    pub camera_pitch: f32,
     /// Multisample anti-aliasing: 1 (off) or 4.
     #[arg(long, default_value = "1", value_parser = msaa)]
     pub msaa: u32,
@@ -499,7 +547,7 @@ impl ViewArgs {
     pub fn camera(&self, rig: &headmotion::face::Rig) -> headmotion::face::Camera {
         use headmotion::face::Framing;
         let aspect = self.size.0 as f32 / self.size.1.max(1) as f32;
-        match self.framing {
+        let camera = match self.framing {
             Some(f) => rig.framed_camera(
                 match f {
                     FramingArg::Face => Framing::Face,
@@ -518,7 +566,12 @@ impl ViewArgs {
                 },
                 None => rig.camera.fitted(aspect),
             },
+        };
+        if self.camera_yaw == 0.0 && self.camera_pitch == 0.0 {
+            return camera;
         }
+        let (lo, hi) = rig.framing_box(Framing::Head);
+        camera.orbited((lo + hi) * 0.5, self.camera_yaw, self.camera_pitch)
     }
 
     pub fn render_config(&self) -> RenderConfig {
@@ -528,6 +581,7 @@ impl ViewArgs {
             msaa: self.msaa,
             background: self.background,
             lod_pixels: self.lod,
+            light: self.light,
         }
     }
 }

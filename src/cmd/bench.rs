@@ -92,6 +92,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
                 msaa,
                 background: Background::Solid([40, 44, 52]),
                 lod_pixels: a.lod,
+                light: Default::default(),
             };
             let mut renderer = Renderer::new(rig.clone(), config)?;
             // Warm up (pipeline compilation, first allocations).

@@ -103,6 +103,20 @@ impl Camera {
         Mat4::perspective_rh(self.yfov, aspect, self.znear, self.zfar)
     }
 
+    /// The camera orbited about `target`: `yaw` degrees about the vertical
+    /// (+ toward the subject's left, +X), then raised by `pitch` degrees,
+    /// keeping its distance to the target and what it sees of it (the
+    /// camera turns by the same rotation it moves by).
+    pub fn orbited(self, target: Vec3, yaw: f32, pitch: f32) -> Camera {
+        let turn =
+            Quat::from_rotation_y(yaw.to_radians()) * Quat::from_rotation_x(-pitch.to_radians());
+        Camera {
+            position: target + turn * (self.position - target),
+            rotation: turn * self.rotation,
+            ..self
+        }
+    }
+
     /// The camera for a frame of `aspect` (width / height): unchanged for
     /// square and wide frames; a tall frame keeps the view across that a
     /// square one has (its vertical field widens, as Blender's automatic

@@ -2,7 +2,8 @@
 //! rasteriser renders the head from many views (head poses to ±90° yaw,
 //! ±45° pitch and ±30° roll, gaze to ±30°, expressions that open the mouth,
 //! show the tongue, close or widen the eyes, four cameras from a distant
-//! view of the whole bust to a wide-angle close-up) and keeps every front-facing
+//! view of the whole bust to a wide-angle close-up, each also orbited to
+//! ±90° about the head and ±30° above and below it) and keeps every front-facing
 //! triangle that wins a pixel, or whose centre or a corner lies on the
 //! visible surface, in any of them. The rest — the inside of the mouth and
 //! throat behind the teeth, the molars' hidden faces, the inside of the
@@ -44,15 +45,26 @@ struct View {
     pose: Quat,
     gaze: Quat,
     weights: &'static [(&'static str, f32)],
+    /// The camera orbited about [`ORBIT_TARGET`] (`--camera-yaw`,
+    /// `--camera-pitch`), as the inverse turn of the whole rig.
+    world: Quat,
 }
+
+/// The point the orbiting cameras turn about: near the middle of the head.
+const ORBIT_TARGET: Vec3 = Vec3::new(0.0, 0.02, 0.02);
 
 const SIZE: usize = 512;
 /// A point counts as on the visible surface within this depth (metres).
 const DEPTH_EPS: f32 = 4e-4;
 
-const EXPRESSIONS: [&[(&str, f32)]; 11] = [
+const EXPRESSIONS: [&[(&str, f32)]; 13] = [
     &[],
     &[("AU27_MouthStretch", 1.0), ("AU25_LipsPart", 1.0)],
+    // The jaw dropped without the lips parted (ARKit's `jawOpen` alone),
+    // part way and fully: the teeth and gums it uncovers differ from those
+    // the parted lips show.
+    &[("AU26_JawDrop", 0.4)],
+    &[("AU26_JawDrop", 1.0)],
     &[("AU19_TongueShow", 1.0), ("AU25_LipsPart", 0.5)],
     &[
         ("AU12_LipCornerPuller_L", 1.0),
@@ -138,6 +150,7 @@ fn views() -> Vec<View> {
                             pose: Pose::new(pitch, yaw, roll).to_quat(),
                             gaze: gaze_quat(g.0, g.1),
                             weights,
+                            world: Quat::IDENTITY,
                         });
                     }
                 }
@@ -154,8 +167,28 @@ fn views() -> Vec<View> {
                             pose: Pose::new(pitch, yaw, 0.0).to_quat(),
                             gaze: gaze_quat(g.0, g.1),
                             weights,
+                            world: Quat::IDENTITY,
                         });
                     }
+                }
+            }
+        }
+        // The camera orbited round the still head, to the sides, above
+        // and below: the body below the neck, which the head pose does not
+        // turn, seen from there.
+        for yaw in [-90.0f32, -67.5, -45.0, -22.5, 22.5, 45.0, 67.5, 90.0] {
+            for pitch in [-30.0f32, 0.0, 30.0] {
+                for weights in &EXPRESSIONS[..2] {
+                    let orbit = Quat::from_rotation_y(yaw.to_radians())
+                        * Quat::from_rotation_x(-pitch.to_radians());
+                    out.push(View {
+                        camera,
+                        tan_half_fov,
+                        pose: Quat::IDENTITY,
+                        gaze: Quat::IDENTITY,
+                        weights,
+                        world: orbit.inverse(),
+                    });
                 }
             }
         }
@@ -196,11 +229,12 @@ fn posed(parts: &[CullPart], view: &View) -> Vec<Vec<Vec3>> {
                     for &(i, w) in &weights {
                         p += (part.shapes[i][v] - rest) * w;
                     }
-                    match part.kind {
+                    let posed = match part.kind {
                         Kind::Skin => p + (turn(p) - p) * super::neck_weight(rest.y),
                         Kind::Head => turn(p),
                         Kind::Eye { centre } => turn(view.gaze * (p - centre) + centre),
-                    }
+                    };
+                    view.world * (posed - ORBIT_TARGET) + ORBIT_TARGET
                 })
                 .collect()
         })

@@ -22,6 +22,7 @@
 
 mod cull;
 mod obj;
+mod occlusion;
 
 use crate::face::bundled::{CAMERA_POSITION, CAMERA_YFOV, JAW_DROP_DEG, MOUTH_STRETCH_DEG, PIVOT};
 use crate::face::glb::GlbBuilder;
@@ -274,6 +275,28 @@ fn part_meshes(kit: &Kit) -> Result<Vec<PartMesh>, String> {
         .collect()
 }
 
+/// The kit vertices of an eyeball's inside: the corners of its triangles
+/// that face into the ball (within 60° of the direction to its centre, the
+/// middle of its bounds). The kit's pupil is an opening, a short tube
+/// through the iris into a shell that lines the ball; through it one sees
+/// that lining, which must be dark wherever the eye turns (coloured by its
+/// angle like the outside, it showed as a pink disc inside a dark ring once
+/// the eye turned 10°).
+fn inside_vertices(tris: &[u32], positions: &[Vec3]) -> std::collections::BTreeSet<usize> {
+    let (lo, hi) = point_bounds(tris.iter().map(|&v| &positions[v as usize]));
+    let centre = (lo + hi) * 0.5;
+    let mut inside = std::collections::BTreeSet::new();
+    for t in tris.chunks_exact(3) {
+        let [a, b, c] = [t[0], t[1], t[2]].map(|v| positions[v as usize]);
+        let normal = (b - a).cross(c - a).normalize_or_zero();
+        let out = ((a + b + c) / 3.0 - centre).normalize_or_zero();
+        if normal.dot(out) < -0.5 {
+            inside.extend(t.iter().map(|&v| v as usize));
+        }
+    }
+    inside
+}
+
 /// Normals of a part with coincident vertices (the kit's seams between
 /// face and back of the head) welded, so no seam shows in the shading.
 /// Welded per shape: seams that a shape opens (the lips) stay apart.
@@ -450,20 +473,29 @@ fn skin_colour(kit: &Kit, v: usize) -> Vec3 {
         Vec2::new(q.x, q.y)
     };
     let skin = srgb(212, 160, 136);
-    let warm = srgb(206, 138, 118);
+    let warm = srgb(208, 132, 114);
     let lip = srgb(170, 94, 88);
     let brow = srgb(66, 44, 30);
     let hair = srgb(52, 38, 30);
     let mut c = skin;
-    // Warmth: cheeks and nose tip.
-    for (centre, r) in [
-        (Vec3::new(4.3, -0.6, 9.0), 2.4),
-        (Vec3::new(-4.3, -0.6, 9.0), 2.4),
-        (Vec3::new(0.0, 0.3, 12.8), 1.5),
+    // Where the blood shows: cheeks, nose tip and ears redder (the thin
+    // skin of the ears most); the shaved jaw and upper lip a little blue
+    // grey, as the beard's roots show through.
+    for (centre, r, w) in [
+        (Vec3::new(4.3, -0.6, 9.0), 2.8, 0.6),
+        (Vec3::new(-4.3, -0.6, 9.0), 2.8, 0.6),
+        (Vec3::new(0.0, 0.3, 12.8), 1.8, 0.55),
+        (Vec3::new(7.8, 1.5, 0.5), 3.6, 0.7),
+        (Vec3::new(-7.8, 1.5, 0.5), 3.6, 0.7),
     ] {
-        let w = 0.45 * (1.0 - smoothstep(0.0, r, (p - centre).length()));
-        c = c.lerp(warm, w);
+        c = c.lerp(warm, w * (1.0 - smoothstep(0.0, r, (p - centre).length())));
     }
+    let jaw = smoothstep(-2.5, -5.5, p.y)
+        * (1.0 - smoothstep(-9.5, -12.0, p.y))
+        * smoothstep(1.0, 4.0, p.z);
+    let upper_lip = (1.0 - smoothstep(0.6, 1.6, (xy - Vec2::new(0.0, -2.2)).length() / 2.2))
+        * smoothstep(10.0, 11.5, p.z);
+    c = c.lerp(srgb(178, 150, 146), 0.4 * jaw.max(0.6 * upper_lip));
     // Lips: the face's front surface inside the contour, half lip colour on
     // the contour itself, feathered over 1.2 mm either side.
     let contour: Vec<Vec2> = (48..60).map(lm).collect();
@@ -519,15 +551,29 @@ fn skin_colour(kit: &Kit, v: usize) -> Vec3 {
     // A soft edge, wider than the back of the head's triangles, so the
     // hairline does not follow their edges.
     let w = 0.95 * smoothstep(hairline - 0.8, hairline + 1.4, p.y);
-    c.lerp(hair, w)
+    c = c.lerp(hair, w);
+    // The bust ends in a soft falloff into shadow rather than at its cut:
+    // the chest darkens toward the kit's open lower edge (at 14 to 19 cm
+    // below the origin) and the shoulders toward its flat sides (±12.4 cm).
+    let bottom = smoothstep(-10.5, -17.5, p.y);
+    let side = smoothstep(8.0, 12.2, p.x.abs()) * smoothstep(-5.0, -10.0, p.y);
+    c * (1.0 - 0.92 * bottom.max(side))
 }
 
 /// Colours of the rigid parts; `eye` is the eyeball's centre and axis.
 fn part_colour(kit: &Kit, part: &str, v: usize, eye: (Vec3, Vec3)) -> Vec3 {
     let p = kit.neutral.positions[v];
     match part {
-        "Mouth" => srgb(188, 96, 98).lerp(srgb(150, 70, 74), smoothstep(-3.0, -4.5, p.y)),
-        "Teeth" => srgb(232, 226, 206),
+        // Gums and tongue darken with depth behind the front teeth (the
+        // kit's mouth runs from 10.8 cm forward to 1 cm), on top of the
+        // baked occlusion: light reaches the back of a mouth through the
+        // lips only.
+        "Mouth" => {
+            srgb(188, 96, 98).lerp(srgb(150, 70, 74), smoothstep(-3.0, -4.5, p.y))
+                * (1.0 - 0.7 * smoothstep(10.0, 5.0, p.z))
+        }
+        // Teeth are not white: an ivory that greys toward the molars.
+        "Teeth" => srgb(222, 214, 194) * (1.0 - 0.5 * smoothstep(10.2, 6.5, p.z)),
         "Lashes" => srgb(36, 26, 22),
         _ => {
             // Eyeballs: the pupil, a grey-blue iris with a dark limbal
@@ -594,7 +640,8 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
         origin: Vec3,
         positions: Vec<Vec3>,
         normals: Vec<Vec3>,
-        colors: Vec<[u8; 4]>,
+        /// Linear colours, before the occlusion is baked in.
+        colors: Vec<Vec3>,
         shapes: Vec<(Vec<Vec3>, Vec<Vec3>)>,
     }
     let mut geometry = Vec::new();
@@ -646,15 +693,24 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
         } else {
             welded_normals(&positions, &part.indices)
         };
-        let colors: Vec<[u8; 4]> = part
+        let inside = if is_eye {
+            inside_vertices(&part.indices, &positions)
+        } else {
+            Default::default()
+        };
+        let colors: Vec<Vec3> = part
             .kit_vertices
             .iter()
-            .map(|&v| {
-                rgba8(if part.name == "Skin" {
+            .enumerate()
+            .map(|(i, &v)| {
+                if part.name == "Skin" {
                     skin_colour(kit, v)
+                } else if inside.contains(&i) {
+                    // The lining seen through the pupil.
+                    srgb(6, 6, 8)
                 } else {
                     part_colour(kit, part.name, v, eye_axis)
-                })
+                }
             })
             .collect();
         let shapes = if is_eye {
@@ -680,6 +736,61 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
             colors,
             shapes,
         });
+    }
+    // Baked ambient occlusion: the skin, lashes and eyes at rest; the mouth
+    // and teeth with the jaw dropped and the lips parted, as they are
+    // whenever they are seen (at rest they lie in the dark).
+    let bake = |weights: &[(&str, f32)]| {
+        let posed: Vec<(Vec<Vec3>, Vec<Vec3>)> = geometry
+            .iter()
+            .map(|g| {
+                let mut p: Vec<Vec3> = g.positions.iter().map(|p| *p + g.origin).collect();
+                let mut n = g.normals.clone();
+                for &(name, w) in weights {
+                    let Some(i) = SHAPE_NAMES.iter().position(|s| *s == name) else {
+                        continue;
+                    };
+                    if let Some((mp, mn)) = g.shapes.get(i) {
+                        for (k, (q, m)) in p.iter_mut().zip(n.iter_mut()).enumerate() {
+                            *q += (mp[k] - g.positions[k]) * w;
+                            *m = (*m + (mn[k] - g.normals[k]) * w).normalize_or(*m);
+                        }
+                    }
+                }
+                (p, n)
+            })
+            .collect();
+        let meshes: Vec<occlusion::Mesh> = posed
+            .iter()
+            .zip(&parts)
+            .map(|((p, n), part)| occlusion::Mesh {
+                positions: p,
+                normals: n,
+                indices: &part.indices,
+            })
+            .collect();
+        occlusion::ambient_occlusion(&meshes)
+    };
+    let at_rest = bake(&[]);
+    let mouth_open = bake(&[("AU26_JawDrop", 0.7), ("AU25_LipsPart", 1.0)]);
+    for ((g, part), (rest, open)) in geometry
+        .iter_mut()
+        .zip(&parts)
+        .zip(at_rest.iter().zip(&mouth_open))
+    {
+        // Inside the mouth, mostly the open mouth's occlusion, a little of
+        // the closed one's: a mouth is seldom as wide open as that bake.
+        let (rest_share, floor) = match part.name {
+            "Mouth" => (0.3, 0.12),
+            "Teeth" => (0.3, 0.22),
+            "Skin" => (1.0, 0.3),
+            "Lashes" => (1.0, 1.0),
+            _ => (1.0, 0.45),
+        };
+        for ((c, r), o) in g.colors.iter_mut().zip(rest).zip(open) {
+            let a = rest_share * r + (1.0 - rest_share) * o;
+            *c *= floor + (1.0 - floor) * a;
+        }
     }
     // Pass 2: the triangles some view can see.
     let world: Vec<(Vec<Vec3>, Vec<Vec<Vec3>>)> = geometry
@@ -751,7 +862,7 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
         let pick = |v: &[Vec3]| used.iter().map(|&u| v[u as usize]).collect::<Vec<_>>();
         let positions = pick(&g.positions);
         let normals = pick(&g.normals);
-        let colors: Vec<[u8; 4]> = used.iter().map(|&u| g.colors[u as usize]).collect();
+        let colors: Vec<[u8; 4]> = used.iter().map(|&u| rgba8(g.colors[u as usize])).collect();
         let mut targets = Vec::new();
         for ((name, _), (moved, moved_normals)) in fields.iter().zip(&g.shapes) {
             let (moved, moved_normals) = (pick(moved), pick(moved_normals));

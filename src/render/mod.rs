@@ -21,8 +21,11 @@ use glam::{Mat4, Vec3};
 use std::time::{Duration, Instant};
 
 pub mod bench;
+pub mod light;
 pub mod lod;
 mod setup;
+
+pub use light::LightPreset;
 
 /// Row pitch of texture-to-buffer copies must be a multiple of this.
 const ROW_ALIGN: u32 = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
@@ -55,6 +58,9 @@ pub enum Background {
     Transparent,
     /// An sRGB colour.
     Solid([u8; 3]),
+    /// A vertical gradient between two sRGB colours, top to bottom
+    /// (blended in linear light; drawn behind the head after readback).
+    Gradient { top: [u8; 3], bottom: [u8; 3] },
 }
 
 /// How frames are drawn.
@@ -68,6 +74,8 @@ pub struct RenderConfig {
     /// Level of detail: how far, in output pixels, the simplified mesh may
     /// stray from the full one (0: every triangle; see [`lod`]).
     pub lod_pixels: f32,
+    /// The lighting set-up.
+    pub light: LightPreset,
 }
 
 impl Default for RenderConfig {
@@ -78,6 +86,7 @@ impl Default for RenderConfig {
             msaa: 1,
             background: Background::Solid([40, 44, 52]),
             lod_pixels: DEFAULT_LOD_PIXELS,
+            light: LightPreset::Portrait,
         }
     }
 }
@@ -108,6 +117,37 @@ pub struct StageTimes {
 struct Globals {
     view_proj: [[f32; 4]; 4],
     camera_pos: [f32; 4],
+    key_dir: [f32; 4],
+    key_color: [f32; 4],
+    fill_dir: [f32; 4],
+    fill_color: [f32; 4],
+    rim_dir: [f32; 4],
+    rim_color: [f32; 4],
+    sky: [f32; 4],
+    ground: [f32; 4],
+    catch_dir: [f32; 4],
+}
+
+impl Globals {
+    /// The globals for a camera and light preset (the lights turned with
+    /// the camera).
+    fn new(view_proj: Mat4, camera: &crate::face::Camera, preset: LightPreset) -> Globals {
+        let l = preset.lights().turned(camera.rotation);
+        let v = |d: Vec3, w: f32| d.extend(w).to_array();
+        Globals {
+            view_proj: view_proj.to_cols_array_2d(),
+            camera_pos: v(camera.position, 1.0),
+            key_dir: v(l.key_dir, 0.0),
+            key_color: v(l.key_color, l.specular),
+            fill_dir: v(l.fill_dir, 0.0),
+            fill_color: v(l.fill_color, 0.0),
+            rim_dir: v(l.rim_dir, 0.0),
+            rim_color: v(l.rim_color, 0.0),
+            sky: v(l.sky, 0.0),
+            ground: v(l.ground, 0.0),
+            catch_dir: v((camera.rotation * light::CATCH_DIR).normalize(), 0.0),
+        }
+    }
 }
 
 #[repr(C)]
@@ -368,15 +408,13 @@ impl Renderer {
         }
         self.last_weights = Some(input.weights);
         self.last_extra = Some(input.extra.clone());
-        let g = Globals {
-            view_proj: self.view_proj().to_cols_array_2d(),
-            camera_pos: self.rig.camera.position.extend(1.0).to_array(),
-        };
+        let g = Globals::new(self.view_proj(), &self.rig.camera, self.config.light);
         self.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
 
         let clear = match self.config.background {
-            Background::Transparent => wgpu::Color::TRANSPARENT,
+            // A gradient is laid behind the head after readback.
+            Background::Transparent | Background::Gradient { .. } => wgpu::Color::TRANSPARENT,
             // The colour as stored: sRGB codes on a plain target, linear
             // on an sRGB one.
             Background::Solid(c) if self.color.shader_encodes => wgpu::Color {
@@ -518,8 +556,12 @@ impl Renderer {
             }
         }
         self.slots[slot].buffer.unmap();
-        if self.config.background == Background::Transparent && self.config.msaa > 1 {
+        let covered = !matches!(self.config.background, Background::Solid(_));
+        if covered && self.config.msaa > 1 {
             unpremultiply(&mut rgba);
+        }
+        if let Background::Gradient { top, bottom } = self.config.background {
+            composite_gradient(&mut rgba, w, top, bottom);
         }
         self.times.readback += t1.elapsed();
         Ok(Frame {
@@ -582,6 +624,40 @@ fn blend_head(vertices: &mut [[f32; 6]], weights: &[f32], head: Mat4) {
         let p = p + (head.transform_point3(p) - p) * w;
         let n = (n + (rotation * n - n) * w).normalize_or(n);
         *v = [p.x, p.y, p.z, n.x, n.y, n.z];
+    }
+}
+
+/// Lays the frame (straight alpha, sRGB) over a vertical gradient from
+/// `top` to `bottom` (interpolated in linear light), leaving it opaque.
+fn composite_gradient(rgba: &mut [u8], width: usize, top: [u8; 3], bottom: [u8; 3]) {
+    let rows = rgba.len() / (4 * width.max(1));
+    let encode = |lin: f64| {
+        let enc = if lin <= 0.003_130_8 {
+            lin * 12.92
+        } else {
+            1.055 * lin.min(1.0).powf(1.0 / 2.4) - 0.055
+        };
+        enc.clamp(0.0, 1.0) * 255.0
+    };
+    for (y, row) in rgba.chunks_exact_mut(4 * width.max(1)).enumerate() {
+        let t = if rows > 1 {
+            y as f64 / (rows - 1) as f64
+        } else {
+            0.0
+        };
+        let bg: [f64; 3] = std::array::from_fn(|c| {
+            encode(srgb_to_linear(top[c]) * (1.0 - t) + srgb_to_linear(bottom[c]) * t)
+        });
+        for px in row.chunks_exact_mut(4) {
+            if px[3] == 255 {
+                continue;
+            }
+            let a = px[3] as f64 / 255.0;
+            for (p, b) in px[..3].iter_mut().zip(bg) {
+                *p = (*p as f64 * a + b * (1.0 - a)).round() as u8;
+            }
+            px[3] = 255;
+        }
     }
 }
 

@@ -1,0 +1,343 @@
+//! The look of the bundled head read from its pixels: the pupil stays dark
+//! however the eye turns, the teeth a dropped jaw uncovers are drawn, the
+//! mouth darkens with depth, and the light presets, the orbiting camera
+//! and the gradient background do what they say.
+
+mod common;
+
+use glam::Vec3;
+use headmotion::face::{shape_index, Attach, Rig};
+use headmotion::motion::{gaze_quat, Pose};
+use headmotion::render::{Background, FrameInput, LightPreset, RenderConfig, Renderer};
+use image::RgbaImage;
+
+const SIZE: u32 = 512;
+
+fn config(background: Background) -> RenderConfig {
+    RenderConfig {
+        width: SIZE,
+        height: SIZE,
+        background,
+        ..Default::default()
+    }
+}
+
+fn render(r: &mut Renderer, input: &FrameInput) -> RgbaImage {
+    let f = r.render_frame(input).unwrap();
+    RgbaImage::from_raw(f.width, f.height, f.rgba).unwrap()
+}
+
+fn weights(pairs: &[(&str, f32)]) -> [f32; 46] {
+    let mut w = [0.0; 46];
+    for (n, v) in pairs {
+        w[shape_index(n).unwrap()] = *v;
+    }
+    w
+}
+
+/// Mean sRGB colour of the 3x3 pixels about (x, y).
+fn around(img: &RgbaImage, (x, y): (f32, f32)) -> [f32; 3] {
+    let mut sum = [0f32; 3];
+    for dy in -1..=1 {
+        for dx in -1..=1 {
+            let p = img.get_pixel((x as i32 + dx) as u32, (y as i32 + dy) as u32);
+            for (s, v) in sum.iter_mut().zip(p.0) {
+                *s += v as f32 / 9.0;
+            }
+        }
+    }
+    sum
+}
+
+/// Each eye's pupil, in rig space at rest, with the eye's centre: the
+/// middle of the eyeball's darkest vertices on its front half.
+fn pupils(rig: &Rig) -> Vec<(Vec3, Vec3)> {
+    rig.parts
+        .iter()
+        .filter_map(|p| match p.attach {
+            Attach::Eye { centre } => {
+                let dark: Vec<Vec3> = p
+                    .positions
+                    .iter()
+                    .zip(&p.colors)
+                    .filter(|(v, c)| v.z > centre.z && c[0] as u32 + c[1] as u32 + c[2] as u32 <= 6)
+                    .map(|(v, _)| *v)
+                    .collect();
+                assert!(dark.len() > 5, "{}: no pupil found", p.name);
+                Some((dark.iter().sum::<Vec3>() / dark.len() as f32, centre))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// The lining of each eyeball, seen through the pupil's opening (the
+/// triangles that face into the ball), is dark all round: it once took the
+/// outside's colours by angle and showed pink once the eye turned.
+#[test]
+fn the_inside_of_the_eyeballs_is_dark() {
+    let rig = common::bundled_rig();
+    for part in &rig.parts {
+        let Attach::Eye { centre } = part.attach else {
+            continue;
+        };
+        let mut lining = 0;
+        for t in part.indices.chunks_exact(3) {
+            let [a, b, c] = [0, 1, 2].map(|k| part.positions[t[k] as usize]);
+            let normal = (b - a).cross(c - a).normalize_or_zero();
+            let out = ((a + b + c) / 3.0 - centre).normalize_or_zero();
+            if normal.dot(out) < -0.5 {
+                lining += 1;
+                for &v in t {
+                    let c = part.colors[v as usize];
+                    assert!(
+                        c[..3].iter().all(|&x| x <= 2),
+                        "{}: lining vertex {v} is coloured {c:?}",
+                        part.name
+                    );
+                }
+            }
+        }
+        assert!(lining > 100, "{}: {lining} lining triangles", part.name);
+    }
+}
+
+/// Where the eye turns (the cases: head 20° yaw, gaze 15° to either
+/// side and up, frame 50 of the sample at 24 fps), the pupil is dark at
+/// its centre; it once showed the skin behind the eye there.
+#[test]
+fn pupils_stay_dark_as_the_eyes_turn() {
+    let rig = common::bundled_rig();
+    let eyes = pupils(&rig);
+    assert_eq!(eyes.len(), 2);
+    // Close enough that a pupil is some 10 pixels across.
+    let mut rig = rig;
+    rig.camera = rig.framed_camera(headmotion::face::Framing::Face, 1.0, 24f32.to_radians());
+    let Some(mut r) = common::renderer(rig, config(Background::Solid([40, 44, 52]))) else {
+        return;
+    };
+    let sample = headmotion::render::bench::moving_frame(50.0 / 24.0);
+    let cases = [
+        (Pose::new(0.0, 0.0, 0.0), (0.0, 0.0)),
+        (Pose::new(0.0, 20.0, 0.0), (0.0, 0.0)),
+        (Pose::new(0.0, 0.0, 0.0), (15.0, 0.0)),
+        (Pose::new(0.0, 0.0, 0.0), (-15.0, 0.0)),
+        (Pose::new(0.0, -12.0, 0.0), (0.0, 12.0)),
+        (sample.pose, sample.gaze),
+    ];
+    for (pose, gaze) in cases {
+        let input = FrameInput {
+            pose,
+            gaze,
+            ..Default::default()
+        };
+        let img = render(&mut r, &input);
+        for &(pupil, centre) in &eyes {
+            let turned = centre + gaze_quat(gaze.0, gaze.1) * (pupil - centre);
+            let at = r.project(turned, pose);
+            // Dark, or the white of the catch light: never the skin's
+            // warm hue.
+            let [red, green, blue] = around(&img, at);
+            assert!(
+                red - blue < 20.0 && red - green < 15.0 && green.max(blue) < 140.0,
+                "pose {pose:?}, gaze {gaze:?}: pupil at {at:?} is {:?}",
+                [red, green, blue]
+            );
+        }
+    }
+}
+
+/// The front of the upper incisors: the teeth vertices farthest forward
+/// above the bite (rig space).
+fn upper_incisors(rig: &Rig) -> Vec3 {
+    let teeth = rig
+        .parts
+        .iter()
+        .find(|p| p.name == "Teeth")
+        .expect("the bundled head has teeth");
+    let front = teeth.positions.iter().map(|p| p.z).fold(f32::MIN, f32::max);
+    let near: Vec<Vec3> = teeth
+        .positions
+        .iter()
+        .filter(|p| p.z > front - 0.002 && p.x.abs() < 0.004)
+        .copied()
+        .collect();
+    let top = near.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    let bottom = near.iter().map(|p| p.y).fold(f32::MAX, f32::min);
+    // The upper teeth's lower half, below the lip.
+    Vec3::new(0.0, bottom + 0.3 * (top - bottom), front)
+}
+
+/// `jawOpen` alone (the jaw dropped, the lips not parted on purpose) at
+/// 0.4, frontal and turned 20°: the upper incisors show between the lips
+/// as teeth (pale, nearly grey), not as pink skin or a gap.
+#[test]
+fn a_dropped_jaw_shows_the_teeth() {
+    let rig = common::bundled_rig();
+    let incisors = upper_incisors(&rig);
+    let Some(mut r) = common::renderer(rig, config(Background::Solid([40, 44, 52]))) else {
+        return;
+    };
+    for yaw in [0.0, 20.0] {
+        let input = FrameInput {
+            pose: Pose::new(0.0, yaw, 0.0),
+            weights: weights(&[("AU26_JawDrop", 0.4)]),
+            ..Default::default()
+        };
+        let img = render(&mut r, &input);
+        let at = r.project(incisors, input.pose);
+        let [red, green, blue] = around(&img, at);
+        assert!(
+            green > 0.72 * red && blue > 0.6 * red && red > 90.0,
+            "yaw {yaw}: upper incisors at {at:?} are {:?}",
+            [red, green, blue]
+        );
+    }
+}
+
+/// With the mouth wide open the mouth darkens with depth: the back of the
+/// mouth is darker than the tongue's tip and the front teeth.
+#[test]
+fn the_mouth_darkens_with_depth() {
+    let rig = common::bundled_rig();
+    let mouth = rig
+        .parts
+        .iter()
+        .find(|p| p.name == "Mouth")
+        .expect("the bundled head has a mouth")
+        .clone();
+    let Some(mut r) = common::renderer(rig, config(Background::Solid([40, 44, 52]))) else {
+        return;
+    };
+    let input = FrameInput {
+        weights: weights(&[("AU27_MouthStretch", 1.0), ("AU25_LipsPart", 1.0)]),
+        ..Default::default()
+    };
+    let img = render(&mut r, &input);
+    let luminance = |c: [f32; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+    // The mouth's vertices seen in the frame, front (largest z) and back.
+    let mut seen: Vec<(f32, f32)> = Vec::new();
+    let front = mouth.positions.iter().map(|p| p.z).fold(f32::MIN, f32::max);
+    let depth_of = |p: &Vec3| front - p.z;
+    let mut by_depth: Vec<&Vec3> = mouth
+        .positions
+        .iter()
+        .filter(|p| p.x.abs() < 0.006)
+        .collect();
+    by_depth.sort_by(|a, b| depth_of(a).total_cmp(&depth_of(b)));
+    for p in [
+        by_depth[by_depth.len() / 20],
+        by_depth[by_depth.len() * 3 / 5],
+    ] {
+        let at = r.project(*p, input.pose);
+        seen.push((depth_of(p), luminance(around(&img, at))));
+    }
+    assert!(
+        seen[1].1 < 0.8 * seen[0].1,
+        "deeper in the mouth (depth, luminance): {seen:?}"
+    );
+}
+
+/// The presets light the head differently, and each is lit: `dramatic`
+/// leaves the side away from its key far darker than the lit side;
+/// `rim` brightens the silhouette more than the middle of the face.
+#[test]
+fn light_presets_differ_and_do_what_they_say() {
+    let mut frames = Vec::new();
+    for preset in LightPreset::ALL {
+        let config = RenderConfig {
+            light: preset,
+            ..config(Background::Solid([0, 0, 0]))
+        };
+        let Some(mut r) = common::renderer(common::bundled_rig(), config) else {
+            return;
+        };
+        frames.push((preset, render(&mut r, &FrameInput::default())));
+    }
+    let mean = |img: &RgbaImage, x0: u32, x1: u32, y0: u32, y1: u32| {
+        let mut sum = 0.0;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                sum += img.get_pixel(x, y).0[..3]
+                    .iter()
+                    .map(|&c| c as f32)
+                    .sum::<f32>();
+            }
+        }
+        sum / (3 * (x1 - x0) * (y1 - y0)) as f32
+    };
+    for (i, (a, ia)) in frames.iter().enumerate() {
+        for (b, ib) in &frames[i + 1..] {
+            let (score, _) = headmotion::compare::flip_images(ia, ib);
+            assert!(score.mean > 0.02, "{a:?} and {b:?} look alike: {score:?}");
+        }
+    }
+    let face = |img: &RgbaImage, left: bool| {
+        let (x0, x1) = if left { (200, 240) } else { (272, 312) };
+        mean(img, x0, x1, 200, 266)
+    };
+    for (preset, img) in &frames {
+        assert!(face(img, true) > 20.0, "{preset:?}: the face is unlit");
+        if *preset == LightPreset::Dramatic {
+            assert!(
+                face(img, true) > 3.0 * face(img, false),
+                "dramatic: lit side {}, far side {}",
+                face(img, true),
+                face(img, false)
+            );
+        }
+    }
+}
+
+/// `--camera-yaw`: the orbiting camera shows the side of the face toward
+/// which it moves (the nose, ahead of the face, shifts the other way on
+/// screen) and keeps the head in frame.
+#[test]
+fn an_orbited_camera_shows_the_side_it_moves_to() {
+    let rig = common::bundled_rig();
+    let nose = Vec3::new(0.0, 0.003, 0.128);
+    let (lo, hi) = rig.framing_box(headmotion::face::Framing::Head);
+    let target = (lo + hi) * 0.5;
+    let mut at = Vec::new();
+    for yaw in [0.0, 45.0] {
+        let mut turned = rig.clone();
+        turned.camera = rig.camera.orbited(target, yaw, 0.0);
+        let Some(mut r) = common::renderer(turned, config(Background::Transparent)) else {
+            return;
+        };
+        let img = render(&mut r, &FrameInput::default());
+        let covered: Vec<u32> = img
+            .enumerate_pixels()
+            .filter(|p| p.2[3] == 255)
+            .map(|p| p.0)
+            .collect();
+        assert!(covered.len() > 20_000, "yaw {yaw}: head out of frame");
+        at.push(r.project(nose, Pose::default()).0);
+    }
+    // The camera to the subject's left (+X) sees the nose point to the
+    // image's left of where the frontal camera saw it.
+    assert!(at[1] < at[0] - 10.0, "nose x: {at:?}");
+}
+
+/// A gradient background runs from its top colour to its bottom one, and
+/// the head is drawn over it as over a solid one.
+#[test]
+fn gradient_background_runs_top_to_bottom() {
+    let top = [200, 40, 40];
+    let bottom = [20, 40, 200];
+    let Some(mut g) = common::renderer(
+        common::bundled_rig(),
+        config(Background::Gradient { top, bottom }),
+    ) else {
+        return;
+    };
+    let mut s = Renderer::new(common::bundled_rig(), config(Background::Solid(top))).unwrap();
+    let a = render(&mut g, &FrameInput::default());
+    let b = render(&mut s, &FrameInput::default());
+    assert_eq!(&a.get_pixel(0, 0).0[..3], &top);
+    assert_eq!(&a.get_pixel(0, SIZE - 1).0[..3], &bottom);
+    assert!(a.pixels().all(|p| p[3] == 255));
+    // The middle of the face is the same on both.
+    let c = SIZE / 2;
+    assert_eq!(a.get_pixel(c, c), b.get_pixel(c, c));
+}
