@@ -95,11 +95,19 @@ def to_blender(v):
     return C @ Vector(v)
 
 
-# The camera orbited about the middle of the head's box (the parts that
-# turn with the head), as `--camera-yaw` and `--camera-pitch` do.
+# The camera orbited about the middle of the head's box, as
+# `--camera-yaw` and `--camera-pitch` do: the parts that turn with the head
+# and the skin that mostly does (above the middle of the neck's blend,
+# 9 cm below the origin; Blender's z is glTF's y).
 bpy.context.view_layer.update()
-points = [o.matrix_world @ Vector(c) for o in bpy.data.objects
-          if o.type == "MESH" and o.name != "Skin" for c in o.bound_box]
+points = []
+for o in bpy.data.objects:
+    if o.type != "MESH":
+        continue
+    for v in o.data.vertices:
+        p = o.matrix_world @ v.co
+        if o.name != "Skin" or p.z > -0.09:
+            points.append(p)
 lo = Vector([min(p[i] for p in points) for i in range(3)])
 hi = Vector([max(p[i] for p in points) for i in range(3)])
 target = (lo + hi) / 2
