@@ -387,12 +387,17 @@ fn blendshapes_change_their_region_only() {
         rows.iter().any(|&y| (y as f32) > eye_y + 60.0),
         "jaw drop moved nothing below the mouth"
     );
-    // The inside of the mouth shows: teeth (every channel over 175) or
-    // the dark behind them.
+    // The inside of the mouth shows: teeth (pale and nearly grey: every
+    // channel over 130, within 45 of each other; they are shaded ivory,
+    // not white) or the dark behind them.
     let inside = |img: &RgbaImage| {
         img.pixels()
             .filter(|p| {
-                p[3] == 255 && ((p[0] < 40 && p[1] < 25) || p.0[..3].iter().all(|c| *c > 175))
+                let (lo, hi) = (
+                    p.0[..3].iter().min().unwrap(),
+                    p.0[..3].iter().max().unwrap(),
+                );
+                p[3] == 255 && ((p[0] < 60 && p[1] < 35) || (*lo > 130 && hi - lo < 45))
             })
             .count()
     };
