@@ -240,14 +240,16 @@ mod tests {
     #[test]
     fn an_open_floor_sees_the_sky_and_a_roofed_one_does_not() {
         let (fp, fnm, fi) = square(0.0, 0.1);
-        let (rp, rn, ri) = square(0.01, 1.0);
+        let (rp, rn, ri) = square(0.005, 0.2);
         let floor = Mesh {
             positions: &fp,
             normals: &fnm,
             indices: &fi,
         };
         let open = ambient_occlusion(&[floor]);
-        assert!(open[0].iter().all(|&a| a > 0.97), "{:?}", open[0]);
+        // Open: all but the most grazing directions, which a depth map's
+        // pixel footprint may shade.
+        assert!(open[0].iter().all(|&a| a > 0.95), "{:?}", open[0]);
         let floor = Mesh {
             positions: &fp,
             normals: &fnm,
@@ -259,10 +261,11 @@ mod tests {
             indices: &ri,
         };
         let roofed = ambient_occlusion(&[floor, roof]);
-        // A roof ten times wider than its height above the floor hides all
-        // but the sky near the horizon (a few percent of the cosine weight).
+        // A roof reaching ten times its height past the floor's corners
+        // hides all but the sky within 6° of the horizon (about 1 % of the
+        // cosine weight).
         assert!(roofed[0].iter().all(|&a| a < 0.1), "{:?}", roofed[0]);
         // The roof itself is open.
-        assert!(roofed[1].iter().all(|&a| a > 0.97), "{:?}", roofed[1]);
+        assert!(roofed[1].iter().all(|&a| a > 0.95), "{:?}", roofed[1]);
     }
 }
