@@ -258,12 +258,8 @@ fn an_orbited_camera_shows_the_side_it_moves_to() {
             return;
         };
         let img = render(&mut r, &FrameInput::default());
-        let covered: Vec<u32> = img
-            .enumerate_pixels()
-            .filter(|p| p.2[3] == 255)
-            .map(|p| p.0)
-            .collect();
-        assert!(covered.len() > 20_000, "yaw {yaw}: head out of frame");
+        let covered = img.pixels().filter(|p| p[3] == 255).count();
+        assert!(covered > 20_000, "yaw {yaw}: head out of frame");
         at.push(r.project(nose, Pose::default()).0);
     }
     // The camera to the subject's left (+X) sees the nose point to the
