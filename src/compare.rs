@@ -386,12 +386,8 @@ fn compare_folders(
         results.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(r);
     };
     let threads = options.threads.clamp(1, names.len().max(1));
-    std::thread::scope(|s| {
-        for _ in 1..threads {
-            s.spawn(work);
-        }
-        work();
-    });
+    // The workers take names from a shared counter until none are left.
+    crate::parallel::fan_out(threads, |_| work());
     let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
     // After an error the workers stop, leaving later names unscored; the
     // first error in name order is returned.
