@@ -14,6 +14,8 @@
 //! head pass through the key exactly at its time.
 
 use crate::face::animate::{animate, FaceParams};
+use crate::face::expression::FaceLayers;
+use crate::face::gaze::hold_in_world;
 use crate::model::hmm::Obs;
 use crate::model::{Model, SynthParams};
 use crate::motion::{quat_exp, quat_log, Pose};
@@ -73,6 +75,8 @@ pub struct PerformanceParams {
     pub keys: Vec<Key>,
     /// How the audio is cut into utterances before decoding.
     pub segment: SegmentParams,
+    /// Weight offsets and expression cues layered on the face.
+    pub layers: FaceLayers,
 }
 
 impl PerformanceParams {
@@ -200,14 +204,17 @@ pub fn perform(
     };
     let face = animate(&prosody, &params.face);
     let rate = prosody.frame_rate;
-    let track = Track {
+    // Fixations hold their world direction while the head turns.
+    let gaze = hold_in_world(&face.gaze, &poses);
+    let mut track = Track {
         times: (0..prosody.len()).map(|j| j as f64 / rate).collect(),
         poses,
         weights: face.weights,
-        gaze: face.gaze,
+        gaze,
         unknown_columns: Vec::new(),
         extra: Vec::new(),
     };
+    params.layers.apply(&track.times, &mut track.weights);
     Ok(Performance {
         prosody,
         track,
@@ -227,7 +234,8 @@ pub fn with_face(track: Track, prosody: &Prosody, params: &PerformanceParams) ->
     let at = |t: f64| ((t * rate).round() as usize).min(prosody.len().saturating_sub(1));
     let weights = track.times.iter().map(|t| face.weights[at(*t)]).collect();
     let gaze = if track.gaze.is_empty() {
-        track.times.iter().map(|t| face.gaze[at(*t)]).collect()
+        let world: Vec<(f32, f32)> = track.times.iter().map(|t| face.gaze[at(*t)]).collect();
+        hold_in_world(&world, &track.poses)
     } else {
         track.gaze.clone()
     };
@@ -274,10 +282,11 @@ pub fn perform_source(
     for pose in &mut track.poses {
         *pose = Pose::from_quat(scale_rotation(pose.to_quat(), params.motion_scale));
     }
-    let (track, prosody) = match prosody {
+    let (mut track, prosody) = match prosody {
         Some(p) => (with_face(track, &p, params), p),
         None => (track, Prosody::default()),
     };
+    params.layers.apply(&track.times, &mut track.weights);
     Ok(Performance {
         prosody,
         track,

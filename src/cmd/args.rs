@@ -3,6 +3,7 @@
 //! not touched until every value has been accepted).
 
 use clap::{Args, ValueEnum};
+use headmotion::face::expression::Expression;
 use headmotion::face::names::shape_targets;
 use headmotion::face::SHAPE_COUNT;
 use headmotion::formats::{ReadOptions, Torso};
@@ -147,6 +148,11 @@ pub fn weights(s: &str) -> Result<Weights, String> {
         }
     }
     Ok(w)
+}
+
+/// `NAME[:INTENSITY][@START-END]`.
+pub fn expression(s: &str) -> Result<Expression, String> {
+    Expression::parse(s)
 }
 
 /// `TIME:PITCH,YAW,ROLL` (seconds, degrees).
@@ -578,6 +584,16 @@ pub struct PerformArgs {
     /// `--text` aligned to it), or the loudness alone (the older mouth).
     #[arg(long, value_enum, default_value_t = LipSyncArg::Phones)]
     pub lip_sync: LipSyncArg,
+    /// Blendshape weights added to every frame, NAME=VALUE,... (names as
+    /// `still --weights`: canonical, short, ARKit, or the rig's own for
+    /// `render`); the sum with the speech is clamped to 0..1.
+    #[arg(long, default_value = "", value_parser = weights)]
+    pub weights: Weights,
+    /// An expression layered on the speech, NAME[:INTENSITY][@START-END]
+    /// (smile, frown, surprise, concern; intensity 0..1, default 1; seconds,
+    /// END left out: to the end; no span: the whole clip); repeatable.
+    #[arg(long = "expression", value_parser = expression)]
+    pub expressions: Vec<Expression>,
     #[command(flatten)]
     pub synth: SynthOptionArgs,
 }

@@ -114,6 +114,7 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
         motion_scale: 1.0,
         keys: Vec::new(),
         segment: Default::default(),
+        layers: Default::default(),
     };
     let (synth_s, poses) = best_of(5, || {
         let p = headmotion::prosody::analyse(&minute, &options.pitch);

@@ -3,6 +3,7 @@
 
 use super::args::{LipSyncArg, PerformArgs};
 use super::exit::{bad_input, Failure};
+use headmotion::face::expression::FaceLayers;
 use headmotion::face::mouth::MouthDriver;
 use headmotion::face::{Rig, SHAPE_COUNT};
 use headmotion::formats::ReadOptions;
@@ -92,6 +93,9 @@ pub struct Performer {
     /// `--text`, possibly with `{stem}`.
     text: Option<std::path::PathBuf>,
     track: Option<std::path::PathBuf>,
+    /// `--weights` names that are no canonical or ARKit shape: the rig's
+    /// own shapes, carried as constant track columns.
+    rig_weights: Vec<(String, f32)>,
     read: ReadOptions,
 }
 
@@ -117,6 +121,15 @@ impl Performer {
             motion_scale: p.motion_scale,
             keys: p.keys.clone(),
             segment: Default::default(),
+            layers: FaceLayers {
+                offsets: p
+                    .weights
+                    .canonical
+                    .iter()
+                    .any(|w| *w != 0.0)
+                    .then_some(p.weights.canonical),
+                expressions: p.expressions.clone(),
+            },
         };
         params.check()?;
         if p.track.is_some() && !params.keys.is_empty() {
@@ -136,6 +149,7 @@ impl Performer {
             lip_sync: p.lip_sync,
             text: p.text.clone(),
             track: p.track.clone(),
+            rig_weights: p.weights.rig.clone(),
             read: ReadOptions {
                 head_joint: p.head_joint.clone(),
                 ..Default::default()
@@ -200,7 +214,29 @@ impl Performer {
                 about.map(|p| p.display().to_string()).unwrap_or_default()
             );
         }
-        Ok(performance.track)
+        let mut track = performance.track;
+        for (name, value) in &self.rig_weights {
+            track
+                .extra
+                .push((name.clone(), vec![*value; track.times.len()]));
+        }
+        Ok(track)
+    }
+
+    /// Refuses `--weights` names that are not canonical shapes, for
+    /// commands that write only the 46 canonical shapes.
+    pub fn canonical_weights_only(&self, command: &str) -> Result<(), Failure> {
+        match self.rig_weights.first() {
+            Some((name, _)) => Err(Failure::BadInput(format!(
+                "--weights: unknown shape `{name}`: {command} writes the 46 canonical shapes, so only canonical, short or ARKit names apply (`headmotion info` lists them)"
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    /// Whether `name` came from `--weights` (a rig shape it asked for).
+    pub fn is_rig_weight(&self, name: &str) -> bool {
+        self.rig_weights.iter().any(|(n, _)| n == name)
     }
 }
 

@@ -47,6 +47,7 @@ pub struct ExportArgs {
 pub fn run(a: ExportArgs) -> Result<(), Failure> {
     let inputs = batch::inputs(&a.audio, a.list.as_deref())?;
     let performer = Performer::new(&a.perform)?;
+    performer.canonical_weights_only("export")?;
     if inputs.len() <= 1 {
         return export(
             &a,

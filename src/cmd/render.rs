@@ -282,6 +282,15 @@ fn render(
     // Track columns that name no canonical shape set the rig's own shapes.
     let names: Vec<String> = track.extra.iter().map(|(n, _)| n.clone()).collect();
     let lacking = renderer.set_extra_names(&names);
+    if let Some(name) = lacking.iter().find(|n| performer.is_rig_weight(n)) {
+        return Err(bad(format!(
+            "--weights: unknown shape `{name}`: not a canonical or ARKit name, nor a shape of {} (run `headmotion info` for the names)",
+            a.view
+                .head
+                .as_deref()
+                .map_or("the bundled head".to_string(), |p| p.display().to_string()),
+        )));
+    }
     if !lacking.is_empty() {
         eprintln!(
             "headmotion: warning: {}ignoring track columns that name no shape of the rig: {}",

@@ -4,6 +4,7 @@ use super::args::{self, ViewArgs};
 use super::common::{load_head, warn_missing};
 use super::exit::Failure;
 use clap::Args;
+use headmotion::face::expression::{Expression, FaceLayers};
 use headmotion::motion::Pose;
 use headmotion::render::{FrameInput, Renderer};
 use headmotion::sink::{encode_png, write_atomic};
@@ -27,6 +28,10 @@ pub struct StillArgs {
     /// shape names).
     #[arg(long, default_value = "", value_parser = args::weights)]
     pub weights: args::Weights,
+    /// An expression added to the weights, NAME[:INTENSITY] (smile, frown,
+    /// surprise, concern; intensity 0..1, default 1); repeatable.
+    #[arg(long = "expression", value_parser = args::expression)]
+    pub expressions: Vec<Expression>,
     /// Gaze YAW,PITCH in degrees (+yaw to the subject's left, +pitch up).
     #[arg(long, default_value = "0,0", allow_hyphen_values = true, value_parser = args::gaze)]
     pub gaze: (f32, f32),
@@ -56,10 +61,26 @@ pub fn run(a: StillArgs) -> Result<(), Failure> {
                 .map_or(String::new(), |p| format!(" --head {}", p.display()))
         )));
     }
+    if a.expressions.iter().any(|e| e.span.is_some()) {
+        return Err(Failure::BadInput(
+            "--expression: a still has no time; give NAME[:INTENSITY] without @START-END".into(),
+        ));
+    }
+    let mut weights = a.weights.canonical;
+    if !a.expressions.is_empty() {
+        let layer = FaceLayers {
+            offsets: None,
+            expressions: a.expressions.clone(),
+        }
+        .at(0.0);
+        for (w, add) in weights.iter_mut().zip(layer) {
+            *w = (*w + add).clamp(0.0, 1.0);
+        }
+    }
     let (names, extra): (Vec<String>, Vec<f32>) = a.weights.rig.iter().cloned().unzip();
     let input = FrameInput {
         pose: Pose::new(a.pitch, a.yaw, a.roll),
-        weights: a.weights.canonical,
+        weights,
         gaze: a.gaze,
         extra,
     };

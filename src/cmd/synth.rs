@@ -38,6 +38,7 @@ pub struct SynthArgs {
 pub fn run(a: SynthArgs) -> Result<(), Failure> {
     let inputs = batch::inputs(&a.audio, a.list.as_deref())?;
     let performer = Performer::new(&a.perform)?;
+    performer.canonical_weights_only("synth")?;
     if inputs.len() == 1 {
         return synth(&a, &inputs[0], &a.output, &performer);
     }

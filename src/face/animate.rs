@@ -155,6 +155,9 @@ pub fn blinks(prosody: &Prosody, params: &FaceParams) -> Vec<f32> {
     out
 }
 
+/// How many frames the right lid trails the left in a blink.
+const BLINK_LAG_FRAMES: usize = 1;
+
 /// Standard normal from two uniforms (Box–Muller).
 fn normal(seed: u64, stream: Stream, index: u64) -> f64 {
     let u1 = uniform(seed, stream, 2 * index).max(1e-12);
@@ -242,7 +245,9 @@ pub fn animate(prosody: &Prosody, params: &FaceParams) -> FaceTrack {
                 w[*shape] = v.clamp(0.0, 1.0);
             }
             w[Shape::BlinkL] = b[j].clamp(0.0, 1.0);
-            w[Shape::BlinkR] = b[j].clamp(0.0, 1.0);
+            // The right lid trails the left by a frame (about 8 ms): the
+            // two lids of a real blink are close but not identical.
+            w[Shape::BlinkR] = b[j.saturating_sub(BLINK_LAG_FRAMES)].clamp(0.0, 1.0);
             for s in [Shape::InnerBrowRaiserL, Shape::InnerBrowRaiserR] {
                 w[s] = (0.35 * brow[j]).clamp(0.0, 1.0);
             }
@@ -356,6 +361,21 @@ mod tests {
             })
             .count();
         assert!(at_pauses * 3 > count, "{at_pauses} of {count} at pauses");
+    }
+
+    #[test]
+    fn the_right_lid_trails_the_left() {
+        let audio = speech_like(20.0);
+        let prosody = crate::prosody::analyse(&audio, &PitchParams::default());
+        let w = animate(&prosody, &FaceParams::default()).weights;
+        let left: Vec<f32> = w.iter().map(|w| w[Shape::BlinkL]).collect();
+        let right: Vec<f32> = w.iter().map(|w| w[Shape::BlinkR]).collect();
+        assert_ne!(left, right);
+        assert!(left.iter().any(|v| *v > 0.99));
+        assert_eq!(
+            &right[BLINK_LAG_FRAMES..],
+            &left[..left.len() - BLINK_LAG_FRAMES]
+        );
     }
 
     #[test]

@@ -11,6 +11,8 @@
 
 pub mod animate;
 pub mod bundled;
+pub mod expression;
+pub mod gaze;
 pub mod glb;
 pub mod load;
 pub mod mouth;
