@@ -309,7 +309,7 @@ fn phone_bigram(names: &[String], silence: usize, dict: &Dictionary) -> Vec<Vec<
     let mut ends = vec![0f64; k];
     let mut starts = vec![0f64; k];
     for pron in dict.pronunciations() {
-        let ids: Vec<usize> = pron.iter().filter_map(|p| index(p)).collect();
+        let ids: Vec<usize> = pron.iter().filter_map(&index).collect();
         if ids.len() != pron.len() || ids.is_empty() {
             continue;
         }
