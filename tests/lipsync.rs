@@ -182,10 +182,14 @@ fn mouth_interior_pixels(png: &Path) -> usize {
     let mut n = 0;
     for y in 185..235 {
         for x in 88..168 {
+            // The inside of the mouth: the dark behind the teeth, or the
+            // teeth (shaded ivory: every channel over 130, within 45 of
+            // each other), as tests/stills.rs counts it.
             let p = img.get_pixel(x, y);
-            let luma = 0.299 * p[0] as f32 + 0.587 * p[1] as f32 + 0.114 * p[2] as f32;
-            let teeth = p.0.iter().all(|c| *c > 175);
-            n += (luma < 30.0 || teeth) as usize;
+            let (lo, hi) = (*p.0.iter().min().unwrap(), *p.0.iter().max().unwrap());
+            let dark = p[0] < 60 && p[1] < 35;
+            let teeth = lo > 130 && hi - lo < 45;
+            n += (dark || teeth) as usize;
         }
     }
     n

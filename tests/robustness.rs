@@ -32,9 +32,15 @@ fn sample() -> String {
         .into_owned()
 }
 
+/// The files of `dir` by name; none when it does not exist (a signal that
+/// lands before the render starts ends the process before it makes the
+/// folder, which is a clean stop too).
 fn folder(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        assert!(!dir.exists(), "{} cannot be read", dir.display());
+        return Vec::new();
+    };
+    let mut v: Vec<(String, Vec<u8>)> = entries
         .flatten()
         .map(|e| {
             (
