@@ -82,6 +82,88 @@ impl Default for PitchParams {
     }
 }
 
+/// A real-valued field: its name (as `--pitch` and the errors spell it),
+/// where it lives, its range and unit.
+type Field = (
+    &'static str,
+    fn(&mut PitchParams) -> &mut f64,
+    std::ops::RangeInclusive<f64>,
+    &'static str,
+);
+
+/// Every real-valued field, the one list `apply_overrides` sets by name and
+/// `validate` checks (`max_f0_hz` is also checked against `min_f0_hz`).
+fn fields() -> [Field; 16] {
+    [
+        ("min_f0_hz", |p| &mut p.min_f0_hz, 20.0..=2000.0, " Hz"),
+        ("max_f0_hz", |p| &mut p.max_f0_hz, 20.0..=2000.0, " Hz"),
+        (
+            "frame_rate",
+            |p| &mut p.frame_rate,
+            1.0..=1000.0,
+            " frames/s",
+        ),
+        (
+            "correlation_window_ms",
+            |p| &mut p.correlation_window_ms,
+            2.0..=50.0,
+            " ms",
+        ),
+        (
+            "candidate_threshold",
+            |p| &mut p.candidate_threshold,
+            0.0..=1.0,
+            "",
+        ),
+        ("lag_weight", |p| &mut p.lag_weight, 0.0..=1.0, ""),
+        (
+            "frequency_weight",
+            |p| &mut p.frequency_weight,
+            0.0..=10.0,
+            "",
+        ),
+        (
+            "octave_jump_cost",
+            |p| &mut p.octave_jump_cost,
+            0.0..=10.0,
+            "",
+        ),
+        (
+            "voicing_switch_cost",
+            |p| &mut p.voicing_switch_cost,
+            0.0..=10.0,
+            "",
+        ),
+        (
+            "voicing_switch_energy",
+            |p| &mut p.voicing_switch_energy,
+            0.0..=10.0,
+            "",
+        ),
+        ("voicing_bias", |p| &mut p.voicing_bias, -5.0..=5.0, ""),
+        ("silence_db", |p| &mut p.silence_db, 0.0..=120.0, " dB"),
+        (
+            "reference_percentile",
+            |p| &mut p.reference_percentile,
+            1.0..=100.0,
+            "",
+        ),
+        ("edge_shift_ms", |p| &mut p.edge_shift_ms, 0.0..=20.0, " ms"),
+        (
+            "speaker_range_octaves",
+            |p| &mut p.speaker_range_octaves,
+            0.0..=4.0,
+            " octaves",
+        ),
+        (
+            "voicing_cue_weight",
+            |p| &mut p.voicing_cue_weight,
+            0.0..=5.0,
+            "",
+        ),
+    ]
+}
+
 /// Sets parameters from `name=value` pairs (the field names above), for
 /// experiments from the command line, and checks the result. The message
 /// names the item that is not `NAME=VALUE`, not a number, or unknown, or
@@ -97,39 +179,25 @@ pub fn apply_overrides(params: &mut PitchParams, spec: &str) -> Result<(), Strin
             .ok()
             .filter(|v: &f64| v.is_finite())
             .ok_or_else(|| format!("`{item}`: not a finite number"))?;
-        let slot = match name.trim() {
-            "min_f0_hz" => &mut params.min_f0_hz,
-            "max_f0_hz" => &mut params.max_f0_hz,
-            "frame_rate" => &mut params.frame_rate,
-            "correlation_window_ms" => &mut params.correlation_window_ms,
-            "candidate_threshold" => &mut params.candidate_threshold,
-            "lag_weight" => &mut params.lag_weight,
-            "frequency_weight" => &mut params.frequency_weight,
-            "octave_jump_cost" => &mut params.octave_jump_cost,
-            "voicing_switch_cost" => &mut params.voicing_switch_cost,
-            "voicing_switch_energy" => &mut params.voicing_switch_energy,
-            "voicing_bias" => &mut params.voicing_bias,
-            "silence_db" => &mut params.silence_db,
-            "reference_percentile" => &mut params.reference_percentile,
-            "edge_shift_ms" => &mut params.edge_shift_ms,
-            "speaker_range_octaves" => &mut params.speaker_range_octaves,
-            "voicing_cue_weight" => &mut params.voicing_cue_weight,
-            "max_candidates" => {
-                // A count: a fraction is refused, not rounded.
-                if v.fract() != 0.0 || !(1.0..=MAX_CANDIDATES as f64).contains(&v) {
-                    return Err(RangeError::new(
-                        Param::Pitch("max_candidates"),
-                        v,
-                        format!("a whole number 1..={MAX_CANDIDATES}"),
-                    )
-                    .to_string());
-                }
-                params.max_candidates = v as usize;
-                continue;
+        let name = name.trim();
+        if name == "max_candidates" {
+            // A count: a fraction is refused, not rounded.
+            if v.fract() != 0.0 || !(1.0..=MAX_CANDIDATES as f64).contains(&v) {
+                return Err(RangeError::new(
+                    Param::Pitch("max_candidates"),
+                    v,
+                    format!("a whole number 1..={MAX_CANDIDATES}"),
+                )
+                .to_string());
             }
-            other => return Err(format!("unknown pitch parameter `{other}`")),
-        };
-        *slot = v;
+            params.max_candidates = v as usize;
+            continue;
+        }
+        let (_, slot, _, _) = fields()
+            .into_iter()
+            .find(|f| f.0 == name)
+            .ok_or_else(|| format!("unknown pitch parameter `{name}`"))?;
+        *slot(params) = v;
     }
     params.validate().map_err(|e| e.to_string())
 }
@@ -141,28 +209,16 @@ impl PitchParams {
     /// Checks every field's range; the error names the field, its value
     /// and the range.
     pub fn validate(&self) -> Result<(), RangeError> {
-        let f = |name: &'static str, v: f64, range: std::ops::RangeInclusive<f64>, unit: &str| {
-            check_range(Param::Pitch(name), v, range, unit).map(|_| ())
-        };
-        f("min_f0_hz", self.min_f0_hz, 20.0..=2000.0, " Hz")?;
-        f(
-            "max_f0_hz",
+        // The accessors take `&mut`; a copy keeps `self` untouched.
+        let mut copy = self.clone();
+        for (name, slot, range, unit) in fields() {
+            check_range(Param::Pitch(name), *slot(&mut copy), range, unit)?;
+        }
+        check_range(
+            Param::Pitch("max_f0_hz"),
             self.max_f0_hz,
             1.5 * self.min_f0_hz..=2000.0,
             " Hz (at least 1.5 × min_f0_hz)",
-        )?;
-        f("frame_rate", self.frame_rate, 1.0..=1000.0, " frames/s")?;
-        f(
-            "correlation_window_ms",
-            self.correlation_window_ms,
-            2.0..=50.0,
-            " ms",
-        )?;
-        f(
-            "candidate_threshold",
-            self.candidate_threshold,
-            0.0..=1.0,
-            "",
         )?;
         if !(1..=MAX_CANDIDATES).contains(&self.max_candidates) {
             return Err(RangeError::new(
@@ -171,37 +227,6 @@ impl PitchParams {
                 format!("1..={MAX_CANDIDATES}"),
             ));
         }
-        f("lag_weight", self.lag_weight, 0.0..=1.0, "")?;
-        f("frequency_weight", self.frequency_weight, 0.0..=10.0, "")?;
-        f("octave_jump_cost", self.octave_jump_cost, 0.0..=10.0, "")?;
-        f(
-            "voicing_switch_cost",
-            self.voicing_switch_cost,
-            0.0..=10.0,
-            "",
-        )?;
-        f(
-            "voicing_switch_energy",
-            self.voicing_switch_energy,
-            0.0..=10.0,
-            "",
-        )?;
-        f("voicing_bias", self.voicing_bias, -5.0..=5.0, "")?;
-        f("silence_db", self.silence_db, 0.0..=120.0, " dB")?;
-        f(
-            "reference_percentile",
-            self.reference_percentile,
-            1.0..=100.0,
-            "",
-        )?;
-        f("edge_shift_ms", self.edge_shift_ms, 0.0..=20.0, " ms")?;
-        f(
-            "speaker_range_octaves",
-            self.speaker_range_octaves,
-            0.0..=4.0,
-            " octaves",
-        )?;
-        f("voicing_cue_weight", self.voicing_cue_weight, 0.0..=5.0, "")?;
         Ok(())
     }
 }
