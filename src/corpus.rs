@@ -144,9 +144,9 @@ pub fn load_take(
     source: &str,
     options: &CorpusOptions,
 ) -> Result<Take, CorpusError> {
-    let audio = read_audio_file(wav).map_err(|e| CorpusError {
-        name: wav.display().to_string(),
-        message: strip_name(&e.to_string(), &wav.display().to_string()),
+    let audio = read_audio_file(wav).map_err(|e| {
+        let name = wav.display().to_string();
+        CorpusError::new(&name, strip_name(&e.to_string(), &name))
     })?;
     let (motion, format) = read_motion_and_format(motion_path, &options.read)?;
     let motion_end = *motion.times.last().unwrap_or(&0.0);
@@ -209,8 +209,8 @@ const MOTION_EXTENSIONS: [&str; 3] = ["bvh", "csv", "trc"];
 /// subfolder's name.
 pub fn discover(root: &Path) -> Result<Vec<(PathBuf, PathBuf, String)>, CorpusError> {
     let name = root.display().to_string();
-    let meta = std::fs::metadata(root)
-        .map_err(|e| CorpusError::new(&name, format!("cannot open the corpus: {e}")))?;
+    let meta =
+        std::fs::metadata(root).map_err(|e| CorpusError::io(&name, "cannot open the corpus", e))?;
     if !meta.is_dir() {
         return Err(CorpusError::new(
             &name,
@@ -225,7 +225,7 @@ pub fn discover(root: &Path) -> Result<Vec<(PathBuf, PathBuf, String)>, CorpusEr
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| name.clone());
         let mut entries: Vec<PathBuf> = std::fs::read_dir(&dir)
-            .map_err(|e| CorpusError::new(&dir.display().to_string(), format!("cannot list: {e}")))?
+            .map_err(|e| CorpusError::io(&dir.display().to_string(), "cannot list", e))?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .collect();
         entries.sort();

@@ -9,14 +9,18 @@ use super::args::CorpusArgs;
 use super::common::load_model;
 use super::exit::{bad, bad_input, Failure};
 use clap::Args;
+use headmotion::audio::Audio;
 use headmotion::corpus::utterance_units;
+use headmotion::corpus::CorpusOptions;
 use headmotion::eval::protocol::paper_configs;
 use headmotion::model::hmm::{
-    baum_welch_step_with, initialise, usable_segments, HmmParams, Obs, VarianceCentre,
+    baum_welch_step_with, initialise, usable_segments, Hmm, HmmParams, Obs, VarianceCentre,
 };
-use headmotion::model::{cluster_segments, pose_point, train, vq, SynthParams, TrainParams};
+use headmotion::model::{
+    cluster_segments, pose_point, train, vq, ModelConfig, SynthParams, TrainParams, Utterance,
+};
 use headmotion::sink::write_atomic;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(Args, Debug)]
@@ -49,16 +53,41 @@ fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 
 pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
     let options = a.corpus_args.options();
-    let (load_s, takes) = best_of(1, || headmotion::corpus::load_corpus(&a.corpus, &options));
+    let takes = time_corpus(&a.corpus, &options)?;
+    let audios = time_features(&takes, &options)?;
+    let units = utterance_units(&takes);
+    time_training(&units);
+    time_synthesis(&audios, &options)?;
+    let (largest, seqs) = largest_cluster(&units);
+    let bw = time_baum_welch(largest, &seqs, a.iterations)?;
+    if let Some(dir) = &a.dump {
+        dump(dir, &seqs, &bw)?;
+    }
+    Ok(())
+}
+
+/// Loads the corpus with its features, timed.
+fn time_corpus(
+    corpus: &[PathBuf],
+    options: &CorpusOptions,
+) -> Result<Vec<headmotion::corpus::Take>, Failure> {
+    let (load_s, takes) = best_of(1, || headmotion::corpus::load_corpus(corpus, options));
     let takes = takes.map_err(bad_input)?;
     let audio_s: f64 = takes.iter().map(|t| t.frames() as f64 / 120.0).sum();
     println!(
         "corpus: {} takes, {audio_s:.1} s of audio, loaded with features in {load_s:.2} s",
         takes.len()
     );
+    Ok(takes)
+}
 
-    // Features on one core.
-    let audios: Vec<headmotion::audio::Audio> = takes
+/// The takes' audio, and the time the features of all of it take on one
+/// core.
+fn time_features(
+    takes: &[headmotion::corpus::Take],
+    options: &CorpusOptions,
+) -> Result<Vec<Audio>, Failure> {
+    let audios: Vec<Audio> = takes
         .iter()
         .map(|t| headmotion::audio::read_audio_file(&t.audio_path))
         .collect::<Result<_, _>>()
@@ -74,9 +103,11 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
         "features: {seconds:.1} s of audio in {feat_s:.3} s on one thread = {:.0}x real time",
         seconds / feat_s
     );
+    Ok(audios)
+}
 
-    // Training the eight configurations.
-    let units = utterance_units(&takes);
+/// Trains the paper's eight configurations, timing each.
+fn time_training(units: &[Utterance]) {
     let mut total = 0.0;
     for config in paper_configs() {
         let params = TrainParams {
@@ -84,7 +115,7 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
             ..Default::default()
         };
         let t = Instant::now();
-        let r = train(&units, &params, vec![]);
+        let r = train(units, &params, vec![]);
         let secs = t.elapsed().as_secs_f64();
         total += secs;
         match r {
@@ -97,14 +128,17 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
         }
     }
     println!("train: all eight configurations in {total:.2} s (on all cores)");
+}
 
-    // Synthesis of 60 s including features, with the bundled model.
+/// Synthesis of 60 s (the longest take's audio, looped) including
+/// features, with the bundled model, timed.
+fn time_synthesis(audios: &[Audio], options: &CorpusOptions) -> Result<(), Failure> {
     let model = load_model(None)?;
     let longest = audios
         .iter()
         .max_by(|x, y| x.duration().total_cmp(&y.duration()))
         .ok_or_else(|| bad("no audio"))?;
-    let minute = headmotion::audio::Audio {
+    let minute = Audio {
         rate: longest.rate,
         samples: (0..longest.rate as usize * 60)
             .map(|i| longest.samples[i % longest.samples.len()])
@@ -128,21 +162,46 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
         minute.rate,
         poses.len()
     );
+    Ok(())
+}
 
-    // Baum–Welch on the largest cluster of the default configuration.
-    let config = headmotion::model::ModelConfig::default();
+/// The default configuration's largest cluster (by frames in usable
+/// segments): its index and those segments.
+fn largest_cluster(units: &[Utterance]) -> (usize, Vec<&[Obs]>) {
+    let config = ModelConfig::default();
     let points: Vec<[f64; 3]> = units
         .iter()
         .flat_map(|u| u.poses.iter().map(pose_point))
         .collect();
     let book = vq::lbg(&points, config.clusters);
     let means: Vec<[f64; 3]> = book.iter().map(|c| c.mean).collect();
-    let (per_cluster, _) = cluster_segments(&units, &means);
+    let (per_cluster, _) = cluster_segments(units, &means);
     let usable = |c: usize| usable_segments(&per_cluster[c], config.states, config.topology);
     let largest = (0..config.clusters)
         .max_by_key(|&c| usable(c).iter().map(|s| s.len()).sum::<usize>())
         .unwrap_or(0);
-    let seqs: Vec<&[Obs]> = usable(largest);
+    (largest, usable(largest))
+}
+
+/// What the Baum–Welch timing measured: the initial model, and per variance
+/// centring the best time and the log-likelihood after each iteration.
+struct BaumWelchRun {
+    init: Hmm,
+    iterations: usize,
+    history: Vec<f64>,
+    seconds_previous_means: f64,
+    history_previous_means: Vec<f64>,
+}
+
+/// Baum–Welch iterations on `seqs` (cluster `largest`'s segments) on one
+/// thread, timed, from the same initial model, with the variance centred on
+/// the new means and on the previous ones.
+fn time_baum_welch(
+    largest: usize,
+    seqs: &[&[Obs]],
+    iterations: usize,
+) -> Result<BaumWelchRun, Failure> {
+    let config = ModelConfig::default();
     let frames: usize = seqs.iter().map(|s| s.len()).sum();
     let hmm_params = HmmParams {
         states: config.states,
@@ -153,13 +212,12 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
     // A floor too small to bind, so the updates are plain maximum likelihood
     // (as hmmlearn's).
     let floor = [1e-10; headmotion::prosody::DIM];
-    let init = initialise(&seqs, &hmm_params, &floor).map_err(bad_input)?;
-    let iterations = a.iterations;
+    let init = initialise(seqs, &hmm_params, &floor).map_err(bad_input)?;
     let run_bw = |centre| {
         best_of(3, || {
             let mut h = init.clone();
             (0..iterations)
-                .map(|_| baum_welch_step_with(&mut h, &seqs, &floor, centre))
+                .map(|_| baum_welch_step_with(&mut h, seqs, &floor, centre))
                 .collect::<Vec<f64>>()
         })
     };
@@ -176,45 +234,55 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
         history.first().copied().unwrap_or(0.0),
         history.last().copied().unwrap_or(0.0)
     );
-    if let Some(dir) = &a.dump {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| bad(format!("{}: cannot create: {e}", dir.display())))?;
-        headmotion::sink::write_atomic_with(&dir.join("sequences.csv"), |w| {
-            let mut csv = csv::Writer::from_writer(w);
-            csv.write_record([
-                "sequence",
-                "f0",
-                "energy",
-                "d_f0",
-                "d_energy",
-                "dd_f0",
-                "dd_energy",
-            ])?;
-            for (i, s) in seqs.iter().enumerate() {
-                for o in s.iter() {
-                    let mut row = vec![i.to_string()];
-                    row.extend(o.iter().map(|v| format!("{v:e}")));
-                    csv.write_record(&row)?;
-                }
+    Ok(BaumWelchRun {
+        init,
+        iterations,
+        history,
+        seconds_previous_means: bw_prev_s,
+        history_previous_means: history_prev,
+    })
+}
+
+/// Writes the cluster's sequences, the initial model and the
+/// log-likelihoods into `dir`, for scripts/compare-hmmlearn.py.
+fn dump(dir: &Path, seqs: &[&[Obs]], bw: &BaumWelchRun) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| bad(format!("{}: cannot create: {e}", dir.display())))?;
+    headmotion::sink::write_atomic_with(&dir.join("sequences.csv"), |w| {
+        let mut csv = csv::Writer::from_writer(w);
+        csv.write_record([
+            "sequence",
+            "f0",
+            "energy",
+            "d_f0",
+            "d_energy",
+            "dd_f0",
+            "dd_energy",
+        ])?;
+        for (i, s) in seqs.iter().enumerate() {
+            for o in s.iter() {
+                let mut row = vec![i.to_string()];
+                row.extend(o.iter().map(|v| format!("{v:e}")));
+                csv.write_record(&row)?;
             }
-            csv.flush()
-        })?;
-        let write = |name: &str, text: &str| write_atomic(&dir.join(name), text.as_bytes());
-        write(
-            "initial.json",
-            &serde_json::to_string_pretty(&init).unwrap_or_default(),
-        )?;
-        let result = serde_json::json!({
-            "iterations": iterations,
-            "seconds": bw_prev_s,
-            "log_likelihood": history_prev,
-            "exact_ml_log_likelihood": history,
-        });
-        write("headmotion.json", &result.to_string())?;
-        println!(
-            "dumped the cluster's data and initial model to {}",
-            dir.display()
-        );
-    }
+        }
+        csv.flush()
+    })?;
+    let write = |name: &str, text: &str| write_atomic(&dir.join(name), text.as_bytes());
+    write(
+        "initial.json",
+        &serde_json::to_string_pretty(&bw.init).unwrap_or_default(),
+    )?;
+    let result = serde_json::json!({
+        "iterations": bw.iterations,
+        "seconds": bw.seconds_previous_means,
+        "log_likelihood": bw.history_previous_means,
+        "exact_ml_log_likelihood": bw.history,
+    });
+    write("headmotion.json", &result.to_string())?;
+    println!(
+        "dumped the cluster's data and initial model to {}",
+        dir.display()
+    );
     Ok(())
 }

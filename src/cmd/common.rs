@@ -19,11 +19,7 @@ use std::path::Path;
 /// Loads `--model` or the bundled model.
 pub fn load_model(path: Option<&Path>) -> Result<Model, Failure> {
     match path {
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| Failure::BadInput(format!("{}: cannot read: {e}", p.display())))?;
-            Model::from_json(&text).map_err(|e| Failure::BadInput(format!("{}: {e}", p.display())))
-        }
+        Some(p) => Model::read(p).map_err(bad_input),
         None => Model::bundled().map_err(|e| Failure::Runtime(format!("bundled model: {e}"))),
     }
 }

@@ -50,6 +50,7 @@ fn flag_of(param: Param) -> String {
         Param::Clusters => "--clusters".into(),
         Param::States => "--states".into(),
         Param::Mixtures => "--mixtures".into(),
+        Param::Iterations => "--iterations".into(),
         Param::KeyframeRate => "--keyframe-rate".into(),
         Param::Noise => "--noise".into(),
         Param::GrammarWeight => "--grammar-weight".into(),

@@ -30,13 +30,13 @@ pub struct TrainArgs {
 
 pub fn run(a: TrainArgs) -> Result<(), Failure> {
     let config = a.model.config()?;
-    if !(1..=1000).contains(&a.iterations) {
-        return Err(bad(format!(
-            "--iterations {}: expected 1..=1000",
-            a.iterations
-        )));
-    }
-    let synthesis =
+    let mut params = headmotion::model::TrainParams {
+        config,
+        max_iterations: a.iterations,
+        ..Default::default()
+    };
+    params.validate()?;
+    params.synthesis =
         headmotion::model::SynthDefaults::default().with_overrides(&a.synth.overrides())?;
     let start = Instant::now();
     let takes =
@@ -44,13 +44,7 @@ pub fn run(a: TrainArgs) -> Result<(), Failure> {
     let styles = a.corpus_args.styles(&takes)?;
     let units = headmotion::corpus::utterance_units(&takes);
     let loaded = start.elapsed().as_secs_f64();
-    let params = headmotion::model::TrainParams {
-        config,
-        max_iterations: a.iterations,
-        synthesis,
-        styles,
-        ..Default::default()
-    };
+    params.styles = styles;
     let names = takes
         .iter()
         .map(|t| format!("{}/{}", t.source, t.name))

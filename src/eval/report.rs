@@ -11,8 +11,22 @@ fn f2((m, s): (f64, f64)) -> String {
 
 /// The report's Markdown; `seconds` is how long the evaluation took.
 pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String {
-    let d = &settings.synthesis;
     let mut md = String::new();
+    let cv = settings.cross_validation.label();
+    corpus_and_settings(&mut md, e, settings);
+    paper_protocol(&mut md, e);
+    leave_one_take_out(&mut md, e, &cv);
+    naturalness_table(&mut md, e, &cv);
+    gesture_tables(&mut md, e);
+    leave_one_source_out(&mut md, e, &cv);
+    mouth_table(&mut md, e);
+    let _ = writeln!(md, "\nEvaluation took {seconds:.1} s.");
+    md
+}
+
+/// The title, the corpus and the synthesis settings, and the data's own prosody–pose CCA.
+fn corpus_and_settings(md: &mut String, e: &Evaluation, settings: &EvalSettings) {
+    let d = &settings.synthesis;
     let _ = writeln!(md, "# headmotion evaluation\n");
     let _ = writeln!(
         md,
@@ -32,6 +46,10 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
         "## Prosody–pose CCA of the data\n\nPer utterance, 6-D prosody vs 3-D pose: {} (the paper reports r ≈ 0.7 on its data).\n",
         f2(e.data_cca)
     );
+}
+
+/// The paper's 80/20 protocol: one row per configuration, beside its baselines.
+fn paper_protocol(md: &mut String, e: &Evaluation) {
     let _ = writeln!(
         md,
         "## The paper's protocol (80/20 by utterance)\n\n{} training and {} test utterances. D̄: Euclidean distance between original and synthesized Euler angles, degrees, mean ± std over frames. CCA: first canonical correlation per test utterance, mean ± std. Baselines on the same test utterances: the model driven by another test utterance's audio (mismatched), a path drawn from the bigram alone, and the training mean pose.\n",
@@ -63,7 +81,10 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
             }
         }
     }
-    let cv = settings.cross_validation.label();
+}
+
+/// Leave one take out: per take for the chosen method, then the means per method.
+fn leave_one_take_out(md: &mut String, e: &Evaluation, cv: &str) {
     let chosen = &e.methods[0];
     let _ = writeln!(
         md,
@@ -102,6 +123,10 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
             s.speed_ratio
         );
     }
+}
+
+/// Whether a classifier tells the synthesized motion from real motion, per method.
+fn naturalness_table(md: &mut String, e: &Evaluation, cv: &str) {
     let _ = writeln!(
         md,
         "\n### Does it pass for real? ({cv}, leave one take out)\n\nA logistic regression on 2 s windows (1 s apart) of head motion — per-axis spread and range, speed mean, spread and 90th percentile, acceleration per unit speed, the share of motion below 1 Hz, speed–energy correlation — trained to tell real from candidate windows on all other takes and tested on the held-out take. Balanced accuracy: 50 % means indistinguishable. For scale: the real motion played backwards {:.1} %, another take's real motion {:.1} %. Ratios are medians over takes of synthesized / real; balance is (synthesized pitch/roll spread) / (real pitch/roll spread).\n\n| method | real vs synthesized | real vs mismatched audio | spread ratio pitch / yaw / roll | pitch/roll balance | speed ratio |\n|---|---|---|---|---|---|",
@@ -123,7 +148,10 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
             n.speed_ratio
         );
     }
-    gesture_tables(&mut md, e);
+}
+
+/// Leave one source out: the means per held-out source.
+fn leave_one_source_out(md: &mut String, e: &Evaluation, cv: &str) {
     let _ = writeln!(md, "\n## Leave one source out ({cv})\n");
     let _ = writeln!(
         md,
@@ -145,6 +173,10 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
             s.speed_ratio
         );
     }
+}
+
+/// The mouth from audio against the captured mouth curves, per take and curve.
+fn mouth_table(md: &mut String, e: &Evaluation) {
     let _ = writeln!(
         md,
         "\n## The mouth from audio vs captured mouths\n\nPearson r per take and curve between the lip sync's weight (phones recognised in the audio alone, no transcript) and the captured curve (BEAT2: jaw-joint rotation about X; Live Link Face: ARKit curves; `MouthSmile` = mean of left and right), at lag 0 and at the best lag within ±100 ms (positive: the capture follows), beside the older loudness-driven mouth and the loudness (dB) itself.\n\n| take | curve | predicted by | r | best r (lag ms) | loudness mouth r | loudness r |\n|---|---|---|---|---|---|---|"
@@ -163,8 +195,6 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
             m.r_energy
         );
     }
-    let _ = writeln!(md, "\nEvaluation took {seconds:.1} s.");
-    md
 }
 
 /// Nods, pauses, smoothness and spread per method and capture type.

@@ -35,6 +35,17 @@ fn local_rotation(joint: &Joint, values: &[f32]) -> Quat {
     q
 }
 
+/// The whitespace-separated words of a BVH file.
+type Tokens<'a> = std::str::SplitWhitespace<'a>;
+
+/// The next word, or an error saying the file ended where `what` was due.
+fn expect(tokens: &mut Tokens, name: &str, what: &str) -> Result<String, FormatError> {
+    tokens
+        .next()
+        .map(str::to_string)
+        .ok_or_else(|| FormatError::new(name, format!("unexpected end of file, expected {what}")))
+}
+
 /// Reads `text` and returns the rotation of the joint named `head`
 /// (case-insensitive) per frame, global or relative to a torso joint as
 /// `torso` says, plus the jaw opening in degrees (rotation about X of a
@@ -48,25 +59,70 @@ pub fn read_bvh(
     let text = read_text(reader, name)?;
     let text = text.as_str();
     let err = |message: String| FormatError::new(name, message);
-    let mut tokens = text.split_whitespace().peekable();
+    let mut tokens = text.split_whitespace();
+    let (joints, channel_count) = read_hierarchy(&mut tokens, name)?;
+    let head_idx = joints
+        .iter()
+        .position(|j| j.name.eq_ignore_ascii_case(head))
+        .ok_or_else(|| {
+            let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+            err(format!(
+                "no joint named `{head}` (joints: {}); name the head joint to use",
+                names.join(", ")
+            ))
+        })?;
+    let jaw_idx = joints
+        .iter()
+        .position(|j| j.parent == Some(head_idx) && j.name.eq_ignore_ascii_case("jaw"));
+    let (frames, dt) = read_motion_header(&mut tokens, name)?;
+    let chain = head_chain(&joints, head_idx, torso, name)?;
+    // Sized from the text there is, not from the header's claim: every
+    // value takes at least two bytes, so a file saying `Frames: 4000000000`
+    // over two lines reserves nothing large.
+    let room = frames.min(text.len() / (2 * channel_count.max(1)) + 1);
+    let mut times = Vec::with_capacity(room);
+    let mut rotations = Vec::with_capacity(room);
+    let mut jaw = Vec::new();
+    let mut values = vec![0f32; channel_count];
+    for f in 0..frames {
+        read_frame(&mut tokens, name, f, &mut values)?;
+        let q = chain.iter().fold(Quat::IDENTITY, |q, &i| {
+            q * local_rotation(&joints[i], &values)
+        });
+        times.push(f as f64 * dt);
+        rotations.push(q.normalize());
+        if let Some(ji) = jaw_idx {
+            jaw.push(crate::motion::Pose::from_quat(local_rotation(&joints[ji], &values)).pitch);
+        }
+    }
+    if tokens.next().is_some() {
+        return Err(err(format!(
+            "MOTION: more values than {frames} frames of {channel_count} channels"
+        )));
+    }
+    Ok(Motion {
+        times,
+        rotations,
+        jaw: (!jaw.is_empty()).then_some(jaw),
+    })
+}
+
+/// The HIERARCHY section, up to and including the word `MOTION`: the
+/// joints in file order and the number of channels per frame.
+fn read_hierarchy(tokens: &mut Tokens, name: &str) -> Result<(Vec<Joint>, usize), FormatError> {
+    let err = |message: String| FormatError::new(name, message);
     let mut joints: Vec<Joint> = Vec::new();
     let mut stack: Vec<Option<usize>> = Vec::new();
     let mut channel_count = 0usize;
     let mut pending_end_site = false;
-    let expect = |tokens: &mut std::iter::Peekable<std::str::SplitWhitespace>, what: &str| {
-        tokens
-            .next()
-            .map(str::to_string)
-            .ok_or_else(|| err(format!("unexpected end of file, expected {what}")))
-    };
-    if expect(&mut tokens, "HIERARCHY")? != "HIERARCHY" {
+    if expect(tokens, name, "HIERARCHY")? != "HIERARCHY" {
         return Err(err("not a BVH file (no HIERARCHY at the start)".into()));
     }
     loop {
-        let word = expect(&mut tokens, "MOTION")?;
+        let word = expect(tokens, name, "MOTION")?;
         match word.as_str() {
             "ROOT" | "JOINT" => {
-                let jname = expect(&mut tokens, "a joint name")?;
+                let jname = expect(tokens, name, "a joint name")?;
                 let parent = stack.last().copied().flatten();
                 if word == "JOINT" && parent.is_none() {
                     return Err(err(format!("joint {jname} outside any ROOT")));
@@ -79,7 +135,7 @@ pub fn read_bvh(
                 pending_end_site = false;
             }
             "End" => {
-                expect(&mut tokens, "Site")?;
+                expect(tokens, name, "Site")?;
                 pending_end_site = true;
             }
             "{" => {
@@ -101,7 +157,7 @@ pub fn read_bvh(
             }
             "OFFSET" => {
                 for _ in 0..3 {
-                    expect(&mut tokens, "an OFFSET value")?;
+                    expect(tokens, name, "an OFFSET value")?;
                 }
             }
             "CHANNELS" => {
@@ -110,29 +166,7 @@ pub fn read_bvh(
                     .copied()
                     .flatten()
                     .ok_or_else(|| err("CHANNELS outside a joint".into()))?;
-                let n: usize = expect(&mut tokens, "a channel count")?
-                    .parse()
-                    .map_err(|_| err("CHANNELS count is not a number".into()))?;
-                if n > 12 {
-                    return Err(err(format!("CHANNELS {n}: at most 12 per joint")));
-                }
-                for _ in 0..n {
-                    let c = expect(&mut tokens, "a channel name")?;
-                    let channel = match c.to_ascii_lowercase().as_str() {
-                        "xposition" | "yposition" | "zposition" => Channel::Position,
-                        "xrotation" => Channel::Rotation(Vec3::X),
-                        "yrotation" => Channel::Rotation(Vec3::Y),
-                        "zrotation" => Channel::Rotation(Vec3::Z),
-                        _ => {
-                            return Err(err(format!(
-                                "unknown channel `{c}` in joint {} (expected X/Y/Z position or rotation)",
-                                joints[joint].name
-                            )))
-                        }
-                    };
-                    joints[joint].channels.push((channel, channel_count));
-                    channel_count += 1;
-                }
+                read_channels(tokens, name, &mut joints[joint], &mut channel_count)?;
             }
             "MOTION" => break,
             other => return Err(err(format!("unexpected `{other}` in HIERARCHY"))),
@@ -141,21 +175,48 @@ pub fn read_bvh(
     if !stack.is_empty() {
         return Err(err("unbalanced `{` in HIERARCHY".into()));
     }
-    let head_idx = joints
-        .iter()
-        .position(|j| j.name.eq_ignore_ascii_case(head))
-        .ok_or_else(|| {
-            let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
-            err(format!(
-                "no joint named `{head}` (joints: {}); name the head joint to use",
-                names.join(", ")
-            ))
-        })?;
-    let jaw_idx = joints
-        .iter()
-        .position(|j| j.parent == Some(head_idx) && j.name.eq_ignore_ascii_case("jaw"));
+    Ok((joints, channel_count))
+}
 
-    // MOTION section.
+/// A joint's CHANNELS line after the word: the count and the names, each
+/// given the next index into the frame's values (`channel_count`).
+fn read_channels(
+    tokens: &mut Tokens,
+    name: &str,
+    joint: &mut Joint,
+    channel_count: &mut usize,
+) -> Result<(), FormatError> {
+    let err = |message: String| FormatError::new(name, message);
+    let n: usize = expect(tokens, name, "a channel count")?
+        .parse()
+        .map_err(|_| err("CHANNELS count is not a number".into()))?;
+    if n > 12 {
+        return Err(err(format!("CHANNELS {n}: at most 12 per joint")));
+    }
+    for _ in 0..n {
+        let c = expect(tokens, name, "a channel name")?;
+        let channel = match c.to_ascii_lowercase().as_str() {
+            "xposition" | "yposition" | "zposition" => Channel::Position,
+            "xrotation" => Channel::Rotation(Vec3::X),
+            "yrotation" => Channel::Rotation(Vec3::Y),
+            "zrotation" => Channel::Rotation(Vec3::Z),
+            _ => {
+                return Err(err(format!(
+                    "unknown channel `{c}` in joint {} (expected X/Y/Z position or rotation)",
+                    joint.name
+                )))
+            }
+        };
+        joint.channels.push((channel, *channel_count));
+        *channel_count += 1;
+    }
+    Ok(())
+}
+
+/// The MOTION section's header: the frame count (at least 1) and the frame
+/// time in seconds (positive).
+fn read_motion_header(tokens: &mut Tokens, name: &str) -> Result<(usize, f64), FormatError> {
+    let err = |message: String| FormatError::new(name, message);
     let mut header = |label: &str| -> Result<String, FormatError> {
         for part in label.split(' ') {
             let t = tokens
@@ -181,22 +242,23 @@ pub fn read_bvh(
     if frames == 0 {
         return Err(err("MOTION: 0 frames".into()));
     }
-    let mut values = vec![0f32; channel_count];
-    // Sized from the text there is, not from the header's claim: every
-    // value takes at least two bytes, so a file saying `Frames: 4000000000`
-    // over two lines reserves nothing large.
-    let room = frames.min(text.len() / (2 * channel_count.max(1)) + 1);
-    let mut times = Vec::with_capacity(room);
-    let mut rotations = Vec::with_capacity(room);
-    let mut jaw = Vec::new();
+    Ok((frames, dt))
+}
+
+/// The joints whose rotations compose the head's orientation, from the
+/// top down: from the torso joint (exclusive) to the head.
+fn head_chain(
+    joints: &[Joint],
+    head_idx: usize,
+    torso: &Torso,
+    name: &str,
+) -> Result<Vec<usize>, FormatError> {
     let mut ancestors = Vec::new();
     let mut j = Some(head_idx);
     while let Some(i) = j {
         ancestors.push(i);
         j = joints[i].parent;
     }
-    // The joints whose rotations compose the head's orientation: from the
-    // torso joint (exclusive) down to the head.
     let torso_at = match torso {
         Torso::Global => None,
         Torso::Auto => ancestors
@@ -210,47 +272,43 @@ pub fn read_bvh(
                 .position(|&i| joints[i].name.eq_ignore_ascii_case(t))
                 .filter(|&p| p > 0)
                 .ok_or_else(|| {
-                    err(format!(
-                        "no joint named `{t}` above `{}` to take the head relative to",
-                        joints[head_idx].name
-                    ))
+                    FormatError::new(
+                        name,
+                        format!(
+                            "no joint named `{t}` above `{}` to take the head relative to",
+                            joints[head_idx].name
+                        ),
+                    )
                 })?,
         ),
     };
     let mut chain: Vec<usize> = ancestors[..torso_at.unwrap_or(ancestors.len())].to_vec();
     chain.reverse();
-    for f in 0..frames {
-        for (c, v) in values.iter_mut().enumerate() {
-            let t = tokens.next().ok_or_else(|| {
-                err(format!(
-                    "MOTION: frame {f} has {c} of {channel_count} values (file ends early)"
-                ))
-            })?;
-            *v = t
-                .parse::<f32>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| err(format!("MOTION: frame {f}: `{t}` is not a finite number")))?;
-        }
-        let q = chain.iter().fold(Quat::IDENTITY, |q, &i| {
-            q * local_rotation(&joints[i], &values)
-        });
-        times.push(f as f64 * dt);
-        rotations.push(q.normalize());
-        if let Some(ji) = jaw_idx {
-            jaw.push(crate::motion::Pose::from_quat(local_rotation(&joints[ji], &values)).pitch);
-        }
+    Ok(chain)
+}
+
+/// Frame `f`'s values, one per channel, into `values`.
+fn read_frame(
+    tokens: &mut Tokens,
+    name: &str,
+    f: usize,
+    values: &mut [f32],
+) -> Result<(), FormatError> {
+    let err = |message: String| FormatError::new(name, message);
+    let channel_count = values.len();
+    for (c, v) in values.iter_mut().enumerate() {
+        let t = tokens.next().ok_or_else(|| {
+            err(format!(
+                "MOTION: frame {f} has {c} of {channel_count} values (file ends early)"
+            ))
+        })?;
+        *v = t
+            .parse::<f32>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| err(format!("MOTION: frame {f}: `{t}` is not a finite number")))?;
     }
-    if tokens.next().is_some() {
-        return Err(err(format!(
-            "MOTION: more values than {frames} frames of {channel_count} channels"
-        )));
-    }
-    Ok(Motion {
-        times,
-        rotations,
-        jaw: (!jaw.is_empty()).then_some(jaw),
-    })
+    Ok(())
 }
 
 #[cfg(test)]

@@ -33,7 +33,7 @@ pub fn read_livelink(reader: impl Read, name: &str) -> Result<LiveLinkTake, Form
         .from_reader(reader);
     let header: Vec<String> = csv
         .headers()
-        .map_err(|e| err(format!("cannot read the header: {e}")))?
+        .map_err(|e| FormatError::csv(name, "cannot read the header", e))?
         .iter()
         .map(str::to_string)
         .collect();
@@ -64,7 +64,7 @@ pub fn read_livelink(reader: impl Read, name: &str) -> Result<LiveLinkTake, Form
     let mut weights = Vec::new();
     let mut record = csv::StringRecord::new();
     while let Some(line) = crate::text::next_record(&mut csv, &lines, &mut record)
-        .map_err(|e| err(format!("cannot read: {e}")))?
+        .map_err(|e| FormatError::csv(name, "cannot read", e))?
     {
         let num = |c: usize, what: &str| -> Result<f32, FormatError> {
             record

@@ -23,19 +23,55 @@ use glam::Quat;
 use std::io::Read;
 use std::path::Path;
 
-/// A problem with one motion file: the file's name and what is wrong.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{name}: {message}")]
-pub struct FormatError {
-    pub name: String,
-    pub message: String,
+/// A problem with one motion file (or corpus folder): its name and what is
+/// wrong, in one line.
+#[derive(Debug, thiserror::Error)]
+pub enum FormatError {
+    /// The content is not what the format needs.
+    #[error("{name}: {message}")]
+    Invalid { name: String, message: String },
+    /// The file or folder could not be read; `action` says what failed
+    /// ("cannot read"), and the system's error is kept as the source.
+    #[error("{name}: {action}: {source}")]
+    Io {
+        name: String,
+        action: &'static str,
+        source: std::io::Error,
+    },
 }
 
 impl FormatError {
+    /// Bad content in `name`.
     pub fn new(name: &str, message: String) -> Self {
-        FormatError {
+        FormatError::Invalid {
             name: name.to_string(),
             message,
+        }
+    }
+
+    /// `action` on `name` failed with `source`.
+    pub fn io(name: &str, action: &'static str, source: std::io::Error) -> Self {
+        FormatError::Io {
+            name: name.to_string(),
+            action,
+            source,
+        }
+    }
+
+    /// `action` failed reading CSV: an I/O failure keeps its `io::Error`
+    /// (csv words it the same way), anything else is bad content.
+    pub fn csv(name: &str, action: &'static str, error: csv::Error) -> Self {
+        let message = format!("{action}: {error}");
+        match error.into_kind() {
+            csv::ErrorKind::Io(source) => FormatError::io(name, action, source),
+            _ => FormatError::new(name, message),
+        }
+    }
+
+    /// The file or folder the error is about.
+    pub fn name(&self) -> &str {
+        match self {
+            FormatError::Invalid { name, .. } | FormatError::Io { name, .. } => name,
         }
     }
 }
@@ -100,7 +136,7 @@ pub(crate) fn read_text(mut reader: impl Read, name: &str) -> Result<String, For
     let mut bytes = Vec::new();
     reader
         .read_to_end(&mut bytes)
-        .map_err(|e| FormatError::new(name, format!("cannot read: {e}")))?;
+        .map_err(|e| FormatError::io(name, "cannot read", e))?;
     String::from_utf8(bytes).map_err(|e| FormatError::new(name, format!("not UTF-8 text ({e})")))
 }
 
@@ -136,8 +172,7 @@ fn open(path: &Path) -> Result<(Vec<u8>, String, Format), FormatError> {
     ) {
         detect(&name, &extension, "")?;
     }
-    let bytes =
-        std::fs::read(path).map_err(|e| FormatError::new(&name, format!("cannot read: {e}")))?;
+    let bytes = std::fs::read(path).map_err(|e| FormatError::io(&name, "cannot read", e))?;
     // The header: the first line that is neither blank nor a `#` comment.
     let first_line = String::from_utf8_lossy(&bytes[..bytes.len().min(64 * 1024)])
         .lines()
@@ -242,4 +277,58 @@ pub(crate) fn check_increasing(times: &[f64], name: &str) -> Result<(), FormatEr
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::error::Error;
+
+    /// A reader that fails the way a broken disk or a closed pipe does.
+    struct Failing;
+
+    impl Read for Failing {
+        fn read(&mut self, _: &mut [u8]) -> std::io::Result<usize> {
+            Err(std::io::Error::new(
+                std::io::ErrorKind::BrokenPipe,
+                "pipe closed",
+            ))
+        }
+    }
+
+    fn io_source(e: &FormatError) -> &std::io::Error {
+        e.source()
+            .and_then(|s| s.downcast_ref::<std::io::Error>())
+            .unwrap_or_else(|| panic!("no io::Error source in {e:?}"))
+    }
+
+    #[test]
+    fn read_failures_keep_the_io_error_as_their_source() {
+        let missing = Path::new("/nonexistent/headmotion-test/take.bvh");
+        let e = read_motion(missing, &ReadOptions::default()).unwrap_err();
+        assert_eq!(io_source(&e).kind(), std::io::ErrorKind::NotFound);
+        assert!(e
+            .to_string()
+            .starts_with("/nonexistent/headmotion-test/take.bvh: cannot read: "));
+        assert_eq!(e.name(), missing.display().to_string());
+
+        let e = bvh::read_bvh(Failing, "pipe.bvh", "head", &Torso::Global).unwrap_err();
+        assert_eq!(io_source(&e).kind(), std::io::ErrorKind::BrokenPipe);
+        assert_eq!(e.to_string(), "pipe.bvh: cannot read: pipe closed");
+
+        // Through the CSV readers too, worded as before.
+        let e = track_csv::read_track_csv(Failing, "pipe.csv").unwrap_err();
+        assert_eq!(io_source(&e).kind(), std::io::ErrorKind::BrokenPipe);
+        assert_eq!(e.to_string(), "pipe.csv: cannot read: pipe closed");
+        let e = livelink::read_livelink(Failing, "pipe.csv").unwrap_err();
+        assert_eq!(io_source(&e).kind(), std::io::ErrorKind::BrokenPipe);
+        assert_eq!(
+            e.to_string(),
+            "pipe.csv: cannot read the header: pipe closed"
+        );
+
+        // Bad content has no source.
+        let e = bvh::read_bvh("MOTION".as_bytes(), "x.bvh", "head", &Torso::Global).unwrap_err();
+        assert!(e.source().is_none(), "{e:?}");
+    }
 }

@@ -53,7 +53,7 @@ pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatErro
                 Ok(false) => return Ok(None),
                 Ok(true) if is_blank_or_comment(record) => {}
                 Ok(true) => return Ok(Some(lines.line_of(&csv))),
-                Err(e) => return Err(invalid(format!("cannot read: {e}"))),
+                Err(e) => return Err(FormatError::csv(name, "cannot read", e)),
             }
         }
     };
@@ -62,8 +62,37 @@ pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatErro
             "empty file: expected a header `time_s,pitch_deg,yaw_deg,roll_deg`".into(),
         ));
     };
-    let header = record.clone();
-    let columns: Vec<Column> = header
+    let columns = header_columns(&record, &mut track.extra);
+    check_required(&columns).map_err(|m| at(header_line, m))?;
+    let has_shapes = columns.iter().any(|c| matches!(c, Column::Shapes(_)));
+    let mut extra_text = vec![false; track.extra.len()];
+    let has_gaze = columns
+        .iter()
+        .any(|c| matches!(c, Column::GazeYaw | Column::GazePitch));
+    while let Some(line_no) = next(&mut record)? {
+        let row = read_row(&record, &columns, &mut track.extra, &mut extra_text)
+            .and_then(|row| check_time(row.time, track.times.last().copied()).map(|_| row))
+            .map_err(|m| at(line_no, m))?;
+        track.times.push(row.time);
+        track.poses.push(row.pose);
+        if has_shapes {
+            track.weights.push(row.weights);
+        }
+        if has_gaze {
+            track.gaze.push(row.gaze);
+        }
+    }
+    if track.times.is_empty() {
+        return Err(invalid("no samples after the header".into()));
+    }
+    set_aside_text_columns(&mut track, extra_text);
+    Ok(track)
+}
+
+/// What each header field names; a field that names no canonical shape
+/// becomes an extra column, appended to `extra`.
+fn header_columns(header: &csv::StringRecord, extra: &mut Vec<(String, Vec<f32>)>) -> Vec<Column> {
+    header
         .iter()
         .map(|c| {
             match c
@@ -80,15 +109,19 @@ pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatErro
                 _ => {
                     let mapped = shape_targets(c);
                     if mapped.is_empty() {
-                        track.extra.push((c.to_string(), Vec::new()));
-                        Column::Extra(track.extra.len() - 1)
+                        extra.push((c.to_string(), Vec::new()));
+                        Column::Extra(extra.len() - 1)
                     } else {
                         Column::Shapes(mapped)
                     }
                 }
             }
         })
-        .collect();
+        .collect()
+}
+
+/// The header's fault when it lacks one of the time and pose columns.
+fn check_required(columns: &[Column]) -> Result<(), String> {
     type IsColumn = fn(&Column) -> bool;
     let required: [(IsColumn, &str); 4] = [
         (|c| matches!(c, Column::Time), "time_s"),
@@ -98,90 +131,100 @@ pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatErro
     ];
     for (want, label) in required {
         if !columns.iter().any(want) {
-            return Err(at(
-                header_line,
-                format!(
-                    "no `{label}` column (the header must name time_s,pitch_deg,yaw_deg,roll_deg)"
-                ),
+            return Err(format!(
+                "no `{label}` column (the header must name time_s,pitch_deg,yaw_deg,roll_deg)"
             ));
         }
     }
-    let has_shapes = columns.iter().any(|c| matches!(c, Column::Shapes(_)));
-    let mut extra_text = vec![false; track.extra.len()];
-    let has_gaze = columns
-        .iter()
-        .any(|c| matches!(c, Column::GazeYaw | Column::GazePitch));
-    while let Some(line_no) = next(&mut record)? {
-        if record.len() != columns.len() {
-            return Err(at(
-                line_no,
-                format!("{} fields, the header has {}", record.len(), columns.len()),
-            ));
+    Ok(())
+}
+
+/// One sample of the track, as a row gives it.
+struct Row {
+    time: f64,
+    pose: Pose,
+    weights: [f32; SHAPE_COUNT],
+    gaze: (f32, f32),
+}
+
+/// The sample in `record`, or what is wrong with it. Extra columns take
+/// their value (or, when it is no number, are marked in `extra_text`).
+fn read_row(
+    record: &csv::StringRecord,
+    columns: &[Column],
+    extra: &mut [(String, Vec<f32>)],
+    extra_text: &mut [bool],
+) -> Result<Row, String> {
+    if record.len() != columns.len() {
+        return Err(format!(
+            "{} fields, the header has {}",
+            record.len(),
+            columns.len()
+        ));
+    }
+    let mut row = Row {
+        time: 0.0,
+        pose: Pose::NEUTRAL,
+        weights: [0f32; SHAPE_COUNT],
+        gaze: (0.0, 0.0),
+    };
+    for (field, column) in record.iter().zip(columns) {
+        if let Column::Extra(k) = column {
+            // Any number, or the column is not a shape at all.
+            match field.parse::<f32>() {
+                Ok(v) if v.is_finite() => extra[*k].1.push(v),
+                _ => extra_text[*k] = true,
+            }
+            continue;
         }
-        let mut time = 0.0f64;
-        let mut pose = Pose::NEUTRAL;
-        let mut weights = [0f32; SHAPE_COUNT];
-        let mut gaze = (0f32, 0f32);
-        for (field, column) in record.iter().zip(&columns) {
-            if let Column::Extra(k) = column {
-                // Any number, or the column is not a shape at all.
-                match field.parse::<f32>() {
-                    Ok(v) if v.is_finite() => track.extra[*k].1.push(v),
-                    _ => extra_text[*k] = true,
+        let v: f64 = field
+            .parse()
+            .map_err(|_| format!("`{field}` is not a number"))?;
+        if !v.is_finite() {
+            return Err(format!("`{field}` is not a finite number"));
+        }
+        match column {
+            Column::Time => row.time = v,
+            Column::Pitch => row.pose.pitch = v as f32,
+            Column::Yaw => row.pose.yaw = v as f32,
+            Column::Roll => row.pose.roll = v as f32,
+            Column::GazeYaw => row.gaze.0 = v as f32,
+            Column::GazePitch => row.gaze.1 = v as f32,
+            Column::Shapes(targets) => {
+                for (s, gain) in targets {
+                    row.weights[*s] += v as f32 * gain;
                 }
-                continue;
             }
-            let v: f64 = field
-                .parse()
-                .map_err(|_| at(line_no, format!("`{field}` is not a number")))?;
-            if !v.is_finite() {
-                return Err(at(line_no, format!("`{field}` is not a finite number")));
-            }
-            match column {
-                Column::Time => time = v,
-                Column::Pitch => pose.pitch = v as f32,
-                Column::Yaw => pose.yaw = v as f32,
-                Column::Roll => pose.roll = v as f32,
-                Column::GazeYaw => gaze.0 = v as f32,
-                Column::GazePitch => gaze.1 = v as f32,
-                Column::Shapes(targets) => {
-                    for (s, gain) in targets {
-                        weights[*s] += v as f32 * gain;
-                    }
-                }
-                Column::Extra(_) => {}
-            }
+            Column::Extra(_) => {}
         }
-        if time < 0.0 {
-            return Err(at(line_no, format!("negative time {time}")));
-        }
-        if time > MAX_DURATION_S {
-            return Err(at(
-                line_no,
-                format!("time {time} s is past {MAX_DURATION_S} s (24 hours)"),
+    }
+    Ok(row)
+}
+
+/// A sample time's fault: negative, past the length limit, or not after
+/// the previous sample's.
+fn check_time(time: f64, previous: Option<f64>) -> Result<(), String> {
+    if time < 0.0 {
+        return Err(format!("negative time {time}"));
+    }
+    if time > MAX_DURATION_S {
+        return Err(format!(
+            "time {time} s is past {MAX_DURATION_S} s (24 hours)"
+        ));
+    }
+    if let Some(prev) = previous {
+        if time <= prev {
+            return Err(format!(
+                "time {time} is not after the previous {prev} (times must increase)"
             ));
         }
-        if let Some(&prev) = track.times.last() {
-            if time <= prev {
-                return Err(at(
-                    line_no,
-                    format!("time {time} is not after the previous {prev} (times must increase)"),
-                ));
-            }
-        }
-        track.times.push(time);
-        track.poses.push(pose);
-        if has_shapes {
-            track.weights.push(weights);
-        }
-        if has_gaze {
-            track.gaze.push(gaze);
-        }
     }
-    if track.times.is_empty() {
-        return Err(invalid("no samples after the header".into()));
-    }
-    // Columns holding anything but numbers name no shape.
+    Ok(())
+}
+
+/// Moves the extra columns that held anything but numbers (they name no
+/// shape) from `track.extra` to `track.unknown_columns`.
+fn set_aside_text_columns(track: &mut Track, extra_text: Vec<bool>) {
     let extra = std::mem::take(&mut track.extra);
     for ((name, values), text) in extra.into_iter().zip(extra_text) {
         if text {
@@ -190,7 +233,6 @@ pub fn read_track_csv(reader: impl Read, name: &str) -> Result<Track, FormatErro
             track.extra.push((name, values));
         }
     }
-    Ok(track)
 }
 
 /// Writes a track CSV row by row (so an hour of frames is never held as

@@ -628,154 +628,158 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
         .iter()
         .map(|n| Ok((*n, shape_field(kit, n, &tongue)?)))
         .collect::<Result<_, String>>()?;
-    let eye_centre = |name: &str| -> Vec3 {
-        let p = parts.iter().find(|p| p.name == name).expect("eye part");
-        let (lo, hi) = point_bounds(p.kit_vertices.iter().map(|&v| &kit.neutral.positions[v]));
-        (lo + hi) * 0.5
-    };
     // Pass 1: every part whole, at rest and under each shape, with the
     // normals of the whole part (so culling below leaves the shading of
     // what remains as it was).
-    struct Geometry {
-        origin: Vec3,
-        positions: Vec<Vec3>,
-        normals: Vec<Vec3>,
-        /// Linear colours, before the occlusion is baked in.
-        colors: Vec<Vec3>,
-        shapes: Vec<(Vec<Vec3>, Vec<Vec3>)>,
-    }
-    let mut geometry = Vec::new();
-    for part in &parts {
-        let is_eye = part.name.starts_with("Eye");
-        let centre_cm = if is_eye {
-            eye_centre(part.name)
-        } else {
-            Vec3::ZERO
-        };
-        // The eye's axis: toward the front bulge (cornea and iris), the
-        // vertices within 1 mm of the farthest from the centre.
-        let eye_axis = if is_eye {
-            let off: Vec<Vec3> = part
-                .kit_vertices
-                .iter()
-                .map(|&v| kit.neutral.positions[v] - centre_cm)
-                .collect();
-            let far = off.iter().map(|o| o.length()).fold(0.0, f32::max);
-            let front: Vec3 = off.iter().filter(|o| o.length() > far - 0.1).copied().sum();
-            (centre_cm, front.normalize_or(Vec3::Z))
-        } else {
-            (Vec3::ZERO, Vec3::Z)
-        };
-        // Node-local origin: the pivot, or the eye's centre.
-        let origin = if part.name == "Skin" {
-            Vec3::ZERO
-        } else if is_eye {
-            centre_cm * SCALE
-        } else {
-            PIVOT
-        };
-        // A vertex of the part, moved by `field` (centimetres) or not: lashes
-        // are drawn toward their roots on the lid.
-        let at = |v: usize, field: Option<&[Vec3]>| -> Vec3 {
-            let moved = |u: usize| kit.neutral.positions[u] + field.map_or(Vec3::ZERO, |f| f[u]);
-            let p = match lash_roots.get(&v) {
-                Some(&r) if part.name == "Lashes" => moved(r) + (moved(v) - moved(r)) * LASH_LENGTH,
-                _ => moved(v),
-            };
-            p * SCALE - origin
-        };
-        let positions: Vec<Vec3> = part.kit_vertices.iter().map(|&v| at(v, None)).collect();
-        // Eyeballs shade as the sphere of their cornea (normals from the
-        // centre), so the key light and the catch light sit on a curved,
-        // wet surface rather than on the flat iris under it.
-        let normals = if is_eye {
-            positions.iter().map(|p| p.normalize_or(Vec3::Z)).collect()
-        } else {
-            welded_normals(&positions, &part.indices)
-        };
-        let inside = if is_eye {
-            inside_vertices(&part.indices, &positions)
-        } else {
-            Default::default()
-        };
-        let colors: Vec<Vec3> = part
-            .kit_vertices
+    let mut geometry: Vec<Geometry> = parts
+        .iter()
+        .map(|part| part_geometry(kit, part, &fields, &lash_roots))
+        .collect();
+    bake_occlusion(&mut geometry, &parts);
+    // Pass 2: the triangles some view can see.
+    let visible = if cull {
+        visible_triangles(&parts, &geometry)
+    } else {
+        parts
             .iter()
-            .enumerate()
-            .map(|(i, &v)| {
-                if part.name == "Skin" {
-                    skin_colour(kit, v)
-                } else if inside.contains(&i) {
-                    // The lining seen through the pupil.
-                    srgb(6, 6, 8)
-                } else {
-                    part_colour(kit, part.name, v, eye_axis)
-                }
-            })
-            .collect();
-        let shapes = if is_eye {
-            Vec::new()
-        } else {
-            fields
-                .iter()
-                .map(|(_, field)| {
-                    let moved: Vec<Vec3> = part
-                        .kit_vertices
-                        .iter()
-                        .map(|&v| at(v, Some(field)))
-                        .collect();
-                    let moved_normals = welded_normals(&moved, &part.indices);
-                    (moved, moved_normals)
-                })
-                .collect()
-        };
-        geometry.push(Geometry {
-            origin,
-            positions,
-            normals,
-            colors,
-            shapes,
-        });
-    }
-    // Baked ambient occlusion: the skin, lashes and eyes at rest; the mouth
-    // and teeth with the jaw dropped and the lips parted, as they are
-    // whenever they are seen (at rest they lie in the dark).
-    let bake = |weights: &[(&str, f32)]| {
-        let posed: Vec<(Vec<Vec3>, Vec<Vec3>)> = geometry
-            .iter()
-            .map(|g| {
-                let mut p: Vec<Vec3> = g.positions.iter().map(|p| *p + g.origin).collect();
-                let mut n = g.normals.clone();
-                for &(name, w) in weights {
-                    let Some(i) = SHAPE_NAMES.iter().position(|s| *s == name) else {
-                        continue;
-                    };
-                    if let Some((mp, mn)) = g.shapes.get(i) {
-                        for (k, (q, m)) in p.iter_mut().zip(n.iter_mut()).enumerate() {
-                            *q += (mp[k] - g.positions[k]) * w;
-                            *m = (*m + (mn[k] - g.normals[k]) * w).normalize_or(*m);
-                        }
-                    }
-                }
-                (p, n)
-            })
-            .collect();
-        let meshes: Vec<occlusion::Mesh> = posed
-            .iter()
-            .zip(&parts)
-            .map(|((p, n), part)| occlusion::Mesh {
-                positions: p,
-                normals: n,
-                indices: &part.indices,
-            })
-            .collect();
-        occlusion::ambient_occlusion(&meshes)
+            .map(|p| vec![true; p.indices.len() / 3])
+            .collect()
     };
-    let at_rest = bake(&[]);
-    let mouth_open = bake(&[("AU26_JawDrop", 0.7), ("AU25_LipsPart", 1.0)]);
+    // Pass 3: what is seen, packed.
+    Ok(pack(&parts, &geometry, &visible, &fields))
+}
+
+/// One part in full, before culling: node-local positions and normals at
+/// rest, linear colours and, for every shape, the moved positions and their
+/// normals.
+struct Geometry {
+    /// The node's origin in rig space: the pivot, the eye's centre, or zero
+    /// for the skin.
+    origin: Vec3,
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    /// Linear colours, before the occlusion is baked in.
+    colors: Vec<Vec3>,
+    shapes: Vec<(Vec<Vec3>, Vec<Vec3>)>,
+}
+
+/// Pass 1 for one part: its geometry at rest and under each of `fields`
+/// (the shapes' displacements, centimetres), with the lashes drawn toward
+/// their roots.
+fn part_geometry(
+    kit: &Kit,
+    part: &PartMesh,
+    fields: &[(&'static str, Vec<Vec3>)],
+    lash_roots: &BTreeMap<usize, usize>,
+) -> Geometry {
+    let is_eye = part.name.starts_with("Eye");
+    let eye_axis = if is_eye {
+        eye_axis(kit, part)
+    } else {
+        (Vec3::ZERO, Vec3::Z)
+    };
+    let centre_cm = eye_axis.0;
+    // Node-local origin: the pivot, or the eye's centre.
+    let origin = if part.name == "Skin" {
+        Vec3::ZERO
+    } else if is_eye {
+        centre_cm * SCALE
+    } else {
+        PIVOT
+    };
+    // A vertex of the part, moved by `field` (centimetres) or not: lashes
+    // are drawn toward their roots on the lid.
+    let at = |v: usize, field: Option<&[Vec3]>| -> Vec3 {
+        let moved = |u: usize| kit.neutral.positions[u] + field.map_or(Vec3::ZERO, |f| f[u]);
+        let p = match lash_roots.get(&v) {
+            Some(&r) if part.name == "Lashes" => moved(r) + (moved(v) - moved(r)) * LASH_LENGTH,
+            _ => moved(v),
+        };
+        p * SCALE - origin
+    };
+    let positions: Vec<Vec3> = part.kit_vertices.iter().map(|&v| at(v, None)).collect();
+    // Eyeballs shade as the sphere of their cornea (normals from the
+    // centre), so the key light and the catch light sit on a curved,
+    // wet surface rather than on the flat iris under it.
+    let normals = if is_eye {
+        positions.iter().map(|p| p.normalize_or(Vec3::Z)).collect()
+    } else {
+        welded_normals(&positions, &part.indices)
+    };
+    let inside = if is_eye {
+        inside_vertices(&part.indices, &positions)
+    } else {
+        Default::default()
+    };
+    let colors: Vec<Vec3> = part
+        .kit_vertices
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            if part.name == "Skin" {
+                skin_colour(kit, v)
+            } else if inside.contains(&i) {
+                // The lining seen through the pupil.
+                srgb(6, 6, 8)
+            } else {
+                part_colour(kit, part.name, v, eye_axis)
+            }
+        })
+        .collect();
+    let shapes = if is_eye {
+        Vec::new()
+    } else {
+        fields
+            .iter()
+            .map(|(_, field)| {
+                let moved: Vec<Vec3> = part
+                    .kit_vertices
+                    .iter()
+                    .map(|&v| at(v, Some(field)))
+                    .collect();
+                let moved_normals = welded_normals(&moved, &part.indices);
+                (moved, moved_normals)
+            })
+            .collect()
+    };
+    Geometry {
+        origin,
+        positions,
+        normals,
+        colors,
+        shapes,
+    }
+}
+
+/// An eyeball's centre (the middle of its bounds, kit centimetres) and its
+/// axis: toward the front bulge (cornea and iris), the vertices within 1 mm
+/// of the farthest from the centre.
+fn eye_axis(kit: &Kit, part: &PartMesh) -> (Vec3, Vec3) {
+    let (lo, hi) = point_bounds(part.kit_vertices.iter().map(|&v| &kit.neutral.positions[v]));
+    let centre_cm = (lo + hi) * 0.5;
+    let off: Vec<Vec3> = part
+        .kit_vertices
+        .iter()
+        .map(|&v| kit.neutral.positions[v] - centre_cm)
+        .collect();
+    let far = off.iter().map(|o| o.length()).fold(0.0, f32::max);
+    let front: Vec3 = off.iter().filter(|o| o.length() > far - 0.1).copied().sum();
+    (centre_cm, front.normalize_or(Vec3::Z))
+}
+
+/// Bakes ambient occlusion into the colours: the skin, lashes and eyes at
+/// rest; the mouth and teeth with the jaw dropped and the lips parted, as
+/// they are whenever they are seen (at rest they lie in the dark).
+fn bake_occlusion(geometry: &mut [Geometry], parts: &[PartMesh]) {
+    let at_rest = occlusion_when_posed(geometry, parts, &[]);
+    let mouth_open = occlusion_when_posed(
+        geometry,
+        parts,
+        &[("AU26_JawDrop", 0.7), ("AU25_LipsPart", 1.0)],
+    );
     for ((g, part), (rest, open)) in geometry
         .iter_mut()
-        .zip(&parts)
+        .zip(parts)
         .zip(at_rest.iter().zip(&mouth_open))
     {
         // Inside the mouth, mostly the open mouth's occlusion, a little of
@@ -792,7 +796,50 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
             *c *= floor + (1.0 - floor) * a;
         }
     }
-    // Pass 2: the triangles some view can see.
+}
+
+/// The ambient occlusion of every part's vertices with the shapes set to
+/// `weights` (by canonical name).
+fn occlusion_when_posed(
+    geometry: &[Geometry],
+    parts: &[PartMesh],
+    weights: &[(&str, f32)],
+) -> Vec<Vec<f32>> {
+    let posed: Vec<(Vec<Vec3>, Vec<Vec3>)> = geometry
+        .iter()
+        .map(|g| {
+            let mut p: Vec<Vec3> = g.positions.iter().map(|p| *p + g.origin).collect();
+            let mut n = g.normals.clone();
+            for &(name, w) in weights {
+                let Some(i) = SHAPE_NAMES.iter().position(|s| *s == name) else {
+                    continue;
+                };
+                if let Some((mp, mn)) = g.shapes.get(i) {
+                    for (k, (q, m)) in p.iter_mut().zip(n.iter_mut()).enumerate() {
+                        *q += (mp[k] - g.positions[k]) * w;
+                        *m = (*m + (mn[k] - g.normals[k]) * w).normalize_or(*m);
+                    }
+                }
+            }
+            (p, n)
+        })
+        .collect();
+    let meshes: Vec<occlusion::Mesh> = posed
+        .iter()
+        .zip(parts)
+        .map(|((p, n), part)| occlusion::Mesh {
+            positions: p,
+            normals: n,
+            indices: &part.indices,
+        })
+        .collect();
+    occlusion::ambient_occlusion(&meshes)
+}
+
+/// Pass 2: per part, which triangles some view sees, at rest or under a
+/// shape. The eyeballs stay whole: a rig's eye turns about the middle of
+/// its bounds, which their hidden backs hold in place.
+fn visible_triangles(parts: &[PartMesh], geometry: &[Geometry]) -> Vec<Vec<bool>> {
     let world: Vec<(Vec<Vec3>, Vec<Vec<Vec3>>)> = geometry
         .iter()
         .map(|g| {
@@ -806,7 +853,7 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
     let cull_parts: Vec<cull::CullPart> = parts
         .iter()
         .zip(&world)
-        .zip(&geometry)
+        .zip(geometry)
         .map(|((part, (positions, shapes)), g)| cull::CullPart {
             positions,
             shapes,
@@ -818,121 +865,40 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
             },
         })
         .collect();
-    // The eyeballs stay whole: a rig's eye turns about the middle of its
-    // bounds, which their hidden backs hold in place.
-    let visible = if cull {
-        let mut v = cull::visible_triangles(&cull_parts);
-        for (seen, part) in v.iter_mut().zip(&parts) {
-            if part.name.starts_with("Eye") {
-                seen.fill(true);
-            }
+    let mut visible = cull::visible_triangles(&cull_parts);
+    for (seen, part) in visible.iter_mut().zip(parts) {
+        if part.name.starts_with("Eye") {
+            seen.fill(true);
         }
-        v
-    } else {
-        parts
-            .iter()
-            .map(|p| vec![true; p.indices.len() / 3])
-            .collect()
-    };
-    // Pass 3: what is seen, packed.
+    }
+    visible
+}
+
+/// Pass 3: the seen triangles of every part packed into the GLB, with the
+/// node tree (body, head pivot, the parts, the camera), the neck skin, the
+/// material and the camera.
+fn pack(
+    parts: &[PartMesh],
+    geometry: &[Geometry],
+    visible: &[Vec<bool>],
+    fields: &[(&'static str, Vec<Vec3>)],
+) -> Vec<u8> {
     let mut b = GlbBuilder::default();
     let mut meshes = Vec::new();
     let mut nodes = vec![
         json!({ "name": "Body", "children": [1] }),
         json!({ "name": "HeadPivot", "translation": PIVOT.to_array(), "children": [] }),
     ];
-    for ((part, g), seen) in parts.iter().zip(&geometry).zip(&visible) {
-        let is_eye = part.name.starts_with("Eye");
-        let origin = g.origin;
-        let kept: Vec<u32> = part
-            .indices
-            .chunks_exact(3)
-            .zip(seen)
-            .filter(|(_, s)| **s)
-            .flat_map(|(t, _)| t.iter().copied())
-            .collect();
-        let mut used: Vec<u32> = kept.clone();
-        used.sort_unstable();
-        used.dedup();
-        let mut new_index = vec![u32::MAX; g.positions.len()];
-        for (i, &v) in used.iter().enumerate() {
-            new_index[v as usize] = i as u32;
-        }
-        let indices: Vec<u32> = kept.iter().map(|&v| new_index[v as usize]).collect();
-        let pick = |v: &[Vec3]| used.iter().map(|&u| v[u as usize]).collect::<Vec<_>>();
-        let positions = pick(&g.positions);
-        let normals = pick(&g.normals);
-        let colors: Vec<[u8; 4]> = used.iter().map(|&u| rgba8(g.colors[u as usize])).collect();
-        let mut targets = Vec::new();
-        for ((name, _), (moved, moved_normals)) in fields.iter().zip(&g.shapes) {
-            let (moved, moved_normals) = (pick(moved), pick(moved_normals));
-            let mut t = Target {
-                name,
-                indices: Vec::new(),
-                positions: Vec::new(),
-                normals: Vec::new(),
-            };
-            for i in 0..moved.len() {
-                let dp = moved[i] - positions[i];
-                let dn = moved_normals[i] - normals[i];
-                if dp.length() > DISPLACEMENT_EPS || dn.length() > NORMAL_EPS {
-                    t.indices.push(i as u32);
-                    t.positions.push(dp);
-                    t.normals.push(dn);
-                }
-            }
-            if !t.indices.is_empty() {
-                targets.push(t);
-            }
-        }
-        let pos = b.vec3(&arr(&positions), true);
-        let nrm = b.vec3(&arr(&normals), false);
-        let col = b.rgba8(&colors);
-        let idx = b.indices(&indices);
-        let mut prim = json!({
-            "attributes": { "POSITION": pos, "NORMAL": nrm, "COLOR_0": col },
-            "indices": idx,
-            "material": 0,
-            "mode": 4,
-        });
-        if part.name == "Skin" {
-            let weights: Vec<[f32; 4]> = positions
-                .iter()
-                .map(|p| {
-                    let w = neck_weight(p.y);
-                    [1.0 - w, w, 0.0, 0.0]
-                })
-                .collect();
-            let joints = vec![[0u8, 1, 0, 0]; positions.len()];
-            prim["attributes"]["JOINTS_0"] = json!(b.joints_u8(&joints));
-            prim["attributes"]["WEIGHTS_0"] = json!(b.vec4(&weights));
-        }
-        if !targets.is_empty() {
-            let count = positions.len();
-            prim["targets"] = json!(targets
-                .iter()
-                .map(|t| {
-                    let p = b.sparse_vec3(count, &t.indices, &arr(&t.positions));
-                    let n = b.sparse_vec3(count, &t.indices, &arr(&t.normals));
-                    json!({ "POSITION": p, "NORMAL": n })
-                })
-                .collect::<Vec<_>>());
-        }
-        let names: Vec<&str> = targets.iter().map(|t| t.name).collect();
-        let mut mesh = json!({ "name": part.name, "primitives": [prim] });
-        if !names.is_empty() {
-            mesh["weights"] = json!(vec![0.0; names.len()]);
-            mesh["extras"] = json!({ "targetNames": names });
-        }
-        meshes.push(mesh);
+    for ((part, g), seen) in parts.iter().zip(geometry).zip(visible) {
+        meshes.push(pack_part(&mut b, part, g, seen, fields));
         let mesh_index = meshes.len() - 1;
         let node_index = nodes.len();
         if part.name == "Skin" {
             nodes.push(json!({ "name": "Skin", "mesh": mesh_index, "skin": 0 }));
         } else {
             let mut node = json!({ "name": part.name, "mesh": mesh_index });
-            if is_eye {
-                node["translation"] = json!((origin - PIVOT).to_array());
+            if part.name.starts_with("Eye") {
+                node["translation"] = json!((g.origin - PIVOT).to_array());
             }
             nodes.push(node);
             nodes[1]["children"]
@@ -976,5 +942,117 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
             "perspective": { "yfov": CAMERA_YFOV, "aspectRatio": 1.0, "znear": 0.05, "zfar": 5.0 },
         }],
     });
-    Ok(b.finish(doc))
+    b.finish(doc)
+}
+
+/// One part's mesh: its seen triangles over the vertices they use, the
+/// vertex colours, the neck skin's joints and weights (skin only) and the
+/// sparse morph targets of the shapes that move it.
+fn pack_part(
+    b: &mut GlbBuilder,
+    part: &PartMesh,
+    g: &Geometry,
+    seen: &[bool],
+    fields: &[(&'static str, Vec<Vec3>)],
+) -> serde_json::Value {
+    let kept: Vec<u32> = part
+        .indices
+        .chunks_exact(3)
+        .zip(seen)
+        .filter(|(_, s)| **s)
+        .flat_map(|(t, _)| t.iter().copied())
+        .collect();
+    let mut used: Vec<u32> = kept.clone();
+    used.sort_unstable();
+    used.dedup();
+    let mut new_index = vec![u32::MAX; g.positions.len()];
+    for (i, &v) in used.iter().enumerate() {
+        new_index[v as usize] = i as u32;
+    }
+    let indices: Vec<u32> = kept.iter().map(|&v| new_index[v as usize]).collect();
+    let pick = |v: &[Vec3]| used.iter().map(|&u| v[u as usize]).collect::<Vec<_>>();
+    let positions = pick(&g.positions);
+    let normals = pick(&g.normals);
+    let colors: Vec<[u8; 4]> = used.iter().map(|&u| rgba8(g.colors[u as usize])).collect();
+    let targets: Vec<Target> = fields
+        .iter()
+        .zip(&g.shapes)
+        .filter_map(|((name, _), (moved, moved_normals))| {
+            sparse_target(
+                name,
+                &pick(moved),
+                &pick(moved_normals),
+                &positions,
+                &normals,
+            )
+        })
+        .collect();
+    let pos = b.vec3(&arr(&positions), true);
+    let nrm = b.vec3(&arr(&normals), false);
+    let col = b.rgba8(&colors);
+    let idx = b.indices(&indices);
+    let mut prim = json!({
+        "attributes": { "POSITION": pos, "NORMAL": nrm, "COLOR_0": col },
+        "indices": idx,
+        "material": 0,
+        "mode": 4,
+    });
+    if part.name == "Skin" {
+        let weights: Vec<[f32; 4]> = positions
+            .iter()
+            .map(|p| {
+                let w = neck_weight(p.y);
+                [1.0 - w, w, 0.0, 0.0]
+            })
+            .collect();
+        let joints = vec![[0u8, 1, 0, 0]; positions.len()];
+        prim["attributes"]["JOINTS_0"] = json!(b.joints_u8(&joints));
+        prim["attributes"]["WEIGHTS_0"] = json!(b.vec4(&weights));
+    }
+    if !targets.is_empty() {
+        let count = positions.len();
+        prim["targets"] = json!(targets
+            .iter()
+            .map(|t| {
+                let p = b.sparse_vec3(count, &t.indices, &arr(&t.positions));
+                let n = b.sparse_vec3(count, &t.indices, &arr(&t.normals));
+                json!({ "POSITION": p, "NORMAL": n })
+            })
+            .collect::<Vec<_>>());
+    }
+    let names: Vec<&str> = targets.iter().map(|t| t.name).collect();
+    let mut mesh = json!({ "name": part.name, "primitives": [prim] });
+    if !names.is_empty() {
+        mesh["weights"] = json!(vec![0.0; names.len()]);
+        mesh["extras"] = json!({ "targetNames": names });
+    }
+    mesh
+}
+
+/// The shape `name` as a sparse target: the vertices whose position or
+/// normal it moves by more than [`DISPLACEMENT_EPS`] or [`NORMAL_EPS`];
+/// `None` when it moves none.
+fn sparse_target(
+    name: &'static str,
+    moved: &[Vec3],
+    moved_normals: &[Vec3],
+    positions: &[Vec3],
+    normals: &[Vec3],
+) -> Option<Target> {
+    let mut t = Target {
+        name,
+        indices: Vec::new(),
+        positions: Vec::new(),
+        normals: Vec::new(),
+    };
+    for i in 0..moved.len() {
+        let dp = moved[i] - positions[i];
+        let dn = moved_normals[i] - normals[i];
+        if dp.length() > DISPLACEMENT_EPS || dn.length() > NORMAL_EPS {
+            t.indices.push(i as u32);
+            t.positions.push(dp);
+            t.normals.push(dn);
+        }
+    }
+    (!t.indices.is_empty()).then_some(t)
 }

@@ -44,6 +44,22 @@ pub const BUNDLED_MODEL: &str = include_str!("../../assets/model.json");
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{0}")]
 pub struct ModelError(pub String);
+
+/// A model file that cannot be used: unreadable (the `io::Error` kept as the
+/// source) or not a valid model.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelFileError {
+    #[error("{}: cannot read: {source}", path.display())]
+    Read {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: {source}", path.display())]
+    Invalid {
+        path: std::path::PathBuf,
+        source: ModelError,
+    },
+}
 pub const MODEL_VERSION: u32 = 1;
 
 /// Model structure (the paper's K, S, M and topology).
@@ -291,6 +307,28 @@ impl Default for TrainParams {
     }
 }
 
+/// Baum–Welch iterations a training may ask for, at most per cluster (20
+/// converge on every corpus we have; the cap keeps a typo from running for
+/// hours).
+pub const MAX_ITERATIONS: usize = 1000;
+
+impl TrainParams {
+    /// Checks the structure ([`ModelConfig::validate`]) and the iteration
+    /// limit (1..=[`MAX_ITERATIONS`]); the error names the parameter, the
+    /// value and the range.
+    pub fn validate(&self) -> Result<(), RangeError> {
+        self.config.validate()?;
+        if !(1..=MAX_ITERATIONS).contains(&self.max_iterations) {
+            return Err(RangeError::new(
+                Param::Iterations,
+                self.max_iterations,
+                format!("1..={MAX_ITERATIONS}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Frames per cluster needed at the least.
 const FRAMES_PER_CLUSTER: usize = 20;
 
@@ -346,7 +384,7 @@ pub fn train(
     takes: Vec<String>,
 ) -> Result<Model, TrainError> {
     let config = params.config;
-    config.validate()?;
+    params.validate()?;
     let points: Vec<[f64; 3]> = units
         .iter()
         .flat_map(|u| u.poses.iter().map(pose_point))
@@ -703,6 +741,18 @@ impl Model {
         Model::from_json(BUNDLED_MODEL)
     }
 
+    /// Reads and checks the model file at `path`.
+    pub fn read(path: &std::path::Path) -> Result<Model, ModelFileError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ModelFileError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Model::from_json(&text).map_err(|source| ModelFileError::Invalid {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
     /// Reads and checks a model file's text.
     pub fn from_json(text: &str) -> Result<Model, ModelError> {
         let value: serde_json::Value = serde_json::from_str(text)
@@ -877,6 +927,64 @@ pub fn positive_definite(a: &[[f64; 3]; 3]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_iteration_limit_is_checked_with_the_training_parameters() {
+        for bad in [0, MAX_ITERATIONS + 1] {
+            let params = TrainParams {
+                max_iterations: bad,
+                ..Default::default()
+            };
+            let e = params.validate().unwrap_err();
+            assert_eq!(e.param, Param::Iterations);
+            assert_eq!(
+                e.to_string(),
+                format!("max_iterations {bad}: expected 1..=1000")
+            );
+            let e = train(&[], &params, Vec::new()).unwrap_err();
+            assert!(matches!(e, TrainError::Config(_)), "{e}");
+        }
+        for good in [1, 20, MAX_ITERATIONS] {
+            let params = TrainParams {
+                max_iterations: good,
+                ..Default::default()
+            };
+            assert_eq!(params.validate(), Ok(()));
+        }
+    }
+
+    #[test]
+    fn an_unreadable_model_file_keeps_its_io_error() {
+        use std::error::Error;
+        let path = std::path::Path::new("/nonexistent/headmotion-test/model.json");
+        let e = Model::read(path).unwrap_err();
+        let io = e
+            .source()
+            .and_then(|s| s.downcast_ref::<std::io::Error>())
+            .expect("an io::Error source");
+        assert_eq!(io.kind(), std::io::ErrorKind::NotFound);
+        assert!(
+            e.to_string()
+                .starts_with("/nonexistent/headmotion-test/model.json: cannot read: "),
+            "{e}"
+        );
+        // A file that is there but is no model: the model's own error.
+        let dir = std::env::temp_dir().join(format!("headmotion-model-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("empty.json");
+        std::fs::write(&file, "{}").unwrap();
+        let e = Model::read(&file).unwrap_err();
+        assert!(matches!(e, ModelFileError::Invalid { .. }), "{e}");
+        assert!(e.source().unwrap().downcast_ref::<ModelError>().is_some());
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{}: not a headmotion model (no \"format\": \"{MODEL_FORMAT}\")",
+                file.display()
+            )
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     /// Synthetic data: prosody that depends on the pose.
     fn synthetic_units() -> Vec<Utterance> {

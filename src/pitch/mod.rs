@@ -341,130 +341,64 @@ impl Analyzer {
     /// Analyses frames next_frame..end; `total` bounds the real signal at
     /// the end of the input (zeros beyond it).
     fn analyse_frames(&mut self, end: usize, total: Option<(i64, i64)>) {
-        let g = self.geometry;
-        let p = &self.params;
-        let fr = p.frame_rate;
-        let fine_rate = ANALYSIS_RATE as f64;
-        let coarse_rate = fine_rate / 2.0;
         let first = self.next_frame;
         if end <= first {
             return;
         }
-        let centre16 = |j: usize| (j as f64 / fr * fine_rate).round() as i64;
-        let centre8 = |j: usize| (j as f64 / fr * coarse_rate).round() as i64;
-        // Contiguous, zero-padded copies of the spans this block reads.
-        let span = |buf: &[f32], start: i64, from: i64, to: i64, len: Option<i64>| -> Vec<f32> {
-            (from..=to)
-                .map(|i| {
-                    let inside = i >= 0 && len.is_none_or(|n| i < n);
-                    if inside && i >= start && ((i - start) as usize) < buf.len() {
-                        buf[(i - start) as usize]
-                    } else {
-                        0.0
-                    }
-                })
-                .collect()
-        };
-        let (f_from, f_to) = (centre16(first) - g.f_reach, centre16(end - 1) + g.f_reach);
-        let (c_from, c_to) = (centre8(first) - g.c_reach, centre8(end - 1) + g.c_reach);
-        let fine_len = total.map(|t| t.0);
-        let coarse_len = total.map(|t| t.1);
-        let fine_x = span(&self.fine, self.fine_start, f_from, f_to, fine_len);
-        let coarse_x = span(&self.coarse, self.coarse_start, c_from, c_to, coarse_len);
-        let bands: Vec<Vec<f32>> = self
-            .band_sq
-            .iter()
-            .map(|b| span(b, self.fine_start, f_from, f_to, fine_len))
-            .collect();
-        let fine = Correlator::new(&fine_x, g.f_n);
-        let coarse = Correlator::new(&coarse_x, g.c_n);
+        let g = self.geometry;
+        let fr = self.params.frame_rate;
+        let block = self.block_signal(first, end, total);
+        let fine = Correlator::new(&block.fine, g.f_n);
+        let coarse = Correlator::new(&block.coarse, g.c_n);
         let mut r = vec![0.0f64; g.c_hi + 2];
         for j in first..end {
-            let fc = centre16(j) - f_from;
-            let cc = centre8(j) - c_from;
-            // Energy and band powers over the 25 ms window.
-            let (a, b) = ((fc - g.energy_half) as usize, (fc + g.energy_half) as usize);
-            let width = (2 * g.energy_half) as f64;
-            let power: f64 = fine_x[a..b]
-                .iter()
-                .map(|v| (*v as f64) * (*v as f64))
-                .sum::<f64>()
-                / width;
-            self.out
-                .energy
-                .push((10.0 * (power + 1e-12).log10()) as f32);
-            self.out.bands.push(std::array::from_fn(|k| {
-                (bands[k][a..b].iter().map(|v| *v as f64).sum::<f64>() / width) as f32
-            }));
-            for (lag, slot) in r.iter_mut().enumerate().take(g.c_hi + 2).skip(g.c_lo - 1) {
-                *slot = coarse.nccf(cc, lag);
-            }
-            // Coarse peaks, best first.
-            let mut peaks: Vec<(usize, f64)> = (g.c_lo..=g.c_hi)
-                .filter(|&k| r[k] >= p.candidate_threshold && r[k] >= r[k - 1] && r[k] > r[k + 1])
-                .map(|k| (k, r[k]))
-                .collect();
-            peaks.sort_by(|a, b| b.1.total_cmp(&a.1));
-            peaks.truncate(p.max_candidates);
-            // Refine each at the fine rate, also measured `shift` either
-            // side of the centre (before, at, after).
-            let sides_at = |lag: usize| -> [f64; 3] {
-                let centred = fine.nccf(fc, lag);
-                if g.shift == 0 {
-                    return [centred; 3];
-                }
-                [
-                    fine.nccf(fc - g.shift, lag),
-                    centred,
-                    fine.nccf(fc + g.shift, lag),
-                ]
-            };
-            let best_of = |[before, at, after]: [f64; 3]| at.max(before).max(after);
-            let r_at = |lag: usize| best_of(sides_at(lag));
-            let mut frame_candidates: Vec<Candidate> = Vec::with_capacity(peaks.len());
-            let mut best_r = 0.0f64;
-            for (k, _) in peaks {
-                let centre = 2 * k;
-                let lo = centre.saturating_sub(2).max(g.f_lo);
-                let hi = (centre + 2).min(g.f_hi);
-                let mut best = (lo, f64::NEG_INFINITY, [0.0; 3]);
-                for lag in lo..=hi {
-                    let sides = sides_at(lag);
-                    let v = best_of(sides);
-                    if v > best.1 {
-                        best = (lag, v, sides);
-                    }
-                }
-                let (lag, v, sides) = best;
-                let offset = if lag > g.f_lo && lag < g.f_hi {
-                    parabolic(r_at(lag - 1), v, r_at(lag + 1))
-                } else {
-                    0.0
-                };
-                let lag_f = lag as f64 + offset;
-                let f0 = fine_rate / lag_f;
-                if frame_candidates
-                    .iter()
-                    .any(|c| (c.f0 / f0).ln().abs() < 0.02)
-                {
-                    continue; // two coarse peaks refined onto one
-                }
-                best_r = best_r.max(v);
-                let cost = 1.0 - v * (1.0 - p.lag_weight * lag_f / g.f_hi as f64);
-                frame_candidates.push(Candidate {
-                    f0,
-                    cost,
-                    r: v,
-                    sides,
-                });
-            }
+            let fc = frame_centre(j, fr, FINE_RATE) - block.fine_from;
+            let cc = frame_centre(j, fr, COARSE_RATE) - block.coarse_from;
+            let (energy, bands) = block.power(fc, g.energy_half);
+            self.out.energy.push(energy);
+            self.out.bands.push(bands);
+            let peaks = coarse_peaks(&coarse, cc, &g, &self.params, &mut r);
+            let (candidates, best_r) = refine_peaks(&fine, fc, peaks, &g, &self.params);
             self.out.strength.push(best_r.max(0.0) as f32);
-            self.out.candidates.push(frame_candidates);
+            self.out.candidates.push(candidates);
         }
         self.next_frame = end;
-        // Drop signal no later frame reads.
-        let keep16 = centre16(end) - g.f_reach - 1;
-        let keep8 = centre8(end) - g.c_reach - 1;
+        self.drop_read_signal(end);
+    }
+
+    /// The signal frames first..end read, copied out of the buffers.
+    fn block_signal(&self, first: usize, end: usize, total: Option<(i64, i64)>) -> BlockSignal {
+        let g = &self.geometry;
+        let fr = self.params.frame_rate;
+        let fine_from = frame_centre(first, fr, FINE_RATE) - g.f_reach;
+        let fine_to = frame_centre(end - 1, fr, FINE_RATE) + g.f_reach;
+        let coarse_from = frame_centre(first, fr, COARSE_RATE) - g.c_reach;
+        let coarse_to = frame_centre(end - 1, fr, COARSE_RATE) + g.c_reach;
+        let fine_len = total.map(|t| t.0);
+        let coarse_len = total.map(|t| t.1);
+        let fine_span =
+            |buf: &[f32]| padded_span(buf, self.fine_start, fine_from, fine_to, fine_len);
+        BlockSignal {
+            fine: fine_span(&self.fine),
+            fine_from,
+            coarse: padded_span(
+                &self.coarse,
+                self.coarse_start,
+                coarse_from,
+                coarse_to,
+                coarse_len,
+            ),
+            coarse_from,
+            bands: self.band_sq.iter().map(|b| fine_span(b)).collect(),
+        }
+    }
+
+    /// Drops the signal no frame from `end` on reads.
+    fn drop_read_signal(&mut self, end: usize) {
+        let g = self.geometry;
+        let fr = self.params.frame_rate;
+        let keep16 = frame_centre(end, fr, FINE_RATE) - g.f_reach - 1;
+        let keep8 = frame_centre(end, fr, COARSE_RATE) - g.c_reach - 1;
         let drop16 = (keep16 - self.fine_start).clamp(0, self.fine.len() as i64) as usize;
         if drop16 > 0 {
             self.fine.drain(..drop16);
@@ -515,6 +449,146 @@ impl Analyzer {
             self.analyse_frames(end, Some(total));
         }
     }
+}
+
+/// The fine pass's rate, and the coarse pass's (half of it), Hz.
+const FINE_RATE: f64 = ANALYSIS_RATE as f64;
+const COARSE_RATE: f64 = FINE_RATE / 2.0;
+
+/// The sample at `rate` nearest the centre of frame `j`.
+fn frame_centre(j: usize, frame_rate: f64, rate: f64) -> i64 {
+    (j as f64 / frame_rate * rate).round() as i64
+}
+
+/// A contiguous copy of samples `from..=to` of a buffer that holds the
+/// signal from sample `start`: zeros before sample 0, from sample `len` on
+/// (the end of the input, when known) and wherever the buffer has nothing.
+fn padded_span(buf: &[f32], start: i64, from: i64, to: i64, len: Option<i64>) -> Vec<f32> {
+    (from..=to)
+        .map(|i| {
+            let inside = i >= 0 && len.is_none_or(|n| i < n);
+            if inside && i >= start && ((i - start) as usize) < buf.len() {
+                buf[(i - start) as usize]
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// What one block of frames reads: the 16 kHz signal and its squared band
+/// outputs from sample `fine_from`, the 8 kHz signal from `coarse_from`.
+struct BlockSignal {
+    fine: Vec<f32>,
+    fine_from: i64,
+    coarse: Vec<f32>,
+    coarse_from: i64,
+    bands: Vec<Vec<f32>>,
+}
+
+impl BlockSignal {
+    /// Energy (dB) and mean band powers over the window of `energy_half`
+    /// samples either side of `fc` (an index into `fine`).
+    fn power(&self, fc: i64, energy_half: i64) -> (f32, [f32; 3]) {
+        let (a, b) = ((fc - energy_half) as usize, (fc + energy_half) as usize);
+        let width = (2 * energy_half) as f64;
+        let power: f64 = self.fine[a..b]
+            .iter()
+            .map(|v| (*v as f64) * (*v as f64))
+            .sum::<f64>()
+            / width;
+        let energy = (10.0 * (power + 1e-12).log10()) as f32;
+        let bands = std::array::from_fn(|k| {
+            (self.bands[k][a..b].iter().map(|v| *v as f64).sum::<f64>() / width) as f32
+        });
+        (energy, bands)
+    }
+}
+
+/// The coarse pass of one frame (centre `cc`): the correlation peaks over
+/// the whole lag range at or above the candidate threshold, best first, at
+/// most `max_candidates`. `r` is scratch space of `c_hi + 2` values.
+fn coarse_peaks(
+    coarse: &Correlator,
+    cc: i64,
+    g: &Geometry,
+    p: &PitchParams,
+    r: &mut [f64],
+) -> Vec<(usize, f64)> {
+    for (lag, slot) in r.iter_mut().enumerate().take(g.c_hi + 2).skip(g.c_lo - 1) {
+        *slot = coarse.nccf(cc, lag);
+    }
+    let mut peaks: Vec<(usize, f64)> = (g.c_lo..=g.c_hi)
+        .filter(|&k| r[k] >= p.candidate_threshold && r[k] >= r[k - 1] && r[k] > r[k + 1])
+        .map(|k| (k, r[k]))
+        .collect();
+    peaks.sort_by(|a, b| b.1.total_cmp(&a.1));
+    peaks.truncate(p.max_candidates);
+    peaks
+}
+
+/// The fine pass of one frame (centre `fc`): each coarse peak refined at
+/// 16 kHz, also measured `shift` either side of the centre (before, at,
+/// after), to a sub-sample lag; peaks that refine onto one F0 count once.
+/// Returns the candidates and the best correlation among them.
+fn refine_peaks(
+    fine: &Correlator,
+    fc: i64,
+    peaks: Vec<(usize, f64)>,
+    g: &Geometry,
+    p: &PitchParams,
+) -> (Vec<Candidate>, f64) {
+    let sides_at = |lag: usize| -> [f64; 3] {
+        let centred = fine.nccf(fc, lag);
+        if g.shift == 0 {
+            return [centred; 3];
+        }
+        [
+            fine.nccf(fc - g.shift, lag),
+            centred,
+            fine.nccf(fc + g.shift, lag),
+        ]
+    };
+    let best_of = |[before, at, after]: [f64; 3]| at.max(before).max(after);
+    let r_at = |lag: usize| best_of(sides_at(lag));
+    let mut frame_candidates: Vec<Candidate> = Vec::with_capacity(peaks.len());
+    let mut best_r = 0.0f64;
+    for (k, _) in peaks {
+        let centre = 2 * k;
+        let lo = centre.saturating_sub(2).max(g.f_lo);
+        let hi = (centre + 2).min(g.f_hi);
+        let mut best = (lo, f64::NEG_INFINITY, [0.0; 3]);
+        for lag in lo..=hi {
+            let sides = sides_at(lag);
+            let v = best_of(sides);
+            if v > best.1 {
+                best = (lag, v, sides);
+            }
+        }
+        let (lag, v, sides) = best;
+        let offset = if lag > g.f_lo && lag < g.f_hi {
+            parabolic(r_at(lag - 1), v, r_at(lag + 1))
+        } else {
+            0.0
+        };
+        let lag_f = lag as f64 + offset;
+        let f0 = FINE_RATE / lag_f;
+        if frame_candidates
+            .iter()
+            .any(|c| (c.f0 / f0).ln().abs() < 0.02)
+        {
+            continue; // two coarse peaks refined onto one
+        }
+        best_r = best_r.max(v);
+        let cost = 1.0 - v * (1.0 - p.lag_weight * lag_f / g.f_hi as f64);
+        frame_candidates.push(Candidate {
+            f0,
+            cost,
+            r: v,
+            sides,
+        });
+    }
+    (frame_candidates, best_r)
 }
 
 /// The search state after the first pass: candidates with their quiet

@@ -342,6 +342,36 @@ impl Renderer {
     /// and its copy into `slot`.
     fn submit(&mut self, input: &FrameInput, slot: usize) -> wgpu::SubmissionIndex {
         let t0 = Instant::now();
+        let weights_changed = self.update_rig_weights(input);
+        let pose_changed = self.last_pose != Some(input.pose);
+        self.last_pose = Some(input.pose);
+        let morph_time = self.upload_parts(input, weights_changed, pose_changed);
+        self.last_weights = Some(input.weights);
+        self.last_extra = Some(input.extra.clone());
+        let g = Globals::new(self.view_proj(), &self.rig.camera, self.config.light);
+        self.queue
+            .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
+        self.draw(&mut encoder);
+        self.copy_to_slot(&mut encoder, slot);
+        let index = self.queue.submit([encoder.finish()]);
+        self.slots[slot]
+            .buffer
+            .map_async(wgpu::MapMode::Read, .., |_| {});
+        let elapsed = t0.elapsed();
+        self.times.morph += morph_time;
+        self.times.submit += elapsed.saturating_sub(morph_time);
+        index
+    }
+
+    /// Sets the rig's own weights from the frame's canonical weights, extra
+    /// weights and (for rigs that look through shapes) gaze, when any of
+    /// them changed since the last frame; says whether they did.
+    fn update_rig_weights(&mut self, input: &FrameInput) -> bool {
         // Rigs without eyes of their own look through their eye-direction
         // shapes, so the gaze is part of what the shapes depend on.
         let gaze_changed = self.gaze_by_shapes && self.last_gaze != Some(input.gaze);
@@ -360,8 +390,18 @@ impl Renderer {
             }
         }
         self.last_gaze = Some(input.gaze);
-        let pose_changed = self.last_pose != Some(input.pose);
-        self.last_pose = Some(input.pose);
+        weights_changed
+    }
+
+    /// Writes each part's vertices (morphed and neck-blended again where the
+    /// weights or, for blended parts, the pose changed) and its transform
+    /// and material; returns the time spent morphing.
+    fn upload_parts(
+        &mut self,
+        input: &FrameInput,
+        weights_changed: bool,
+        pose_changed: bool,
+    ) -> Duration {
         let mut morph_time = Duration::ZERO;
         let head = self.head_transform(input.pose);
         for (gpu, part) in self.parts.iter().zip(&self.rig.parts) {
@@ -376,47 +416,20 @@ impl Renderer {
                 self.queue
                     .write_buffer(&gpu.vertices, 0, bytemuck::cast_slice(&self.scratch));
             }
-            let model = match part.attach {
-                Attach::Static => Mat4::IDENTITY,
-                Attach::Head => head,
-                Attach::Eye { centre } => {
-                    head * Mat4::from_translation(centre)
-                        * Mat4::from_quat(gaze_quat(input.gaze.0, input.gaze.1))
-                        * Mat4::from_translation(-centre)
-                }
-            };
-            // Rigid transforms: the rotation part is its own inverse transpose.
-            let mut normal = model;
-            normal.w_axis = glam::Vec4::W;
-            let mut material = match part.alpha {
-                crate::face::AlphaMode::Opaque => [0.0, 0.0, 0.0, 0.0],
-                crate::face::AlphaMode::Mask(cutoff) => [1.0, cutoff, 0.0, 0.0],
-                crate::face::AlphaMode::Blend => [2.0, 0.0, 0.0, 0.0],
-            };
-            // Eyes are wet: a small, bright highlight of the key light (the
-            // catch light).
-            if matches!(part.attach, Attach::Eye { .. }) {
-                material[2] = 1.0;
-            }
-            let u = ModelUniform {
-                model: model.to_cols_array_2d(),
-                normal: normal.to_cols_array_2d(),
-                material,
-            };
+            let u = part_uniform(part, head, input.gaze);
             self.queue
                 .write_buffer(&gpu.uniform, 0, bytemuck::bytes_of(&u));
         }
-        self.last_weights = Some(input.weights);
-        self.last_extra = Some(input.extra.clone());
-        let g = Globals::new(self.view_proj(), &self.rig.camera, self.config.light);
-        self.queue
-            .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
+        morph_time
+    }
 
-        let clear = match self.config.background {
-            // A gradient is laid behind the head after readback.
+    /// The colour the target is cleared to: transparent under a gradient
+    /// (laid behind the head after readback) or a transparent background;
+    /// a solid colour as the target stores it (sRGB codes on a plain
+    /// target, linear on an sRGB one).
+    fn clear_colour(&self) -> wgpu::Color {
+        match self.config.background {
             Background::Transparent | Background::Gradient { .. } => wgpu::Color::TRANSPARENT,
-            // The colour as stored: sRGB codes on a plain target, linear
-            // on an sRGB one.
             Background::Solid(c) if self.color.shader_encodes => wgpu::Color {
                 r: c[0] as f64 / 255.0,
                 g: c[1] as f64 / 255.0,
@@ -429,69 +442,70 @@ impl Renderer {
                 b: srgb_to_linear(c[2]),
                 a: 1.0,
             },
-        };
-        let mut encoder = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("frame"),
-            });
-        {
-            let resolve_view = self.color_target.create_view(&Default::default());
-            let msaa_view = self
-                .msaa_target
-                .as_ref()
-                .map(|t| t.create_view(&Default::default()));
-            let depth_view = self.depth_target.create_view(&Default::default());
-            let (view, resolve_target) = match &msaa_view {
-                Some(m) => (m, Some(&resolve_view)),
-                None => (&resolve_view, None),
-            };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("head"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(clear),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.globals_bind, &[]);
-            let mut current = None;
-            // Opaque and masked parts first, blended ones over them.
-            let order = self
-                .parts
-                .iter()
-                .filter(|g| !g.key.blend)
-                .chain(self.parts.iter().filter(|g| g.key.blend));
-            for gpu in order {
-                if current != Some(gpu.key) {
-                    current = Some(gpu.key);
-                    pass.set_pipeline(self.pipelines.get(gpu.key));
-                }
-                pass.set_bind_group(1, &gpu.bind_group, &[]);
-                pass.set_vertex_buffer(0, gpu.vertices.slice(..));
-                pass.set_vertex_buffer(1, gpu.colors.slice(..));
-                if let Some(uvs) = &gpu.uvs {
-                    pass.set_vertex_buffer(2, uvs.slice(..));
-                }
-                pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..gpu.index_count, 0, 0..1);
-            }
         }
+    }
+
+    /// The render pass: clears the targets and draws the parts, opaque and
+    /// masked ones first, blended ones over them.
+    fn draw(&self, encoder: &mut wgpu::CommandEncoder) {
+        let resolve_view = self.color_target.create_view(&Default::default());
+        let msaa_view = self
+            .msaa_target
+            .as_ref()
+            .map(|t| t.create_view(&Default::default()));
+        let depth_view = self.depth_target.create_view(&Default::default());
+        let (view, resolve_target) = match &msaa_view {
+            Some(m) => (m, Some(&resolve_view)),
+            None => (&resolve_view, None),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("head"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(self.clear_colour()),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.globals_bind, &[]);
+        let mut current = None;
+        let order = self
+            .parts
+            .iter()
+            .filter(|g| !g.key.blend)
+            .chain(self.parts.iter().filter(|g| g.key.blend));
+        for gpu in order {
+            if current != Some(gpu.key) {
+                current = Some(gpu.key);
+                pass.set_pipeline(self.pipelines.get(gpu.key));
+            }
+            pass.set_bind_group(1, &gpu.bind_group, &[]);
+            pass.set_vertex_buffer(0, gpu.vertices.slice(..));
+            pass.set_vertex_buffer(1, gpu.colors.slice(..));
+            if let Some(uvs) = &gpu.uvs {
+                pass.set_vertex_buffer(2, uvs.slice(..));
+            }
+            pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..gpu.index_count, 0, 0..1);
+        }
+    }
+
+    /// The copy of the finished colour target into `slot`'s buffer.
+    fn copy_to_slot(&self, encoder: &mut wgpu::CommandEncoder, slot: usize) {
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &self.color_target,
@@ -513,14 +527,6 @@ impl Renderer {
                 depth_or_array_layers: 1,
             },
         );
-        let index = self.queue.submit([encoder.finish()]);
-        self.slots[slot]
-            .buffer
-            .map_async(wgpu::MapMode::Read, .., |_| {});
-        let elapsed = t0.elapsed();
-        self.times.morph += morph_time;
-        self.times.submit += elapsed.saturating_sub(morph_time);
-        index
     }
 
     /// Waits for the frame in `slot` and copies it out.
@@ -607,6 +613,40 @@ impl Renderer {
             sink(self.slots[done].frame, frame)?;
         }
         Ok(())
+    }
+}
+
+/// A part's uniform for a frame: its transform (static, with the head, or
+/// with the head and then the gaze about the eye's centre), the normals'
+/// transform, and its material (alpha mode and cutoff; the catch light on
+/// eyes).
+fn part_uniform(part: &crate::face::Part, head: Mat4, gaze: (f32, f32)) -> ModelUniform {
+    let model = match part.attach {
+        Attach::Static => Mat4::IDENTITY,
+        Attach::Head => head,
+        Attach::Eye { centre } => {
+            head * Mat4::from_translation(centre)
+                * Mat4::from_quat(gaze_quat(gaze.0, gaze.1))
+                * Mat4::from_translation(-centre)
+        }
+    };
+    // Rigid transforms: the rotation part is its own inverse transpose.
+    let mut normal = model;
+    normal.w_axis = glam::Vec4::W;
+    let mut material = match part.alpha {
+        crate::face::AlphaMode::Opaque => [0.0, 0.0, 0.0, 0.0],
+        crate::face::AlphaMode::Mask(cutoff) => [1.0, cutoff, 0.0, 0.0],
+        crate::face::AlphaMode::Blend => [2.0, 0.0, 0.0, 0.0],
+    };
+    // Eyes are wet: a small, bright highlight of the key light (the
+    // catch light).
+    if matches!(part.attach, Attach::Eye { .. }) {
+        material[2] = 1.0;
+    }
+    ModelUniform {
+        model: model.to_cols_array_2d(),
+        normal: normal.to_cols_array_2d(),
+        material,
     }
 }
 

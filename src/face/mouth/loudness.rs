@@ -16,7 +16,7 @@ use crate::stats::smooth_zero_phase;
 const SMOOTHING_S: f64 = 0.03;
 
 /// The shapes this driver sets, per frame, scaled by `gain`.
-pub fn mouth(prosody: &Prosody, gain: f32) -> Vec<[(Shape, f32); 9]> {
+pub fn mouth(prosody: &Prosody, gain: f32) -> Vec<[(Shape, f32); 10]> {
     let frames = prosody.len();
     let fr = prosody.frame_rate;
     let band = |k: usize| -> Vec<f64> { prosody.bands.iter().map(|b| b[k] as f64).collect() };
@@ -62,8 +62,50 @@ pub fn mouth(prosody: &Prosody, gain: f32) -> Vec<[(Shape, f32); 9]> {
                 (Shape::LipFunneler, g * 0.5 * round[j]),
                 (Shape::UpperLipRaiserL, g * upper[j]),
                 (Shape::UpperLipRaiserR, g * upper[j]),
+                // Both sides alike, as every other paired shape here (the
+                // first version set the left one only).
                 (Shape::LowerLipDepressorL, g * 0.3 * jaw[j]),
+                (Shape::LowerLipDepressorR, g * 0.3 * jaw[j]),
             ]
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_mouth_is_symmetric_left_and_right() {
+        // A loud voiced second after a quiet one, energy in every band.
+        let frames = 240;
+        let prosody = Prosody {
+            frame_rate: 120.0,
+            f0_hz: (0..frames)
+                .map(|j| if j < 120 { 0.0 } else { 120.0 })
+                .collect(),
+            energy_db: (0..frames)
+                .map(|j| if j < 120 { -80.0 } else { -10.0 })
+                .collect(),
+            bands: vec![[1.0, 1.0, 0.5]; frames],
+            ..Default::default()
+        };
+        let weights = mouth(&prosody, 1.0);
+        let of = |frame: &[(Shape, f32)], shape: Shape| {
+            frame.iter().find(|(s, _)| *s == shape).map(|(_, v)| *v)
+        };
+        let frame = &weights[180];
+        let pairs = [
+            (Shape::LipStretcherL, Shape::LipStretcherR),
+            (Shape::UpperLipRaiserL, Shape::UpperLipRaiserR),
+            (Shape::LowerLipDepressorL, Shape::LowerLipDepressorR),
+        ];
+        for (left, right) in pairs {
+            assert_eq!(of(frame, left), of(frame, right), "{left:?} and {right:?}");
+            assert!(
+                of(frame, left).is_some_and(|v| v > 0.0),
+                "{left:?} is not driven"
+            );
+        }
+    }
 }
