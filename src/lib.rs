@@ -18,9 +18,11 @@
 //!   cluster HMMs, bigram, decoding, training);
 //! - `track` (poses, weights and gaze over time) → `formats` (BVH, TRC, Live
 //!   Link Face, track CSV) → `corpus` (takes for training);
-//! - `face` (face animation from prosody and phones: the mouth with its
-//!   loudness and phone drivers, brows, blinks, gaze; rigs, morphing) →
-//!   `perform` (audio or a track → a performance);
+//! - `rig` (glTF and OBJ rigs, the bundled head's facts, the shape map,
+//!   morphing) and `face` (face animation from prosody and phones: the
+//!   mouth with its loudness and phone drivers, brows, blinks, gaze; it
+//!   re-exports the rig's items under their older paths) → `perform`
+//!   (audio or a track → a performance);
 //! - `render` (wgpu, the only GPU code) → `sink` (PNG, video, the render
 //!   loop, atomic files) → `export` (glTF, BVH) → `eval` (protocols, plots)
 //!   and `compare` (FLIP);
@@ -55,6 +57,7 @@ pub mod pitch;
 pub mod prosody;
 pub mod random;
 pub mod render;
+pub mod rig;
 pub mod shapes;
 pub mod sink;
 pub mod stats;

@@ -2,7 +2,7 @@
 //! / Live Link Face CSV / track CSV / TRC), written as JSON.
 
 use super::args::{CorpusArgs, ModelArgs, SynthOptionArgs};
-use super::exit::{bad, bad_input, Failure};
+use super::exit::{bad_input, Failure};
 use clap::Args;
 use headmotion::sink::write_atomic;
 use std::path::PathBuf;

@@ -17,10 +17,10 @@
 //! the whole animation is a pure function of the audio and the seed.
 
 use super::mouth::{mouth, MouthDriver};
-use super::SHAPE_COUNT;
 use crate::prosody::Prosody;
 use crate::random::{uniform, Stream};
 use crate::shapes::Shape;
+use crate::shapes::SHAPE_COUNT;
 use crate::stats::{percentile, smooth_zero_phase};
 
 /// Face animation settings.

@@ -11,8 +11,8 @@
 //! surprise AU1 + AU2 + AU5 + AU26, concern AU1 + AU4 + AU15. Each fades in
 //! and out over [`RAMP_S`] with a smoothstep, inside its span.
 
-use super::SHAPE_COUNT;
 use crate::shapes::Shape;
+use crate::shapes::SHAPE_COUNT;
 
 /// Fade in and out of an expression, seconds (shortened to half the span
 /// when the span is shorter than two fades).

@@ -8,8 +8,8 @@ use super::checks::{check_accessor, check_kind, check_primitive_accessors, Kind}
 use super::{
     bbox_centre, default_pivot, invalid, is_eye_name, sparse_target, unify_eyes, RigError,
 };
-use crate::face::texture::{Texture, Wrap};
-use crate::face::{parts_bounds, AlphaMode, Attach, Camera, Part, Rig};
+use crate::rig::texture::{Texture, Wrap};
+use crate::rig::{parts_bounds, AlphaMode, Attach, Camera, Part, Rig};
 use glam::{Mat3, Mat4, Vec3};
 use std::path::Path;
 use std::sync::Arc;
@@ -99,7 +99,7 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
 /// both are checked first.
 fn parse(bytes: &[u8], path: &Path) -> Result<(gltf::Document, Vec<Vec<u8>>), RigError> {
     let json = if bytes.starts_with(b"glTF") {
-        crate::face::glb::read_chunks(bytes)
+        crate::rig::glb::read_chunks(bytes)
             .map_err(|m| invalid(path, format!("not a valid glTF file: {m}")))?
             .json
     } else {
@@ -313,7 +313,7 @@ fn read_primitive(
                 (m * Vec3::from(n)).normalize_or(Vec3::Y)
             })
             .collect(),
-        None => crate::face::mesh_normals(&positions, &indices),
+        None => crate::rig::mesh_normals(&positions, &indices),
     };
     if normals.len() != count {
         return Err(c.error(format!(": {} normals for {count} vertices", normals.len())));
@@ -614,7 +614,7 @@ fn load_textures(
         };
         let name = image.name.clone().unwrap_or(label);
         let mut decoded =
-            crate::face::texture::decode(&bytes, &name).map_err(|e| invalid(path, e))?;
+            crate::rig::texture::decode(&bytes, &name).map_err(|e| invalid(path, e))?;
         let sampler = texture.sampler();
         let wrap = |w: gltf::texture::WrappingMode| match w {
             gltf::texture::WrappingMode::ClampToEdge => Wrap::Clamp,
@@ -716,7 +716,7 @@ fn read_targets<'a, 's, F>(
     count: usize,
     (linear, normal_linear): (&[Mat3], &[Mat3]),
     shape_names: &mut Vec<String>,
-) -> Result<Vec<crate::face::PartTarget>, RigError>
+) -> Result<Vec<crate::rig::PartTarget>, RigError>
 where
     F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
 {
@@ -768,5 +768,5 @@ fn target_name(names: &[String], mesh: &gltf::Mesh, ti: usize) -> String {
 }
 
 fn target_names(mesh: &gltf::Mesh) -> Vec<String> {
-    crate::face::glb::target_names(mesh.extras())
+    crate::rig::glb::target_names(mesh.extras())
 }

@@ -7,8 +7,8 @@
 use super::{
     bbox_centre, default_pivot, invalid, is_eye_name, sparse_target, unify_eyes, RigError,
 };
-use crate::face::texture::Texture;
-use crate::face::{parts_bounds, AlphaMode, Attach, Part, Rig};
+use crate::rig::texture::Texture;
+use crate::rig::{parts_bounds, AlphaMode, Attach, Part, Rig};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -189,7 +189,7 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
             if m.uvs.is_empty() || textures.iter().any(|(p, _)| p == t) {
                 continue;
             }
-            let tex = crate::face::texture::read(t).map_err(|e| invalid(neutral, e))?;
+            let tex = crate::rig::texture::read(t).map_err(|e| invalid(neutral, e))?;
             textures.push((t.clone(), Arc::new(tex)));
         }
     }
@@ -205,7 +205,7 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
             let normals = m
                 .normals
                 .clone()
-                .unwrap_or_else(|| crate::face::mesh_normals(&m.positions, &m.indices));
+                .unwrap_or_else(|| crate::rig::mesh_normals(&m.positions, &m.indices));
             let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
             let diffuse = m.material.as_ref().and_then(|(_, kd)| *kd);
             let colors = m.colors.clone().unwrap_or_else(|| {
@@ -287,7 +287,7 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
             let shape_normals = m
                 .normals
                 .clone()
-                .unwrap_or_else(|| crate::face::mesh_normals(&m.positions, &b.indices));
+                .unwrap_or_else(|| crate::rig::mesh_normals(&m.positions, &b.indices));
             let dnrm: Vec<Vec3> = shape_normals
                 .iter()
                 .zip(&parts[k].normals)
