@@ -15,7 +15,7 @@
 
 use crate::face::animate::{animate, FaceParams};
 use crate::face::expression::FaceLayers;
-use crate::face::gaze::hold_in_world;
+use crate::face::gaze::{hold_in_world, lids_follow_gaze};
 use crate::model::hmm::Obs;
 use crate::model::{Model, SynthParams};
 use crate::motion::{quat_exp, quat_log, Pose};
@@ -215,10 +215,13 @@ pub fn perform(
     let rate = prosody.frame_rate;
     // Fixations hold their world direction while the head turns.
     let gaze = hold_in_world(&face.gaze, &poses);
+    let mut weights = face.weights;
+    // The upper lids follow the eyes' pitch in the head.
+    lids_follow_gaze(&mut weights, &gaze);
     let mut track = Track {
         times: (0..prosody.len()).map(|j| j as f64 / rate).collect(),
         poses,
-        weights: face.weights,
+        weights,
         gaze,
         unknown_columns: Vec::new(),
         extra: Vec::new(),
@@ -241,13 +244,14 @@ pub fn with_face(track: Track, prosody: &Prosody, params: &PerformanceParams) ->
     let rate = prosody.frame_rate;
     // The face at the track's own times (nearest feature frame).
     let at = |t: f64| ((t * rate).round() as usize).min(prosody.len().saturating_sub(1));
-    let weights = track.times.iter().map(|t| face.weights[at(*t)]).collect();
+    let mut weights: Vec<_> = track.times.iter().map(|t| face.weights[at(*t)]).collect();
     let gaze = if track.gaze.is_empty() {
         let world: Vec<(f32, f32)> = track.times.iter().map(|t| face.gaze[at(*t)]).collect();
         hold_in_world(&world, &track.poses)
     } else {
         track.gaze.clone()
     };
+    lids_follow_gaze(&mut weights, &gaze);
     Track {
         weights,
         gaze,

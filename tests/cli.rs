@@ -57,6 +57,18 @@ fn bad_arguments_exit_2_with_one_line() {
         &["JawDrop=x"],
     );
     assert_bad_input(&["still", "-o", out, "--gaze", "1"], &["--gaze"]);
+    assert_bad_input(&["still", "-o", out, "--look-at", "1,2"], &["--look-at"]);
+    assert_bad_input(
+        &[
+            "synth",
+            "assets/sample.wav",
+            "-o",
+            "-",
+            "--look-at",
+            "0,0,0",
+        ],
+        &["--look-at", "at the eyes"],
+    );
     assert_bad_input(&["still", "-o", out, "--yaw", "NaN"], &["finite"]);
     assert_bad_input(
         &["still", "-o", out, "--head", "/nonexistent/head.glb"],

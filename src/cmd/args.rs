@@ -4,6 +4,7 @@
 
 use clap::{Args, ValueEnum};
 use headmotion::face::expression::Expression;
+use headmotion::face::gaze::LookAt;
 use headmotion::face::names::shape_targets;
 use headmotion::face::SHAPE_COUNT;
 use headmotion::formats::{ReadOptions, Torso};
@@ -148,6 +149,11 @@ pub fn gaze(s: &str) -> Result<(f32, f32), String> {
     let a = degrees(a).map_err(|_| err())?;
     let b = degrees(b).map_err(|_| err())?;
     Ok((a, b))
+}
+
+/// `--look-at`: `camera` or `X,Y,Z` in metres about the eyes.
+pub fn look_at(s: &str) -> Result<LookAt, String> {
+    LookAt::parse(s)
 }
 
 /// `--weights`: canonical weights from canonical, short or ARKit names
@@ -675,6 +681,11 @@ pub struct PerformArgs {
     /// END left out: to the end; no span: the whole clip); repeatable.
     #[arg(long = "expression", value_parser = expression)]
     pub expressions: Vec<Expression>,
+    /// Where the eyes address: `camera`, or a point X,Y,Z in metres about
+    /// the point between the eyes (+X the subject's left, +Y up, +Z toward
+    /// the default camera).
+    #[arg(long, default_value = "camera", allow_hyphen_values = true, value_parser = look_at)]
+    pub look_at: LookAt,
     #[command(flatten)]
     pub synth: SynthOptionArgs,
 }

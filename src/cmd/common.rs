@@ -118,6 +118,7 @@ impl Performer {
                 // Set per input by `run`, once it knows whether phones
                 // were found.
                 mouth: MouthDriver::Loudness,
+                look_at: p.look_at,
             },
             motion_scale: p.motion_scale,
             keys: p.keys.clone(),

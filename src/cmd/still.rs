@@ -5,6 +5,7 @@ use super::common::{load_head, warn_unused_weights};
 use super::exit::Failure;
 use clap::Args;
 use headmotion::face::expression::{Expression, FaceLayers};
+use headmotion::face::gaze::{hold_in_world, lids_follow_gaze, LookAt};
 use headmotion::motion::Pose;
 use headmotion::render::{FrameInput, Renderer};
 use headmotion::sink::{encode_png, write_atomic};
@@ -35,6 +36,12 @@ pub struct StillArgs {
     /// Gaze YAW,PITCH in degrees (+yaw to the subject's left, +pitch up).
     #[arg(long, default_value = "0,0", allow_hyphen_values = true, value_parser = args::gaze)]
     pub gaze: (f32, f32),
+    /// Where the eyes address instead of `--gaze`: `camera`, or a point
+    /// X,Y,Z in metres about the point between the eyes (+X the subject's
+    /// left, +Y up, +Z toward the default camera); the eyes counter-rotate
+    /// against the pose to look at it.
+    #[arg(long, allow_hyphen_values = true, value_parser = args::look_at, conflicts_with = "gaze")]
+    pub look_at: Option<LookAt>,
     #[command(flatten)]
     pub view: ViewArgs,
 }
@@ -78,10 +85,21 @@ pub fn run(a: StillArgs) -> Result<(), Failure> {
         }
     }
     let (names, extra): (Vec<String>, Vec<f32>) = a.weights.rig.iter().cloned().unzip();
+    let pose = Pose::new(a.pitch, a.yaw, a.roll);
+    let gaze = match a.look_at {
+        Some(target) => {
+            let gaze = hold_in_world(&[target.direction()], &[pose])[0];
+            let mut w = [weights];
+            lids_follow_gaze(&mut w, &[gaze]);
+            weights = w[0];
+            gaze
+        }
+        None => a.gaze,
+    };
     let input = FrameInput {
-        pose: Pose::new(a.pitch, a.yaw, a.roll),
+        pose,
         weights,
-        gaze: a.gaze,
+        gaze,
         extra,
     };
     let mut renderer = Renderer::new(rig, a.view.render_config())?;

@@ -1,6 +1,7 @@
 //! Face animation from speech: the mouth and jaw (from the phones or the
-//! loudness, as the caller chooses), brows lifted on pitch accents, blinks with the timing
-//! statistics of real blinking, and small gaze shifts. One set of 46 weights
+//! loudness, as the caller chooses), the brows and upper face from the
+//! voice ([`super::brows`]), blinks with the timing statistics of real
+//! blinking, and gaze timed to speech ([`super::gaze::plan`]). One set of 46 weights
 //! and a gaze direction per feature frame (120 per second), so the face
 //! lines up with the head track frame for frame.
 //!
@@ -11,17 +12,20 @@
 //! rest and 26/min in conversation), intervals gamma-distributed with at
 //! least 0.6 s between blinks, a blink moved to the start of a pause when one
 //! comes up (speakers blink at phrase boundaries), each a fast close
-//! (~75 ms), a short hold and a slower opening (~160 ms).
+//! (~75 ms), a short hold and a slower opening (~160 ms); large gaze
+//! shifts bring a blink of their own (see [`super::gaze`]).
 //!
 //! Every random draw comes from `random` keyed by (seed, stream, event), so
 //! the whole animation is a pure function of the audio and the seed.
 
+use super::brows::{upper_face, BrowParams};
+use super::gaze::{plan, LookAt, EVOKED_BLINK_DEG};
 use super::mouth::{mouth, MouthDriver};
 use super::SHAPE_COUNT;
 use crate::prosody::Prosody;
 use crate::random::{uniform, Stream};
 use crate::shapes::Shape;
-use crate::stats::{percentile, smooth_zero_phase};
+use crate::stats::percentile;
 
 /// Face animation settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,6 +40,8 @@ pub struct FaceParams {
     pub gaze_spread_deg: f64,
     /// What drives the mouth.
     pub mouth: MouthDriver,
+    /// Where the eyes address (the camera unless `--look-at` says).
+    pub look_at: LookAt,
 }
 
 impl Default for FaceParams {
@@ -46,6 +52,7 @@ impl Default for FaceParams {
             mouth_gain: 1.0,
             gaze_spread_deg: 3.0,
             mouth: MouthDriver::Loudness,
+            look_at: LookAt::Camera,
         }
     }
 }
@@ -54,7 +61,11 @@ impl Default for FaceParams {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct FaceTrack {
     pub weights: Vec<[f32; SHAPE_COUNT]>,
+    /// Fixation directions in the world (yaw, pitch), before the eyes
+    /// counter-rotate against the head.
     pub gaze: Vec<(f32, f32)>,
+    /// Whether the eyes are averted from the target in each frame.
+    pub averted: Vec<bool>,
 }
 
 impl FaceTrack {
@@ -99,8 +110,36 @@ fn gamma3(seed: u64, stream: Stream, index: u64, mean: f64) -> f64 {
     sum * mean / 3.0
 }
 
-/// Blink amount (0 open, 1 closed) per frame.
-pub fn blinks(prosody: &Prosody, params: &FaceParams) -> Vec<f32> {
+/// One blink's lid closure (0 open, 1 closed) drawn into `out` from
+/// `start` seconds, its phases scaled by `scale`.
+fn draw_blink(out: &mut [f32], start: f64, scale: f64, fr: f64) {
+    let (close, hold, open) = (0.075 * scale, 0.025 * scale, 0.16 * scale);
+    let a = (start * fr).floor().max(0.0) as usize;
+    let b = (((start + close + hold + open) * fr).ceil() as usize).min(out.len());
+    for (j, slot) in out.iter_mut().enumerate().take(b).skip(a) {
+        let x = j as f64 / fr - start;
+        let v = if x < 0.0 {
+            0.0
+        } else if x < close {
+            let u = x / close;
+            u * u * (3.0 - 2.0 * u)
+        } else if x < close + hold {
+            1.0
+        } else {
+            let u = ((x - close - hold) / open).min(1.0);
+            1.0 - u * u * (3.0 - 2.0 * u)
+        };
+        *slot = slot.max(v as f32);
+    }
+}
+
+/// A gaze-evoked blink is left out when another blink starts within this
+/// many seconds of it (that blink is already closing with the saccade).
+const EVOKED_BLINK_GAP_S: f64 = 0.05;
+
+/// Blink amount (0 open, 1 closed) per frame; `evoked` are the start
+/// times (s) of saccades that bring a blink of their own.
+pub fn blinks(prosody: &Prosody, params: &FaceParams, evoked: &[f64]) -> Vec<f32> {
     let frames = prosody.len();
     let fr = prosody.frame_rate;
     let mut out = vec![0.0f32; frames];
@@ -116,6 +155,7 @@ pub fn blinks(prosody: &Prosody, params: &FaceParams) -> Vec<f32> {
     let mut t = 0.3 + uniform(params.seed, Stream::Blinks, 0) * mean;
     let mut event = 1u64;
     let mut last = f64::NEG_INFINITY;
+    let mut starts = Vec::new();
     while t < duration {
         // A pause starting before the planned blink (and long enough after
         // the last one) takes the blink, most of the time.
@@ -125,32 +165,21 @@ pub fn blinks(prosody: &Prosody, params: &FaceParams) -> Vec<f32> {
             }
         }
         let scale = 0.8 + 0.5 * uniform(params.seed, Stream::BlinkSpeed, event);
-        let (close, hold, open) = (0.075 * scale, 0.025 * scale, 0.16 * scale);
         let start = t;
-        let a = (start * fr).floor().max(0.0) as usize;
-        let b = (((start + close + hold + open) * fr).ceil() as usize).min(frames);
-        for (j, slot) in out.iter_mut().enumerate().take(b).skip(a) {
-            let x = j as f64 / fr - start;
-            let v = if x < 0.0 {
-                0.0
-            } else if x < close {
-                let u = x / close;
-                u * u * (3.0 - 2.0 * u)
-            } else if x < close + hold {
-                1.0
-            } else {
-                let u = ((x - close - hold) / open).min(1.0);
-                1.0 - u * u * (3.0 - 2.0 * u)
-            };
-            *slot = slot.max(v as f32);
-        }
+        draw_blink(&mut out, start, scale, fr);
+        starts.push(start);
         last = start;
         t = start
-            + close
-            + hold
-            + open
+            + 0.26 * scale
             + 0.6f64.max(gamma3(params.seed, Stream::Blinks, event, mean) - 0.3);
         event += 1;
+    }
+    // Large gaze shifts blink on their own (at their start, normal speed).
+    for &s in evoked {
+        if starts.iter().all(|b| (b - s).abs() > EVOKED_BLINK_GAP_S) {
+            draw_blink(&mut out, s, 1.0, fr);
+            starts.push(s);
+        }
     }
     out
 }
@@ -158,86 +187,18 @@ pub fn blinks(prosody: &Prosody, params: &FaceParams) -> Vec<f32> {
 /// How many frames the right lid trails the left in a blink.
 const BLINK_LAG_FRAMES: usize = 1;
 
-/// Standard normal from two uniforms (Box–Muller).
-fn normal(seed: u64, stream: Stream, index: u64) -> f64 {
-    let u1 = uniform(seed, stream, 2 * index).max(1e-12);
-    let u2 = uniform(seed, stream, 2 * index + 1);
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
-
-/// Gaze (yaw, pitch) per frame: fixations of log-normal length (median
-/// 1.2 s), half of them back on the camera, joined by 40 ms saccades.
-pub fn gaze(frames: usize, frame_rate: f64, params: &FaceParams) -> Vec<(f32, f32)> {
-    let mut out = vec![(0.0f32, 0.0f32); frames];
-    if params.gaze_spread_deg <= 0.0 {
-        return out;
-    }
-    let s = params.gaze_spread_deg;
-    let mut t = 0.0f64;
-    let mut from = (0.0f64, 0.0f64);
-    let mut event = 0u64;
-    while (t * frame_rate) < frames as f64 {
-        let length = 1.2 * (0.5 * normal(params.seed, Stream::Gaze, event)).exp();
-        let centre = uniform(params.seed, Stream::GazeReturn, event) < 0.5;
-        let to = if centre {
-            (0.0, 0.0)
-        } else {
-            (
-                (s * normal(params.seed, Stream::GazeTarget, 2 * event)).clamp(-3.0 * s, 3.0 * s),
-                (0.5 * s * normal(params.seed, Stream::GazeTarget, 2 * event + 1))
-                    .clamp(-1.5 * s, 1.5 * s),
-            )
-        };
-        let saccade = 0.04;
-        let a = (t * frame_rate).floor() as usize;
-        let b = (((t + length) * frame_rate).ceil() as usize).min(frames);
-        for (j, slot) in out.iter_mut().enumerate().take(b).skip(a) {
-            let x = ((j as f64 / frame_rate - t) / saccade).clamp(0.0, 1.0);
-            let u = x * x * (3.0 - 2.0 * x);
-            *slot = (
-                (from.0 + (to.0 - from.0) * u) as f32,
-                (from.1 + (to.1 - from.1) * u) as f32,
-            );
-        }
-        from = to;
-        t += length;
-        event += 1;
-    }
-    out
-}
-
-/// Brow raise per frame on pitch accents: F0 more than one standard
-/// deviation above the speaker's mean lifts the inner and outer brows.
-fn brows(prosody: &Prosody) -> Vec<f32> {
-    let voiced: Vec<f32> = prosody.f0_hz.iter().copied().filter(|f| *f > 0.0).collect();
-    if voiced.len() < 10 {
-        return vec![0.0; prosody.len()];
-    }
-    let n = voiced.len() as f32;
-    let mean = voiced.iter().sum::<f32>() / n;
-    let sd = (voiced.iter().map(|f| (f - mean).powi(2)).sum::<f32>() / n)
-        .sqrt()
-        .max(1.0);
-    let raw: Vec<f32> = prosody
-        .f0_hz
-        .iter()
-        .map(|f| {
-            if *f > 0.0 {
-                ((f - mean) / sd - 1.0).clamp(0.0, 1.0)
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    smooth_zero_phase(&raw, 0.08, prosody.frame_rate)
-}
-
 /// The whole face animation for `prosody`, the mouth by `params.mouth`.
 pub fn animate(prosody: &Prosody, params: &FaceParams) -> FaceTrack {
     let m = mouth(prosody, params.mouth, params.mouth_gain);
-    let b = blinks(prosody, params);
-    let brow = brows(prosody);
-    let g = gaze(prosody.len(), prosody.frame_rate, params);
+    let g = plan(prosody, params);
+    let evoked: Vec<f64> = g
+        .saccades
+        .iter()
+        .filter(|s| s.amplitude_deg >= EVOKED_BLINK_DEG)
+        .map(|s| s.start_s)
+        .collect();
+    let b = blinks(prosody, params, &evoked);
+    let upper = upper_face(prosody, &BrowParams::default());
     let weights = (0..prosody.len())
         .map(|j| {
             let mut w = [0f32; SHAPE_COUNT];
@@ -248,16 +209,33 @@ pub fn animate(prosody: &Prosody, params: &FaceParams) -> FaceTrack {
             // The right lid trails the left by a frame (about 8 ms): the
             // two lids of a real blink are close but not identical.
             w[Shape::BlinkR] = b[j.saturating_sub(BLINK_LAG_FRAMES)].clamp(0.0, 1.0);
-            for s in [Shape::InnerBrowRaiserL, Shape::InnerBrowRaiserR] {
-                w[s] = (0.35 * brow[j]).clamp(0.0, 1.0);
-            }
-            for s in [Shape::OuterBrowRaiserL, Shape::OuterBrowRaiserR] {
-                w[s] = (0.25 * brow[j]).clamp(0.0, 1.0);
+            for (pair, v) in [
+                (
+                    [Shape::InnerBrowRaiserL, Shape::InnerBrowRaiserR],
+                    upper.inner[j],
+                ),
+                (
+                    [Shape::OuterBrowRaiserL, Shape::OuterBrowRaiserR],
+                    upper.outer[j],
+                ),
+                ([Shape::BrowLowererL, Shape::BrowLowererR], upper.lower[j]),
+                (
+                    [Shape::UpperLidRaiserL, Shape::UpperLidRaiserR],
+                    upper.wide[j],
+                ),
+            ] {
+                for s in pair {
+                    w[s] = v;
+                }
             }
             w
         })
         .collect();
-    FaceTrack { weights, gaze: g }
+    FaceTrack {
+        weights,
+        gaze: g.world,
+        averted: g.averted,
+    }
 }
 
 #[cfg(test)]
@@ -316,7 +294,7 @@ mod tests {
         let audio = speech_like(120.0);
         let prosody = crate::prosody::analyse(&audio, &PitchParams::default());
         let params = FaceParams::default();
-        let b = blinks(&prosody, &params);
+        let b = blinks(&prosody, &params, &[]);
         // Count closures.
         let mut count = 0;
         let mut closed_frames = 0;
@@ -337,7 +315,9 @@ mod tests {
                 .count()
         };
         let per_minute = (1..=10)
-            .map(|seed| closures(&blinks(&prosody, &FaceParams { seed, ..params })) as f64 / 2.0)
+            .map(|seed| {
+                closures(&blinks(&prosody, &FaceParams { seed, ..params }, &[])) as f64 / 2.0
+            })
             .sum::<f64>()
             / 10.0;
         assert!(
@@ -350,8 +330,8 @@ mod tests {
             (80.0..=220.0).contains(&mean_closed_ms),
             "{mean_closed_ms} ms"
         );
-        assert_eq!(b, blinks(&prosody, &params));
-        assert_ne!(b, blinks(&prosody, &FaceParams { seed: 9, ..params }));
+        assert_eq!(b, blinks(&prosody, &params, &[]));
+        assert_ne!(b, blinks(&prosody, &FaceParams { seed: 9, ..params }, &[]));
         // Blinks gather at pause starts (every 2.5 s, at 1.5 s).
         let at_pauses = (1..b.len())
             .filter(|&j| b[j] >= 0.99 && b[j - 1] < 0.99)
@@ -376,15 +356,5 @@ mod tests {
             &right[BLINK_LAG_FRAMES..],
             &left[..left.len() - BLINK_LAG_FRAMES]
         );
-    }
-
-    #[test]
-    fn gaze_stays_small_and_returns_to_the_camera() {
-        let g = gaze(120 * 60, 120.0, &FaceParams::default());
-        assert!(g.iter().all(|(y, p)| y.abs() <= 9.0 && p.abs() <= 4.5));
-        let centred = g.iter().filter(|(y, p)| *y == 0.0 && *p == 0.0).count();
-        assert!(centred > g.len() / 5, "{centred}");
-        let moves = g.windows(2).filter(|w| w[0] != w[1]).count();
-        assert!(moves > 100, "{moves}");
     }
 }

@@ -10,6 +10,7 @@
 //! lavapipe, so the GPU only draws.
 
 pub mod animate;
+pub mod brows;
 pub mod bundled;
 pub mod expression;
 pub mod gaze;
