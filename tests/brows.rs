@@ -65,6 +65,22 @@ fn the_brows_move_with_the_voice() {
         p[0], p[1], p[2], p[3]
     );
     let sample_p95 = p;
+    // How long the face animation takes (mouth by loudness, brows, blinks,
+    // gaze plan; the phone recogniser is not part of it): printed, not
+    // asserted, best of three.
+    let seconds = prosody.len() as f64 / prosody.frame_rate;
+    let best = (0..3)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            std::hint::black_box(animate(&prosody, &FaceParams::default()));
+            t.elapsed().as_secs_f64()
+        })
+        .fold(f64::MAX, f64::min);
+    println!(
+        "face animation of assets/sample.wav ({seconds:.1} s): {:.1} ms, {:.0}× real time (this build's profile, one thread)",
+        best * 1000.0,
+        seconds / best
+    );
 
     let check = |p: [f32; 4]| {
         assert!(p[0] >= 0.3 || p[1] >= 0.3, "brow raise p95 {p:?}");

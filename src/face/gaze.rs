@@ -65,7 +65,7 @@ const MIN_PAUSE_S: f64 = 0.25;
 /// 1988: the lid follows the eye): blink weight per degree down and upper
 /// lid raiser (AU5) per degree up.
 const LID_DOWN_PER_DEG: f32 = 0.4 / 30.0;
-const LID_UP_PER_DEG: f32 = 0.35 / 30.0;
+const LID_UP_PER_DEG: f32 = 0.6 / 30.0;
 
 /// Where the eyes address: the camera (straight ahead, (0, 0) in the
 /// world), or a point in metres in the world's axes (docs/DESIGN.md: +X the
@@ -452,7 +452,7 @@ mod tests {
         w[2][Shape::BlinkL] = 0.5;
         lids_follow_gaze(&mut w, &[(0.0, -30.0), (0.0, 30.0), (0.0, -30.0)]);
         assert!((w[0][Shape::BlinkL] - 0.4).abs() < 1e-6 && w[0][Shape::UpperLidRaiserL] == 0.0);
-        assert!(w[1][Shape::BlinkR] == 0.0 && (w[1][Shape::UpperLidRaiserR] - 0.35).abs() < 1e-6);
+        assert!(w[1][Shape::BlinkR] == 0.0 && (w[1][Shape::UpperLidRaiserR] - 0.6).abs() < 1e-6);
         assert!((w[2][Shape::BlinkL] - 0.7).abs() < 1e-6);
     }
 }
