@@ -12,7 +12,7 @@
 //! loudness (0 at 30 dB below the clip's 95th percentile, 1 at it). The
 //! raise drive is `voiced · max(0, z + w_rise · rise − threshold) + w_loud ·
 //! loudness`, smoothed zero-phase with `tau_s` and moved `lead_s` earlier
-//! (brows move a little before the voice). The settings in
+//! (negative: later; the fit put the brows 0.3 s after the voice). The settings in
 //! [`BrowParams::default`] were fitted by [`fit`] on the one Live Link Face
 //! take in `../shared/data/headmotion/livelinkface/` (its `BrowInnerUp`
 //! curve against its own audio; amplitudes by matching the 5–95 percentile
@@ -48,7 +48,8 @@ pub struct BrowParams {
     pub loudness_weight: f32,
     /// Zero-phase smoothing of the drive, seconds.
     pub tau_s: f64,
-    /// How much earlier than the voice the brows move, seconds.
+    /// How much earlier than the voice the brows move, seconds (negative:
+    /// later).
     pub lead_s: f64,
     /// Weight per unit of raise drive: inner (AU1) and outer (AU2) brows.
     pub gain_inner: f32,
