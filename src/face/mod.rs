@@ -11,6 +11,7 @@
 //! keep working.
 
 pub mod animate;
+pub mod brows;
 pub mod expression;
 pub mod gaze;
 pub mod mouth;
