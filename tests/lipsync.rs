@@ -271,10 +271,12 @@ fn word_timed_synthetic_speech_closes_the_lips_at_bilabial_onsets() {
         return;
     }
     let out = ok(&run(&["lipsync-eval", "--espeak"]));
-    let with = table_row(&out, "| with transcript");
+    // The rows over all voices and rates, today's recogniser.
+    let with = table_row(&out, "| with transcript |");
     assert!(with[0] >= 90.0, "p/b/m onsets closed: {out}");
     assert!(with[1] <= 25.0, "lips shut inside other words: {out}");
-    let without = table_row(&out, "| no transcript");
+    let without = table_row(&out, "| no transcript |");
+    assert!(without[0] >= 60.0, "p/b/m onsets closed without the text: {out}");
     assert!(without[1] <= 25.0, "{out}");
 }
 
@@ -291,7 +293,7 @@ fn transcribed_natural_speech_meets_the_closure_targets() {
     ]));
     // After the label: seconds, phones, PER, closed without text, with
     // text, vowels shut without text, with text, speed.
-    let all = table_row(&out, "| all");
+    let all = table_row(&out, "| all |");
     assert!(all[3] >= 80.0, "p/b/m closed without the transcript: {out}");
     assert!(all[4] >= 90.0, "p/b/m closed with it: {out}");
     assert!(all[5] <= 20.0 && all[6] <= 20.0, "vowels shut: {out}");

@@ -6,7 +6,9 @@
 //! `--espeak`: word-timed synthetic speech (each word spoken alone by
 //! espeak-ng, joined with 40 ms gaps, so every onset is known) scored on
 //! lips shut within −60..+30 ms of each p/b/m word onset and on lips shut
-//! inside words without p/b/m. Also the mouth stage's speed.
+//! inside words without p/b/m, in several voices and rates, with today's
+//! recogniser beside the one before the noise floor and the feature
+//! adaptation. Also the mouth stage's speed.
 
 use super::exit::{bad, bad_input, Failure};
 use clap::Args;
@@ -17,7 +19,8 @@ use headmotion::eval::lipsync::{
 };
 use headmotion::face::animate::{animate, FaceParams};
 use headmotion::face::mouth::MouthDriver;
-use headmotion::phones::{DecodeParams, Phone, Recogniser, Transcript};
+use headmotion::phones::frontend::{Frontend, CEPSTRA};
+use headmotion::phones::{DecodeParams, Phone, PhoneSegment, Recogniser, Transcript};
 use headmotion::prosody::Prosody;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -32,6 +35,42 @@ pub struct LipsyncEvalArgs {
     /// Also score word-timed test speech made with espeak-ng.
     #[arg(long)]
     pub espeak: bool,
+}
+
+/// espeak-ng voices and rates (words per minute; 175 is its default) of
+/// the synthetic test.
+const VOICES: [(&str, u32); 5] = [
+    ("en", 175),
+    ("en-us", 175),
+    ("en+f3", 175),
+    ("en-us", 130),
+    ("en-us", 230),
+];
+
+/// The recogniser before the noise floor and the adaptation (`false`: the
+/// front end without the floor), and today's.
+fn variants() -> Vec<(&'static str, bool, DecodeParams)> {
+    let today = DecodeParams::default();
+    let before = DecodeParams {
+        adaptation_passes: 0,
+        ..today
+    };
+    let mut v = vec![("before", false, before), ("today", true, today)];
+    if std::env::var_os("LIPS_SWEEP").is_some() {
+        v.push(("floor only", true, before));
+        v.push(("adapt only", false, today));
+        v.push(("2 passes", true, DecodeParams { adaptation_passes: 2, ..today }));
+        v.push(("bonus 12", true, DecodeParams { bilabial_bonus: 12.0, ..today }));
+        v.push(("bonus 16", true, DecodeParams { bilabial_bonus: 16.0, ..today }));
+    }
+    v
+}
+
+/// Cepstra of a 16 kHz signal without the front end's noise floor.
+fn cepstra_without_floor(samples: &[f32]) -> Vec<[f32; CEPSTRA]> {
+    let mut f = Frontend::new().without_noise_floor();
+    f.push(samples);
+    f.cepstra
 }
 
 /// Sentences of the synthetic test, rich in p, b and m.
@@ -65,7 +104,7 @@ pub fn run(a: LipsyncEvalArgs) -> Result<(), Failure> {
 }
 
 /// The face's lips-shut frames for `prosody` with `phones`.
-fn shut_with(prosody: &Prosody, phones: &[headmotion::phones::PhoneSegment]) -> Vec<bool> {
+fn shut_with(prosody: &Prosody, phones: &[PhoneSegment]) -> Vec<bool> {
     let mut p = prosody.clone();
     p.phones = phones.to_vec();
     let params = FaceParams {
@@ -88,6 +127,9 @@ fn natural(rec: &Recogniser, folder: &Path, text: Option<&Path>) -> Result<(), F
     let (mut free_all, mut text_all) = (ClosureCounts::default(), ClosureCounts::default());
     let (mut per_sum, mut phones_sum, mut seconds_sum, mut time_sum) = (0.0, 0usize, 0.0, 0.0);
     let params = DecodeParams::default();
+    // The other recognisers' closures and phone errors, without the text.
+    let others: Vec<_> = variants().into_iter().filter(|v| v.0 != "today").collect();
+    let mut other_counts = vec![(ClosureCounts::default(), 0.0); others.len()];
     for wav in &wavs {
         let transcript = match &shared {
             Some(t) => t.clone(),
@@ -103,7 +145,7 @@ fn natural(rec: &Recogniser, folder: &Path, text: Option<&Path>) -> Result<(), F
             .map_err(bad_input)?;
         let seconds = prosody.len() as f64 / prosody.frame_rate;
         let start = Instant::now();
-        let emissions = rec.emissions(&prosody.cepstra);
+        let emissions = rec.emissions(&prosody.cepstra, &params);
         let heard = rec.recognise_emissions(&emissions, None, &params);
         let shut_free = shut_with(&prosody, &heard.segments);
         let elapsed = start.elapsed().as_secs_f64();
@@ -117,12 +159,24 @@ fn natural(rec: &Recogniser, folder: &Path, text: Option<&Path>) -> Result<(), F
         let reference = &aligned.segments;
         let per = phone_error_rate(&heard.segments, reference);
         let free = closure_counts(reference, &shut_free, prosody.frame_rate);
+        let count = reference.iter().filter(|p| p.phone != Phone::Sil).count();
+        let audio = headmotion::audio::read_audio_file(wav).map_err(bad_input)?;
+        let unfloored = cepstra_without_floor(&resample(&audio, headmotion::phones::frontend::RATE).samples);
+        for ((_, floor, p), (counts, per_other)) in others.iter().zip(other_counts.iter_mut()) {
+            let cepstra = if *floor { &prosody.cepstra } else { &unfloored };
+            let r = rec.recognise(cepstra, None, p);
+            counts.add(&closure_counts(
+                reference,
+                &shut_with(&prosody, &r.segments),
+                prosody.frame_rate,
+            ));
+            *per_other += phone_error_rate(&r.segments, reference) * count as f64;
+        }
         let with = closure_counts(
             reference,
             &shut_with(&prosody, reference),
             prosody.frame_rate,
         );
-        let count = reference.iter().filter(|p| p.phone != Phone::Sil).count();
         println!(
             "| {} | {seconds:.1} | {count} | {per:.1} | {:.1} ({}/{}) | {:.1} | {:.1} | {:.1} | {:.0} |",
             wav.file_name().map(|n| n.to_string_lossy()).unwrap_or_default(),
@@ -158,17 +212,29 @@ fn natural(rec: &Recogniser, folder: &Path, text: Option<&Path>) -> Result<(), F
         text_all.vowel_shut_pct(),
         seconds_sum / time_sum
     );
+    for ((label, _, _), (c, per_other)) in others.iter().zip(&other_counts) {
+        println!(
+            "| all, recogniser {label} | {seconds_sum:.1} | {phones_sum} | {:.1} | {:.1} ({}/{}) | | {:.1} | | |",
+            per_other / phones_sum as f64,
+            c.bilabial_pct(),
+            c.bilabials_closed,
+            c.bilabials,
+            c.vowel_shut_pct(),
+        );
+    }
     Ok(())
 }
 
-/// One word spoken by espeak-ng, silence trimmed.
-fn speak(word: &str) -> Result<Audio, Failure> {
+/// One word spoken by espeak-ng in `voice` at `rate` words per minute,
+/// silence trimmed.
+fn speak(word: &str, voice: &str, rate: u32) -> Result<Audio, Failure> {
+    let rate = rate.to_string();
     let out = std::process::Command::new("espeak-ng")
-        .args(["--stdout", word])
+        .args(["--stdout", "-v", voice, "-s", rate.as_str(), word])
         .output()
         .map_err(|e| bad(format!("espeak-ng: cannot run it ({e}); install espeak-ng")))?;
     if !out.status.success() {
-        return Err(bad(format!("espeak-ng failed on {word:?}")));
+        return Err(bad(format!("espeak-ng failed on {word:?} in voice {voice}")));
     }
     // espeak-ng leaves the WAV sizes unset when writing to a pipe; patch
     // them from the length.
@@ -188,61 +254,114 @@ fn speak(word: &str) -> Result<Audio, Failure> {
     })
 }
 
-fn synthetic(rec: &Recogniser) -> Result<(), Failure> {
-    let rate = 16_000u32;
-    let gap = |s: f64| vec![0f32; (s * rate as f64) as usize];
+/// The test sentences spoken word by word in one voice: the audio at the
+/// recogniser's rate and each word's times.
+fn word_timed(voice: &str, rate: u32) -> Result<(Audio, Vec<TimedWord>), Failure> {
+    let sample_rate = headmotion::phones::frontend::RATE;
+    let gap = |s: f64| vec![0f32; (s * sample_rate as f64) as usize];
     let mut samples = gap(0.3);
     let mut words = Vec::new();
     for sentence in SENTENCES {
         for w in sentence.split_whitespace() {
-            let audio = resample(&speak(w)?, rate);
-            let start = samples.len() as f64 / rate as f64;
+            let audio = resample(&speak(w, voice, rate)?, sample_rate);
+            let start = samples.len() as f64 / sample_rate as f64;
             samples.extend_from_slice(&audio.samples);
             words.push(TimedWord {
                 word: w.to_string(),
                 start,
-                end: samples.len() as f64 / rate as f64,
+                end: samples.len() as f64 / sample_rate as f64,
             });
             samples.extend(gap(0.04));
         }
         samples.extend(gap(0.3));
     }
-    let audio = Audio { rate, samples };
-    let prosody = headmotion::prosody::analyse_speech(&audio, &Default::default());
+    Ok((
+        Audio {
+            rate: sample_rate,
+            samples,
+        },
+        words,
+    ))
+}
+
+/// Onset counts, and the phone error rate against the dictionary.
+struct Scored {
+    onsets: OnsetCounts,
+    per: f64,
+    aligned: bool,
+}
+
+fn synthetic(rec: &Recogniser) -> Result<(), Failure> {
     let text = SENTENCES.join(". ");
     let transcript = Transcript::parse(&text, "test sentences").map_err(bad_input)?;
-    let params = DecodeParams::default();
-    let emissions = rec.emissions(&prosody.cepstra);
     let dict = rec.dictionary();
     let pronounce = |w: &str| dict.phones(w).0;
-    let reference: Vec<headmotion::phones::PhoneSegment> = words
-        .iter()
-        .flat_map(|w| pronounce(&w.word))
-        .map(|p| headmotion::phones::PhoneSegment::new(p, 0.0, 0.0))
-        .collect();
-    println!("\n| espeak-ng word-timed speech | p/b/m word onsets closed % | lips shut in words without p/b/m % | PER % vs dictionary |");
+    // [variant][with transcript]: summed over the voices.
+    let mut totals = vec![[OnsetCounts::default(); 2]; variants().len()];
+    let mut pers = vec![[0.0f64; 2]; variants().len()];
+    println!("\n| espeak-ng voice | words/min | recogniser | p/b/m word onsets closed, no transcript % | lips shut in words without p/b/m % | PER % vs dictionary | onsets closed with transcript % |");
+    println!("|---|---|---|---|---|---|---|");
+    for (voice, rate) in VOICES {
+        let (audio, words) = word_timed(voice, rate)?;
+        let prosody = headmotion::prosody::analyse_speech(&audio, &Default::default());
+        let reference: Vec<PhoneSegment> = words
+            .iter()
+            .flat_map(|w| pronounce(&w.word))
+            .map(|p| PhoneSegment::new(p, 0.0, 0.0))
+            .collect();
+        let unfloored = cepstra_without_floor(&audio.samples);
+        for (v, (label, floor, params)) in variants().into_iter().enumerate() {
+            let cepstra = if floor { &prosody.cepstra } else { &unfloored };
+            let emissions = rec.emissions(cepstra, &params);
+            let scored = [None, Some(&transcript)].map(|t| {
+                let r = rec.recognise_emissions(&emissions, t, &params);
+                let shut = shut_with(&prosody, &r.segments);
+                Scored {
+                    onsets: onset_counts(&words, pronounce, &shut, prosody.frame_rate),
+                    per: phone_error_rate(&r.segments, &reference),
+                    aligned: r.aligned,
+                }
+            });
+            println!(
+                "| {voice} | {rate} | {label} | {:.1} ({}/{}) | {:.1} | {:.1} | {:.1}{} |",
+                scored[0].onsets.onset_pct(),
+                scored[0].onsets.onsets_closed,
+                scored[0].onsets.onsets,
+                scored[0].onsets.shut_pct(),
+                scored[0].per,
+                scored[1].onsets.onset_pct(),
+                if scored[1].aligned {
+                    ""
+                } else {
+                    " (did not align)"
+                },
+            );
+            for (k, s) in scored.iter().enumerate() {
+                totals[v][k].add(&s.onsets);
+                pers[v][k] += s.per / VOICES.len() as f64;
+            }
+        }
+    }
+    println!("\n| espeak-ng word-timed speech, all voices | p/b/m word onsets closed % | lips shut in words without p/b/m % | PER % vs dictionary (mean over voices) |");
     println!("|---|---|---|---|");
-    for (label, t) in [
-        ("no transcript", None),
-        ("with transcript", Some(&transcript)),
-    ] {
-        let r = rec.recognise_emissions(&emissions, t, &params);
-        let shut = shut_with(&prosody, &r.segments);
-        let mut c = OnsetCounts::default();
-        c.add(&onset_counts(&words, pronounce, &shut, prosody.frame_rate));
-        println!(
-            "| {label}{} | {:.1} ({}/{}) | {:.1} | {:.1} |",
-            if t.is_some() && !r.aligned {
-                " (did not align)"
+    for (v, (label, _, _)) in variants().into_iter().enumerate() {
+        for (k, mode) in ["no transcript", "with transcript"].into_iter().enumerate() {
+            let c = &totals[v][k];
+            // Today's rows carry the plain labels the tests look for.
+            let name = if label == "today" {
+                mode.to_string()
             } else {
-                ""
-            },
-            c.onset_pct(),
-            c.onsets_closed,
-            c.onsets,
-            c.shut_pct(),
-            phone_error_rate(&r.segments, &reference)
-        );
+                format!("{mode}, recogniser {label}")
+            };
+            println!(
+                "| {name} | {:.1} ({}/{}) | {:.1} | {:.1} |",
+                c.onset_pct(),
+                c.onsets_closed,
+                c.onsets,
+                c.shut_pct(),
+                pers[v][k]
+            );
+        }
     }
     Ok(())
 }

@@ -10,6 +10,14 @@
 //! empty band), a DCT-II with orthonormal scaling, and a sine lifter of 22;
 //! 13 coefficients. Samples are scaled to 16-bit range first, as Sphinx
 //! reads them.
+//!
+//! Each band's energy has the expected energy of one-LSB white noise added
+//! (what dithering by ±1 of 16 bits would add on average, without the
+//! randomness): digital silence, which synthetic speech such as espeak-ng
+//! writes in its pauses and stop closures, then reads as a very quiet room
+//! rather than as the −10 floor of an empty band, far outside anything the
+//! model was trained on. Recordings are never that quiet, so their cepstra
+//! barely change (by less than 10⁻³ in speech).
 
 use realfft::RealFftPlanner;
 use std::sync::Arc;
@@ -31,6 +39,9 @@ const LOWER_HZ: f64 = 130.0;
 const UPPER_HZ: f64 = 6800.0;
 const PRE_EMPHASIS: f32 = 0.97;
 const LIFTER: f64 = 22.0;
+/// Variance of the noise floor, in squared 16-bit steps: uniform noise of
+/// ±1 step (1/3).
+const NOISE_FLOOR_VARIANCE: f64 = 1.0 / 3.0;
 /// Cepstral mean normalisation window, seconds each side of a frame.
 const CMN_REACH_S: f64 = 1.5;
 
@@ -42,6 +53,8 @@ pub fn frame_time(i: usize) -> f64 {
 struct MelFilter {
     start: usize,
     coeffs: Vec<f32>,
+    /// The band's expected energy from the noise floor.
+    floor: f64,
 }
 
 fn mel(hz: f64) -> f64 {
@@ -78,10 +91,38 @@ fn mel_filters() -> Vec<MelFilter> {
                 let down = (right - hz) / (right - centre) * 2.0 / (right - left);
                 coeffs.push(up.min(down) as f32);
             }
+            let start = start.unwrap_or(0);
+            let floor = coeffs
+                .iter()
+                .enumerate()
+                .map(|(j, c)| *c as f64 * noise_power(start + j))
+                .sum();
             MelFilter {
-                start: start.unwrap_or(0),
+                start,
                 coeffs,
+                floor,
             }
+        })
+        .collect()
+}
+
+/// Expected power in FFT bin `k` of white noise of [`NOISE_FLOOR_VARIANCE`]
+/// after the pre-emphasis and the Hamming window.
+fn noise_power(k: usize) -> f64 {
+    let w = std::f64::consts::TAU * k as f64 / FFT_SIZE as f64;
+    let a = PRE_EMPHASIS as f64;
+    let emphasis = 1.0 + a * a - 2.0 * a * w.cos();
+    let window: f64 = hamming().iter().map(|v| (*v as f64).powi(2)).sum();
+    NOISE_FLOOR_VARIANCE * emphasis * window
+}
+
+/// The analysis window.
+fn hamming() -> Vec<f32> {
+    (0..FRAME_SIZE)
+        .map(|i| {
+            let i = i.min(FRAME_SIZE - 1 - i);
+            (0.54 - 0.46 * (std::f64::consts::TAU * i as f64 / (FRAME_SIZE - 1) as f64).cos())
+                as f32
         })
         .collect()
 }
@@ -98,6 +139,7 @@ pub struct Frontend {
     /// its first sample).
     pending: Vec<f32>,
     last: f32,
+    noise_floor: bool,
     scratch_in: Vec<f32>,
     scratch_out: Vec<realfft::num_complex::Complex<f32>>,
     pub cepstra: Vec<[f32; CEPSTRA]>,
@@ -111,13 +153,7 @@ impl Default for Frontend {
 
 impl Frontend {
     pub fn new() -> Frontend {
-        let window = (0..FRAME_SIZE)
-            .map(|i| {
-                let i = i.min(FRAME_SIZE - 1 - i);
-                (0.54 - 0.46 * (std::f64::consts::TAU * i as f64 / (FRAME_SIZE - 1) as f64).cos())
-                    as f32
-            })
-            .collect();
+        let window = hamming();
         let n = FILTERS as f64;
         let dct = (0..CEPSTRA)
             .map(|i| {
@@ -145,10 +181,18 @@ impl Frontend {
             buffer: Vec::new(),
             pending: Vec::new(),
             last: 0.0,
+            noise_floor: true,
             scratch_in,
             scratch_out,
             cepstra: Vec::new(),
         }
+    }
+
+    /// Without the noise floor (the front end before it, kept to measure
+    /// what the floor changes): empty bands read −10.
+    pub fn without_noise_floor(mut self) -> Frontend {
+        self.noise_floor = false;
+        self
     }
 
     /// Adds samples at 16 kHz (full scale ±1).
@@ -187,6 +231,7 @@ impl Frontend {
                 .zip(&self.buffer[f.start..])
                 .map(|(c, p)| (*c as f64) * (*p as f64))
                 .sum();
+            let e = if self.noise_floor { e + f.floor } else { e };
             *slot = if e > 0.0 { e.ln() as f32 } else { -10.0 };
         }
         self.cepstra.push(std::array::from_fn(|i| {

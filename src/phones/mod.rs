@@ -11,6 +11,7 @@
 //! the BSD-licensed `pocketsphinx-en-us` files; `src/bin/make-phones.rs`
 //! rebuilds them) and are compiled into the program.
 
+pub mod adapt;
 pub mod align;
 pub mod dict;
 pub mod frontend;
@@ -76,6 +77,10 @@ pub struct DecodeParams {
     /// A transcript whose alignment scores worse than free decoding by
     /// more than this per frame (log-likelihood) is taken not to match.
     pub mismatch_per_frame: f64,
+    /// Rounds of adapting the features to the model on the phones of a
+    /// decoding pass before the final one ([`adapt`]); 0 scores the
+    /// features as they are. Each round costs one more scoring.
+    pub adaptation_passes: usize,
 }
 
 impl Default for DecodeParams {
@@ -85,6 +90,7 @@ impl Default for DecodeParams {
             insertion_penalty: -4.0,
             bilabial_bonus: 8.0,
             mismatch_per_frame: 3.0,
+            adaptation_passes: 1,
         }
     }
 }
@@ -141,9 +147,22 @@ impl Recogniser {
         })
     }
 
-    /// Log-likelihoods of every phone state in every frame, `[t][p·3 + s]`.
-    pub fn emissions(&self, cepstra: &[[f32; CEPSTRA]]) -> Vec<Vec<f32>> {
-        self.scorer.score_all(&features(cepstra))
+    /// Log-likelihoods of every phone state in every frame, `[t][p·3 + s]`,
+    /// after `params.adaptation_passes` rounds of adapting the features.
+    pub fn emissions(&self, cepstra: &[[f32; CEPSTRA]], params: &DecodeParams) -> Vec<Vec<f32>> {
+        let original = features(cepstra);
+        let mut emissions = self.scorer.score_all(&original);
+        let mut current = original.clone();
+        for _ in 0..params.adaptation_passes {
+            let (phones, _) = self.decode(&emissions, params);
+            let Some(t) = adapt::estimate(&self.scorer, &original, &current, &phones, &emissions)
+            else {
+                break;
+            };
+            current = t.apply(&original);
+            emissions = self.scorer.score_all(&current);
+        }
+        emissions
     }
 
     /// Free phone decoding of prepared emissions.
@@ -171,7 +190,7 @@ impl Recogniser {
         transcript: Option<&Transcript>,
         params: &DecodeParams,
     ) -> Recognition {
-        self.recognise_emissions(&self.emissions(cepstra), transcript, params)
+        self.recognise_emissions(&self.emissions(cepstra, params), transcript, params)
     }
 
     /// [`Recogniser::recognise`] from emissions already computed (to
@@ -472,5 +491,38 @@ mod tests {
         let gain = (b[10][0] - a[10][0]) / (25f32.sqrt());
         assert!((gain - 2f32.powi(2).ln()).abs() < 0.05, "{gain}");
         assert!((b[10][3] - a[10][3]).abs() < 1e-2);
+    }
+
+    #[test]
+    fn digital_silence_reads_as_the_noise_floor_and_speech_levels_do_not_move() {
+        let raw = |x: &[f32]| {
+            let mut f = frontend::Frontend::new().without_noise_floor();
+            f.push(x);
+            f.cepstra
+        };
+        // Zeros: every band empty without the floor (−10 each, c0 = −10·√25
+        // lifted by 1); with it, the level of ±1-step noise, far above.
+        let zeros = vec![0f32; 4000];
+        let (floored, bare) = (frontend::cepstra(&zeros), raw(&zeros));
+        assert!((bare[5][0] + 50.0).abs() < 1e-3, "{}", bare[5][0]);
+        assert!(floored[5][0] > bare[5][0] + 20.0, "{}", floored[5][0]);
+        // ±1-step noise itself (a fixed pattern) reads close to the floor.
+        let noise: Vec<f32> = (0..4000u64)
+            .map(|i| {
+                let h = (i + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40;
+                ((h % 2001) as f32 / 1000.0 - 1.0) / 32768.0
+            })
+            .collect();
+        let noisy = raw(&noise);
+        let c0 = noisy.iter().map(|c| c[0]).sum::<f32>() / noisy.len() as f32;
+        assert!((c0 - floored[5][0]).abs() < 3.0, "{c0} vs {}", floored[5][0]);
+        // A signal at speech level: the floor changes the cepstra by less
+        // than 10⁻³.
+        let x: Vec<f32> = (0..8000).map(|i| ((i as f32) * 0.05).sin() * 0.05).collect();
+        for (a, b) in frontend::cepstra(&x).iter().zip(raw(&x)) {
+            for (u, v) in a.iter().zip(b) {
+                assert!((u - v).abs() < 1e-3, "{u} vs {v}");
+            }
+        }
     }
 }

@@ -56,6 +56,39 @@ impl Scorer {
         }
     }
 
+    /// For frame `x` in state `state` of phone `phone`: the mean and the
+    /// variance of each feature dimension under the Gaussian of each
+    /// stream that adds most to the state's score (the frame's nearest
+    /// component, for adapting the features to the model).
+    pub fn dominant(
+        &self,
+        x: &[f32; FEATURE_DIM],
+        phone: usize,
+        state: usize,
+    ) -> [(f32, f32); FEATURE_DIM] {
+        let mut out = [(0.0, 1.0); FEATURE_DIM];
+        for (f, cb) in self.codebooks[phone].iter().enumerate() {
+            let w = &self.log_weights[phone][state][f];
+            let xs = &x[f * CEPSTRA..(f + 1) * CEPSTRA];
+            let score = |g: usize| {
+                let mut d = cb.constant[g] + w[g];
+                for (k, xd) in xs.iter().enumerate() {
+                    let diff = xd - cb.means[k][g];
+                    d -= diff * diff * cb.half_precision[k][g];
+                }
+                d
+            };
+            let best = (0..GAUSSIANS)
+                .map(|g| (score(g), g))
+                .fold((f32::NEG_INFINITY, 0), |a, b| if b.0 > a.0 { b } else { a })
+                .1;
+            for k in 0..STREAM_DIM {
+                out[f * CEPSTRA + k] = (cb.means[k][best], 0.5 / cb.half_precision[k][best]);
+            }
+        }
+        out
+    }
+
     /// Number of flat states (phones × 3).
     pub fn states(&self) -> usize {
         self.codebooks.len() * STATES

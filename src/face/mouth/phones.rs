@@ -49,9 +49,12 @@ fn target(phone: Phone) -> Target {
     // (jaw, part, pucker, funnel, stretch, press, suck, upper,
     // tongue, lower, corners, opening strength, shape strength)
     let (v, so, ss): ([f32; CONTROLS], f32, f32) = match phone {
+        // The closure itself comes from the multiplier over the phone (see
+        // the module notes), so the bilabials' pull on the opening stays
+        // moderate: a strong one held the vowel of "Mom" half shut.
         P | B | M => (
             [0.0, 0.0, 0.0, 0.0, 0.0, 0.35, 0.0, 0.0, 0.0, 0.0, 0.0],
-            3.0,
+            1.2,
             0.3,
         ),
         F | V => (
