@@ -276,7 +276,10 @@ fn word_timed_synthetic_speech_closes_the_lips_at_bilabial_onsets() {
     assert!(with[0] >= 90.0, "p/b/m onsets closed: {out}");
     assert!(with[1] <= 25.0, "lips shut inside other words: {out}");
     let without = table_row(&out, "| no transcript |");
-    assert!(without[0] >= 60.0, "p/b/m onsets closed without the text: {out}");
+    assert!(
+        without[0] >= 60.0,
+        "p/b/m onsets closed without the text: {out}"
+    );
     assert!(without[1] <= 25.0, "{out}");
 }
 

@@ -48,20 +48,37 @@ const VOICES: [(&str, u32); 5] = [
 ];
 
 /// The recogniser before the noise floor and the adaptation (`false`: the
-/// front end without the floor), and today's.
+/// front end without the floor; the p/b/m bonus it had), and today's. With
+/// `LIPS_SWEEP` set (a development switch), also each part alone and
+/// nearby settings.
 fn variants() -> Vec<(&'static str, bool, DecodeParams)> {
     let today = DecodeParams::default();
     let before = DecodeParams {
         adaptation_passes: 0,
+        bilabial_bonus: 8.0,
         ..today
     };
     let mut v = vec![("before", false, before), ("today", true, today)];
     if std::env::var_os("LIPS_SWEEP").is_some() {
-        v.push(("floor only", true, before));
-        v.push(("adapt only", false, today));
-        v.push(("2 passes", true, DecodeParams { adaptation_passes: 2, ..today }));
-        v.push(("bonus 12", true, DecodeParams { bilabial_bonus: 12.0, ..today }));
-        v.push(("bonus 16", true, DecodeParams { bilabial_bonus: 16.0, ..today }));
+        let adapted = DecodeParams {
+            adaptation_passes: 1,
+            ..before
+        };
+        let passes = DecodeParams {
+            adaptation_passes: 2,
+            ..today
+        };
+        let bonus = |b| DecodeParams {
+            bilabial_bonus: b,
+            ..today
+        };
+        v.extend([
+            ("floor only", true, before),
+            ("adaptation only, bonus 8", false, adapted),
+            ("floor and adaptation, bonus 8", true, adapted),
+            ("2 rounds of adaptation", true, passes),
+            ("bonus 16", true, bonus(16.0)),
+        ]);
     }
     v
 }
@@ -161,7 +178,8 @@ fn natural(rec: &Recogniser, folder: &Path, text: Option<&Path>) -> Result<(), F
         let free = closure_counts(reference, &shut_free, prosody.frame_rate);
         let count = reference.iter().filter(|p| p.phone != Phone::Sil).count();
         let audio = headmotion::audio::read_audio_file(wav).map_err(bad_input)?;
-        let unfloored = cepstra_without_floor(&resample(&audio, headmotion::phones::frontend::RATE).samples);
+        let unfloored =
+            cepstra_without_floor(&resample(&audio, headmotion::phones::frontend::RATE).samples);
         for ((_, floor, p), (counts, per_other)) in others.iter().zip(other_counts.iter_mut()) {
             let cepstra = if *floor { &prosody.cepstra } else { &unfloored };
             let r = rec.recognise(cepstra, None, p);
@@ -234,7 +252,9 @@ fn speak(word: &str, voice: &str, rate: u32) -> Result<Audio, Failure> {
         .output()
         .map_err(|e| bad(format!("espeak-ng: cannot run it ({e}); install espeak-ng")))?;
     if !out.status.success() {
-        return Err(bad(format!("espeak-ng failed on {word:?} in voice {voice}")));
+        return Err(bad(format!(
+            "espeak-ng failed on {word:?} in voice {voice}"
+        )));
     }
     // espeak-ng leaves the WAV sizes unset when writing to a pipe; patch
     // them from the length.

@@ -115,8 +115,9 @@ mod tests {
                 let t = i as f32 / 16_000.0;
                 let on = ((t * 3.0).fract() < 0.7) as i32 as f32;
                 let f = 300.0 + 900.0 * (t * 1.7).sin().abs();
-                on * 0.2 * ((t * 120.0 * std::f32::consts::TAU).sin().signum() * 0.3
-                    + (t * f * std::f32::consts::TAU).sin())
+                on * 0.2
+                    * ((t * 120.0 * std::f32::consts::TAU).sin().signum() * 0.3
+                        + (t * f * std::f32::consts::TAU).sin())
             })
             .collect()
     }
@@ -130,7 +131,8 @@ mod tests {
         let t = estimate(&rec.scorer, &original, &original, &phones, &emissions).unwrap();
         assert!(t.scale.iter().all(|a| (0.5..=2.0).contains(a)));
         assert!(
-            t.scale.iter().any(|a| (a - 1.0).abs() > 1e-3) || t.shift.iter().any(|b| b.abs() > 1e-3)
+            t.scale.iter().any(|a| (a - 1.0).abs() > 1e-3)
+                || t.shift.iter().any(|b| b.abs() > 1e-3)
         );
         // The same phone path scores higher on the adapted features (with
         // the transform's Jacobian, Σ log a per frame, counted).
@@ -146,7 +148,8 @@ mod tests {
                 })
                 .sum()
         };
-        let jacobian: f64 = t.scale.iter().map(|a| (*a as f64).ln()).sum::<f64>() * phones.len() as f64;
+        let jacobian: f64 =
+            t.scale.iter().map(|a| (*a as f64).ln()).sum::<f64>() * phones.len() as f64;
         assert!(
             path(&adapted) + jacobian > path(&emissions),
             "{} + {jacobian} vs {}",
@@ -154,6 +157,13 @@ mod tests {
             path(&emissions)
         );
         // Too short to adapt to.
-        assert!(estimate(&rec.scorer, &original[..50], &original[..50], &phones, &emissions).is_none());
+        assert!(estimate(
+            &rec.scorer,
+            &original[..50],
+            &original[..50],
+            &phones,
+            &emissions
+        )
+        .is_none());
     }
 }

@@ -17,7 +17,7 @@
 //! writes in its pauses and stop closures, then reads as a very quiet room
 //! rather than as the −10 floor of an empty band, far outside anything the
 //! model was trained on. Recordings are never that quiet, so their cepstra
-//! barely change (by less than 10⁻³ in speech).
+//! barely change (a voiced sound at −20 dB by less than 0.01).
 
 use realfft::RealFftPlanner;
 use std::sync::Arc;

@@ -88,7 +88,9 @@ impl Default for DecodeParams {
         DecodeParams {
             grammar_weight: 1.0,
             insertion_penalty: -4.0,
-            bilabial_bonus: 8.0,
+            // 8 before the adaptation; 12 with it keeps Keele's closures
+            // at ≥ 90 % (docs/figures.md, "Lips without a transcript").
+            bilabial_bonus: 12.0,
             mismatch_per_frame: 3.0,
             adaptation_passes: 1,
         }
@@ -485,9 +487,16 @@ mod tests {
             f.push(block);
         }
         assert_eq!(f.cepstra, frontend::cepstra(&x));
-        // A louder signal raises c0 (log energy), not the spectral shape.
+        // A louder signal raises c0 (log energy), not the spectral shape
+        // (exactly so without the noise floor: this 127 Hz tone leaves the
+        // upper bands near the floor, where a gain does move them).
         let loud: Vec<f32> = x.iter().map(|v| v * 2.0).collect();
-        let (a, b) = (frontend::cepstra(&x), frontend::cepstra(&loud));
+        let bare = |x: &[f32]| {
+            let mut f = frontend::Frontend::new().without_noise_floor();
+            f.push(x);
+            f.cepstra
+        };
+        let (a, b) = (bare(&x), bare(&loud));
         let gain = (b[10][0] - a[10][0]) / (25f32.sqrt());
         assert!((gain - 2f32.powi(2).ln()).abs() < 0.05, "{gain}");
         assert!((b[10][3] - a[10][3]).abs() < 1e-2);
@@ -515,13 +524,20 @@ mod tests {
             .collect();
         let noisy = raw(&noise);
         let c0 = noisy.iter().map(|c| c[0]).sum::<f32>() / noisy.len() as f32;
-        assert!((c0 - floored[5][0]).abs() < 3.0, "{c0} vs {}", floored[5][0]);
-        // A signal at speech level: the floor changes the cepstra by less
-        // than 10⁻³.
-        let x: Vec<f32> = (0..8000).map(|i| ((i as f32) * 0.05).sin() * 0.05).collect();
+        assert!(
+            (c0 - floored[5][0]).abs() < 3.0,
+            "{c0} vs {}",
+            floored[5][0]
+        );
+        // A voiced sound at speech level (a 120 Hz sawtooth at −20 dB, its
+        // harmonics across the bands): the floor changes its cepstra by less
+        // than 0.01.
+        let x: Vec<f32> = (0..8000)
+            .map(|i| 0.1 * (2.0 * (i as f32 * 120.0 / 16_000.0).fract() - 1.0))
+            .collect();
         for (a, b) in frontend::cepstra(&x).iter().zip(raw(&x)) {
             for (u, v) in a.iter().zip(b) {
-                assert!((u - v).abs() < 1e-3, "{u} vs {v}");
+                assert!((u - v).abs() < 1e-2, "{u} vs {v}");
             }
         }
     }

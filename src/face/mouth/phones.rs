@@ -46,6 +46,10 @@ struct Target {
 
 fn target(phone: Phone) -> Target {
     use Phone::*;
+    // The vowels are set to read apart on the bundled head
+    // (tests/vowels.rs measures the rendered opening): open AA (the most
+    // jaw, the lower lip down), mid AH and EH (EH spread), a narrow, wide
+    // IY, and a small rounded UW.
     // (jaw, part, pucker, funnel, stretch, press, suck, upper,
     // tongue, lower, corners, opening strength, shape strength)
     let (v, so, ss): ([f32; CONTROLS], f32, f32) = match phone {
@@ -73,7 +77,7 @@ fn target(phone: Phone) -> Target {
             2.0,
         ),
         Uw => (
-            [0.15, 0.35, 0.7, 0.6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.1, 0.3, 0.85, 0.6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             1.0,
             2.0,
         ),
@@ -108,7 +112,7 @@ fn target(phone: Phone) -> Target {
             1.0,
         ),
         Aa => (
-            [0.65, 0.85, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.2, 0.0],
+            [0.65, 0.85, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 0.0],
             1.0,
             0.8,
         ),
@@ -118,7 +122,7 @@ fn target(phone: Phone) -> Target {
             0.8,
         ),
         Ah => (
-            [0.45, 0.7, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.1, 0.0],
+            [0.32, 0.6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.1, 0.0],
             0.9,
             0.6,
         ),
@@ -133,7 +137,7 @@ fn target(phone: Phone) -> Target {
             0.8,
         ),
         Eh => (
-            [0.35, 0.7, 0.0, 0.0, 0.35, 0.0, 0.0, 0.0, 0.0, 0.1, 0.175],
+            [0.3, 0.65, 0.0, 0.0, 0.4, 0.0, 0.0, 0.0, 0.0, 0.1, 0.2],
             1.0,
             1.0,
         ),
@@ -143,12 +147,12 @@ fn target(phone: Phone) -> Target {
             1.0,
         ),
         Ih => (
-            [0.25, 0.6, 0.0, 0.0, 0.35, 0.0, 0.0, 0.0, 0.0, 0.0, 0.175],
+            [0.2, 0.55, 0.0, 0.0, 0.4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.2],
             0.9,
             1.0,
         ),
         Iy => (
-            [0.15, 0.55, 0.0, 0.0, 0.55, 0.0, 0.0, 0.0, 0.0, 0.0, 0.275],
+            [0.08, 0.45, 0.0, 0.0, 0.65, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3],
             1.0,
             1.2,
         ),
