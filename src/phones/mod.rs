@@ -515,11 +515,16 @@ mod tests {
         let (floored, bare) = (frontend::cepstra(&zeros), raw(&zeros));
         assert!((bare[5][0] + 50.0).abs() < 1e-3, "{}", bare[5][0]);
         assert!(floored[5][0] > bare[5][0] + 20.0, "{}", floored[5][0]);
-        // ±1-step noise itself (a fixed pattern) reads close to the floor.
+        // ±1-step white noise itself (splitmix64, seeded) reads close to
+        // the floor (a little under it: the log of a band's energy averages
+        // below the log of its mean).
         let noise: Vec<f32> = (0..4000u64)
             .map(|i| {
-                let h = (i + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40;
-                ((h % 2001) as f32 / 1000.0 - 1.0) / 32768.0
+                let mut z = (i + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+                z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+                z ^= z >> 31;
+                ((z >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0) / 32768.0
             })
             .collect();
         let noisy = raw(&noise);
