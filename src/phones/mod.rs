@@ -11,6 +11,7 @@
 //! the BSD-licensed `pocketsphinx-en-us` files; `src/bin/make-phones.rs`
 //! rebuilds them) and are compiled into the program.
 
+pub mod adapt;
 pub mod align;
 pub mod dict;
 pub mod frontend;
@@ -76,6 +77,10 @@ pub struct DecodeParams {
     /// A transcript whose alignment scores worse than free decoding by
     /// more than this per frame (log-likelihood) is taken not to match.
     pub mismatch_per_frame: f64,
+    /// Rounds of adapting the features to the model on the phones of a
+    /// decoding pass before the final one ([`adapt`]); 0 scores the
+    /// features as they are. Each round costs one more scoring.
+    pub adaptation_passes: usize,
 }
 
 impl Default for DecodeParams {
@@ -83,8 +88,11 @@ impl Default for DecodeParams {
         DecodeParams {
             grammar_weight: 1.0,
             insertion_penalty: -4.0,
-            bilabial_bonus: 8.0,
+            // 8 before the adaptation; 12 with it keeps Keele's closures
+            // at ≥ 90 % (docs/figures.md, "Lips without a transcript").
+            bilabial_bonus: 12.0,
             mismatch_per_frame: 3.0,
+            adaptation_passes: 1,
         }
     }
 }
@@ -141,9 +149,22 @@ impl Recogniser {
         })
     }
 
-    /// Log-likelihoods of every phone state in every frame, `[t][p·3 + s]`.
-    pub fn emissions(&self, cepstra: &[[f32; CEPSTRA]]) -> Vec<Vec<f32>> {
-        self.scorer.score_all(&features(cepstra))
+    /// Log-likelihoods of every phone state in every frame, `[t][p·3 + s]`,
+    /// after `params.adaptation_passes` rounds of adapting the features.
+    pub fn emissions(&self, cepstra: &[[f32; CEPSTRA]], params: &DecodeParams) -> Vec<Vec<f32>> {
+        let original = features(cepstra);
+        let mut emissions = self.scorer.score_all(&original);
+        let mut current = original.clone();
+        for _ in 0..params.adaptation_passes {
+            let (phones, _) = self.decode(&emissions, params);
+            let Some(t) = adapt::estimate(&self.scorer, &original, &current, &phones, &emissions)
+            else {
+                break;
+            };
+            current = t.apply(&original);
+            emissions = self.scorer.score_all(&current);
+        }
+        emissions
     }
 
     /// Free phone decoding of prepared emissions.
@@ -171,7 +192,7 @@ impl Recogniser {
         transcript: Option<&Transcript>,
         params: &DecodeParams,
     ) -> Recognition {
-        self.recognise_emissions(&self.emissions(cepstra), transcript, params)
+        self.recognise_emissions(&self.emissions(cepstra, params), transcript, params)
     }
 
     /// [`Recogniser::recognise`] from emissions already computed (to
@@ -466,11 +487,63 @@ mod tests {
             f.push(block);
         }
         assert_eq!(f.cepstra, frontend::cepstra(&x));
-        // A louder signal raises c0 (log energy), not the spectral shape.
+        // A louder signal raises c0 (log energy), not the spectral shape
+        // (exactly so without the noise floor: this 127 Hz tone leaves the
+        // upper bands near the floor, where a gain does move them).
         let loud: Vec<f32> = x.iter().map(|v| v * 2.0).collect();
-        let (a, b) = (frontend::cepstra(&x), frontend::cepstra(&loud));
+        let bare = |x: &[f32]| {
+            let mut f = frontend::Frontend::new().without_noise_floor();
+            f.push(x);
+            f.cepstra
+        };
+        let (a, b) = (bare(&x), bare(&loud));
         let gain = (b[10][0] - a[10][0]) / (25f32.sqrt());
         assert!((gain - 2f32.powi(2).ln()).abs() < 0.05, "{gain}");
         assert!((b[10][3] - a[10][3]).abs() < 1e-2);
+    }
+
+    #[test]
+    fn digital_silence_reads_as_the_noise_floor_and_speech_levels_do_not_move() {
+        let raw = |x: &[f32]| {
+            let mut f = frontend::Frontend::new().without_noise_floor();
+            f.push(x);
+            f.cepstra
+        };
+        // Zeros: every band empty without the floor (−10 each, c0 = −10·√25
+        // lifted by 1); with it, the level of ±1-step noise, far above.
+        let zeros = vec![0f32; 4000];
+        let (floored, bare) = (frontend::cepstra(&zeros), raw(&zeros));
+        assert!((bare[5][0] + 50.0).abs() < 1e-3, "{}", bare[5][0]);
+        assert!(floored[5][0] > bare[5][0] + 20.0, "{}", floored[5][0]);
+        // ±1-step white noise itself (splitmix64, seeded) reads close to
+        // the floor (a little under it: the log of a band's energy averages
+        // below the log of its mean).
+        let noise: Vec<f32> = (0..4000u64)
+            .map(|i| {
+                let mut z = (i + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+                z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+                z ^= z >> 31;
+                ((z >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0) / 32768.0
+            })
+            .collect();
+        let noisy = raw(&noise);
+        let c0 = noisy.iter().map(|c| c[0]).sum::<f32>() / noisy.len() as f32;
+        assert!(
+            (c0 - floored[5][0]).abs() < 3.0,
+            "{c0} vs {}",
+            floored[5][0]
+        );
+        // A voiced sound at speech level (a 120 Hz sawtooth at −20 dB, its
+        // harmonics across the bands): the floor changes its cepstra by less
+        // than 0.01.
+        let x: Vec<f32> = (0..8000)
+            .map(|i| 0.1 * (2.0 * (i as f32 * 120.0 / 16_000.0).fract() - 1.0))
+            .collect();
+        for (a, b) in frontend::cepstra(&x).iter().zip(raw(&x)) {
+            for (u, v) in a.iter().zip(b) {
+                assert!((u - v).abs() < 1e-2, "{u} vs {v}");
+            }
+        }
     }
 }
