@@ -15,6 +15,10 @@
 //! statistics of the whole image follow from the rectangle's). Tests check
 //! the cropped score against FLIP on the whole image.
 //!
+//! FLIP itself is [`crate::flip`], which equals the reference
+//! implementation's map bit for bit and is faster; `nv_flip` still draws
+//! the magma maps.
+//!
 //! Images with alpha are composited over black first, so coverage
 //! differences count as colour differences.
 
@@ -119,13 +123,17 @@ fn composite(img: &RgbaImage) -> Vec<u8> {
         .collect()
 }
 
-/// FLIP's error map of two same-size images, whole: the plain reference
-/// that the cropped path is checked against.
-fn flip_map(expected: &RgbaImage, actual: &RgbaImage) -> nv_flip::FlipImageFloat {
+/// FLIP's error map of two same-size images, whole (the plain reference
+/// that the cropped path is checked against), on `threads` threads.
+fn flip_map(expected: &RgbaImage, actual: &RgbaImage, threads: usize) -> Vec<f32> {
     let (w, h) = expected.dimensions();
-    let reference = nv_flip::FlipImageRgb8::with_data(w, h, &composite(expected));
-    let test = nv_flip::FlipImageRgb8::with_data(w, h, &composite(actual));
-    nv_flip::flip(reference, test, nv_flip::DEFAULT_PIXELS_PER_DEGREE)
+    crate::flip::error_map(
+        &composite(expected),
+        &composite(actual),
+        w as usize,
+        h as usize,
+        threads,
+    )
 }
 
 /// Statistics of an error map whose `values` are the non-zero-able part
@@ -133,9 +141,10 @@ fn flip_map(expected: &RgbaImage, actual: &RgbaImage) -> nv_flip::FlipImageFloat
 fn statistics(mut values: Vec<f32>, total: usize, differing: u64, threshold: f32) -> FlipScore {
     let mean = (values.iter().map(|v| *v as f64).sum::<f64>() / total.max(1) as f64) as f32;
     let pixels_over = values.iter().filter(|v| **v > threshold).count() as u64;
-    values.sort_by(|a, b| a.total_cmp(b));
     let zeros = total - values.len();
-    let pick = |q: f64| {
+    // The k-th smallest of the whole image, from a partial selection among
+    // the values (the zeros outside them come first).
+    let mut pick = |q: f64| {
         if total == 0 {
             return 0.0;
         }
@@ -143,7 +152,7 @@ fn statistics(mut values: Vec<f32>, total: usize, differing: u64, threshold: f32
         if k < zeros {
             0.0
         } else {
-            values[k - zeros]
+            *values.select_nth_unstable_by(k - zeros, |a, b| a.total_cmp(b)).1
         }
     };
     FlipScore {
@@ -164,12 +173,16 @@ pub fn flip_images(expected: &RgbaImage, actual: &RgbaImage) -> (FlipScore, RgbI
         .zip(actual.pixels())
         .filter(|(a, b)| a != b)
         .count() as u64;
-    let map = flip_map(expected, actual);
-    let score = statistics(map.to_vec(), (w * h) as usize, differing, 0.1);
-    (score, magma(&map, w, h))
+    let threads = CompareOptions::default().threads;
+    let map = flip_map(expected, actual, threads);
+    let image = magma(&map, w, h);
+    let score = statistics(map, (w * h) as usize, differing, 0.1);
+    (score, image)
 }
 
-fn magma(map: &nv_flip::FlipImageFloat, w: u32, h: u32) -> RgbImage {
+/// An error map in FLIP's magma colour scale.
+fn magma(map: &[f32], w: u32, h: u32) -> RgbImage {
+    let map = nv_flip::FlipImageFloat::with_data(w, h, map);
     let visual = map.apply_color_lut(&nv_flip::magma_lut());
     RgbImage::from_raw(w, h, visual.to_vec()).unwrap_or_else(|| RgbImage::new(w, h))
 }
@@ -207,13 +220,14 @@ fn changed_box(expected: &RgbaImage, actual: &RgbaImage) -> Option<((u32, u32, u
 }
 
 /// Scores two same-size images as [`flip_images`] does, running FLIP only
-/// on the part around the changes. The map, when asked for, covers the
-/// whole frame (black where the error is 0).
+/// on the part around the changes, on `threads` threads. The map, when
+/// asked for, covers the whole frame (black where the error is 0).
 pub fn flip_cropped(
     expected: &RgbaImage,
     actual: &RgbaImage,
     threshold: f32,
     want_map: bool,
+    threads: usize,
 ) -> (FlipScore, Option<RgbImage>) {
     let (w, h) = expected.dimensions();
     let Some(((x0, y0, x1, y1), differing)) = changed_box(expected, actual) else {
@@ -225,14 +239,14 @@ pub fn flip_cropped(
     let (cx1, cy1) = ((x1 + m).min(w), (y1 + m).min(h));
     let (cw, ch) = (cx1 - cx0, cy1 - cy0);
     let crop = |img: &RgbaImage| image::imageops::crop_imm(img, cx0, cy0, cw, ch).to_image();
-    let map = flip_map(&crop(expected), &crop(actual));
-    let score = statistics(map.to_vec(), (w * h) as usize, differing, threshold);
+    let map = flip_map(&crop(expected), &crop(actual), threads);
     let full = want_map.then(|| {
         let part = magma(&map, cw, ch);
         let mut out = RgbImage::from_pixel(w, h, zero_colour());
         image::imageops::replace(&mut out, &part, cx0 as i64, cy0 as i64);
         out
     });
+    let score = statistics(map, (w * h) as usize, differing, threshold);
     (score, full)
 }
 
@@ -256,7 +270,7 @@ pub fn read_image(path: &Path) -> Result<RgbaImage, CompareError> {
 
 fn decode(path: &Path, bytes: &[u8]) -> Result<RgbaImage, CompareError> {
     image::load_from_memory(bytes)
-        .map(|i| i.to_rgba8())
+        .map(|i| i.into_rgba8())
         .map_err(|e| input(path, format!("cannot read image: {e}")))
 }
 
@@ -266,6 +280,7 @@ fn compare_files(
     actual: &Path,
     diff: Option<&Path>,
     threshold: f32,
+    threads: usize,
 ) -> Result<PairResult, CompareError> {
     let read = |p: &Path| std::fs::read(p).map_err(|e| input(p, format!("cannot read: {e}")));
     let (eb, ab) = (read(expected)?, read(actual)?);
@@ -282,7 +297,7 @@ fn compare_files(
     if exp.dimensions() != act.dimensions() {
         return Ok(PairResult::Size(exp.dimensions(), act.dimensions()));
     }
-    let (score, map) = flip_cropped(&exp, &act, threshold, diff.is_some());
+    let (score, map) = flip_cropped(&exp, &act, threshold, diff.is_some(), threads);
     if let (Some(d), Some(map)) = (diff, map) {
         if score.differing_pixels > 0 {
             map.save(d)
@@ -324,7 +339,8 @@ pub fn compare_paths(
     let diff = options.diff.as_deref();
     match (kind(expected)?, kind(actual)?) {
         (false, false) => {
-            let r = compare_files(expected, actual, diff, options.pixel_threshold)?;
+            let threads = options.threads.max(1);
+            let r = compare_files(expected, actual, diff, options.pixel_threshold, threads)?;
             Ok(vec![(actual.display().to_string(), r)])
         }
         (true, true) => compare_folders(expected, actual, options),
@@ -361,6 +377,17 @@ fn compare_folders(
     let results = Mutex::new(slots);
     let next = AtomicUsize::new(0);
     let failed = std::sync::atomic::AtomicBool::new(false);
+    let threads = options.threads.clamp(1, names.len().max(1));
+    // The workers take names from a shared counter until none are left;
+    // each scores its pair on one thread, except in the last round, where
+    // fewer pairs than workers are left and a pair may use them all.
+    let inner = |i: usize| {
+        if names.len() - i < threads {
+            options.threads.max(1)
+        } else {
+            1
+        }
+    };
     let work = || loop {
         let i = next.fetch_add(1, Ordering::Relaxed);
         if i >= names.len() || failed.load(Ordering::Relaxed) {
@@ -377,6 +404,7 @@ fn compare_folders(
                     &actual.join(name),
                     d.as_deref(),
                     options.pixel_threshold,
+                    inner(i),
                 )
             }
         };
@@ -385,8 +413,6 @@ fn compare_folders(
         }
         results.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(r);
     };
-    let threads = options.threads.clamp(1, names.len().max(1));
-    // The workers take names from a shared counter until none are left.
     crate::parallel::fan_out(threads, |_| work());
     let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
     // After an error the workers stop, leaving later names unscored; the
@@ -413,7 +439,7 @@ mod tests {
         assert_eq!(s.mean, 0.0);
         assert_eq!(s.p99, 0.0);
         assert_eq!(s.differing_pixels, 0);
-        assert_eq!(flip_cropped(&img, &img, 0.1, false).0, FlipScore::ZERO);
+        assert_eq!(flip_cropped(&img, &img, 0.1, false, 1).0, FlipScore::ZERO);
     }
 
     #[test]
@@ -455,7 +481,7 @@ mod tests {
                 }
             }
             let (whole, whole_map) = flip_images(&a, &b);
-            let (cropped, map) = flip_cropped(&a, &b, 0.1, true);
+            let (cropped, map) = flip_cropped(&a, &b, 0.1, true, 2);
             assert_eq!(whole, cropped, "changes at {changes:?}");
             assert!(whole.mean > 0.0);
             assert_eq!(map.as_ref(), Some(&whole_map), "maps at {changes:?}");

@@ -41,6 +41,7 @@ pub mod corpus;
 pub mod eval;
 pub mod export;
 pub mod face;
+pub mod flip;
 pub mod formats;
 pub mod fuzzing;
 pub mod headkit;
