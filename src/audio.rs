@@ -361,11 +361,17 @@ impl DecodedStream {
                 .and_then(|mut f| f.read_exact(&mut head))
                 .is_ok_and(|_| &head[4..8] == b"ftyp")
         };
-        let remaining = track
+        let mut remaining = track
             .codec_params
             .n_frames
             .filter(|_| mp4 && delay > 0)
             .map(|n| n.saturating_sub(delay as u64));
+        // A compressed WAV (ADPCM) decodes whole blocks; its `fact` chunk
+        // holds the true count of frames, which the reader replaces with
+        // the data chunk's count of blocks times their frames.
+        if remaining.is_none() {
+            remaining = wav_fact_frames(path);
+        }
         if !(MIN_RATE..=MAX_RATE).contains(&rate) {
             return Err(invalid(format!(
                 "sample rate {rate} Hz is outside {MIN_RATE}..{MAX_RATE} Hz"
@@ -444,6 +450,44 @@ impl DecodedStream {
         let n = max_frames.min(self.pending.len());
         Ok(self.pending.drain(..n).collect())
     }
+}
+
+/// The frame count in a RIFF WAVE file's `fact` chunk, where the file has
+/// one (compressed encodings must; PCM need not). Chunks are walked from
+/// the start; a damaged header gives `None`, leaving the decoder's count.
+fn wav_fact_frames(path: &Path) -> Option<u64> {
+    use std::io::SeekFrom;
+    let mut f = std::io::BufReader::new(std::fs::File::open(path).ok()?);
+    let mut head = [0u8; 12];
+    f.read_exact(&mut head).ok()?;
+    if &head[0..4] != b"RIFF" || &head[8..12] != b"WAVE" {
+        return None;
+    }
+    // A few dozen chunks at most precede the data in any real file.
+    for _ in 0..64 {
+        let mut chunk = [0u8; 8];
+        f.read_exact(&mut chunk).ok()?;
+        let len = u32::from_le_bytes([chunk[4], chunk[5], chunk[6], chunk[7]]);
+        if &chunk[0..4] == b"fact" && len >= 4 {
+            let mut n = [0u8; 4];
+            f.read_exact(&mut n).ok()?;
+            return Some(u32::from_le_bytes(n) as u64);
+        }
+        // Chunks are padded to an even length.
+        f.seek(SeekFrom::Current(len as i64 + (len & 1) as i64)).ok()?;
+    }
+    None
+}
+
+/// Whether `path` is a raw AAC stream in ADTS frames (`.aac`): it holds no
+/// count of samples, so its end is known only to within one AAC frame of
+/// 1024 samples (the encoder's padding of the last frame stays in). The
+/// 1024 samples of priming that encoders put first are trimmed.
+pub fn length_is_approximate(path: &Path) -> bool {
+    let mut head = [0u8; 2];
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_exact(&mut head))
+        .is_ok_and(|_| head[0] == 0xFF && head[1] & 0xF6 == 0xF0)
 }
 
 /// A codec's name for messages when symphonia does not know it.

@@ -157,7 +157,8 @@ fn build(ppd: f32) -> Setup {
     let sd = 0.5 * GW * ppd;
     let rf = (3.0 * sd).ceil() as i32;
     let mut feat = Vec::new();
-    let (mut gs, mut dpos, mut dneg, mut ddpos, mut ddneg) = (0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32);
+    let (mut gs, mut dpos, mut dneg, mut ddpos, mut ddneg) =
+        (0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32);
     for k in -rf..=rf {
         let x = k as f32;
         let g = (-(x * x) / (2.0 * sd * sd)).exp();
@@ -191,7 +192,11 @@ fn build(ppd: f32) -> Setup {
     let third = black_box(1.0f32 / 3.0);
     let gqc = black_box(GQC);
     let lab = |rgb: [f32; 3]| hunt(lab_of_xyz(mat(&RGB_TO_XYZ, rgb), third));
-    let cmax = hyab(lab(black_box([0.0, 1.0, 0.0])), lab(black_box([0.0, 0.0, 1.0]))).powf(gqc);
+    let cmax = hyab(
+        lab(black_box([0.0, 1.0, 0.0])),
+        lab(black_box([0.0, 0.0, 1.0])),
+    )
+    .powf(gqc);
     Setup {
         y: taps.iter().map(|t| t[0] * ny).collect(),
         cx: taps.iter().map(|t| t[1] * ncx).collect(),
@@ -317,7 +322,11 @@ fn horizontal(band: &mut [f32], y0: usize, images: [&[u8]; 2], w: usize, s: &Set
             for (q, px) in row.chunks_exact(3).enumerate() {
                 let rgb = [0, 1, 2].map(|c| s.linear[px[c] as usize]);
                 let xyz = mat(&RGB_TO_XYZ, rgb);
-                let (x_, y_, z_) = (xyz[0] * INV_WHITE[0], xyz[1] * INV_WHITE[1], xyz[2] * INV_WHITE[2]);
+                let (x_, y_, z_) = (
+                    xyz[0] * INV_WHITE[0],
+                    xyz[1] * INV_WHITE[1],
+                    xyz[2] * INV_WHITE[2],
+                );
                 let yy = 116.0 * y_ - 16.0;
                 py[pad + q] = yy;
                 pcx[pad + q] = 500.0 * (x_ - y_);
@@ -342,77 +351,149 @@ fn horizontal(band: &mut [f32], y0: usize, images: [&[u8]; 2], w: usize, s: &Set
     }
 }
 
-/// Vertical pass and the per-pixel error for rows `y0..` into `band`.
-fn vertical(band: &mut [f32], y0: usize, inter: &[f32], w: usize, h: usize, s: &Setup) {
+/// Columns the vertical pass takes at a time: the source rows a strip
+/// reads (2 r + 1 rows of `ROWS` sub-rows) then stay in the core's cache.
+const STRIP: usize = 128;
+
+/// For each row and strip of `STRIP` columns, whether any input pixel the
+/// filters read for it differs between the images (`reach` pixels each
+/// way). Where none does, both images' filtered values are the same
+/// floats, so the error there is exactly 0 and the strip is skipped.
+fn active_cells(images: [&[u8]; 2], w: usize, h: usize, reach: usize) -> Vec<bool> {
+    let strips = w.div_ceil(STRIP);
+    let mut row_differs = vec![false; h * strips];
+    for y in 0..h {
+        let (ra, rb) = (
+            &images[0][y * w * 3..(y + 1) * w * 3],
+            &images[1][y * w * 3..(y + 1) * w * 3],
+        );
+        if ra == rb {
+            continue;
+        }
+        for k in 0..strips {
+            let x0 = (k * STRIP).saturating_sub(reach);
+            let x1 = ((k + 1) * STRIP + reach).min(w);
+            row_differs[y * strips + k] = ra[x0 * 3..x1 * 3] != rb[x0 * 3..x1 * 3];
+        }
+    }
+    let mut active = vec![false; h * strips];
+    for y in 0..h {
+        let (lo, hi) = (y.saturating_sub(reach), (y + reach).min(h - 1));
+        for k in 0..strips {
+            active[y * strips + k] = (lo..=hi).any(|yy| row_differs[yy * strips + k]);
+        }
+    }
+    active
+}
+
+/// Vertical pass and the per-pixel error for rows `y0..` into `band`,
+/// whose values start at 0; strips that are not `active` stay 0.
+fn vertical(
+    band: &mut [f32],
+    y0: usize,
+    inter: &[f32],
+    active: &[bool],
+    w: usize,
+    h: usize,
+    s: &Setup,
+) {
+    let strips = w.div_ceil(STRIP);
     let (rc, rf) = (s.radius_color() as isize, s.radius_feature() as isize);
-    let mut acc = vec![0.0f32; 16 * w];
+    let mut acc = vec![0.0f32; 16 * STRIP];
     let norm = 1.0f32 / 2.0f32.sqrt();
     let one = black_box(1.0f32);
-    for (r, out) in band.chunks_exact_mut(w).enumerate() {
-        let y = (y0 + r) as isize;
-        let sub = |row: isize, radius: isize, k: usize, c: usize| {
-            let yy = (row + k as isize - radius).clamp(0, h as isize - 1) as usize;
-            let start = (yy * ROWS + c) * w;
-            &inter[start..start + w]
-        };
-        for i in 0..2 {
-            let a = &mut acc[i * 8 * w..(i + 1) * 8 * w];
-            let c = i * 7;
-            let (ay, rest) = a.split_at_mut(w);
-            let (acx, rest) = rest.split_at_mut(w);
-            let (az1, rest) = rest.split_at_mut(w);
-            let (az2, rest) = rest.split_at_mut(w);
-            let (adx, rest) = rest.split_at_mut(w);
-            let (addx, rest) = rest.split_at_mut(w);
-            let (ady, addy) = rest.split_at_mut(w);
-            convolve_rows(ay, &s.y, |k| sub(y, rc, k, c));
-            convolve_rows(acx, &s.cx, |k| sub(y, rc, k, c + 1));
-            convolve_rows(az1, &s.cz1, |k| sub(y, rc, k, c + 2));
-            convolve_rows(az2, &s.cz2, |k| sub(y, rc, k, c + 3));
-            convolve_rows(adx, &s.g, |k| sub(y, rf, k, c + 4));
-            convolve_rows(addx, &s.g, |k| sub(y, rf, k, c + 5));
-            convolve_rows(ady, &s.dg, |k| sub(y, rf, k, c + 6));
-            convolve_rows(addy, &s.ddg, |k| sub(y, rf, k, c + 6));
+    for x0 in (0..w).step_by(STRIP) {
+        let sw = STRIP.min(w - x0);
+        for (r, out) in band.chunks_exact_mut(w).enumerate() {
+            if !active[(y0 + r) * strips + x0 / STRIP] {
+                continue;
+            }
+            let y = (y0 + r) as isize;
+            let sub = |row: isize, radius: isize, k: usize, c: usize| {
+                let yy = (row + k as isize - radius).clamp(0, h as isize - 1) as usize;
+                let start = (yy * ROWS + c) * w + x0;
+                &inter[start..start + sw]
+            };
+            for i in 0..2 {
+                let a = &mut acc[i * 8 * sw..(i + 1) * 8 * sw];
+                let c = i * 7;
+                let (ay, rest) = a.split_at_mut(sw);
+                let (acx, rest) = rest.split_at_mut(sw);
+                let (az1, rest) = rest.split_at_mut(sw);
+                let (az2, rest) = rest.split_at_mut(sw);
+                let (adx, rest) = rest.split_at_mut(sw);
+                let (addx, rest) = rest.split_at_mut(sw);
+                let (ady, addy) = rest.split_at_mut(sw);
+                convolve_rows(ay, &s.y, |k| sub(y, rc, k, c));
+                convolve_rows(acx, &s.cx, |k| sub(y, rc, k, c + 1));
+                convolve_rows(az1, &s.cz1, |k| sub(y, rc, k, c + 2));
+                convolve_rows(az2, &s.cz2, |k| sub(y, rc, k, c + 3));
+                convolve_rows(adx, &s.g, |k| sub(y, rf, k, c + 4));
+                convolve_rows(addx, &s.g, |k| sub(y, rf, k, c + 5));
+                convolve_rows(ady, &s.dg, |k| sub(y, rf, k, c + 6));
+                convolve_rows(addy, &s.ddg, |k| sub(y, rf, k, c + 6));
+            }
+            let (ra, ta) = acc[..16 * sw].split_at(8 * sw);
+            for (x, o) in out[x0..x0 + sw].iter_mut().enumerate() {
+                let at = |a: &[f32], c: usize| a[c * sw + x];
+                *o = pixel_error(
+                    [at(ra, 0), at(ra, 1), at(ra, 2) + at(ra, 3)],
+                    [at(ta, 0), at(ta, 1), at(ta, 2) + at(ta, 3)],
+                    [4, 5, 6, 7].map(|c| at(ra, c)),
+                    [4, 5, 6, 7].map(|c| at(ta, c)),
+                    norm,
+                    one,
+                    s,
+                );
+            }
         }
-        let (ra, ta) = acc.split_at(8 * w);
-        let at = |a: &[f32], c: usize, x: usize| a[c * w + x];
-        for (x, o) in out.iter_mut().enumerate() {
-            let rc3 = [at(ra, 0, x), at(ra, 1, x), at(ra, 2, x) + at(ra, 3, x)];
-            let tc3 = [at(ta, 0, x), at(ta, 1, x), at(ta, 2, x) + at(ta, 3, x)];
-            let same = |a: [f32; 3], b: [f32; 3]| a.iter().zip(&b).all(|(p, q)| p.to_bits() == q.to_bits());
-            let color = if same(rc3, tc3) {
-                0.0
-            } else {
-                let d = hyab(filtered_lab(rc3, s), filtered_lab(tc3, s)).powf(s.gqc);
-                if d < s.pccmax {
-                    d * (GPT / s.pccmax)
-                } else {
-                    GPT + ((d - s.pccmax) / (s.cmax - s.pccmax)) * (1.0 - GPT)
-                }
-            };
-            let f = |a: &[f32]| [4, 5, 6, 7].map(|c| at(a, c, x));
-            let (fr, ft) = (f(ra), f(ta));
-            let feature = if fr.iter().zip(&ft).all(|(p, q)| p.to_bits() == q.to_bits()) {
-                0.0
-            } else {
-                let edge = |v: [f32; 4]| (v[0] * v[0] + v[2] * v[2]).sqrt();
-                let point = |v: [f32; 4]| (v[1] * v[1] + v[3] * v[3]).sqrt();
-                let de = (edge(fr) - edge(ft)).abs();
-                let dp = (point(fr) - point(ft)).abs();
-                let m = if de > dp { de } else { dp };
-                (norm * m).powf(s.gqf)
-            };
-            let e = one - feature;
-            // 0^e is 0 for e > 0 and x^1 is x: the reference's powf gives
-            // the same values in both cases.
-            *o = if color == 0.0 && e > 0.0 {
-                0.0
-            } else if feature == 0.0 {
-                color
-            } else {
-                color.powf(e)
-            };
+    }
+}
+
+fn same<const N: usize>(a: [f32; N], b: [f32; N]) -> bool {
+    a.iter().zip(&b).all(|(p, q)| p.to_bits() == q.to_bits())
+}
+
+/// FLIP's error at one pixel from the filtered colours (YCxCz) and the
+/// filtered features (dx, ddx, dy, ddy of the normalised Y) of both images.
+fn pixel_error(
+    rc3: [f32; 3],
+    tc3: [f32; 3],
+    fr: [f32; 4],
+    ft: [f32; 4],
+    norm: f32,
+    one: f32,
+    s: &Setup,
+) -> f32 {
+    let color = if same(rc3, tc3) {
+        0.0
+    } else {
+        let d = hyab(filtered_lab(rc3, s), filtered_lab(tc3, s)).powf(s.gqc);
+        if d < s.pccmax {
+            d * (GPT / s.pccmax)
+        } else {
+            GPT + ((d - s.pccmax) / (s.cmax - s.pccmax)) * (1.0 - GPT)
         }
+    };
+    let feature = if same(fr, ft) {
+        0.0
+    } else {
+        let edge = |v: [f32; 4]| (v[0] * v[0] + v[2] * v[2]).sqrt();
+        let point = |v: [f32; 4]| (v[1] * v[1] + v[3] * v[3]).sqrt();
+        let de = (edge(fr) - edge(ft)).abs();
+        let dp = (point(fr) - point(ft)).abs();
+        let m = if de > dp { de } else { dp };
+        (norm * m).powf(s.gqf)
+    };
+    let e = one - feature;
+    // 0^e is 0 for e > 0 and x^1 is x: the reference's powf gives the
+    // same values in both cases.
+    if color == 0.0 && e > 0.0 {
+        0.0
+    } else if feature == 0.0 {
+        color
+    } else {
+        color.powf(e)
     }
 }
 
@@ -439,7 +520,13 @@ where
 /// FLIP's per-pixel error (0..1) between two RGB8 images of `width` by
 /// `height` pixels (rows top to bottom, 3 bytes a pixel), row by row;
 /// `threads` threads share the work.
-pub fn error_map(reference: &[u8], test: &[u8], width: usize, height: usize, threads: usize) -> Vec<f32> {
+pub fn error_map(
+    reference: &[u8],
+    test: &[u8],
+    width: usize,
+    height: usize,
+    threads: usize,
+) -> Vec<f32> {
     let (w, h) = (width, height);
     assert_eq!(reference.len(), w * h * 3, "reference is not {w}x{h} RGB8");
     assert_eq!(test.len(), w * h * 3, "test is not {w}x{h} RGB8");
@@ -459,7 +546,15 @@ pub fn error_map(reference: &[u8], test: &[u8], width: usize, height: usize, thr
             horizontal(band, y0, [reference, test], w, s)
         });
         let inter = &*inter;
-        bands(&mut out, w, h, threads, |band, y0| vertical(band, y0, inter, w, h, s));
+        let active = active_cells(
+            [reference, test],
+            w,
+            h,
+            s.radius_color().max(s.radius_feature()),
+        );
+        bands(&mut out, w, h, threads, |band, y0| {
+            vertical(band, y0, inter, &active, w, h, s)
+        });
     });
     out
 }
@@ -495,7 +590,11 @@ mod tests {
         (0..w * h)
             .flat_map(|i| {
                 let (x, y) = (i % w, i / w);
-                [(x * 255 / w.max(1)) as u8, (y * 255 / h.max(1)) as u8, ((x + y) % 256) as u8]
+                [
+                    (x * 255 / w.max(1)) as u8,
+                    (y * 255 / h.max(1)) as u8,
+                    ((x + y) % 256) as u8,
+                ]
             })
             .collect()
     }
@@ -519,14 +618,35 @@ mod tests {
         }
         cases.push((w, h, a.clone(), b));
         cases.push((w, h, a.clone(), a));
+        // Small changes in a frame wider and taller than the skipped
+        // strips, at a corner and inside: most of it is skipped as equal.
+        let (w, h) = (300, 200);
+        let a = gradient(w, h);
+        let mut b = a.clone();
+        for (cx, cy) in [(0usize, 0usize), (150, 100), (299, 120), (20, 199)] {
+            let i = (cy * w + cx) * 3;
+            b[i..i + 3].copy_from_slice(&[255, 255, 0]);
+        }
+        cases.push((w, h, a, b));
         cases.push((w, h, vec![0; w * h * 3], vec![255; w * h * 3]));
         for (w, h, a, b) in &cases {
             let want = reference(a, b, *w, *h);
             for threads in [1, 3] {
                 let got = error_map(a, b, *w, *h, threads);
-                let bad = want.iter().zip(&got).filter(|(p, q)| p.to_bits() != q.to_bits()).count();
-                let worst = want.iter().zip(&got).map(|(p, q)| (p - q).abs()).fold(0.0f32, f32::max);
-                assert_eq!(bad, 0, "{w}x{h}, {threads} threads: {bad} pixels differ, by up to {worst}");
+                let bad = want
+                    .iter()
+                    .zip(&got)
+                    .filter(|(p, q)| p.to_bits() != q.to_bits())
+                    .count();
+                let worst = want
+                    .iter()
+                    .zip(&got)
+                    .map(|(p, q)| (p - q).abs())
+                    .fold(0.0f32, f32::max);
+                assert_eq!(
+                    bad, 0,
+                    "{w}x{h}, {threads} threads: {bad} pixels differ, by up to {worst}"
+                );
             }
         }
     }

@@ -197,7 +197,8 @@ fn length(audio: &Path, fps: &str) -> (f64, u64) {
 }
 
 /// Every decoder gives the WAV's length: the encoders' priming and
-/// padding (MP3's LAME header, AAC's edit list) are trimmed, so the last
+/// padding (MP3's LAME header, AAC's edit list, the last ADPCM block past
+/// the WAV `fact` chunk's count) are trimmed, so the last
 /// feature frame and the clip's frame count are the WAV's exactly.
 #[test]
 fn every_decoder_gives_the_wavs_exact_length() {
@@ -208,7 +209,7 @@ fn every_decoder_gives_the_wavs_exact_length() {
     let dir = common::scratch("audio-lengths");
     let want = length(&sample(), "120");
     let want_24 = length(&sample(), "24");
-    let formats: [(&str, &[&str]); 10] = [
+    let formats: [(&str, &[&str]); 11] = [
         ("speech.flac", &[]),
         ("speech.aiff", &[]),
         ("alac.m4a", &["-c:a", "alac"]),
@@ -225,6 +226,8 @@ fn every_decoder_gives_the_wavs_exact_length() {
             &["-ac", "2", "-ar", "48000", "-c:a", "aac"],
         ),
         ("mulaw.wav", &["-c:a", "pcm_mulaw"]),
+        // ADPCM decodes whole blocks; the `fact` chunk ends it.
+        ("adpcm-ms.wav", &["-c:a", "adpcm_ms"]),
     ];
     let mut wrong = Vec::new();
     for (name, args) in formats {
@@ -240,4 +243,54 @@ fn every_decoder_gives_the_wavs_exact_length() {
         }
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
+
+/// A raw ADTS `.aac` stream records no length: its priming (1024 samples,
+/// as ffmpeg's encoder writes) is trimmed, so it starts with the WAV, and
+/// its end lies within one AAC frame (1024 samples) past the WAV's; `info`
+/// warns so, once, in one line. Prints the error in frames at 24 and 120 fps.
+#[test]
+fn an_adts_stream_ends_within_one_aac_frame_and_says_so() {
+    if !headmotion::sink::video::ffmpeg_available() {
+        eprintln!("skipped: ffmpeg is not installed (it makes the test files)");
+        return;
+    }
+    let dir = common::scratch("audio-adts");
+    let file = dir.join("speech.aac");
+    assert!(ffmpeg(&["-c:a", "aac", "-b:a", "128k"], &file));
+    let rate = 22050.0; // assets/sample.wav
+    let frame = 1024.0 / rate;
+    let step = 1.0 / headmotion::prosody::FRAME_RATE;
+    for fps in ["24", "120"] {
+        let want = length(&sample(), fps);
+        let got = length(&file, fps);
+        let late = got.0 - want.0;
+        eprintln!(
+            "ADTS at {fps} fps: {:.4} s, {} frames (the WAV: {:.4} s, {}): {:+} frames",
+            got.0,
+            got.1,
+            want.0,
+            want.1,
+            got.1 as i64 - want.1 as i64
+        );
+        assert!(
+            late > -step / 2.0 && late < frame + step / 2.0,
+            "ends {late:+.4} s from the WAV's end, not within one AAC frame ({frame:.4} s) after it"
+        );
+        let fps: f64 = fps.parse().unwrap();
+        let most = (frame * fps).ceil() as i64 + 1;
+        assert!((got.1 as i64 - want.1 as i64).abs() <= most);
+    }
+    let o = run(&["info", file.to_str().unwrap(), "--fps", "24"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "one warning line: {err}");
+    assert!(
+        lines[0].contains("warning")
+            && lines[0].contains("ADTS")
+            && lines[0].contains("1024 samples")
+            && lines[0].contains("M4A"),
+        "{err}"
+    );
 }

@@ -8,7 +8,9 @@
 //!    within 0.5 px at 512x512) for ±30° on each axis and mixed poses.
 //! 2. Animation: `tests/blender/animation.py` imports a `headmotion export`
 //!    and checks the head's world rotation (< 0.01°) and morph weights
-//!    (< 1e-4) against the track `headmotion synth` wrote.
+//!    (< 1e-4) against the track `headmotion synth` wrote; `skinned.py`
+//!    does the same for the export of a skinned rig, whose keyed bone must
+//!    be `Head`, the joint `render` turns.
 
 mod common;
 
@@ -175,6 +177,37 @@ fn exported_animation_plays_back_in_blender_as_the_track() {
         &[glb.to_str().unwrap(), csv.to_str().unwrap()],
     );
     assert!(text.contains(": OK"), "{text}");
+}
+
+/// 2b. A skinned rig: `tests/blender/skinned.py` imports the `export
+///    --head` GLB of the skinned column (tests/common) and checks that the
+///    `Head` bone, the joint `render` turns, is the only one keyed, and that
+///    its world rotation matches the track within 0.01° at sampled frames.
+#[test]
+fn skinned_export_keys_the_head_joint_in_blender() {
+    if !blender() {
+        return;
+    }
+    let dir = common::scratch("blender-skinned");
+    let rig = dir.join("avatar.glb");
+    std::fs::write(&rig, common::skinned_column()).unwrap();
+    let wav = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sample.wav");
+    let w = wav.to_str().unwrap();
+    let glb = dir.join("export.glb");
+    let csv = dir.join("track.csv");
+    let rig = rig.to_str().unwrap();
+    headmotion(&[
+        "export", w, "--head", rig, "-o", glb.to_str().unwrap(), "--fps", "24", "--seed", "5",
+    ]);
+    headmotion(&["synth", w, "-o", csv.to_str().unwrap(), "--fps", "24", "--seed", "5"]);
+    let text = run_blender(
+        "skinned.py",
+        &[glb.to_str().unwrap(), csv.to_str().unwrap()],
+    );
+    assert!(text.contains(": OK"), "{text}");
+    for line in text.lines().filter(|l| l.contains("worst") || l.contains("keys")) {
+        eprintln!("{line}");
+    }
 }
 
 /// 3. The add-on: `tests/blender/addon.py` installs the zip that

@@ -413,3 +413,62 @@ fn info_model_names_the_bundled_models_data_terms() {
         "{text}"
     );
 }
+
+/// `-q` silences the notes (here: the rig drives only 1 of the 46 shapes)
+/// and nothing else: without it the note is one line, said once for a
+/// render of several frames; with it the run is silent; an error still
+/// prints with `-q`, as one line with exit code 2.
+#[test]
+fn quiet_silences_notes_but_not_errors() {
+    let dir = common::scratch("cli-quiet");
+    let rig = dir.join("rig");
+    std::fs::create_dir_all(&rig).unwrap();
+    std::fs::write(rig.join("neutral.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    std::fs::write(
+        rig.join("jawOpen.obj"),
+        "v 0 -0.5 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let wav = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sample.wav");
+    let frames = dir.join("frames");
+    let args = |quiet: bool, head: &Path| {
+        let mut v = vec![
+            "render".to_string(),
+            wav.display().to_string(),
+            "--head".into(),
+            head.display().to_string(),
+            "-o".into(),
+            frames.display().to_string(),
+            "--size".into(),
+            "32x32".into(),
+            "--frames".into(),
+            "0..3".into(),
+            "--progress".into(),
+            "none".into(),
+        ];
+        if quiet {
+            v.push("-q".into());
+        }
+        v
+    };
+    let call = |v: Vec<String>| run(&v.iter().map(String::as_str).collect::<Vec<_>>());
+    let loud = call(args(false, &rig));
+    let err = stderr(&loud);
+    assert!(loud.status.success(), "{err}");
+    let notes: Vec<&str> = err.lines().filter(|l| l.contains("drives 1 of the 46")).collect();
+    assert_eq!(notes.len(), 1, "one note, once: {err}");
+    assert!(notes[0].contains("headmotion info --head"), "{err}");
+
+    let quiet = call(args(true, &rig));
+    let err = stderr(&quiet);
+    assert!(quiet.status.success(), "{err}");
+    assert_eq!(err.trim(), "", "-q leaves nothing on stderr");
+
+    let missing = dir.join("no-such-rig");
+    let failed = call(args(true, &missing));
+    let err = stderr(&failed);
+    assert_eq!(failed.status.code(), Some(2), "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(lines[0].contains("error") && lines[0].contains("no-such-rig"), "{err}");
+}

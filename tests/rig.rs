@@ -1186,74 +1186,12 @@ fn alpha_modes_and_double_sided_materials_are_honoured() {
     }
 }
 
-/// A column of four rings (y = 0, 0.1, 0.2, 0.3) skinned to Hips > Neck >
-/// Head: the lower two rings to the hips, the third half to the neck and
-/// half to the head, the top ring to the head.
-fn skinned_column() -> Vec<u8> {
-    let mut b = headmotion::face::glb::GlbBuilder::default();
-    let (mut pos, mut nrm, mut joints, mut weights, mut idx) =
-        (vec![], vec![], vec![], vec![], vec![]);
-    for ring in 0..4u32 {
-        for k in 0..8u32 {
-            let a = std::f32::consts::TAU * k as f32 / 8.0;
-            pos.push([0.04 * a.sin(), 0.1 * ring as f32, 0.04 * a.cos()]);
-            nrm.push([a.sin(), 0.0, a.cos()]);
-            let (j, w): ([u16; 4], [f32; 4]) = match ring {
-                0 | 1 => ([0, 0, 0, 0], [1.0, 0.0, 0.0, 0.0]),
-                2 => ([1, 2, 0, 0], [0.5, 0.5, 0.0, 0.0]),
-                _ => ([2, 0, 0, 0], [1.0, 0.0, 0.0, 0.0]),
-            };
-            joints.push(j);
-            weights.push(w);
-            if ring < 3 {
-                let (c, n) = (ring * 8 + k, ring * 8 + (k + 1) % 8);
-                idx.extend_from_slice(&[c, n, c + 8, n, n + 8, c + 8]);
-            }
-        }
-    }
-    let p = b.vec3(&pos, true);
-    let n = b.vec3(&nrm, false);
-    let jv = b.view(bytemuck::cast_slice(&joints), Some(34962));
-    b.accessors.push(serde_json::json!({ "bufferView": jv, "componentType": 5123, "count": joints.len(), "type": "VEC4" }));
-    let ja = b.accessors.len() - 1;
-    let wv = b.view(bytemuck::cast_slice(&weights), Some(34962));
-    b.accessors.push(serde_json::json!({ "bufferView": wv, "componentType": 5126, "count": weights.len(), "type": "VEC4" }));
-    let wa = b.accessors.len() - 1;
-    let ix = b.indices(&idx);
-    // Bind pose = rest pose: inverse bind matrices undo each joint's place.
-    let ibm: Vec<[f32; 16]> = [0.0f32, 0.1, 0.2]
-        .iter()
-        .map(|y| glam::Mat4::from_translation(Vec3::new(0.0, -y, 0.0)).to_cols_array())
-        .collect();
-    let iv = b.view(bytemuck::cast_slice(&ibm), None);
-    b.accessors.push(
-        serde_json::json!({ "bufferView": iv, "componentType": 5126, "count": 3, "type": "MAT4" }),
-    );
-    let ia = b.accessors.len() - 1;
-    b.finish(serde_json::json!({
-        "asset": { "version": "2.0" },
-        "scene": 0,
-        "scenes": [{ "nodes": [0, 3] }],
-        "nodes": [
-            { "name": "Hips", "children": [1] },
-            { "name": "Neck", "translation": [0.0, 0.1, 0.0], "children": [2] },
-            { "name": "Head", "translation": [0.0, 0.1, 0.0] },
-            { "name": "Body", "mesh": 0, "skin": 0 },
-        ],
-        "skins": [{ "joints": [0, 1, 2], "inverseBindMatrices": ia }],
-        "meshes": [{ "name": "Body", "primitives": [{
-            "attributes": { "POSITION": p, "NORMAL": n, "JOINTS_0": ja, "WEIGHTS_0": wa },
-            "indices": ix,
-        }] }],
-    }))
-}
-
 #[test]
 fn a_skinned_avatar_turns_its_head_at_the_head_joint_and_keeps_its_body() {
     // A column of four rings (y = 0, 0.1, 0.2, 0.3) skinned to Hips >
     // Neck > Head: the lower two rings to the hips, the third half to the
     // neck and half to the head, the top ring to the head.
-    let bytes = skinned_column();
+    let bytes = common::skinned_column();
     let rig = load_gltf_bytes(&bytes, Path::new("avatar.glb")).unwrap();
     assert!(
         (rig.pivot - Vec3::new(0.0, 0.2, 0.0)).length() < 1e-6,
@@ -1491,13 +1429,13 @@ fn weights_can_name_the_rigs_own_shapes() {
 fn malformed_skins_and_texture_coordinates_are_errors_not_panics() {
     // JOINTS_0 as floats, TEXCOORD_0 as VEC3: the glTF reader would stop
     // at an unreachable branch; the loader refuses them by name.
-    let column = String::from_utf8_lossy(&skinned_column()).into_owned();
+    let column = String::from_utf8_lossy(&common::skinned_column()).into_owned();
     assert!(column.contains("\"componentType\":5123"));
-    let bad = skinned_column()
+    let bad = common::skinned_column()
         .windows(20)
         .position(|w| w == b"\"componentType\":5123")
         .map(|at| {
-            let mut v = skinned_column();
+            let mut v = common::skinned_column();
             v[at + 16..at + 20].copy_from_slice(b"5126");
             v
         })
@@ -1528,7 +1466,7 @@ fn malformed_skins_and_texture_coordinates_are_errors_not_panics() {
 fn export_of_a_skinned_rig_keys_the_joint_render_turns() {
     let dir = common::scratch("export-skinned");
     let rig = dir.join("avatar.glb");
-    std::fs::write(&rig, skinned_column()).unwrap();
+    std::fs::write(&rig, common::skinned_column()).unwrap();
     let out = dir.join("anim.glb");
     let audio = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sample.wav");
     let o = common::run(&[

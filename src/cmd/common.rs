@@ -172,6 +172,7 @@ impl Performer {
         let phones = self.lip_sync == LipSyncArg::Phones;
         let mut prosody = audio
             .map(|path| {
+                warn_approximate_length(path);
                 if phones {
                     headmotion::prosody::analyse_speech_file(path, &pitch)
                 } else {
@@ -283,6 +284,17 @@ pub fn create_parent(output: &Path) -> Result<(), Failure> {
             })
         }
         _ => Ok(()),
+    }
+}
+
+/// Warns, once, where the audio's end is known only approximately (a raw
+/// ADTS `.aac` stream records no length).
+pub fn warn_approximate_length(path: &Path) {
+    if headmotion::audio::length_is_approximate(path) {
+        report::warn(
+            Some(&path.display().to_string()),
+            "a raw AAC (ADTS) stream records no length, so its end is approximate, by up to one AAC frame (1024 samples); use M4A/MP4 or WAV for an exact length",
+        );
     }
 }
 

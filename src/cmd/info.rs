@@ -159,6 +159,7 @@ const BUNDLED_TERMS: &str = "data terms: non-commercial use only; trained on BEA
 /// `fps`, from the same analysis `render` runs.
 fn describe_audio(audio: &Path, fps: FrameRate, json: bool) -> Result<(), Failure> {
     let pitch = headmotion::pitch::PitchParams::default();
+    super::common::warn_approximate_length(audio);
     let prosody = headmotion::prosody::analyse_wav_file(audio, &pitch).map_err(bad_input)?;
     let seconds = (prosody.len().max(1) - 1) as f64 / prosody.frame_rate;
     let frames = headmotion::track::frame_count(seconds, fps);
