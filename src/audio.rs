@@ -474,7 +474,8 @@ fn wav_fact_frames(path: &Path) -> Option<u64> {
             return Some(u32::from_le_bytes(n) as u64);
         }
         // Chunks are padded to an even length.
-        f.seek(SeekFrom::Current(len as i64 + (len & 1) as i64)).ok()?;
+        f.seek(SeekFrom::Current(len as i64 + (len & 1) as i64))
+            .ok()?;
     }
     None
 }

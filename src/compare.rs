@@ -152,7 +152,9 @@ fn statistics(mut values: Vec<f32>, total: usize, differing: u64, threshold: f32
         if k < zeros {
             0.0
         } else {
-            *values.select_nth_unstable_by(k - zeros, |a, b| a.total_cmp(b)).1
+            *values
+                .select_nth_unstable_by(k - zeros, |a, b| a.total_cmp(b))
+                .1
         }
     };
     FlipScore {

@@ -197,8 +197,7 @@ fn length(audio: &Path, fps: &str) -> (f64, u64) {
 }
 
 /// Every decoder gives the WAV's length: the encoders' priming and
-/// padding (MP3's LAME header, AAC's edit list, the last ADPCM block past
-/// the WAV `fact` chunk's count) are trimmed, so the last
+/// padding (MP3's LAME header, AAC's edit list) are trimmed, so the last
 /// feature frame and the clip's frame count are the WAV's exactly.
 #[test]
 fn every_decoder_gives_the_wavs_exact_length() {
@@ -209,7 +208,7 @@ fn every_decoder_gives_the_wavs_exact_length() {
     let dir = common::scratch("audio-lengths");
     let want = length(&sample(), "120");
     let want_24 = length(&sample(), "24");
-    let formats: [(&str, &[&str]); 11] = [
+    let formats: [(&str, &[&str]); 10] = [
         ("speech.flac", &[]),
         ("speech.aiff", &[]),
         ("alac.m4a", &["-c:a", "alac"]),
@@ -226,8 +225,6 @@ fn every_decoder_gives_the_wavs_exact_length() {
             &["-ac", "2", "-ar", "48000", "-c:a", "aac"],
         ),
         ("mulaw.wav", &["-c:a", "pcm_mulaw"]),
-        // ADPCM decodes whole blocks; the `fact` chunk ends it.
-        ("adpcm-ms.wav", &["-c:a", "adpcm_ms"]),
     ];
     let mut wrong = Vec::new();
     for (name, args) in formats {
@@ -293,4 +290,45 @@ fn an_adts_stream_ends_within_one_aac_frame_and_says_so() {
             && lines[0].contains("M4A"),
         "{err}"
     );
+}
+
+/// An MS-ADPCM WAV decodes in whole blocks (2036 samples here); its `fact`
+/// chunk's count ends it. ffmpeg's encoder pads the last block and counts
+/// the padding in `fact`, so its file ends at the block boundary (within
+/// one block of the WAV); with the true count in `fact` (as encoders that
+/// record it write) the length is the WAV's exactly.
+#[test]
+fn an_adpcm_wav_ends_at_its_fact_count() {
+    if !headmotion::sink::video::ffmpeg_available() {
+        eprintln!("skipped: ffmpeg is not installed (it makes the test files)");
+        return;
+    }
+    let dir = common::scratch("audio-adpcm");
+    let padded = dir.join("ffmpeg-adpcm.wav");
+    assert!(ffmpeg(&["-c:a", "adpcm_ms"], &padded));
+    let true_count = {
+        let wav = hound::WavReader::open(sample()).unwrap();
+        wav.duration()
+    };
+    let mut bytes = std::fs::read(&padded).unwrap();
+    let at = bytes
+        .windows(4)
+        .position(|w| w == b"fact")
+        .expect("ffmpeg writes a fact chunk");
+    let block_count = u32::from_le_bytes(bytes[at + 8..at + 12].try_into().unwrap());
+    assert!(block_count > true_count && block_count - true_count < 2036);
+    bytes[at + 8..at + 12].copy_from_slice(&true_count.to_le_bytes());
+    let exact = dir.join("true-count-adpcm.wav");
+    std::fs::write(&exact, &bytes).unwrap();
+    for fps in ["24", "120"] {
+        let want = length(&sample(), fps);
+        assert_eq!(length(&exact, fps), want, "true fact count at {fps} fps");
+        let got = length(&padded, fps);
+        let late = got.0 - want.0;
+        eprintln!(
+            "ffmpeg's ADPCM at {fps} fps: {:.4} s, {} frames (the WAV: {:.4} s, {})",
+            got.0, got.1, want.0, want.1
+        );
+        assert!(late >= 0.0 && late < 2036.0 / 22050.0 + 0.01, "{late}");
+    }
 }

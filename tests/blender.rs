@@ -197,15 +197,36 @@ fn skinned_export_keys_the_head_joint_in_blender() {
     let csv = dir.join("track.csv");
     let rig = rig.to_str().unwrap();
     headmotion(&[
-        "export", w, "--head", rig, "-o", glb.to_str().unwrap(), "--fps", "24", "--seed", "5",
+        "export",
+        w,
+        "--head",
+        rig,
+        "-o",
+        glb.to_str().unwrap(),
+        "--fps",
+        "24",
+        "--seed",
+        "5",
     ]);
-    headmotion(&["synth", w, "-o", csv.to_str().unwrap(), "--fps", "24", "--seed", "5"]);
+    headmotion(&[
+        "synth",
+        w,
+        "-o",
+        csv.to_str().unwrap(),
+        "--fps",
+        "24",
+        "--seed",
+        "5",
+    ]);
     let text = run_blender(
         "skinned.py",
         &[glb.to_str().unwrap(), csv.to_str().unwrap()],
     );
     assert!(text.contains(": OK"), "{text}");
-    for line in text.lines().filter(|l| l.contains("worst") || l.contains("keys")) {
+    for line in text
+        .lines()
+        .filter(|l| l.contains("worst") || l.contains("keys"))
+    {
         eprintln!("{line}");
     }
 }

@@ -423,7 +423,11 @@ fn quiet_silences_notes_but_not_errors() {
     let dir = common::scratch("cli-quiet");
     let rig = dir.join("rig");
     std::fs::create_dir_all(&rig).unwrap();
-    std::fs::write(rig.join("neutral.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    std::fs::write(
+        rig.join("neutral.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
     std::fs::write(
         rig.join("jawOpen.obj"),
         "v 0 -0.5 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
@@ -455,7 +459,10 @@ fn quiet_silences_notes_but_not_errors() {
     let loud = call(args(false, &rig));
     let err = stderr(&loud);
     assert!(loud.status.success(), "{err}");
-    let notes: Vec<&str> = err.lines().filter(|l| l.contains("drives 1 of the 46")).collect();
+    let notes: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("drives 1 of the 46"))
+        .collect();
     assert_eq!(notes.len(), 1, "one note, once: {err}");
     assert!(notes[0].contains("headmotion info --head"), "{err}");
 
@@ -470,5 +477,8 @@ fn quiet_silences_notes_but_not_errors() {
     assert_eq!(failed.status.code(), Some(2), "{err}");
     let lines: Vec<&str> = err.lines().collect();
     assert_eq!(lines.len(), 1, "{err}");
-    assert!(lines[0].contains("error") && lines[0].contains("no-such-rig"), "{err}");
+    assert!(
+        lines[0].contains("error") && lines[0].contains("no-such-rig"),
+        "{err}"
+    );
 }
