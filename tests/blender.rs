@@ -147,36 +147,30 @@ fn exported_animation_plays_back_in_blender_as_the_track() {
         return;
     }
     let dir = common::scratch("blender-animation");
+    let text = export_and_check(&dir, None, "animation.py");
+    assert!(text.contains(": OK"), "{text}");
+}
+
+/// Exports the sample's motion at Blender's scene rate, 24 fps (so keys
+/// fall on frames), onto `head` or the bundled head, writes the track
+/// `synth` makes with the same seed, and runs `script` on both.
+fn export_and_check(dir: &Path, head: Option<&Path>, script: &str) -> String {
     let wav = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sample.wav");
     let w = wav.to_str().unwrap();
     let glb = dir.join("export.glb");
     let csv = dir.join("track.csv");
-    // Blender's scene rate is 24 fps: export at it so keys fall on frames.
-    headmotion(&[
-        "export",
-        w,
-        "-o",
-        glb.to_str().unwrap(),
-        "--fps",
-        "24",
-        "--seed",
-        "5",
-    ]);
-    headmotion(&[
-        "synth",
-        w,
-        "-o",
-        csv.to_str().unwrap(),
-        "--fps",
-        "24",
-        "--seed",
-        "5",
-    ]);
-    let text = run_blender(
-        "animation.py",
-        &[glb.to_str().unwrap(), csv.to_str().unwrap()],
-    );
-    assert!(text.contains(": OK"), "{text}");
+    let (glb, csv) = (glb.to_str().unwrap(), csv.to_str().unwrap());
+    let timing = ["--fps", "24", "--seed", "5"];
+    let mut export = vec!["export", w, "-o", glb];
+    if let Some(h) = head {
+        export.extend(["--head", h.to_str().unwrap()]);
+    }
+    export.extend(timing);
+    headmotion(&export);
+    let mut synth = vec!["synth", w, "-o", csv];
+    synth.extend(timing);
+    headmotion(&synth);
+    run_blender(script, &[glb, csv])
 }
 
 /// 2b. A skinned rig: `tests/blender/skinned.py` imports the `export
@@ -191,37 +185,7 @@ fn skinned_export_keys_the_head_joint_in_blender() {
     let dir = common::scratch("blender-skinned");
     let rig = dir.join("avatar.glb");
     std::fs::write(&rig, common::skinned_column()).unwrap();
-    let wav = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sample.wav");
-    let w = wav.to_str().unwrap();
-    let glb = dir.join("export.glb");
-    let csv = dir.join("track.csv");
-    let rig = rig.to_str().unwrap();
-    headmotion(&[
-        "export",
-        w,
-        "--head",
-        rig,
-        "-o",
-        glb.to_str().unwrap(),
-        "--fps",
-        "24",
-        "--seed",
-        "5",
-    ]);
-    headmotion(&[
-        "synth",
-        w,
-        "-o",
-        csv.to_str().unwrap(),
-        "--fps",
-        "24",
-        "--seed",
-        "5",
-    ]);
-    let text = run_blender(
-        "skinned.py",
-        &[glb.to_str().unwrap(), csv.to_str().unwrap()],
-    );
+    let text = export_and_check(&dir, Some(&rig), "skinned.py");
     assert!(text.contains(": OK"), "{text}");
     for line in text
         .lines()

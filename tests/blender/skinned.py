@@ -45,7 +45,7 @@ if keyed != {"Head"}:
 
 pb = arm.pose.bones["Head"]
 frames = sorted(set(list(range(0, len(rows), max(1, len(rows) // 25))) + [len(rows) - 1]))
-worst = 0.0
+worst = biggest = 0.0
 for k in frames:
     scene.frame_set(k)
     world = (arm.matrix_world @ pb.matrix @ pb.bone.matrix_local.inverted()).to_quaternion()
@@ -54,6 +54,7 @@ for k in frames:
                        float(row["roll_deg"])).to_quaternion()
     err = degrees(world.rotation_difference(want).angle)
     worst = max(worst, err)
+    biggest = max(biggest, degrees(want.angle))
     if err > TOLERANCE_DEG:
         failures.append(f"frame {k}: head rotation off by {err:.4f} degrees")
 # The rotation turns the head about the Head joint, 0.2 m up (Blender's z).
@@ -64,5 +65,8 @@ for f in failures[:20]:
     print("FAIL", f)
 if failures:
     sys.exit(1)
-print(f"worst head rotation error {worst:.6f} degrees")
+print(f"worst head rotation error {worst:.6f} degrees (largest turn checked {biggest:.2f} degrees)")
+if biggest < 1.0:
+    print("FAIL the track barely turns the head; the check would prove nothing")
+    sys.exit(1)
 print(f"checked {len(frames)} frames: OK")
