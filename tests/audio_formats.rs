@@ -329,6 +329,6 @@ fn an_adpcm_wav_ends_at_its_fact_count() {
             "ffmpeg's ADPCM at {fps} fps: {:.4} s, {} frames (the WAV: {:.4} s, {})",
             got.0, got.1, want.0, want.1
         );
-        assert!(late >= 0.0 && late < 2036.0 / 22050.0 + 0.01, "{late}");
+        assert!((0.0..2036.0 / 22050.0 + 0.01).contains(&late), "{late}");
     }
 }
