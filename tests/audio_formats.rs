@@ -241,3 +241,94 @@ fn every_decoder_gives_the_wavs_exact_length() {
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
+
+/// A raw ADTS `.aac` stream records no length: its priming (1024 samples,
+/// as ffmpeg's encoder writes) is trimmed, so it starts with the WAV, and
+/// its end lies within one AAC frame (1024 samples) past the WAV's; `info`
+/// warns so, once, in one line. Prints the error in frames at 24 and 120 fps.
+#[test]
+fn an_adts_stream_ends_within_one_aac_frame_and_says_so() {
+    if !headmotion::sink::video::ffmpeg_available() {
+        eprintln!("skipped: ffmpeg is not installed (it makes the test files)");
+        return;
+    }
+    let dir = common::scratch("audio-adts");
+    let file = dir.join("speech.aac");
+    assert!(ffmpeg(&["-c:a", "aac", "-b:a", "128k"], &file));
+    let rate = 22050.0; // assets/sample.wav
+    let frame = 1024.0 / rate;
+    let step = 1.0 / headmotion::prosody::FRAME_RATE;
+    for fps in ["24", "120"] {
+        let want = length(&sample(), fps);
+        let got = length(&file, fps);
+        let late = got.0 - want.0;
+        eprintln!(
+            "ADTS at {fps} fps: {:.4} s, {} frames (the WAV: {:.4} s, {}): {:+} frames",
+            got.0,
+            got.1,
+            want.0,
+            want.1,
+            got.1 as i64 - want.1 as i64
+        );
+        assert!(
+            late > -step / 2.0 && late < frame + step / 2.0,
+            "ends {late:+.4} s from the WAV's end, not within one AAC frame ({frame:.4} s) after it"
+        );
+        let fps: f64 = fps.parse().unwrap();
+        let most = (frame * fps).ceil() as i64 + 1;
+        assert!((got.1 as i64 - want.1 as i64).abs() <= most);
+    }
+    let o = run(&["info", file.to_str().unwrap(), "--fps", "24"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "one warning line: {err}");
+    assert!(
+        lines[0].contains("warning")
+            && lines[0].contains("ADTS")
+            && lines[0].contains("1024 samples")
+            && lines[0].contains("M4A"),
+        "{err}"
+    );
+}
+
+/// An MS-ADPCM WAV decodes in whole blocks (2036 samples here); its `fact`
+/// chunk's count ends it. ffmpeg's encoder pads the last block and counts
+/// the padding in `fact`, so its file ends at the block boundary (within
+/// one block of the WAV); with the true count in `fact` (as encoders that
+/// record it write) the length is the WAV's exactly.
+#[test]
+fn an_adpcm_wav_ends_at_its_fact_count() {
+    if !headmotion::sink::video::ffmpeg_available() {
+        eprintln!("skipped: ffmpeg is not installed (it makes the test files)");
+        return;
+    }
+    let dir = common::scratch("audio-adpcm");
+    let padded = dir.join("ffmpeg-adpcm.wav");
+    assert!(ffmpeg(&["-c:a", "adpcm_ms"], &padded));
+    let true_count = {
+        let wav = hound::WavReader::open(sample()).unwrap();
+        wav.duration()
+    };
+    let mut bytes = std::fs::read(&padded).unwrap();
+    let at = bytes
+        .windows(4)
+        .position(|w| w == b"fact")
+        .expect("ffmpeg writes a fact chunk");
+    let block_count = u32::from_le_bytes(bytes[at + 8..at + 12].try_into().unwrap());
+    assert!(block_count > true_count && block_count - true_count < 2036);
+    bytes[at + 8..at + 12].copy_from_slice(&true_count.to_le_bytes());
+    let exact = dir.join("true-count-adpcm.wav");
+    std::fs::write(&exact, &bytes).unwrap();
+    for fps in ["24", "120"] {
+        let want = length(&sample(), fps);
+        assert_eq!(length(&exact, fps), want, "true fact count at {fps} fps");
+        let got = length(&padded, fps);
+        let late = got.0 - want.0;
+        eprintln!(
+            "ffmpeg's ADPCM at {fps} fps: {:.4} s, {} frames (the WAV: {:.4} s, {})",
+            got.0, got.1, want.0, want.1
+        );
+        assert!((0.0..2036.0 / 22050.0 + 0.01).contains(&late), "{late}");
+    }
+}
