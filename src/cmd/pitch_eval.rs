@@ -23,8 +23,9 @@ pub struct PitchEvalArgs {
     /// correlation_window_ms, candidate_threshold, max_candidates,
     /// lag_weight, frequency_weight, octave_jump_cost, voicing_switch_cost,
     /// voicing_switch_energy, voicing_bias, silence_db, reference_percentile,
-    /// edge_shift_ms, speaker_range_octaves, voicing_cue_weight (0 = no
-    /// learned voicing cue).
+    /// noise_floor_percentile, silence_floor_db, noise_subtraction,
+    /// max_noise_gain, edge_shift_ms, speaker_range_octaves,
+    /// voicing_cue_weight (0 = no learned voicing cue).
     #[arg(long, default_value = "", value_parser = args::pitch_params)]
     pub pitch: PitchParams,
     /// Fit the voicing cue afresh instead of using the bundled one: each
@@ -34,6 +35,10 @@ pub struct PitchEvalArgs {
     /// made).
     #[arg(long)]
     pub cross_validate: bool,
+    /// Voicing-cue file to use instead of the bundled one (as written by
+    /// `make-voicing`).
+    #[arg(long, conflicts_with = "cross_validate")]
+    pub voicing: Option<PathBuf>,
 }
 
 /// One recording with its reference.
@@ -90,6 +95,12 @@ pub fn run(a: PitchEvalArgs) -> Result<(), Failure> {
     }
     let models = if a.cross_validate {
         Some(cross_validated_models(&recordings, params)?)
+    } else if let Some(path) = &a.voicing {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
+        let model = VoicingModel::from_json(&text)
+            .map_err(|e| bad(format!("{}: not a voicing cue: {e}", path.display())))?;
+        Some(vec![model; recordings.len()])
     } else {
         None
     };

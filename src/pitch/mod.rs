@@ -528,13 +528,18 @@ struct FirstPass {
 
 /// The first pass: every candidate, voicing from the correlation alone.
 fn first_pass(mut frames: Frames, params: &PitchParams) -> FirstPass {
-    // The level quiet frames are measured against (100th percentile: the
-    // loudest frame).
+    // The levels quiet frames are measured against: the reference
+    // (100th percentile: the loudest frame) and the noise floor.
     let loudest = crate::stats::percentile(&frames.energy, params.reference_percentile) as f64;
+    let floor = crate::stats::percentile(&frames.energy, params.noise_floor_percentile) as f64;
+    if params.noise_subtraction > 0.0 {
+        subtract_noise_floor(&mut frames, floor, params);
+    }
+    let gate = (loudest - params.silence_db).min(floor + params.silence_floor_db);
     for (frame, e) in frames.candidates.iter_mut().zip(&frames.energy) {
         // Quiet frames: voicing made expensive in proportion to how far
         // below the silence threshold they fall.
-        let below = ((loudest - params.silence_db) - *e as f64).max(0.0);
+        let below = (gate - *e as f64).max(0.0);
         let quiet = (below / 10.0).min(1.0);
         for c in frame.iter_mut() {
             c.cost += quiet;
@@ -554,6 +559,34 @@ fn first_pass(mut frames: Frames, params: &PitchParams) -> FirstPass {
         (median / factor, median * factor)
     });
     FirstPass { frames, f0, range }
+}
+
+/// Raises each frame's correlations (and its strength) as if the noise
+/// floor's power, a share `noise_subtraction` of it, were not in the frame:
+/// white noise adds its power to both windows' energies but, on average,
+/// nothing to their product at a lag, so a periodic frame at power P over
+/// a floor F correlates about (P − F)/P as well as it would alone. The
+/// gain is capped at `max_noise_gain`, and no correlation passes 1.
+fn subtract_noise_floor(frames: &mut Frames, floor_db: f64, params: &PitchParams) {
+    let cap = 1.0 / params.max_noise_gain;
+    let frames_iter = frames
+        .candidates
+        .iter_mut()
+        .zip(frames.strength.iter_mut())
+        .zip(&frames.energy);
+    for ((frame, strength), e) in frames_iter {
+        let share = params.noise_subtraction * 10f64.powf((floor_db - *e as f64) / 10.0);
+        let gain = 1.0 / (1.0 - share).max(cap);
+        let lift = |r: f64| (r * gain).min(1.0);
+        for c in frame.iter_mut() {
+            // cost = 1 − r·(lag factor): keep the lag factor.
+            let lag_factor = if c.r > 0.0 { (1.0 - c.cost) / c.r } else { 0.0 };
+            c.r = lift(c.r);
+            c.sides = c.sides.map(lift);
+            c.cost = 1.0 - c.r * lag_factor;
+        }
+        *strength = lift(*strength as f64) as f32;
+    }
 }
 
 impl FirstPass {

@@ -8,7 +8,8 @@ use crate::params::{check_range, Param, RangeError};
 pub const FRAME_RATE: f64 = 120.0;
 
 /// Tracker parameters. The defaults were tuned on six Keele speakers (f1–f3,
-/// m1–m3) and checked on the other four (see `headmotion pitch-eval`).
+/// m1–m3) and checked on the other four (see `headmotion pitch-eval` and
+/// `scripts/pitch-conditions.sh`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PitchParams {
     /// Lowest F0 searched, Hz. 50 covers low male voices.
@@ -44,6 +45,27 @@ pub struct PitchParams {
     /// Percentile of the frame energies taken as the reference level (100
     /// = the loudest frame; lower is robust to a single loud burst).
     pub reference_percentile: f64,
+    /// Percentile of the frame energies taken as the noise floor (the
+    /// pauses' level: 5 lands in them when a twentieth of the input or more
+    /// is pause).
+    pub noise_floor_percentile: f64,
+    /// The silence rule's threshold is never more than this above the noise
+    /// floor, dB: speech that lost its low band (a telephone's 300 Hz
+    /// high-pass) keeps its quiet voiced frames above a quiet floor (120 =
+    /// the loudest-frame rule alone). 25 leaves clean Keele as it was (the
+    /// floor there lies 48–52 dB under the loudest frame) and lowers the
+    /// threshold under a 300 Hz high-pass, whose floor falls 10 dB more.
+    pub silence_floor_db: f64,
+    /// Share of the noise floor's power taken off each frame's power before
+    /// its correlations are normalised (0..1; 0 = none, the default):
+    /// additive noise lowers the correlation of a periodic frame by its
+    /// share of the frame's power, and this undoes that share. 0.5 helps
+    /// in white noise (Keele at 17–20 dB SNR) but costs clean speech a
+    /// little, so it is left to the user.
+    pub noise_subtraction: f64,
+    /// Most a frame's correlations are raised by the noise subtraction (a
+    /// factor; 2 = up to twice, reached at a frame as loud as the floor).
+    pub max_noise_gain: f64,
     /// The fine correlation is also measured this far before and after the
     /// frame centre and the best kept, so frames at voicing onsets and
     /// offsets (half of a centred window in silence) are still seen as
@@ -75,6 +97,10 @@ impl Default for PitchParams {
             voicing_bias: -0.1,
             silence_db: 28.0,
             reference_percentile: 100.0,
+            noise_floor_percentile: 5.0,
+            silence_floor_db: 25.0,
+            noise_subtraction: 0.0,
+            max_noise_gain: 2.0,
             edge_shift_ms: 6.0,
             speaker_range_octaves: 1.0,
             voicing_cue_weight: 0.15,
@@ -93,7 +119,7 @@ type Field = (
 
 /// Every real-valued field, the one list `apply_overrides` sets by name and
 /// `validate` checks (`max_f0_hz` is also checked against `min_f0_hz`).
-fn fields() -> [Field; 16] {
+fn fields() -> [Field; 20] {
     [
         ("min_f0_hz", |p| &mut p.min_f0_hz, 20.0..=2000.0, " Hz"),
         ("max_f0_hz", |p| &mut p.max_f0_hz, 20.0..=2000.0, " Hz"),
@@ -148,6 +174,25 @@ fn fields() -> [Field; 16] {
             1.0..=100.0,
             "",
         ),
+        (
+            "noise_floor_percentile",
+            |p| &mut p.noise_floor_percentile,
+            0.0..=50.0,
+            "",
+        ),
+        (
+            "silence_floor_db",
+            |p| &mut p.silence_floor_db,
+            0.0..=120.0,
+            " dB",
+        ),
+        (
+            "noise_subtraction",
+            |p| &mut p.noise_subtraction,
+            0.0..=1.0,
+            "",
+        ),
+        ("max_noise_gain", |p| &mut p.max_noise_gain, 1.0..=10.0, ""),
         ("edge_shift_ms", |p| &mut p.edge_shift_ms, 0.0..=20.0, " ms"),
         (
             "speaker_range_octaves",
@@ -254,6 +299,10 @@ mod tests {
             "voicing_bias=9",
             "silence_db=-3",
             "reference_percentile=0",
+            "noise_floor_percentile=60",
+            "silence_floor_db=-1",
+            "noise_subtraction=1.5",
+            "max_noise_gain=0.5",
             "edge_shift_ms=30",
             "speaker_range_octaves=5",
             "voicing_cue_weight=6",

@@ -107,11 +107,21 @@ impl VoicingModel {
     pub fn bundled() -> &'static VoicingModel {
         static MODEL: OnceLock<VoicingModel> = OnceLock::new();
         MODEL.get_or_init(|| {
-            let m: VoicingModel = serde_json::from_str(include_str!("../../assets/voicing.json"))
-                .expect("assets/voicing.json is valid (a unit test reads it)");
-            assert!(m.is_complete(), "assets/voicing.json has the wrong shape");
-            m
+            VoicingModel::from_json(include_str!("../../assets/voicing.json"))
+                .expect("assets/voicing.json is valid (a unit test reads it)")
         })
+    }
+
+    /// Reads a cue file written by `make-voicing`; the message says what
+    /// is wrong with it.
+    pub fn from_json(text: &str) -> Result<VoicingModel, String> {
+        let m: VoicingModel = serde_json::from_str(text).map_err(|e| e.to_string())?;
+        if !m.is_complete() {
+            return Err(format!(
+                "expected context {CONTEXT} and {SPAN} frames of {CUES} weights"
+            ));
+        }
+        Ok(m)
     }
 
     fn is_complete(&self) -> bool {
