@@ -43,9 +43,9 @@ else
   trap 'rm -rf "$scratch"' EXIT
 fi
 
-# make CONDITION: fills $scratch/CONDITION with the filtered copies (kept
+# make_copies CONDITION: fills $scratch/CONDITION with the filtered copies (kept
 # when already complete).
-make() {
+make_copies() {
   local c=$1 dir=$scratch/$1
   [[ -f $dir/.complete ]] && return
   rm -rf "$dir"
@@ -83,7 +83,7 @@ make() {
 echo "| condition | set | frames | GPE % | VDE % (missed + false) | FFE % |"
 echo "|---|---|---|---|---|---|"
 for c in "${conditions[@]}"; do
-  make "$c"
+  make_copies "$c"
   table=$("$bin" pitch-eval "$scratch/$c" "$@")
   grep -E '^\| \*\*|^speed' <<<"$table" |
     sed -e "s/^| \*\*\([^*]*\)\*\*/| $c | \1/" -e "s/^speed/  speed ($c)/" || true
