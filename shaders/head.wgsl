@@ -24,6 +24,12 @@ struct Globals {
     // Half vector of the eyes' catch light: a small light just up and to
     // the left of the camera.
     catch_dir: vec4<f32>,
+    // The head pose's rotation (rest to world): directions fixed in the
+    // head (hair flow, the lids' shadow on the eyes) turn with it.
+    head_rot: mat4x4<f32>,
+    // x: 1 with hair, 0 bald (`--hair none`); y: hair and brow shell
+    // layers drawn.
+    look: vec4<f32>,
 };
 
 struct Model {
@@ -31,8 +37,11 @@ struct Model {
     // Rotation part for normals (the rig's transforms are rigid).
     normal: mat4x4<f32>,
     // x: alpha mode (0 opaque, 1 mask, 2 blend), y: mask cutoff, z: 1 for
-    // eyes (a sharp, bright key highlight: the catch light).
+    // eyes (a sharp, bright key highlight: the catch light); w: the
+    // bundled head's detail kind (1 skin, 2 lashes; 0 none).
     material: vec4<f32>,
+    // Eyes: the centre of the ball in world space.
+    centre: vec4<f32>,
 };
 
 // The shader, not the target, encodes sRGB (a pipeline constant).
@@ -120,6 +129,15 @@ fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsO
     let facing = 1.0 - max(dot(n, view), 0.0);
     let rim = facing * facing * facing * max(dot(n, globals.rim_dir.xyz) + 0.35, 0.0);
     lit += globals.rim_color.rgb * rim * 0.5;
+    // Eyes: the upper lid and the brow ridge shade the top of the ball
+    // (fixed in the head as the eye turns), the socket its sides.
+    if (model.material.z > 0.0) {
+        let up = (globals.head_rot * vec4<f32>(0.0, 1.0, 0.0, 0.0)).xyz;
+        let from_centre = normalize(world.xyz - model.centre.xyz);
+        let lid = smoothstep(0.2, 0.62, dot(from_centre, up));
+        let side = 1.0 - max(dot(from_centre, (globals.head_rot * vec4<f32>(0.0, 0.0, 1.0, 0.0)).xyz), 0.0);
+        lit *= (1.0 - 0.55 * lid) * (1.0 - 0.35 * side * side);
+    }
     out.lit = lit;
     out.normal = n;
     // Half vectors, zeroed where the light is behind the surface, scaled
@@ -185,6 +203,286 @@ fn shade_pixel(lit: vec3<f32>, normal: vec3<f32>, half_key: vec3<f32>, half_fill
         lit + globals.key_color.rgb * sheen + vec3<f32>(catch_light) + globals.fill_color.rgb * (0.1 * fill),
         vec3<f32>(1.0),
     );
+    if (ENCODE_SRGB) {
+        return vec4<f32>(encode_srgb(color), 1.0);
+    }
+    return vec4<f32>(color, 1.0);
+}
+
+// ---------------------------------------------------------------------
+// The bundled head's detail (parts with look masks, `_LOOK` in the GLB):
+// strand-textured hair with an anisotropic highlight and shells over it,
+// brows as alpha-tested strands on shells, tapered alpha-tested lashes,
+// pores and lip lines as a bump, gloss that varies over the face, the wet
+// line of the lower lids. Rest positions (metres, rig space) carry every
+// pattern, so nothing swims as the head turns or the face moves.
+
+struct VsInDetail {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec4<f32>,
+    @location(4) rest: vec3<f32>,
+    // r: hair share, g: brow share, b: gloss (0.25 rough cheeks to 0.75
+    // the T-zone; above 0.8 the lips), a: wet line. Lashes: r is the
+    // share of the lash's length from its root.
+    @location(5) masks: vec4<f32>,
+};
+
+struct VsOutDetail {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) lit: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) half_key: vec3<f32>,
+    @location(3) half_fill: vec3<f32>,
+    @location(4) rest: vec3<f32>,
+    @location(5) masks: vec4<f32>,
+    @location(6) world: vec3<f32>,
+    // Shells: how far out this layer lies (0 the skin, 1 the outermost).
+    @location(7) layer: f32,
+};
+
+// Linear albedo ratios of hair and brow to the skin beneath them (the
+// colours `make-head` paints, srgb(52, 38, 30), srgb(66, 44, 30) and
+// srgb(212, 160, 136)): the base colour keeps its baked occlusion.
+const HAIR_OVER_SKIN: vec3<f32> = vec3<f32>(0.0522, 0.0551, 0.0527);
+const BROW_OVER_SKIN: vec3<f32> = vec3<f32>(0.0827, 0.0716, 0.0527);
+// Hair and brow shells: depth at full share (metres; short hair 5 mm,
+// brow hairs lying nearly flat 1.2 mm).
+const HAIR_DEPTH: f32 = 0.005;
+const BROW_DEPTH: f32 = 0.0012;
+// The hair flows from a crown whorl behind the top of the head: the
+// centre of the skull and the axis toward the whorl (rig space, metres).
+const HAIR_CENTRE: vec3<f32> = vec3<f32>(0.0, 0.05, 0.0);
+const CROWN_AXIS: vec3<f32> = vec3<f32>(0.0, 0.894, -0.447);
+// Strands around the whorl, and the length of a strand's segment along
+// its flow (radians of arc from the whorl).
+const HAIR_STRANDS: f32 = 1400.0;
+const HAIR_SEGMENT: f32 = 0.05;
+// Brow hairs: spacing across (metres) and length along them.
+const BROW_SPACING: f32 = 0.00022;
+const BROW_LENGTH: f32 = 0.004;
+// Pores: cell size (metres) and pit depth (metres); lip lines' spacing.
+const PORE_CELL: f32 = 0.00045;
+const PORE_DEPTH: f32 = 0.00004;
+const LIP_LINE_SPACING: f32 = 0.0011;
+// Lashes: spacing along the lid (metres).
+const LASH_SPACING: f32 = 0.0005;
+
+// A hash of integer cell coordinates to [0, 1): deterministic on any
+// device (integer arithmetic only).
+fn hash3(c: vec3<f32>) -> f32 {
+    let v = bitcast<vec3<u32>>(vec3<i32>(c));
+    var h = (v.x * 0x8da6b343u) ^ (v.y * 0xd8163841u) ^ (v.z * 0xcb1ab31fu);
+    h = (h ^ (h >> 16u)) * 0x7feb352du;
+    h = (h ^ (h >> 15u)) * 0x846ca68bu;
+    h = h ^ (h >> 16u);
+    return f32(h >> 8u) * (1.0 / 16777216.0);
+}
+
+fn hash2(c: vec2<f32>) -> f32 {
+    return hash3(vec3<f32>(c, 17.0));
+}
+
+// One strand pattern: `across` counts strands, `along` runs with them.
+// x: coverage (1 on a strand, 0 between), y: the strand's own tone (0..1).
+// `thin` narrows the strands (0 full width, 1 gone) and shortens them.
+fn strand(across: f32, along: f32, thin: f32) -> vec2<f32> {
+    let cell = floor(across);
+    let h = hash2(vec2<f32>(cell, 1.0));
+    let h2 = hash2(vec2<f32>(cell, 2.0));
+    // A segment of the strand, of random phase and length.
+    let seg = fract(along + h2);
+    let x = abs(fract(across) - 0.5) * 2.0;
+    let width = 0.85 * (1.0 - thin) * (1.0 - 0.6 * seg);
+    let alive = step(thin * 0.9, h) * step(seg, 0.55 + 0.45 * h2);
+    return vec2<f32>(step(x, width) * alive, h);
+}
+
+// The hair's strand coordinates at a rest position: around the whorl
+// and away from it.
+fn hair_coords(rest: vec3<f32>) -> vec2<f32> {
+    let d = normalize(rest - HAIR_CENTRE);
+    let e1 = vec3<f32>(1.0, 0.0, 0.0);
+    let e2 = cross(CROWN_AXIS, e1);
+    // The branch cut of the angle lies at the nape, seldom seen.
+    let around = atan2(dot(d, e1), -dot(d, e2));
+    let polar = acos(clamp(dot(d, CROWN_AXIS), -1.0, 1.0));
+    return vec2<f32>(around * (HAIR_STRANDS / 6.2831853), polar / HAIR_SEGMENT);
+}
+
+// The hair's flow direction in the world: away from the whorl, in the
+// surface.
+fn hair_tangent(rest: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    let d = normalize(rest - HAIR_CENTRE);
+    let t_rest = dot(d, CROWN_AXIS) * d - CROWN_AXIS;
+    let t = (globals.head_rot * vec4<f32>(t_rest, 0.0)).xyz;
+    return normalize(t - n * dot(n, t) + vec3<f32>(1e-6, 0.0, 0.0));
+}
+
+// Brow strand coordinates: hairs run out from the nose and up.
+fn brow_coords(rest: vec3<f32>) -> vec2<f32> {
+    let side = select(-1.0, 1.0, rest.x >= 0.0);
+    let t = normalize(vec2<f32>(side, 0.45));
+    let q = rest.xy;
+    return vec2<f32>(dot(q, vec2<f32>(-t.y, t.x)) / BROW_SPACING, dot(q, t) / BROW_LENGTH);
+}
+
+// Kajiya-Kay: highlights across the strand direction `t`; a white primary
+// and a broader one shifted toward the tip, in the hair's colour.
+fn hair_highlight(t: vec3<f32>, half_key: vec3<f32>, tone: f32, tint: vec3<f32>) -> vec3<f32> {
+    let visible = min(dot(half_key, half_key) * 4.0, 1.0);
+    let th = dot(t, half_key) + (tone - 0.5) * 0.25;
+    let s1 = max(1.0 - th * th, 0.0);
+    let th2 = th - 0.18;
+    let s2 = max(1.0 - th2 * th2, 0.0);
+    let primary = pow16(s1) * pow16(s1);
+    let secondary = pow16(s2);
+    return globals.key_color.rgb * visible * (0.10 * primary + 0.6 * secondary * tint);
+}
+
+// Height of the skin's fine relief (metres, negative into the skin):
+// pores in cells of 0.45 mm, and on the lips fine vertical lines.
+fn skin_relief(rest: vec3<f32>, lips: f32) -> f32 {
+    let q = rest / PORE_CELL;
+    let cell = floor(q);
+    let h = hash3(cell);
+    let jitter = vec3<f32>(hash3(cell + 31.0), hash3(cell + 57.0), hash3(cell + 83.0)) - 0.5;
+    let r = length(fract(q) - 0.5 - 0.4 * jitter);
+    let pit = step(h, 0.45) * (1.0 - smoothstep(0.08, 0.3, r));
+    let wobble = sin(rest.y * 2400.0) * 0.25;
+    let line = pow16(max(abs(sin((rest.x / LIP_LINE_SPACING + wobble) * 3.14159265)), 0.0));
+    return -PORE_DEPTH * (pit * (1.0 - lips) + lips * 1.6 * (1.0 - line));
+}
+
+fn shade_detail_vertex(v: VsInDetail, offset: f32, layer: f32) -> VsOutDetail {
+    let position = v.position + normalize(v.normal) * offset;
+    let s = shade_vertex(position, v.normal, v.color);
+    let world = (model.model * vec4<f32>(position, 1.0)).xyz;
+    return VsOutDetail(s.clip, s.lit, s.normal, s.half_key, s.half_fill, v.rest, v.masks, world, layer);
+}
+
+@vertex
+fn vs_detail(v: VsInDetail) -> VsOutDetail {
+    return shade_detail_vertex(v, 0.0, 0.0);
+}
+
+// Shells: the hair and brow triangles again, pushed out along the normal
+// by a fraction of their depth per layer.
+@vertex
+fn vs_shell(v: VsInDetail, @builtin(instance_index) layer: u32) -> VsOutDetail {
+    let f = f32(layer + 1u) / max(globals.look.y, 1.0);
+    let depth = v.masks.r * HAIR_DEPTH * globals.look.x + v.masks.g * BROW_DEPTH;
+    return shade_detail_vertex(v, depth * f, f);
+}
+
+// Hair and brow at a point: x coverage, y tone (hair), z the share that is
+// brow rather than hair.
+fn hair_at(in: VsOutDetail, thin: f32) -> vec3<f32> {
+    let hair = in.masks.r * globals.look.x;
+    let brow = in.masks.g;
+    var c = vec2<f32>(0.0, 0.5);
+    var is_brow = 0.0;
+    if (brow > hair) {
+        let b = brow_coords(in.rest);
+        c = strand(b.x + in.layer * 1.5, b.y, mix(1.0 - brow, 1.0, thin));
+        is_brow = 1.0;
+    } else if (hair > 0.0) {
+        let h = hair_coords(in.rest);
+        c = strand(h.x + in.layer * 2.0, h.y, mix(1.0 - hair, 1.0, thin));
+    }
+    return vec3<f32>(c, is_brow);
+}
+
+@fragment
+fn fs_shell(in: VsOutDetail) -> @location(0) vec4<f32> {
+    // Strands thin out toward the outer layers.
+    let h = hair_at(in, 0.15 + 0.55 * in.layer);
+    if (h.x < 0.5) {
+        discard;
+    }
+    let n = normalize(in.normal);
+    let ratio = mix(HAIR_OVER_SKIN, BROW_OVER_SKIN, h.z);
+    // Darker toward the roots (the inner layers lie in the others' shade).
+    let tone = (0.7 + 0.6 * h.y) * mix(0.55, 1.15, in.layer);
+    let albedo = in.lit * ratio * tone * 1.6;
+    let t = select(hair_tangent(in.rest, n), n, h.z > 0.5);
+    var spec = hair_highlight(t, in.half_key, h.y, ratio * 6.0);
+    spec *= 1.0 - h.z * 0.7;
+    return finish(albedo + spec);
+}
+
+@fragment
+fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
+    // Derivatives first, in uniform control flow.
+    let lips = smoothstep(0.8, 0.95, in.masks.b);
+    let relief = skin_relief(in.rest, lips);
+    let dhx = dpdx(relief);
+    let dhy = dpdy(relief);
+    let dpx = dpdx(in.world);
+    let dpy = dpdy(in.world);
+    let footprint = length(dpx) + length(dpy);
+    var n = normalize(in.normal);
+    if (model.material.w == 2.0) {
+        // Lashes: strands along the lid, tapering to their tips, each of
+        // its own length.
+        let u = in.rest.x / LASH_SPACING;
+        let cell = floor(u);
+        let h = hash2(vec2<f32>(cell, 5.0));
+        let along = in.masks.r;
+        let x = abs(fract(u) - 0.5 - 0.25 * (h - 0.5)) * 2.0;
+        let width = 0.9 * pow(max(1.0 - along / (0.55 + 0.45 * h), 0.0), 0.6);
+        if (along > 0.12 && x > width) {
+            discard;
+        }
+        return shade_pixel(in.lit, n, in.half_key, in.half_fill);
+    }
+    // The relief as a bump (surface gradient from screen derivatives),
+    // faded where a pixel covers more than a few pores.
+    let fade = 1.0 - smoothstep(0.0004, 0.0009, footprint);
+    let r1 = cross(dpy, n);
+    let r2 = cross(n, dpx);
+    let det = dot(dpx, r1);
+    let grad = sign(det) * (dhx * r1 + dhy * r2);
+    let bumped = normalize(abs(det) * n - grad * fade * 1.0);
+    n = select(n, bumped, abs(det) > 1e-14);
+    let hair = in.masks.r * globals.look.x;
+    let brow = in.masks.g;
+    let gloss = in.masks.b;
+    let wet = in.masks.a;
+    // The scalp under the hair: strands lying on it, darkest at the roots.
+    var lit = in.lit;
+    var spec = vec3<f32>(0.0);
+    if (hair > 0.0) {
+        let h = hair_at(in, 0.0);
+        let tone = mix(0.35, 0.9 + 0.5 * h.y, h.x);
+        let scalp = in.lit * HAIR_OVER_SKIN * tone * 1.6;
+        lit = mix(lit, scalp, smoothstep(0.0, 0.5, hair));
+        let t = hair_tangent(in.rest, n);
+        spec = hair_highlight(t, in.half_key, h.y, HAIR_OVER_SKIN * 6.0) * hair * h.x;
+    }
+    // Brows: a faint shadow of the hairs' roots on the skin.
+    lit *= mix(vec3<f32>(1.0), BROW_OVER_SKIN * 4.0, 0.25 * brow);
+    // Pits hold a little shadow.
+    lit *= 1.0 + relief / PORE_DEPTH * 0.12 * fade;
+    // Skin gloss: the T-zone oilier (a brighter, tighter highlight), the
+    // cheeks rougher (a dim, broad one); lips wettest.
+    let key = pow16(max(dot(n, in.half_key), 0.0));
+    let fill = pow16(max(dot(n, in.half_fill), 0.0));
+    let key2 = key * key;
+    let oily = smoothstep(0.25, 0.75, gloss);
+    var sheen = globals.key_color.a * mix(0.7, 1.35, oily) * (mix(0.5, 0.25, oily) * key + mix(0.5, 0.75, oily) * key2);
+    sheen += globals.key_color.a * lips * 0.8 * key2 * key2;
+    sheen *= 1.0 - hair;
+    // The wet line: a thin, bright, moist strip along the lower lids.
+    lit = mix(lit, lit * 0.7 + globals.sky.rgb * 0.35 + vec3<f32>(0.06), wet);
+    sheen += wet * 2.0 * key;
+    let color = lit + globals.key_color.rgb * sheen + spec + globals.fill_color.rgb * (0.1 * fill);
+    return finish(color);
+}
+
+// Clamps and encodes a linear colour as the target wants it.
+fn finish(c: vec3<f32>) -> vec4<f32> {
+    let color = min(c, vec3<f32>(1.0));
     if (ENCODE_SRGB) {
         return vec4<f32>(encode_srgb(color), 1.0);
     }

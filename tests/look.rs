@@ -289,3 +289,104 @@ fn gradient_background_runs_top_to_bottom() {
     let c = SIZE / 2;
     assert_eq!(a.get_pixel(c, c), b.get_pixel(c, c));
 }
+
+/// The bundled head carries the masks its detail shading reads: hair over
+/// the crown, brows above the eyes, a wet line on the lower lids only,
+/// gloss highest on the lips; each lash a share of its length from its
+/// root.
+#[test]
+fn the_bundled_head_marks_hair_brows_lids_and_lashes() {
+    let rig = common::bundled_rig();
+    let part = |name: &str| rig.parts.iter().find(|p| p.name == name).unwrap();
+    let skin = part("Skin");
+    let look = skin.look.as_ref().expect("the skin has look masks");
+    assert_eq!(look.masks.len(), skin.positions.len());
+    assert_eq!(look.base.len(), skin.positions.len());
+    let eye_y = rig
+        .parts
+        .iter()
+        .find_map(|p| match p.attach {
+            Attach::Eye { centre } => Some(centre.y),
+            _ => None,
+        })
+        .unwrap();
+    let with = |channel: usize, above: u8| {
+        skin.positions
+            .iter()
+            .zip(&look.masks)
+            .filter(move |(_, m)| m[channel] > above)
+            .map(|(p, _)| *p)
+    };
+    let hair: Vec<Vec3> = with(0, 200).collect();
+    assert!(hair.len() > 300, "{} hair vertices", hair.len());
+    assert!(hair.iter().all(|p| p.y > eye_y + 0.01), "hair below the brows");
+    let brows: Vec<Vec3> = with(1, 128).collect();
+    assert!(brows.len() > 20, "{} brow vertices", brows.len());
+    assert!(brows.iter().all(|p| p.y > eye_y && p.y < eye_y + 0.04 && p.z > 0.07));
+    let wet: Vec<Vec3> = with(3, 128).collect();
+    assert!(!wet.is_empty(), "no wet line");
+    assert!(wet.iter().all(|p| p.y < eye_y), "a wet line above the eyes");
+    // Under the painted hair lies skin: brighter than the paint.
+    let (painted, beneath) = skin
+        .colors
+        .iter()
+        .zip(&look.base)
+        .zip(&look.masks)
+        .filter(|(_, m)| m[0] == 255)
+        .fold((0u64, 0u64), |(a, b), ((c, s), _)| (a + c[0] as u64, b + s[0] as u64));
+    assert!(beneath > 3 * painted, "scalp {beneath} against hair {painted}");
+    let gloss = |p: &[u8; 4]| p[2];
+    let lips = look.masks.iter().map(gloss).max().unwrap();
+    assert!(lips > 230, "glossiest {lips}");
+    let lashes = part("Lashes").look.as_ref().expect("the lashes have look masks");
+    let along: Vec<u8> = lashes.masks.iter().map(|m| m[0]).collect();
+    assert!(along.iter().any(|&a| a < 20) && along.iter().any(|&a| a > 235));
+}
+
+/// Hair is drawn as strands (the crown varies from pixel to pixel, a
+/// painted cap did not) and `hair: false` (`--hair none`) leaves a bald
+/// scalp, brighter, while the face below is untouched.
+#[test]
+fn hair_is_strands_and_none_is_bald() {
+    let rig = common::bundled_rig();
+    let mut framed = rig.clone();
+    framed.camera = rig.framed_camera(headmotion::face::Framing::Head, 1.0, 24f32.to_radians());
+    let Some(mut with_hair) = common::renderer(framed.clone(), config(Background::Solid([0, 0, 0])))
+    else {
+        return;
+    };
+    let bald_config = RenderConfig {
+        hair: false,
+        ..config(Background::Solid([0, 0, 0]))
+    };
+    let mut bald = Renderer::new(framed, bald_config).unwrap();
+    let a = render(&mut with_hair, &FrameInput::default());
+    let b = render(&mut bald, &FrameInput::default());
+    let crown = with_hair.project(Vec3::new(0.0, 0.135, 0.03), Pose::default());
+    let luminance = |img: &RgbaImage, x: i32, y: i32| {
+        let p = img.get_pixel(x as u32, y as u32);
+        0.3 * p[0] as f32 + 0.6 * p[1] as f32 + 0.1 * p[2] as f32
+    };
+    let (cx, cy) = (crown.0 as i32, crown.1 as i32);
+    let mut hair_sum = 0.0;
+    let mut bald_sum = 0.0;
+    let mut steps = 0.0;
+    let mut n = 0.0;
+    for y in cy - 8..=cy + 8 {
+        for x in cx - 8..=cx + 8 {
+            hair_sum += luminance(&a, x, y);
+            bald_sum += luminance(&b, x, y);
+            steps += (luminance(&a, x + 1, y) - luminance(&a, x, y)).abs();
+            n += 1.0;
+        }
+    }
+    let (hair, scalp, step) = (hair_sum / n, bald_sum / n, steps / n);
+    assert!(scalp > 2.0 * hair, "scalp {scalp:.1} against hair {hair:.1}");
+    assert!(step > 3.0, "neighbouring hair pixels differ by {step:.2} on average");
+    // The face, from the chin up past the eyes, is the same without hair.
+    let chin = with_hair.project(Vec3::new(0.0, -0.06, 0.1), Pose::default());
+    let eyes = with_hair.project(Vec3::new(0.0, 0.036, 0.1), Pose::default());
+    for y in eyes.1 as u32..chin.1 as u32 {
+        assert_eq!(a.get_pixel(SIZE / 2, y), b.get_pixel(SIZE / 2, y), "row {y}");
+    }
+}

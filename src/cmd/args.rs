@@ -516,6 +516,10 @@ pub struct ViewArgs {
     /// camera.
     #[arg(long, default_value = "portrait", value_parser = light)]
     pub light: LightPreset,
+    /// The bundled head's hair: short (strands on shells) or none (a bald
+    /// scalp).
+    #[arg(long, value_enum, default_value = "short")]
+    pub hair: HairArg,
     /// Orbit the camera about the head, degrees: + moves it toward the
     /// subject's left (viewer's right), so 45 is a three-quarter view of
     /// the left cheek and 90 its profile.
@@ -557,6 +561,13 @@ fn number_in(s: &str, lo: f32, hi: f32, what: &str) -> Result<f32, String> {
         Ok(v) if (lo..=hi).contains(&v) => Ok(v),
         _ => Err(format!("`{s}`: expected {what}, {lo} to {hi}")),
     }
+}
+
+/// `--hair`: the bundled head's hair or a bald scalp.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum HairArg {
+    Short,
+    None,
 }
 
 /// What `--framing` shows.
@@ -615,6 +626,7 @@ impl ViewArgs {
             background: self.background,
             lod_pixels: self.lod,
             light: self.light,
+            hair: self.hair == HairArg::Short,
         }
     }
 }

@@ -93,6 +93,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
                 background: Background::Solid([40, 44, 52]),
                 lod_pixels: a.lod,
                 light: Default::default(),
+                hair: true,
             };
             let mut renderer = Renderer::new(rig.clone(), config)?;
             // Warm up (pipeline compilation, first allocations).

@@ -83,6 +83,22 @@ pub struct Part {
     /// skin weights of the head joint and the joints below it). Empty for
     /// rigid parts, which `attach` moves.
     pub head_weights: Vec<f32>,
+    /// The bundled head's look data (its `_LOOK` and `_SKIN` attributes),
+    /// drawn by the detail shading; `None` for other rigs.
+    pub look: Option<Look>,
+}
+
+/// Per-vertex look data of the bundled head (`make-head`): masks the
+/// detail shading reads (`shaders/head.wgsl`, `VsInDetail`) and the
+/// colours under the painted hair and brows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Look {
+    /// Skin: hair share, brow share, gloss, wet line; lashes: the share of
+    /// the lash's length from its root. 0..255 for 0..1.
+    pub masks: Vec<[u8; 4]>,
+    /// The colours as `colors` but without the painted hair and brows
+    /// (linear RGBA, 0..255).
+    pub base: Vec<[u8; 4]>,
 }
 
 /// A camera in rig space (looks down its local −Z, +Y up, as glTF).

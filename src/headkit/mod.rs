@@ -387,10 +387,11 @@ fn tongue_weights(kit: &Kit, mouth: &PartMesh, teeth: &PartMesh) -> Result<Vec<f
     Ok(w)
 }
 
-/// How long the lashes are kept: the kit's cards, drawn opaque without
-/// their alpha texture, read as a dark band; at this share of their length
-/// they read as a lash line.
-const LASH_LENGTH: f32 = 0.45;
+/// How long the lashes are kept: the kit's cards, without their alpha
+/// texture, read as a dark band at full length; the renderer cuts them into
+/// tapering strands (`shaders/head.wgsl`), which read as lashes at this
+/// share of it (0.45 when they were drawn as opaque cards).
+const LASH_LENGTH: f32 = 0.6;
 
 /// Each lash vertex's root: the nearest skin vertex of the upper lids
 /// (above the eyes' centres, moved by a blink over 1 mm), so the lashes
@@ -461,11 +462,23 @@ fn inside(p: Vec2, poly: &[Vec2]) -> bool {
 const FACE: std::ops::RangeInclusive<usize> = 0..=9408;
 const MOUTH_SOCKET: std::ops::RangeInclusive<usize> = 11248..=13293;
 
+/// A skin vertex's paint: its colour with the hair and brows painted on
+/// (what other tools show), the colour beneath them (what the renderer's
+/// detail shading draws its strands over), and the shares of hair, brow
+/// and lip.
+struct SkinPaint {
+    colour: Vec3,
+    beneath: Vec3,
+    hair: f32,
+    brow: f32,
+    lip: f32,
+}
+
 /// Skin colours: the lips inside the outer lip contour (landmarks 48–59,
 /// seen from the front), brows along the brow landmarks (17–21, 22–26),
 /// short dark hair over the crown and the back of the head, a little warmth
 /// on the cheeks, nose and ears.
-fn skin_colour(kit: &Kit, v: usize) -> Vec3 {
+fn skin_colour(kit: &Kit, v: usize) -> SkinPaint {
     let p = kit.neutral.positions[v];
     let xy = Vec2::new(p.x, p.y);
     let lm = |i: usize| {
@@ -499,6 +512,7 @@ fn skin_colour(kit: &Kit, v: usize) -> Vec3 {
     // Lips: the face's front surface inside the contour, half lip colour on
     // the contour itself, feathered over 1.2 mm either side.
     let contour: Vec<Vec2> = (48..60).map(lm).collect();
+    let mut lip_share = 0.0;
     if p.z > 8.6 && FACE.contains(&v) {
         let edge = (0..contour.len())
             .map(|i| segment_distance(xy, contour[i], contour[(i + 1) % contour.len()]))
@@ -510,11 +524,14 @@ fn skin_colour(kit: &Kit, v: usize) -> Vec3 {
             0.5 * (1.0 - feather)
         };
         c = c.lerp(lip, w);
+        lip_share = w;
     }
     // The mouth socket behind the lips: a darker, moist red.
     if MOUTH_SOCKET.contains(&v) {
         c = srgb(120, 52, 52);
     }
+    let beneath = c;
+    let mut brow_share: f32 = 0.0;
     // Brows: a band above each eye, thicker at the head of the brow.
     for (a, b) in [(17usize, 21usize), (22, 26)] {
         if p.z < 6.0 {
@@ -535,6 +552,7 @@ fn skin_colour(kit: &Kit, v: usize) -> Vec3 {
         let half = 0.24 + 0.18 * inner_end;
         let w = (0.7 + 0.25 * inner_end) * (1.0 - smoothstep(half * 0.4, half, best));
         c = c.lerp(brow, w);
+        brow_share = brow_share.max(w);
     }
     // Short hair: the crown and back of the head above a hairline that
     // runs from the forehead top down behind the ears.
@@ -557,7 +575,47 @@ fn skin_colour(kit: &Kit, v: usize) -> Vec3 {
     // below the origin) and the shoulders toward its flat sides (±12.4 cm).
     let bottom = smoothstep(-10.5, -17.5, p.y);
     let side = smoothstep(8.0, 12.2, p.x.abs()) * smoothstep(-5.0, -10.0, p.y);
-    c * (1.0 - 0.92 * bottom.max(side))
+    let fade = 1.0 - 0.92 * bottom.max(side);
+    SkinPaint {
+        colour: c * fade,
+        beneath: beneath * fade,
+        hair: w,
+        brow: brow_share,
+        lip: lip_share,
+    }
+}
+
+/// A skin vertex's look masks for the renderer's detail shading
+/// (`shaders/head.wgsl`, `VsInDetail`): hair share, brow share, gloss
+/// (0.25 on the rough cheeks to 0.75 on the oily T-zone of forehead, nose
+/// and chin; toward 1 on the lips) and the wet line (the lower lids' margin
+/// against the eyeball; `eyes` are the balls' centres and radii, cm).
+fn skin_look(kit: &Kit, v: usize, paint: &SkinPaint, eyes: &[(Vec3, f32)]) -> [u8; 4] {
+    let p = kit.neutral.positions[v];
+    let xy = Vec2::new(p.x, p.y);
+    let lm = |i: usize| {
+        let q = kit.neutral.positions[kit.landmarks[i]];
+        Vec2::new(q.x, q.y)
+    };
+    let front = FACE.contains(&v) && p.z > 6.0;
+    let brow_top = lm(19).y.max(lm(24).y);
+    let forehead = (1.0 - smoothstep(2.5, 4.5, p.x.abs())) * smoothstep(brow_top, brow_top + 1.0, p.y);
+    let nose = (1.0 - smoothstep(0.5, 1.5, segment_distance(xy, lm(27), lm(30)))) * smoothstep(9.0, 10.5, p.z);
+    let chin = 1.0 - smoothstep(0.8, 2.4, (xy - lm(8) - Vec2::new(0.0, 1.2)).length());
+    let tzone = if front { forehead.max(nose).max(0.8 * chin) } else { 0.0 };
+    let gloss = (0.25 + 0.5 * tzone) * (1.0 - paint.lip) + paint.lip;
+    let wet = eyes
+        .iter()
+        .map(|&(c, r)| {
+            let gap = (p - c).length() - r;
+            let below = smoothstep(-0.2 * r, -0.4 * r, p.y - c.y);
+            (1.0 - smoothstep(0.02, 0.16, gap)) * below * if p.z > c.z { 1.0 } else { 0.0 }
+        })
+        .fold(0.0, f32::max);
+    let wet = if FACE.contains(&v) { wet } else { 0.0 };
+    let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    // The painted hair reaches 0.95 of the hair colour: that is full hair.
+    [q(paint.hair / 0.95), q(paint.brow), q(gloss), q(wet)]
 }
 
 /// Colours of the rigid parts; `eye` is the eyeball's centre and axis.
@@ -642,8 +700,21 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
         normals: Vec<Vec3>,
         /// Linear colours, before the occlusion is baked in.
         colors: Vec<Vec3>,
+        /// The skin's colours beneath the painted hair and brows, and the
+        /// look masks (skin and lashes; empty for the other parts).
+        beneath: Vec<Vec3>,
+        masks: Vec<[u8; 4]>,
         shapes: Vec<(Vec<Vec3>, Vec<Vec3>)>,
     }
+    // The eyeballs' centres and radii (half their width), centimetres.
+    let eyes: Vec<(Vec3, f32)> = ["Eye_L", "Eye_R"]
+        .iter()
+        .map(|name| {
+            let p = parts.iter().find(|p| p.name == *name).expect("eye part");
+            let (lo, hi) = point_bounds(p.kit_vertices.iter().map(|&v| &kit.neutral.positions[v]));
+            ((lo + hi) * 0.5, (hi.x - lo.x) * 0.5)
+        })
+        .collect();
     let mut geometry = Vec::new();
     for part in &parts {
         let is_eye = part.name.starts_with("Eye");
@@ -698,13 +769,38 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
         } else {
             Default::default()
         };
+        let paints: Vec<SkinPaint> = if part.name == "Skin" {
+            part.kit_vertices.iter().map(|&v| skin_colour(kit, v)).collect()
+        } else {
+            Vec::new()
+        };
+        let masks: Vec<[u8; 4]> = match part.name {
+            "Skin" => part
+                .kit_vertices
+                .iter()
+                .zip(&paints)
+                .map(|(&v, paint)| skin_look(kit, v, paint, &eyes))
+                .collect(),
+            // Lashes: how far along the lash, root to tip.
+            "Lashes" => {
+                let base = &kit.neutral.positions;
+                let length = |v: &usize| (base[*v] - base[lash_roots[v]]).length();
+                let longest = part.kit_vertices.iter().map(length).fold(1e-6, f32::max);
+                part.kit_vertices
+                    .iter()
+                    .map(|v| [(length(v) / longest * 255.0).round() as u8, 0, 0, 0])
+                    .collect()
+            }
+            _ => Vec::new(),
+        };
+        let beneath: Vec<Vec3> = paints.iter().map(|p| p.beneath).collect();
         let colors: Vec<Vec3> = part
             .kit_vertices
             .iter()
             .enumerate()
             .map(|(i, &v)| {
                 if part.name == "Skin" {
-                    skin_colour(kit, v)
+                    paints[i].colour
                 } else if inside.contains(&i) {
                     // The lining seen through the pupil.
                     srgb(6, 6, 8)
@@ -734,6 +830,8 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
             positions,
             normals,
             colors,
+            beneath,
+            masks,
             shapes,
         });
     }
@@ -787,9 +885,12 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
             "Lashes" => (1.0, 1.0),
             _ => (1.0, 0.45),
         };
-        for ((c, r), o) in g.colors.iter_mut().zip(rest).zip(open) {
-            let a = rest_share * r + (1.0 - rest_share) * o;
-            *c *= floor + (1.0 - floor) * a;
+        let occlusion = |(r, o): (&f32, &f32)| floor + (1.0 - floor) * (rest_share * r + (1.0 - rest_share) * o);
+        for (c, a) in g.colors.iter_mut().zip(rest.iter().zip(open.iter()).map(occlusion)) {
+            *c *= a;
+        }
+        for (c, a) in g.beneath.iter_mut().zip(rest.iter().zip(open.iter()).map(occlusion)) {
+            *c *= a;
         }
     }
     // Pass 2: the triangles some view can see.
@@ -895,6 +996,14 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
             "material": 0,
             "mode": 4,
         });
+        if !g.masks.is_empty() {
+            let masks: Vec<[u8; 4]> = used.iter().map(|&u| g.masks[u as usize]).collect();
+            prim["attributes"]["_LOOK"] = json!(b.rgba8(&masks));
+        }
+        if !g.beneath.is_empty() {
+            let beneath: Vec<[u8; 4]> = used.iter().map(|&u| rgba8(g.beneath[u as usize])).collect();
+            prim["attributes"]["_SKIN"] = json!(b.rgba8(&beneath));
+        }
         if part.name == "Skin" {
             let weights: Vec<[f32; 4]> = positions
                 .iter()

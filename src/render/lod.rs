@@ -191,6 +191,7 @@ mod tests {
             alpha: AlphaMode::Opaque,
             double_sided: false,
             head_weights: Vec::new(),
+            look: None,
         }
     }
 

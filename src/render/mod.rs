@@ -31,6 +31,9 @@ pub use light::LightPreset;
 const ROW_ALIGN: u32 = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
 /// The level of detail's default error bound, in output pixels.
 pub const DEFAULT_LOD_PIXELS: f32 = 0.5;
+/// Shell layers over the bundled head's hair and brows (each a pass over
+/// their triangles; more read as denser hair and cost fill).
+const SHELL_LAYERS: u32 = 4;
 /// Frames in flight between drawing and readback.
 const RING: usize = 3;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -76,6 +79,9 @@ pub struct RenderConfig {
     pub lod_pixels: f32,
     /// The lighting set-up.
     pub light: LightPreset,
+    /// The bundled head's hair: strands and shells (true), or a bald scalp
+    /// (`--hair none`). Other rigs have none to draw.
+    pub hair: bool,
 }
 
 impl Default for RenderConfig {
@@ -87,6 +93,7 @@ impl Default for RenderConfig {
             background: Background::Solid([40, 44, 52]),
             lod_pixels: DEFAULT_LOD_PIXELS,
             light: LightPreset::Portrait,
+            hair: true,
         }
     }
 }
@@ -126,12 +133,22 @@ struct Globals {
     sky: [f32; 4],
     ground: [f32; 4],
     catch_dir: [f32; 4],
+    head_rot: [[f32; 4]; 4],
+    look: [f32; 4],
 }
 
 impl Globals {
-    /// The globals for a camera and light preset (the lights turned with
-    /// the camera).
-    fn new(view_proj: Mat4, camera: &crate::face::Camera, preset: LightPreset) -> Globals {
+    /// The globals for a camera, light preset and head pose (the lights
+    /// turned with the camera; `head` turns what is fixed in the head).
+    fn new(
+        view_proj: Mat4,
+        camera: &crate::face::Camera,
+        config: &RenderConfig,
+        head: Mat4,
+    ) -> Globals {
+        let preset = config.light;
+        let mut head_rot = head;
+        head_rot.w_axis = glam::Vec4::W;
         let l = preset.lights().turned(camera.rotation);
         let v = |d: Vec3, w: f32| d.extend(w).to_array();
         Globals {
@@ -146,6 +163,13 @@ impl Globals {
             sky: v(l.sky, 0.0),
             ground: v(l.ground, 0.0),
             catch_dir: v((camera.rotation * light::CATCH_DIR).normalize(), 0.0),
+            head_rot: head_rot.to_cols_array_2d(),
+            look: [
+                if config.hair { 1.0 } else { 0.0 },
+                SHELL_LAYERS as f32,
+                0.0,
+                0.0,
+            ],
         }
     }
 }
@@ -155,8 +179,11 @@ impl Globals {
 struct ModelUniform {
     model: [[f32; 4]; 4],
     normal: [[f32; 4]; 4],
-    /// Alpha mode (0 opaque, 1 mask, 2 blend) and mask cutoff.
+    /// Alpha mode (0 opaque, 1 mask, 2 blend), mask cutoff, 1 for eyes,
+    /// the detail kind (1 skin, 2 lashes).
     material: [f32; 4],
+    /// Eyes: the ball's centre in the world.
+    centre: [f32; 4],
 }
 
 struct GpuPart {
@@ -171,6 +198,8 @@ struct GpuPart {
     uniform: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     morphed: bool,
+    /// The bundled head's detail buffers.
+    detail: Option<setup::DetailGpu>,
 }
 
 struct Slot {
@@ -219,11 +248,14 @@ impl Renderer {
     /// Opens the Vulkan device and uploads the rig, in named steps.
     pub fn new(rig: Rig, config: RenderConfig) -> Result<Self, RenderError> {
         let (device, queue, adapter_name) = setup::open_device(&config)?;
+        // Detail parts (the bundled head's) also need their shells' pipeline.
         let keys: Vec<setup::PipelineKey> = rig
             .parts
             .iter()
             .filter(|p| !p.indices.is_empty())
             .map(setup::PipelineKey::of)
+            .flat_map(|k| [Some(k), k.detail.then(|| k.shell())])
+            .flatten()
             .collect();
         let color = setup::ColorTarget::choose(&config, &keys);
         let (pipelines, globals_layout, model_layout) =
@@ -376,13 +408,15 @@ impl Renderer {
                 self.queue
                     .write_buffer(&gpu.vertices, 0, bytemuck::cast_slice(&self.scratch));
             }
+            let mut centre = [0.0; 4];
             let model = match part.attach {
                 Attach::Static => Mat4::IDENTITY,
                 Attach::Head => head,
-                Attach::Eye { centre } => {
-                    head * Mat4::from_translation(centre)
+                Attach::Eye { centre: c } => {
+                    centre = head.transform_point3(c).extend(1.0).to_array();
+                    head * Mat4::from_translation(c)
                         * Mat4::from_quat(gaze_quat(input.gaze.0, input.gaze.1))
-                        * Mat4::from_translation(-centre)
+                        * Mat4::from_translation(-c)
                 }
             };
             // Rigid transforms: the rotation part is its own inverse transpose.
@@ -398,17 +432,21 @@ impl Renderer {
             if matches!(part.attach, Attach::Eye { .. }) {
                 material[2] = 1.0;
             }
+            if let Some(d) = &gpu.detail {
+                material[3] = d.kind;
+            }
             let u = ModelUniform {
                 model: model.to_cols_array_2d(),
                 normal: normal.to_cols_array_2d(),
                 material,
+                centre,
             };
             self.queue
                 .write_buffer(&gpu.uniform, 0, bytemuck::bytes_of(&u));
         }
         self.last_weights = Some(input.weights);
         self.last_extra = Some(input.extra.clone());
-        let g = Globals::new(self.view_proj(), &self.rig.camera, self.config.light);
+        let g = Globals::new(self.view_proj(), &self.rig.camera, &self.config, head);
         self.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
 
@@ -471,23 +509,52 @@ impl Renderer {
             });
             pass.set_bind_group(0, &self.globals_bind, &[]);
             let mut current = None;
-            // Opaque and masked parts first, blended ones over them.
-            let order = self
-                .parts
-                .iter()
-                .filter(|g| !g.key.blend)
-                .chain(self.parts.iter().filter(|g| g.key.blend));
-            for gpu in order {
-                if current != Some(gpu.key) {
-                    current = Some(gpu.key);
-                    pass.set_pipeline(self.pipelines.get(gpu.key));
-                }
+            // Opaque and masked parts first, then the hair and brow shells
+            // over them, blended parts last.
+            let bind = |pass: &mut wgpu::RenderPass, gpu: &GpuPart| {
                 pass.set_bind_group(1, &gpu.bind_group, &[]);
                 pass.set_vertex_buffer(0, gpu.vertices.slice(..));
                 pass.set_vertex_buffer(1, gpu.colors.slice(..));
                 if let Some(uvs) = &gpu.uvs {
                     pass.set_vertex_buffer(2, uvs.slice(..));
                 }
+                if let Some(d) = &gpu.detail {
+                    pass.set_vertex_buffer(2, d.rest.slice(..));
+                    pass.set_vertex_buffer(3, d.masks.slice(..));
+                }
+            };
+            for gpu in self.parts.iter().filter(|g| !g.key.blend) {
+                if current != Some(gpu.key) {
+                    current = Some(gpu.key);
+                    pass.set_pipeline(self.pipelines.get(gpu.key));
+                }
+                bind(&mut pass, gpu);
+                pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..gpu.index_count, 0, 0..1);
+            }
+            for gpu in &self.parts {
+                let Some(d) = &gpu.detail else { continue };
+                let shells = [
+                    d.hair.as_ref().filter(|_| self.config.hair),
+                    d.brow.as_ref(),
+                ];
+                for (indices, count) in shells.into_iter().flatten() {
+                    let key = gpu.key.shell();
+                    if current != Some(key) {
+                        current = Some(key);
+                        pass.set_pipeline(self.pipelines.get(key));
+                    }
+                    bind(&mut pass, gpu);
+                    pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..*count, 0, 0..SHELL_LAYERS);
+                }
+            }
+            for gpu in self.parts.iter().filter(|g| g.key.blend) {
+                if current != Some(gpu.key) {
+                    current = Some(gpu.key);
+                    pass.set_pipeline(self.pipelines.get(gpu.key));
+                }
+                bind(&mut pass, gpu);
                 pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..gpu.index_count, 0, 0..1);
             }

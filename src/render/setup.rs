@@ -59,17 +59,44 @@ pub(super) struct PipelineKey {
     pub double_sided: bool,
     /// Alpha blending, no depth writes.
     pub blend: bool,
+    /// The bundled head's detail shading (rest positions and look masks
+    /// as two more vertex buffers).
+    pub detail: bool,
+    /// Its hair and brow shells (instanced, one instance a layer).
+    pub shell: bool,
 }
 
 impl PipelineKey {
     pub fn of(part: &crate::face::Part) -> PipelineKey {
         use crate::face::AlphaMode;
+        let textured = part.texture.is_some() || part.alpha != AlphaMode::Opaque;
         PipelineKey {
-            textured: part.texture.is_some() || part.alpha != AlphaMode::Opaque,
+            textured,
             double_sided: part.double_sided,
             blend: part.alpha == AlphaMode::Blend,
+            detail: part.look.is_some() && !textured,
+            shell: false,
         }
     }
+
+    /// The key of this detail part's shells.
+    pub fn shell(self) -> PipelineKey {
+        PipelineKey {
+            shell: true,
+            ..self
+        }
+    }
+}
+
+/// A detail part's extra buffers: rest positions, look masks, and the
+/// triangles its hair and brow shells repeat (with their index counts).
+pub(super) struct DetailGpu {
+    pub rest: wgpu::Buffer,
+    pub masks: wgpu::Buffer,
+    pub hair: Option<(wgpu::Buffer, u32)>,
+    pub brow: Option<(wgpu::Buffer, u32)>,
+    /// The shader's detail kind: 1 skin, 2 lashes.
+    pub kind: f32,
 }
 
 /// The render pipelines a rig needs, by key.
@@ -158,11 +185,31 @@ pub(super) fn build_pipeline(
         step_mode: wgpu::VertexStepMode::Vertex,
         attributes: &wgpu::vertex_attr_array![3 => Float32x2],
     };
+    let rest = wgpu::VertexBufferLayout {
+        array_stride: 12,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![4 => Float32x3],
+    };
+    let masks = wgpu::VertexBufferLayout {
+        array_stride: 4,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![5 => Unorm8x4],
+    };
     let plain_layouts = [Some(position_normal.clone()), Some(color.clone())];
+    let detail_layouts = [
+        Some(position_normal.clone()),
+        Some(color.clone()),
+        Some(rest),
+        Some(masks),
+    ];
     let textured_layouts = [Some(position_normal), Some(color), Some(uv)];
     let make = |key: PipelineKey| {
         let (vs, fs, buffers): (&str, &str, &[Option<wgpu::VertexBufferLayout>]) = if key.textured {
             ("vs_textured", "fs_textured", &textured_layouts)
+        } else if key.shell {
+            ("vs_shell", "fs_shell", &detail_layouts)
+        } else if key.detail {
+            ("vs_detail", "fs_detail", &detail_layouts)
         } else {
             ("vs_main", "fs_main", &plain_layouts)
         };
@@ -230,6 +277,52 @@ pub(super) fn build_pipeline(
     }
     let pipelines = Pipelines { by_key };
     (pipelines, globals_layout, model_layout)
+}
+
+/// A detail part's rest positions, masks and shell triangles: the hair's
+/// (a corner with hair) and the brows' (a corner with brow, none with
+/// hair), from the part's drawn `triangles`.
+fn upload_detail(
+    device: &wgpu::Device,
+    part: &crate::face::Part,
+    look: &crate::face::Look,
+    triangles: &[u32],
+) -> DetailGpu {
+    let buffer = |label: &str, contents: &[u8], usage| {
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents,
+            usage,
+        })
+    };
+    let rest: Vec<[f32; 3]> = part.positions.iter().map(|p| p.to_array()).collect();
+    let any = |t: &[u32], channel: usize| t.iter().any(|&v| look.masks[v as usize][channel] > 0);
+    let mut hair = Vec::new();
+    let mut brow = Vec::new();
+    for t in triangles.chunks_exact(3) {
+        if any(t, 0) {
+            hair.extend_from_slice(t);
+        } else if any(t, 1) {
+            brow.extend_from_slice(t);
+        }
+    }
+    let shells = |label: &str, indices: Vec<u32>| {
+        (!indices.is_empty()).then(|| {
+            (
+                buffer(label, bytemuck::cast_slice(&indices), wgpu::BufferUsages::INDEX),
+                indices.len() as u32,
+            )
+        })
+    };
+    let lashes = part.name == "Lashes";
+    DetailGpu {
+        rest: buffer("rest", bytemuck::cast_slice(&rest), wgpu::BufferUsages::VERTEX),
+        masks: buffer("masks", bytemuck::cast_slice(&look.masks), wgpu::BufferUsages::VERTEX),
+        // Lashes have no shells; their mask is a length, not hair.
+        hair: if lashes { None } else { shells("hair shells", hair) },
+        brow: if lashes { None } else { shells("brow shells", brow) },
+        kind: if lashes { 2.0 } else { 1.0 },
+    }
 }
 
 /// The per-frame globals buffer and its bind group.
@@ -339,12 +432,17 @@ pub(super) fn upload_parts(
                 contents: bytemuck::cast_slice(&verts),
                 usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
             });
+            let key = PipelineKey::of(p);
+            // The detail shading paints hair and brows itself: it draws
+            // the colours beneath them.
+            let look = p.look.as_ref().filter(|_| key.detail);
             let colors = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("colors"),
-                contents: bytemuck::cast_slice(&p.colors),
+                contents: bytemuck::cast_slice(look.map_or(&p.colors, |l| &l.base)),
                 usage: wgpu::BufferUsages::VERTEX,
             });
             let triangles = super::lod::simplified_indices(p, lod_error);
+            let detail = look.map(|l| upload_detail(device, p, l, &triangles));
             let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("indices"),
                 contents: bytemuck::cast_slice(&triangles),
@@ -356,7 +454,6 @@ pub(super) fn upload_parts(
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
-            let key = PipelineKey::of(p);
             // Only the textured path reads texture coordinates (zeros for
             // an untextured part whose alpha matters).
             let uvs = key.textured.then(|| {
@@ -400,6 +497,7 @@ pub(super) fn upload_parts(
                 uniform,
                 bind_group,
                 morphed: !p.targets.is_empty(),
+                detail,
             }
         })
         .collect()

@@ -322,6 +322,7 @@ fn read_primitive(
     if colors.len() != count {
         return Err(c.error(format!(": {} colours for {count} vertices", colors.len())));
     }
+    let look = read_look(c, prim, &colors)?;
     let linear: Vec<Mat3> = match &skin {
         Some(s) => s.matrices.iter().map(|m| Mat3::from_mat4(*m)).collect(),
         None => vec![Mat3::from_mat4(world)],
@@ -406,6 +407,7 @@ fn read_primitive(
         },
         double_sided: prim.material().double_sided(),
         head_weights,
+        look,
     })
 }
 
@@ -667,6 +669,42 @@ fn check_primitive(c: &PrimitiveContext, prim: &gltf::Primitive) -> Result<(), R
         }
     }
     Ok(())
+}
+
+/// The bundled head's look attributes: `_LOOK` (masks) and `_SKIN` (the
+/// colours under the painted hair; `colors` where absent), each
+/// normalised unsigned-byte VEC4 with one value per vertex.
+fn read_look(
+    c: &PrimitiveContext,
+    prim: &gltf::Primitive,
+    colors: &[[u8; 4]],
+) -> Result<Option<crate::face::Look>, RigError> {
+    let read = |name: &str| -> Result<Option<Vec<[u8; 4]>>, RigError> {
+        let Some(a) = prim.get(&gltf::Semantic::Extras(name.to_string())) else {
+            return Ok(None);
+        };
+        if a.data_type() != gltf::accessor::DataType::U8
+            || a.dimensions() != gltf::accessor::Dimensions::Vec4
+            || a.count() != colors.len()
+        {
+            return Err(c.error(format!(
+                ": _{name} must be {} unsigned-byte VEC4 values, one per vertex",
+                colors.len()
+            )));
+        }
+        let values = gltf::accessor::Iter::<[u8; 4]>::new(a, |b| {
+            c.buffers.get(b.index()).map(|d| d.as_slice())
+        })
+        .map(|it| it.collect::<Vec<_>>())
+        .filter(|v| v.len() == colors.len())
+        .ok_or_else(|| c.error(format!(": _{name} could not be read")))?;
+        Ok(Some(values))
+    };
+    let Some(masks) = read("LOOK")? else {
+        return Ok(None);
+    };
+    let base = read("SKIN")?.unwrap_or_else(|| colors.to_vec());
+    Ok(Some(crate::face::Look { masks, base }))
 }
 
 /// Vertex colours (COLOR_0 times the base colour factor), or the base

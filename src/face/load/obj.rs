@@ -246,6 +246,7 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
                     AlphaMode::Opaque
                 },
                 double_sided: false,
+                look: None,
                 head_weights: Vec::new(),
             }
         })
