@@ -246,9 +246,9 @@ struct VsOutDetail {
 // srgb(212, 160, 136)): the base colour keeps its baked occlusion.
 const HAIR_OVER_SKIN: vec3<f32> = vec3<f32>(0.0522, 0.0551, 0.0527);
 const BROW_OVER_SKIN: vec3<f32> = vec3<f32>(0.0827, 0.0716, 0.0527);
-// Hair and brow shells: depth at full share (metres; short hair 5 mm,
+// Hair and brow shells: depth at full share (metres; short hair 4 mm,
 // brow hairs lying nearly flat 1.2 mm).
-const HAIR_DEPTH: f32 = 0.005;
+const HAIR_DEPTH: f32 = 0.004;
 const BROW_DEPTH: f32 = 0.0012;
 // The hair flows from a crown whorl behind the top of the head: the
 // centre of the skull and the axis toward the whorl (rig space, metres).
@@ -257,16 +257,16 @@ const CROWN_AXIS: vec3<f32> = vec3<f32>(0.0, 0.894, -0.447);
 // Strands around the whorl, and the length of a strand's segment along
 // its flow (radians of arc from the whorl).
 const HAIR_STRANDS: f32 = 1400.0;
-const HAIR_SEGMENT: f32 = 0.05;
+const HAIR_SEGMENT: f32 = 0.12;
 // Brow hairs: spacing across (metres) and length along them.
-const BROW_SPACING: f32 = 0.00022;
+const BROW_SPACING: f32 = 0.00034;
 const BROW_LENGTH: f32 = 0.004;
 // Pores: cell size (metres) and pit depth (metres); lip lines' spacing.
 const PORE_CELL: f32 = 0.00045;
 const PORE_DEPTH: f32 = 0.00004;
 const LIP_LINE_SPACING: f32 = 0.0011;
 // Lashes: spacing along the lid (metres).
-const LASH_SPACING: f32 = 0.0005;
+const LASH_SPACING: f32 = 0.0004;
 
 // A hash of integer cell coordinates to [0, 1): deterministic on any
 // device (integer arithmetic only).
@@ -293,7 +293,7 @@ fn strand(across: f32, along: f32, thin: f32) -> vec2<f32> {
     // A segment of the strand, of random phase and length.
     let seg = fract(along + h2);
     let x = abs(fract(across) - 0.5) * 2.0;
-    let width = 0.85 * (1.0 - thin) * (1.0 - 0.6 * seg);
+    let width = 0.9 * (1.0 - thin) * (1.0 - 0.4 * seg);
     let alive = step(thin * 0.9, h) * step(seg, 0.55 + 0.45 * h2);
     return vec2<f32>(step(x, width) * alive, h);
 }
@@ -307,7 +307,10 @@ fn hair_coords(rest: vec3<f32>) -> vec2<f32> {
     // The branch cut of the angle lies at the nape, seldom seen.
     let around = atan2(dot(d, e1), -dot(d, e2));
     let polar = acos(clamp(dot(d, CROWN_AXIS), -1.0, 1.0));
-    return vec2<f32>(around * (HAIR_STRANDS / 6.2831853), polar / HAIR_SEGMENT);
+    // Fewer strands toward the whorl, where they would crowd below a
+    // pixel and show as rings: they merge as they near it.
+    let strands = HAIR_STRANDS * clamp(sin(polar) * 2.5, 0.1, 1.0);
+    return vec2<f32>(around * (strands / 6.2831853), polar / HAIR_SEGMENT);
 }
 
 // The hair's flow direction in the world: away from the whorl, in the
@@ -319,7 +322,9 @@ fn hair_tangent(rest: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return normalize(t - n * dot(n, t) + vec3<f32>(1e-6, 0.0, 0.0));
 }
 
-// Brow strand coordinates: hairs run out from the nose and up.
+// Brow strand coordinates: hairs run outward from the nose, rising a
+// little (one direction per brow: a direction that varied over the brow
+// bent the strand cells into visible arcs).
 fn brow_coords(rest: vec3<f32>) -> vec2<f32> {
     let side = select(-1.0, 1.0, rest.x >= 0.0);
     let t = normalize(vec2<f32>(side, 0.45));
@@ -337,7 +342,7 @@ fn hair_highlight(t: vec3<f32>, half_key: vec3<f32>, tone: f32, tint: vec3<f32>)
     let s2 = max(1.0 - th2 * th2, 0.0);
     let primary = pow16(s1) * pow16(s1);
     let secondary = pow16(s2);
-    return globals.key_color.rgb * visible * (0.10 * primary + 0.6 * secondary * tint);
+    return globals.key_color.rgb * visible * (0.06 * primary + 0.35 * secondary * tint);
 }
 
 // Height of the skin's fine relief (metres, negative into the skin):
@@ -351,7 +356,7 @@ fn skin_relief(rest: vec3<f32>, lips: f32) -> f32 {
     let pit = step(h, 0.45) * (1.0 - smoothstep(0.08, 0.3, r));
     let wobble = sin(rest.y * 2400.0) * 0.25;
     let line = pow16(max(abs(sin((rest.x / LIP_LINE_SPACING + wobble) * 3.14159265)), 0.0));
-    return -PORE_DEPTH * (pit * (1.0 - lips) + lips * 1.6 * (1.0 - line));
+    return -PORE_DEPTH * (pit * (1.0 - lips) + lips * 0.8 * (1.0 - line));
 }
 
 fn shade_detail_vertex(v: VsInDetail, offset: f32, layer: f32) -> VsOutDetail {
@@ -384,7 +389,7 @@ fn hair_at(in: VsOutDetail, thin: f32) -> vec3<f32> {
     var is_brow = 0.0;
     if (brow > hair) {
         let b = brow_coords(in.rest);
-        c = strand(b.x + in.layer * 1.5, b.y, mix(1.0 - brow, 1.0, thin));
+        c = strand(b.x + in.layer * 0.5, b.y, mix(1.0 - brow, 1.0, thin));
         is_brow = 1.0;
     } else if (hair > 0.0) {
         let h = hair_coords(in.rest);
@@ -430,7 +435,7 @@ fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
         let h = hash2(vec2<f32>(cell, 5.0));
         let along = in.masks.r;
         let x = abs(fract(u) - 0.5 - 0.25 * (h - 0.5)) * 2.0;
-        let width = 0.9 * pow(max(1.0 - along / (0.55 + 0.45 * h), 0.0), 0.6);
+        let width = pow(max(1.0 - along / (0.55 + 0.45 * h), 0.0), 0.6);
         if (along > 0.12 && x > width) {
             discard;
         }
@@ -460,8 +465,13 @@ fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
         let t = hair_tangent(in.rest, n);
         spec = hair_highlight(t, in.half_key, h.y, HAIR_OVER_SKIN * 6.0) * hair * h.x;
     }
-    // Brows: a faint shadow of the hairs' roots on the skin.
-    lit *= mix(vec3<f32>(1.0), BROW_OVER_SKIN * 4.0, 0.25 * brow);
+    // Brows: the hairs lying on the skin, over a faint shadow of their
+    // roots.
+    if (brow > 0.0) {
+        let b = hair_at(in, 0.0);
+        lit *= mix(vec3<f32>(1.0), BROW_OVER_SKIN * 4.0, 0.3 * brow);
+        lit = mix(lit, in.lit * BROW_OVER_SKIN * (1.0 + 0.6 * b.y), b.x * b.z * brow);
+    }
     // Pits hold a little shadow.
     lit *= 1.0 + relief / PORE_DEPTH * 0.12 * fade;
     // Skin gloss: the T-zone oilier (a brighter, tighter highlight), the

@@ -114,6 +114,10 @@ fn silhouettes_match_blender_for_every_axis() {
             "transparent",
             "--size",
             "512x512",
+            // The GLB's geometry only: the hair's shells are the
+            // renderer's, not in the file Blender imports.
+            "--hair",
+            "none",
             &format!("--pitch={p}"),
             &format!("--yaw={y}"),
             &format!("--roll={r}"),

@@ -319,7 +319,12 @@ fn the_bundled_head_marks_hair_brows_lids_and_lashes() {
     };
     let hair: Vec<Vec3> = with(0, 200).collect();
     assert!(hair.len() > 300, "{} hair vertices", hair.len());
-    assert!(hair.iter().all(|p| p.y > eye_y + 0.01), "hair below the brows");
+    // Over the face the hair starts above the brows (at the back it runs
+    // down to the nape).
+    assert!(
+        hair.iter().filter(|p| p.z > 0.06).all(|p| p.y > eye_y + 0.04),
+        "hair on the forehead"
+    );
     let brows: Vec<Vec3> = with(1, 128).collect();
     assert!(brows.len() > 20, "{} brow vertices", brows.len());
     assert!(brows.iter().all(|p| p.y > eye_y && p.y < eye_y + 0.04 && p.z > 0.07));

@@ -429,7 +429,10 @@ fn blendshapes_change_their_region_only() {
 /// The level of detail draws fewer triangles at smaller sizes and stays
 /// close to the full mesh: at 512×512 (the most simplified of the sizes
 /// here) the bundled head with `lod_pixels` 0.5 against every triangle, in
-/// a turned pose with the jaw open and a blink under way.
+/// a turned pose with the jaw open and a blink under way. Without the hair:
+/// its strands, a pattern finer than a pixel on shells that follow the
+/// simplified triangles, turn any sub-pixel shift of the scalp into
+/// differing pixels, which measures the strands rather than the mesh.
 #[test]
 fn level_of_detail_is_close_to_the_full_mesh() {
     let rig = common::bundled_rig();
@@ -438,6 +441,7 @@ fn level_of_detail_is_close_to_the_full_mesh() {
         width,
         height,
         lod_pixels,
+        hair: false,
         ..Default::default()
     };
     let Some(mut full) = common::renderer(rig.clone(), at(512, 512, 0.0)) else {
