@@ -322,12 +322,16 @@ fn the_bundled_head_marks_hair_brows_lids_and_lashes() {
     // Over the face the hair starts above the brows (at the back it runs
     // down to the nape).
     assert!(
-        hair.iter().filter(|p| p.z > 0.06).all(|p| p.y > eye_y + 0.04),
+        hair.iter()
+            .filter(|p| p.z > 0.06)
+            .all(|p| p.y > eye_y + 0.04),
         "hair on the forehead"
     );
     let brows: Vec<Vec3> = with(1, 128).collect();
     assert!(brows.len() > 20, "{} brow vertices", brows.len());
-    assert!(brows.iter().all(|p| p.y > eye_y && p.y < eye_y + 0.04 && p.z > 0.07));
+    assert!(brows
+        .iter()
+        .all(|p| p.y > eye_y && p.y < eye_y + 0.04 && p.z > 0.07));
     let wet: Vec<Vec3> = with(3, 128).collect();
     assert!(!wet.is_empty(), "no wet line");
     assert!(wet.iter().all(|p| p.y < eye_y), "a wet line above the eyes");
@@ -338,12 +342,20 @@ fn the_bundled_head_marks_hair_brows_lids_and_lashes() {
         .zip(&look.base)
         .zip(&look.masks)
         .filter(|(_, m)| m[0] == 255)
-        .fold((0u64, 0u64), |(a, b), ((c, s), _)| (a + c[0] as u64, b + s[0] as u64));
-    assert!(beneath > 3 * painted, "scalp {beneath} against hair {painted}");
+        .fold((0u64, 0u64), |(a, b), ((c, s), _)| {
+            (a + c[0] as u64, b + s[0] as u64)
+        });
+    assert!(
+        beneath > 3 * painted,
+        "scalp {beneath} against hair {painted}"
+    );
     let gloss = |p: &[u8; 4]| p[2];
     let lips = look.masks.iter().map(gloss).max().unwrap();
     assert!(lips > 230, "glossiest {lips}");
-    let lashes = part("Lashes").look.as_ref().expect("the lashes have look masks");
+    let lashes = part("Lashes")
+        .look
+        .as_ref()
+        .expect("the lashes have look masks");
     let along: Vec<u8> = lashes.masks.iter().map(|m| m[0]).collect();
     assert!(along.iter().any(|&a| a < 20) && along.iter().any(|&a| a > 235));
 }
@@ -356,7 +368,8 @@ fn hair_is_strands_and_none_is_bald() {
     let rig = common::bundled_rig();
     let mut framed = rig.clone();
     framed.camera = rig.framed_camera(headmotion::face::Framing::Head, 1.0, 24f32.to_radians());
-    let Some(mut with_hair) = common::renderer(framed.clone(), config(Background::Solid([0, 0, 0])))
+    let Some(mut with_hair) =
+        common::renderer(framed.clone(), config(Background::Solid([0, 0, 0])))
     else {
         return;
     };
@@ -386,12 +399,22 @@ fn hair_is_strands_and_none_is_bald() {
         }
     }
     let (hair, scalp, step) = (hair_sum / n, bald_sum / n, steps / n);
-    assert!(scalp > 2.0 * hair, "scalp {scalp:.1} against hair {hair:.1}");
-    assert!(step > 3.0, "neighbouring hair pixels differ by {step:.2} on average");
+    assert!(
+        scalp > 2.0 * hair,
+        "scalp {scalp:.1} against hair {hair:.1}"
+    );
+    assert!(
+        step > 3.0,
+        "neighbouring hair pixels differ by {step:.2} on average"
+    );
     // The face, from the chin up past the eyes, is the same without hair.
     let chin = with_hair.project(Vec3::new(0.0, -0.06, 0.1), Pose::default());
     let eyes = with_hair.project(Vec3::new(0.0, 0.036, 0.1), Pose::default());
     for y in eyes.1 as u32..chin.1 as u32 {
-        assert_eq!(a.get_pixel(SIZE / 2, y), b.get_pixel(SIZE / 2, y), "row {y}");
+        assert_eq!(
+            a.get_pixel(SIZE / 2, y),
+            b.get_pixel(SIZE / 2, y),
+            "row {y}"
+        );
     }
 }

@@ -599,10 +599,16 @@ fn skin_look(kit: &Kit, v: usize, paint: &SkinPaint, eyes: &[(Vec3, f32)]) -> [u
     };
     let front = FACE.contains(&v) && p.z > 6.0;
     let brow_top = lm(19).y.max(lm(24).y);
-    let forehead = (1.0 - smoothstep(2.5, 4.5, p.x.abs())) * smoothstep(brow_top, brow_top + 1.0, p.y);
-    let nose = (1.0 - smoothstep(0.5, 1.5, segment_distance(xy, lm(27), lm(30)))) * smoothstep(9.0, 10.5, p.z);
+    let forehead =
+        (1.0 - smoothstep(2.5, 4.5, p.x.abs())) * smoothstep(brow_top, brow_top + 1.0, p.y);
+    let nose = (1.0 - smoothstep(0.5, 1.5, segment_distance(xy, lm(27), lm(30))))
+        * smoothstep(9.0, 10.5, p.z);
     let chin = 1.0 - smoothstep(0.8, 2.4, (xy - lm(8) - Vec2::new(0.0, 1.2)).length());
-    let tzone = if front { forehead.max(nose).max(0.8 * chin) } else { 0.0 };
+    let tzone = if front {
+        forehead.max(nose).max(0.8 * chin)
+    } else {
+        0.0
+    };
     let gloss = (0.25 + 0.5 * tzone) * (1.0 - paint.lip) + paint.lip;
     let wet = eyes
         .iter()
@@ -770,7 +776,10 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
             Default::default()
         };
         let paints: Vec<SkinPaint> = if part.name == "Skin" {
-            part.kit_vertices.iter().map(|&v| skin_colour(kit, v)).collect()
+            part.kit_vertices
+                .iter()
+                .map(|&v| skin_colour(kit, v))
+                .collect()
         } else {
             Vec::new()
         };
@@ -885,11 +894,21 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
             "Lashes" => (1.0, 1.0),
             _ => (1.0, 0.45),
         };
-        let occlusion = |(r, o): (&f32, &f32)| floor + (1.0 - floor) * (rest_share * r + (1.0 - rest_share) * o);
-        for (c, a) in g.colors.iter_mut().zip(rest.iter().zip(open.iter()).map(occlusion)) {
+        let occlusion = |(r, o): (&f32, &f32)| {
+            floor + (1.0 - floor) * (rest_share * r + (1.0 - rest_share) * o)
+        };
+        for (c, a) in g
+            .colors
+            .iter_mut()
+            .zip(rest.iter().zip(open.iter()).map(occlusion))
+        {
             *c *= a;
         }
-        for (c, a) in g.beneath.iter_mut().zip(rest.iter().zip(open.iter()).map(occlusion)) {
+        for (c, a) in g
+            .beneath
+            .iter_mut()
+            .zip(rest.iter().zip(open.iter()).map(occlusion))
+        {
             *c *= a;
         }
     }
@@ -1001,7 +1020,8 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
             prim["attributes"]["_LOOK"] = json!(b.rgba8(&masks));
         }
         if !g.beneath.is_empty() {
-            let beneath: Vec<[u8; 4]> = used.iter().map(|&u| rgba8(g.beneath[u as usize])).collect();
+            let beneath: Vec<[u8; 4]> =
+                used.iter().map(|&u| rgba8(g.beneath[u as usize])).collect();
             prim["attributes"]["_SKIN"] = json!(b.rgba8(&beneath));
         }
         if part.name == "Skin" {

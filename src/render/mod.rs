@@ -510,8 +510,35 @@ impl Renderer {
             pass.set_bind_group(0, &self.globals_bind, &[]);
             let mut current = None;
             // Opaque and masked parts first, then the hair and brow shells
-            // over them, blended parts last.
-            let bind = |pass: &mut wgpu::RenderPass, gpu: &GpuPart| {
+            // over them, blended parts last: (pipeline, part, triangles,
+            // index count, instances).
+            let hair = self.config.hair;
+            type Draw<'a> = (setup::PipelineKey, &'a GpuPart, &'a wgpu::Buffer, u32, u32);
+            fn whole(g: &GpuPart) -> Draw<'_> {
+                (g.key, g, &g.indices, g.index_count, 1)
+            }
+            let shells = self.parts.iter().flat_map(|g| {
+                let d = g.detail.as_ref();
+                [
+                    d.and_then(|d| d.hair.as_ref()).filter(|_| hair),
+                    d.and_then(|d| d.brow.as_ref()),
+                ]
+                .into_iter()
+                .flatten()
+                .map(move |(indices, count)| (g.key.shell(), g, indices, *count, SHELL_LAYERS))
+            });
+            let draws = self
+                .parts
+                .iter()
+                .filter(|g| !g.key.blend)
+                .map(whole)
+                .chain(shells)
+                .chain(self.parts.iter().filter(|g| g.key.blend).map(whole));
+            for (key, gpu, indices, count, instances) in draws {
+                if current != Some(key) {
+                    current = Some(key);
+                    pass.set_pipeline(self.pipelines.get(key));
+                }
                 pass.set_bind_group(1, &gpu.bind_group, &[]);
                 pass.set_vertex_buffer(0, gpu.vertices.slice(..));
                 pass.set_vertex_buffer(1, gpu.colors.slice(..));
@@ -522,41 +549,8 @@ impl Renderer {
                     pass.set_vertex_buffer(2, d.rest.slice(..));
                     pass.set_vertex_buffer(3, d.masks.slice(..));
                 }
-            };
-            for gpu in self.parts.iter().filter(|g| !g.key.blend) {
-                if current != Some(gpu.key) {
-                    current = Some(gpu.key);
-                    pass.set_pipeline(self.pipelines.get(gpu.key));
-                }
-                bind(&mut pass, gpu);
-                pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..gpu.index_count, 0, 0..1);
-            }
-            for gpu in &self.parts {
-                let Some(d) = &gpu.detail else { continue };
-                let shells = [
-                    d.hair.as_ref().filter(|_| self.config.hair),
-                    d.brow.as_ref(),
-                ];
-                for (indices, count) in shells.into_iter().flatten() {
-                    let key = gpu.key.shell();
-                    if current != Some(key) {
-                        current = Some(key);
-                        pass.set_pipeline(self.pipelines.get(key));
-                    }
-                    bind(&mut pass, gpu);
-                    pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-                    pass.draw_indexed(0..*count, 0, 0..SHELL_LAYERS);
-                }
-            }
-            for gpu in self.parts.iter().filter(|g| g.key.blend) {
-                if current != Some(gpu.key) {
-                    current = Some(gpu.key);
-                    pass.set_pipeline(self.pipelines.get(gpu.key));
-                }
-                bind(&mut pass, gpu);
-                pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..gpu.index_count, 0, 0..1);
+                pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..count, 0, 0..instances);
             }
         }
         encoder.copy_texture_to_buffer(

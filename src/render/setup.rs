@@ -309,18 +309,38 @@ fn upload_detail(
     let shells = |label: &str, indices: Vec<u32>| {
         (!indices.is_empty()).then(|| {
             (
-                buffer(label, bytemuck::cast_slice(&indices), wgpu::BufferUsages::INDEX),
+                buffer(
+                    label,
+                    bytemuck::cast_slice(&indices),
+                    wgpu::BufferUsages::INDEX,
+                ),
                 indices.len() as u32,
             )
         })
     };
     let lashes = part.name == "Lashes";
     DetailGpu {
-        rest: buffer("rest", bytemuck::cast_slice(&rest), wgpu::BufferUsages::VERTEX),
-        masks: buffer("masks", bytemuck::cast_slice(&look.masks), wgpu::BufferUsages::VERTEX),
+        rest: buffer(
+            "rest",
+            bytemuck::cast_slice(&rest),
+            wgpu::BufferUsages::VERTEX,
+        ),
+        masks: buffer(
+            "masks",
+            bytemuck::cast_slice(&look.masks),
+            wgpu::BufferUsages::VERTEX,
+        ),
         // Lashes have no shells; their mask is a length, not hair.
-        hair: if lashes { None } else { shells("hair shells", hair) },
-        brow: if lashes { None } else { shells("brow shells", brow) },
+        hair: if lashes {
+            None
+        } else {
+            shells("hair shells", hair)
+        },
+        brow: if lashes {
+            None
+        } else {
+            shells("brow shells", brow)
+        },
         kind: if lashes { 2.0 } else { 1.0 },
     }
 }
