@@ -416,6 +416,23 @@ fn fs_shell(in: VsOutDetail) -> @location(0) vec4<f32> {
     return finish(albedo + spec);
 }
 
+// Lashes: strands along the lid, tapering to their tips, each of its own
+// length (an entry point of their own: a `discard` in the skin's would cost
+// the whole skin its early depth test).
+@fragment
+fn fs_lashes(in: VsOutDetail) -> @location(0) vec4<f32> {
+    let u = in.rest.x / LASH_SPACING;
+    let cell = floor(u);
+    let h = hash2(vec2<f32>(cell, 5.0));
+    let along = in.masks.r;
+    let x = abs(fract(u) - 0.5 - 0.25 * (h - 0.5)) * 2.0;
+    let width = pow(max(1.0 - along / (0.55 + 0.45 * h), 0.0), 0.6);
+    if (along > 0.12 && x > width) {
+        discard;
+    }
+    return shade_pixel(in.lit, normalize(in.normal), in.half_key, in.half_fill);
+}
+
 @fragment
 fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
     // Derivatives first, in uniform control flow.
@@ -427,20 +444,6 @@ fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
     let dpy = dpdy(in.world);
     let footprint = length(dpx) + length(dpy);
     var n = normalize(in.normal);
-    if (model.material.w == 2.0) {
-        // Lashes: strands along the lid, tapering to their tips, each of
-        // its own length.
-        let u = in.rest.x / LASH_SPACING;
-        let cell = floor(u);
-        let h = hash2(vec2<f32>(cell, 5.0));
-        let along = in.masks.r;
-        let x = abs(fract(u) - 0.5 - 0.25 * (h - 0.5)) * 2.0;
-        let width = pow(max(1.0 - along / (0.55 + 0.45 * h), 0.0), 0.6);
-        if (along > 0.12 && x > width) {
-            discard;
-        }
-        return shade_pixel(in.lit, n, in.half_key, in.half_fill);
-    }
     // The relief as a bump (surface gradient from screen derivatives),
     // faded where a pixel covers more than a few pores.
     let fade = 1.0 - smoothstep(0.0004, 0.0009, footprint);

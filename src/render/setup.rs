@@ -64,6 +64,8 @@ pub(super) struct PipelineKey {
     pub detail: bool,
     /// Its hair and brow shells (instanced, one instance a layer).
     pub shell: bool,
+    /// The bundled head's lashes (alpha-tested strands).
+    pub lashes: bool,
 }
 
 impl PipelineKey {
@@ -76,6 +78,7 @@ impl PipelineKey {
             blend: part.alpha == AlphaMode::Blend,
             detail: part.look.is_some() && !textured,
             shell: false,
+            lashes: part.name == "Lashes",
         }
     }
 
@@ -208,6 +211,8 @@ pub(super) fn build_pipeline(
             ("vs_textured", "fs_textured", &textured_layouts)
         } else if key.shell {
             ("vs_shell", "fs_shell", &detail_layouts)
+        } else if key.detail && key.lashes {
+            ("vs_detail", "fs_lashes", &detail_layouts)
         } else if key.detail {
             ("vs_detail", "fs_detail", &detail_layouts)
         } else {
