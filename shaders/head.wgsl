@@ -37,8 +37,7 @@ struct Model {
     // Rotation part for normals (the rig's transforms are rigid).
     normal: mat4x4<f32>,
     // x: alpha mode (0 opaque, 1 mask, 2 blend), y: mask cutoff, z: 1 for
-    // eyes (a sharp, bright key highlight: the catch light); w: the
-    // bundled head's detail kind (1 skin, 2 lashes; 0 none).
+    // eyes (a sharp, bright key highlight: the catch light).
     material: vec4<f32>,
     // Eyes: the centre of the ball in world space.
     centre: vec4<f32>,

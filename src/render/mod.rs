@@ -179,8 +179,7 @@ impl Globals {
 struct ModelUniform {
     model: [[f32; 4]; 4],
     normal: [[f32; 4]; 4],
-    /// Alpha mode (0 opaque, 1 mask, 2 blend), mask cutoff, 1 for eyes,
-    /// the detail kind (1 skin, 2 lashes).
+    /// Alpha mode (0 opaque, 1 mask, 2 blend), mask cutoff, 1 for eyes.
     material: [f32; 4],
     /// Eyes: the ball's centre in the world.
     centre: [f32; 4],
@@ -431,9 +430,6 @@ impl Renderer {
             // catch light).
             if matches!(part.attach, Attach::Eye { .. }) {
                 material[2] = 1.0;
-            }
-            if let Some(d) = &gpu.detail {
-                material[3] = d.kind;
             }
             let u = ModelUniform {
                 model: model.to_cols_array_2d(),

@@ -98,8 +98,6 @@ pub(super) struct DetailGpu {
     pub masks: wgpu::Buffer,
     pub hair: Option<(wgpu::Buffer, u32)>,
     pub brow: Option<(wgpu::Buffer, u32)>,
-    /// The shader's detail kind: 1 skin, 2 lashes.
-    pub kind: f32,
 }
 
 /// The render pipelines a rig needs, by key.
@@ -346,7 +344,6 @@ fn upload_detail(
         } else {
             shells("brow shells", brow)
         },
-        kind: if lashes { 2.0 } else { 1.0 },
     }
 }
 
