@@ -19,6 +19,6 @@ pub mod mouth;
 pub use crate::rig::{bundled, glb, load, names, texture};
 pub use crate::rig::{
     mesh_normals, morph_part, morph_part_reference, parts_bounds, point_bounds, srgb_to_linear,
-    AlphaMode, Attach, Camera, Framing, Part, PartTarget, Rig, ShapeMap, GAZE_SHAPE_FULL_DEG,
+    AlphaMode, Attach, Camera, Framing, Look, Part, PartTarget, Rig, ShapeMap, GAZE_SHAPE_FULL_DEG,
 };
 pub use crate::shapes::{Shape, SHAPE_COUNT, SHAPE_NAMES};

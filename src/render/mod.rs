@@ -31,6 +31,9 @@ pub use light::LightPreset;
 const ROW_ALIGN: u32 = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
 /// The level of detail's default error bound, in output pixels.
 pub const DEFAULT_LOD_PIXELS: f32 = 0.5;
+/// Shell layers over the bundled head's hair and brows (each a pass over
+/// their triangles; more read as denser hair and cost fill).
+const SHELL_LAYERS: u32 = 4;
 /// Frames in flight between drawing and readback.
 const RING: usize = 3;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -76,6 +79,9 @@ pub struct RenderConfig {
     pub lod_pixels: f32,
     /// The lighting set-up.
     pub light: LightPreset,
+    /// The bundled head's hair: strands and shells (true), or a bald scalp
+    /// (`--hair none`). Other rigs have none to draw.
+    pub hair: bool,
 }
 
 impl Default for RenderConfig {
@@ -87,6 +93,7 @@ impl Default for RenderConfig {
             background: Background::Solid([40, 44, 52]),
             lod_pixels: DEFAULT_LOD_PIXELS,
             light: LightPreset::Portrait,
+            hair: true,
         }
     }
 }
@@ -126,12 +133,22 @@ struct Globals {
     sky: [f32; 4],
     ground: [f32; 4],
     catch_dir: [f32; 4],
+    head_rot: [[f32; 4]; 4],
+    look: [f32; 4],
 }
 
 impl Globals {
-    /// The globals for a camera and light preset (the lights turned with
-    /// the camera).
-    fn new(view_proj: Mat4, camera: &crate::face::Camera, preset: LightPreset) -> Globals {
+    /// The globals for a camera, light preset and head pose (the lights
+    /// turned with the camera; `head` turns what is fixed in the head).
+    fn new(
+        view_proj: Mat4,
+        camera: &crate::face::Camera,
+        config: &RenderConfig,
+        head: Mat4,
+    ) -> Globals {
+        let preset = config.light;
+        let mut head_rot = head;
+        head_rot.w_axis = glam::Vec4::W;
         let l = preset.lights().turned(camera.rotation);
         let v = |d: Vec3, w: f32| d.extend(w).to_array();
         Globals {
@@ -146,6 +163,13 @@ impl Globals {
             sky: v(l.sky, 0.0),
             ground: v(l.ground, 0.0),
             catch_dir: v((camera.rotation * light::CATCH_DIR).normalize(), 0.0),
+            head_rot: head_rot.to_cols_array_2d(),
+            look: [
+                if config.hair { 1.0 } else { 0.0 },
+                SHELL_LAYERS as f32,
+                0.0,
+                0.0,
+            ],
         }
     }
 }
@@ -155,8 +179,10 @@ impl Globals {
 struct ModelUniform {
     model: [[f32; 4]; 4],
     normal: [[f32; 4]; 4],
-    /// Alpha mode (0 opaque, 1 mask, 2 blend) and mask cutoff.
+    /// Alpha mode (0 opaque, 1 mask, 2 blend), mask cutoff, 1 for eyes.
     material: [f32; 4],
+    /// Eyes: the ball's centre in the world.
+    centre: [f32; 4],
 }
 
 struct GpuPart {
@@ -171,6 +197,8 @@ struct GpuPart {
     uniform: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     morphed: bool,
+    /// The bundled head's detail buffers.
+    detail: Option<setup::DetailGpu>,
 }
 
 struct Slot {
@@ -219,11 +247,14 @@ impl Renderer {
     /// Opens the Vulkan device and uploads the rig, in named steps.
     pub fn new(rig: Rig, config: RenderConfig) -> Result<Self, RenderError> {
         let (device, queue, adapter_name) = setup::open_device(&config)?;
+        // Detail parts (the bundled head's) also need their shells' pipeline.
         let keys: Vec<setup::PipelineKey> = rig
             .parts
             .iter()
             .filter(|p| !p.indices.is_empty())
             .map(setup::PipelineKey::of)
+            .flat_map(|k| [Some(k), k.detail.then(|| k.shell())])
+            .flatten()
             .collect();
         let color = setup::ColorTarget::choose(&config, &keys);
         let (pipelines, globals_layout, model_layout) =
@@ -348,7 +379,8 @@ impl Renderer {
         let morph_time = self.upload_parts(input, weights_changed, pose_changed);
         self.last_weights = Some(input.weights);
         self.last_extra = Some(input.extra.clone());
-        let g = Globals::new(self.view_proj(), &self.rig.camera, self.config.light);
+        let head = self.head_transform(input.pose);
+        let g = Globals::new(self.view_proj(), &self.rig.camera, &self.config, head);
         self.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
         let mut encoder = self
@@ -483,15 +515,35 @@ impl Renderer {
         });
         pass.set_bind_group(0, &self.globals_bind, &[]);
         let mut current = None;
-        let order = self
+        // Opaque and masked parts first, then the hair and brow shells
+        // over them, blended parts last: (pipeline, part, triangles,
+        // index count, instances).
+        let hair = self.config.hair;
+        type Draw<'a> = (setup::PipelineKey, &'a GpuPart, &'a wgpu::Buffer, u32, u32);
+        fn whole(g: &GpuPart) -> Draw<'_> {
+            (g.key, g, &g.indices, g.index_count, 1)
+        }
+        let shells = self.parts.iter().flat_map(|g| {
+            let d = g.detail.as_ref();
+            [
+                d.and_then(|d| d.hair.as_ref()).filter(|_| hair),
+                d.and_then(|d| d.brow.as_ref()),
+            ]
+            .into_iter()
+            .flatten()
+            .map(move |(indices, count)| (g.key.shell(), g, indices, *count, SHELL_LAYERS))
+        });
+        let draws = self
             .parts
             .iter()
             .filter(|g| !g.key.blend)
-            .chain(self.parts.iter().filter(|g| g.key.blend));
-        for gpu in order {
-            if current != Some(gpu.key) {
-                current = Some(gpu.key);
-                pass.set_pipeline(self.pipelines.get(gpu.key));
+            .map(whole)
+            .chain(shells)
+            .chain(self.parts.iter().filter(|g| g.key.blend).map(whole));
+        for (key, gpu, indices, count, instances) in draws {
+            if current != Some(key) {
+                current = Some(key);
+                pass.set_pipeline(self.pipelines.get(key));
             }
             pass.set_bind_group(1, &gpu.bind_group, &[]);
             pass.set_vertex_buffer(0, gpu.vertices.slice(..));
@@ -499,8 +551,12 @@ impl Renderer {
             if let Some(uvs) = &gpu.uvs {
                 pass.set_vertex_buffer(2, uvs.slice(..));
             }
-            pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..gpu.index_count, 0, 0..1);
+            if let Some(d) = &gpu.detail {
+                pass.set_vertex_buffer(2, d.rest.slice(..));
+                pass.set_vertex_buffer(3, d.masks.slice(..));
+            }
+            pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..count, 0, 0..instances);
         }
     }
 
@@ -621,13 +677,15 @@ impl Renderer {
 /// transform, and its material (alpha mode and cutoff; the catch light on
 /// eyes).
 fn part_uniform(part: &crate::face::Part, head: Mat4, gaze: (f32, f32)) -> ModelUniform {
+    let mut centre = [0.0; 4];
     let model = match part.attach {
         Attach::Static => Mat4::IDENTITY,
         Attach::Head => head,
-        Attach::Eye { centre } => {
-            head * Mat4::from_translation(centre)
+        Attach::Eye { centre: c } => {
+            centre = head.transform_point3(c).extend(1.0).to_array();
+            head * Mat4::from_translation(c)
                 * Mat4::from_quat(gaze_quat(gaze.0, gaze.1))
-                * Mat4::from_translation(-centre)
+                * Mat4::from_translation(-c)
         }
     };
     // Rigid transforms: the rotation part is its own inverse transpose.
@@ -647,6 +705,7 @@ fn part_uniform(part: &crate::face::Part, head: Mat4, gaze: (f32, f32)) -> Model
         model: model.to_cols_array_2d(),
         normal: normal.to_cols_array_2d(),
         material,
+        centre,
     }
 }
 
