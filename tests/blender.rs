@@ -5,7 +5,10 @@
 //!    Blender from (pitch, yaw, roll) by the documented convention and
 //!    renders Workbench masks through the file's camera; they must match
 //!    `headmotion still --background transparent` (IoU >= 0.99, centroid
-//!    within 0.5 px at 512x512) for ±30° on each axis and mixed poses.
+//!    within 0.5 px at 512x512) for ±30° on each axis and mixed poses, and
+//!    with the camera orbited (`--camera-yaw 35`, `--camera-pitch 15`, both,
+//!    and both beside a turned head), the orbit built in the script from
+//!    its documented definition.
 //! 2. Animation: `tests/blender/animation.py` imports a `headmotion export`
 //!    and checks the head's world rotation (< 0.01°) and morph weights
 //!    (< 1e-4) against the track `headmotion synth` wrote.
@@ -84,27 +87,45 @@ fn silhouettes_match_blender_for_every_axis() {
     }
     let dir = common::scratch("blender-silhouettes");
     let head = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/head.glb");
-    let poses: [(f32, f32, f32, &str); 10] = [
-        (0.0, 0.0, 0.0, "neutral"),
-        (30.0, 0.0, 0.0, "+pitch"),
-        (-30.0, 0.0, 0.0, "-pitch"),
-        (0.0, 30.0, 0.0, "+yaw"),
-        (0.0, -30.0, 0.0, "-yaw"),
-        (0.0, 0.0, 30.0, "+roll"),
-        (0.0, 0.0, -30.0, "-roll"),
-        (10.0, -20.0, 5.0, "mixed 1"),
-        (-15.0, 25.0, -10.0, "mixed 2"),
-        (20.0, 15.0, 20.0, "mixed 3"),
+    // Pitch, yaw, roll of the head; yaw and pitch of the orbiting camera.
+    let poses: [(f32, f32, f32, f32, f32, &str); 14] = [
+        (0.0, 0.0, 0.0, 0.0, 0.0, "neutral"),
+        (30.0, 0.0, 0.0, 0.0, 0.0, "+pitch"),
+        (-30.0, 0.0, 0.0, 0.0, 0.0, "-pitch"),
+        (0.0, 30.0, 0.0, 0.0, 0.0, "+yaw"),
+        (0.0, -30.0, 0.0, 0.0, 0.0, "-yaw"),
+        (0.0, 0.0, 30.0, 0.0, 0.0, "+roll"),
+        (0.0, 0.0, -30.0, 0.0, 0.0, "-roll"),
+        (10.0, -20.0, 5.0, 0.0, 0.0, "mixed 1"),
+        (-15.0, 25.0, -10.0, 0.0, 0.0, "mixed 2"),
+        (20.0, 15.0, 20.0, 0.0, 0.0, "mixed 3"),
+        (0.0, 0.0, 0.0, 35.0, 0.0, "camera yaw 35"),
+        (0.0, 0.0, 0.0, 0.0, 15.0, "camera pitch 15"),
+        (0.0, 0.0, 0.0, 35.0, 15.0, "camera yaw 35, pitch 15"),
+        (
+            10.0,
+            -20.0,
+            5.0,
+            -35.0,
+            15.0,
+            "mixed 1, camera yaw -35, pitch 15",
+        ),
     ];
     let specs: Vec<String> = poses
         .iter()
-        .map(|(p, y, r, _)| format!("{p},{y},{r}"))
+        .map(|&(p, y, r, cy, cp, _)| {
+            if cy == 0.0 && cp == 0.0 {
+                format!("{p},{y},{r}")
+            } else {
+                format!("{p},{y},{r},{cy},{cp}")
+            }
+        })
         .collect();
     let mut args = vec![head.to_str().unwrap(), dir.to_str().unwrap(), "512"];
     args.extend(specs.iter().map(|s| s.as_str()));
     run_blender("silhouettes.py", &args);
     let mut failures = Vec::new();
-    for ((p, y, r, label), spec) in poses.iter().zip(&specs) {
+    for ((p, y, r, cy, cp, label), spec) in poses.iter().zip(&specs) {
         let ours = dir.join(format!("ours_{}.png", spec.replace(',', "_")));
         headmotion(&[
             "still",
@@ -117,6 +138,8 @@ fn silhouettes_match_blender_for_every_axis() {
             &format!("--pitch={p}"),
             &format!("--yaw={y}"),
             &format!("--roll={r}"),
+            &format!("--camera-yaw={cy}"),
+            &format!("--camera-pitch={cp}"),
         ]);
         let (w, a) = mask(&dir.join(format!("blender_{}.png", spec.replace(',', "_"))));
         let (_, b) = mask(&ours);
@@ -125,10 +148,13 @@ fn silhouettes_match_blender_for_every_axis() {
         let iou = inter / union;
         let (ca, cb) = (centroid(w, &a), centroid(w, &b));
         let shift = ((ca.0 - cb.0).powi(2) + (ca.1 - cb.1).powi(2)).sqrt();
-        eprintln!("{label} ({spec}): IoU {iou:.5}, centroid shift {shift:.3} px");
+        let differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+        eprintln!(
+            "{label} ({spec}): IoU {iou:.5}, centroid shift {shift:.3} px, {differ} pixels differ"
+        );
         if iou < 0.99 || shift > 0.5 {
             failures.push(format!(
-                "{label} (pitch {p}, yaw {y}, roll {r}): IoU {iou:.4}, centroid {cb:?} vs Blender {ca:?} ({shift:.2} px)"
+                "{label} (pitch {p}, yaw {y}, roll {r}, camera yaw {cy}, pitch {cp}): IoU {iou:.4}, centroid {cb:?} vs Blender {ca:?} ({shift:.2} px)"
             ));
         }
     }

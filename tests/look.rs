@@ -289,3 +289,77 @@ fn gradient_background_runs_top_to_bottom() {
     let c = SIZE / 2;
     assert_eq!(a.get_pixel(c, c), b.get_pixel(c, c));
 }
+
+/// `--background FILE`: an image covers the frame (scaled by its shorter
+/// side, cropped about its centre), the head is drawn over it as over a
+/// solid colour, and the same file gives the same frame.
+#[test]
+fn look2_an_image_background_covers_the_frame() {
+    // 1024×512, left half red, right half blue, an sRGB PNG on disk, read
+    // as `--background` reads it: a square frame shows the middle half of
+    // it, the edge between the colours at the frame's middle column.
+    let dir = common::scratch("look2-background");
+    let path = dir.join("halves.png");
+    let halves = RgbaImage::from_fn(1024, 512, |x, _| {
+        if x < 512 {
+            image::Rgba([200, 30, 30, 255])
+        } else {
+            image::Rgba([30, 30, 200, 255])
+        }
+    });
+    halves.save(&path).unwrap();
+    let bg = headmotion::render::BackgroundImage::open(&path).unwrap();
+    let Some(mut r) =
+        common::renderer(common::bundled_rig(), config(Background::Image(bg.clone())))
+    else {
+        return;
+    };
+    let mut s = Renderer::new(
+        common::bundled_rig(),
+        config(Background::Solid([200, 30, 30])),
+    )
+    .unwrap();
+    let a = render(&mut r, &FrameInput::default());
+    let b = render(&mut s, &FrameInput::default());
+    assert!(a.pixels().all(|p| p[3] == 255));
+    // The corners: red on the left, blue on the right, exactly the file's
+    // colours (sRGB in, sRGB out).
+    assert_eq!(&a.get_pixel(0, 0).0[..3], &[200, 30, 30]);
+    assert_eq!(&a.get_pixel(0, SIZE - 1).0[..3], &[200, 30, 30]);
+    assert_eq!(&a.get_pixel(SIZE - 1, 0).0[..3], &[30, 30, 200]);
+    assert_eq!(&a.get_pixel(SIZE - 1, SIZE - 1).0[..3], &[30, 30, 200]);
+    // The edge lies at the middle (the crop is centred), a pixel wide.
+    assert_eq!(&a.get_pixel(SIZE / 2 - 2, 0).0[..3], &[200, 30, 30]);
+    assert_eq!(&a.get_pixel(SIZE / 2 + 1, 0).0[..3], &[30, 30, 200]);
+    // The head is the same over the image as over a solid colour.
+    let c = SIZE / 2;
+    assert_eq!(a.get_pixel(c, c), b.get_pixel(c, c));
+    // Deterministic: a second renderer from the file gives the same bytes.
+    let again = headmotion::render::BackgroundImage::open(&path).unwrap();
+    let mut r2 = Renderer::new(common::bundled_rig(), config(Background::Image(again))).unwrap();
+    assert_eq!(render(&mut r2, &FrameInput::default()), a);
+}
+
+/// A background file that is missing or not an image is one line naming
+/// it, exit 2, and no frame written.
+#[test]
+fn look2_a_bad_background_file_is_one_line_and_exit_2() {
+    let dir = common::scratch("look2-background-bad");
+    let junk = dir.join("junk.jpg");
+    std::fs::write(&junk, b"this is no jpeg").unwrap();
+    let out_png = dir.join("out.png");
+    for bg in [junk.clone(), dir.join("missing.png")] {
+        let out = common::run(&[
+            "still",
+            "-o",
+            out_png.to_str().unwrap(),
+            "--background",
+            bg.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(bg.to_str().unwrap()), "{err}");
+        assert!(!out_png.exists());
+    }
+}

@@ -11,9 +11,9 @@ use headmotion::model::hmm::Topology;
 use headmotion::model::{Method, ModelConfig, SynthOverrides};
 use headmotion::motion::Pose;
 use headmotion::perform::Key;
-use headmotion::render::{Background, LightPreset, RenderConfig};
+use headmotion::render::{Background, BackgroundImage, LightPreset, RenderConfig};
 use headmotion::track::FrameRate;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 // ---------------------------------------------------------------------------
 // Value parsers: each returns the checked value or says what was expected.
@@ -31,14 +31,20 @@ pub fn size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-/// `transparent`, an sRGB colour `#rrggbb`, or a vertical gradient
-/// `#top,#bottom`.
+/// `transparent`, an sRGB colour `#rrggbb`, a vertical gradient
+/// `#top,#bottom`, or an image file (`.png`, `.jpg`, `.jpeg`), read here.
 pub fn background(s: &str) -> Result<Background, String> {
     if s.eq_ignore_ascii_case("transparent") {
         return Ok(Background::Transparent);
     }
+    let lower = s.to_ascii_lowercase();
+    if [".png", ".jpg", ".jpeg"].iter().any(|e| lower.ends_with(e)) {
+        return BackgroundImage::open(Path::new(s))
+            .map(Background::Image)
+            .map_err(|e| e.to_string());
+    }
     let err = || {
-        "expected `transparent`, a colour #rrggbb or a vertical gradient #rrggbb,#rrggbb (top, bottom)"
+        "expected `transparent`, a colour #rrggbb, a vertical gradient #rrggbb,#rrggbb (top, bottom) or an image FILE.png|jpg"
             .to_string()
     };
     let colour = |s: &str| -> Result<[u8; 3], String> {
@@ -507,8 +513,9 @@ pub struct ViewArgs {
     /// Output size, WIDTHxHEIGHT.
     #[arg(long, default_value = "512x512", value_parser = size)]
     pub size: (u32, u32),
-    /// `transparent` (alpha = coverage), an sRGB colour `#rrggbb`, or a
-    /// vertical gradient `#rrggbb,#rrggbb` (top, bottom).
+    /// `transparent` (alpha = coverage), an sRGB colour `#rrggbb`, a
+    /// vertical gradient `#rrggbb,#rrggbb` (top, bottom), or an image file
+    /// FILE.png|jpg scaled to cover the frame.
     #[arg(long, default_value = "#282c34", value_parser = background)]
     pub background: Background,
     /// Lighting: portrait, studio (three-point), soft (overcast), dramatic
@@ -612,7 +619,7 @@ impl ViewArgs {
             width: self.size.0,
             height: self.size.1,
             msaa: self.msaa,
-            background: self.background,
+            background: self.background.clone(),
             lod_pixels: self.lod,
             light: self.light,
         }

@@ -288,7 +288,7 @@ fn render(
         None => {
             let mut rig = load_head(a.view.head.as_deref())?;
             rig.camera = a.view.camera(&rig);
-            let r = Renderer::new(rig, config)?;
+            let r = Renderer::new(rig, config.clone())?;
             warn_missing(&r, a.view.head.as_deref());
             renderer.insert(r)
         }

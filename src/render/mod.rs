@@ -20,11 +20,13 @@ pub use crate::track::FrameInput;
 use glam::{Mat4, Vec3};
 use std::time::{Duration, Instant};
 
+mod background;
 pub mod bench;
 pub mod light;
 pub mod lod;
 mod setup;
 
+pub use background::{BackgroundError, BackgroundImage};
 pub use light::LightPreset;
 
 /// Row pitch of texture-to-buffer copies must be a multiple of this.
@@ -52,7 +54,7 @@ pub enum RenderError {
 }
 
 /// Background of the rendered frames.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Background {
     /// Alpha is coverage: 0 outside the head, 255 on it.
     Transparent,
@@ -61,10 +63,13 @@ pub enum Background {
     /// A vertical gradient between two sRGB colours, top to bottom
     /// (blended in linear light; drawn behind the head after readback).
     Gradient { top: [u8; 3], bottom: [u8; 3] },
+    /// An image file scaled to cover the frame (cropped about its centre;
+    /// drawn behind the head after readback).
+    Image(BackgroundImage),
 }
 
 /// How frames are drawn.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct RenderConfig {
     pub width: u32,
     pub height: u32,
@@ -208,6 +213,8 @@ pub struct Renderer {
     gaze_by_shapes: bool,
     /// The colour target's format, and whether the shader encodes sRGB.
     color: setup::ColorTarget,
+    /// What a gradient or image background lays under each frame.
+    backdrop: Option<background::Backdrop>,
     pub times: StageTimes,
     adapter_name: String,
 }
@@ -225,6 +232,17 @@ impl Renderer {
             .filter(|p| !p.indices.is_empty())
             .map(setup::PipelineKey::of)
             .collect();
+        let backdrop = match &config.background {
+            Background::Gradient { top, bottom } => {
+                Some(background::Backdrop::gradient(*top, *bottom, config.height))
+            }
+            Background::Image(image) => Some(background::Backdrop::image(
+                image,
+                config.width,
+                config.height,
+            )),
+            Background::Transparent | Background::Solid(_) => None,
+        };
         let color = setup::ColorTarget::choose(&config, &keys);
         let (pipelines, globals_layout, model_layout) =
             setup::build_pipeline(&device, config.msaa, &keys, color);
@@ -270,6 +288,7 @@ impl Renderer {
             last_extra: None,
             gaze_by_shapes,
             color,
+            backdrop,
             times: StageTimes::default(),
             adapter_name,
         })
@@ -412,9 +431,11 @@ impl Renderer {
         self.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
 
-        let clear = match self.config.background {
-            // A gradient is laid behind the head after readback.
-            Background::Transparent | Background::Gradient { .. } => wgpu::Color::TRANSPARENT,
+        let clear = match &self.config.background {
+            // A gradient or an image is laid behind the head after readback.
+            Background::Transparent | Background::Gradient { .. } | Background::Image(_) => {
+                wgpu::Color::TRANSPARENT
+            }
             // The colour as stored: sRGB codes on a plain target, linear
             // on an sRGB one.
             Background::Solid(c) if self.color.shader_encodes => wgpu::Color {
@@ -560,8 +581,8 @@ impl Renderer {
         if covered && self.config.msaa > 1 {
             unpremultiply(&mut rgba);
         }
-        if let Background::Gradient { top, bottom } = self.config.background {
-            composite_gradient(&mut rgba, w, top, bottom);
+        if let Some(backdrop) = &self.backdrop {
+            backdrop.composite(&mut rgba, w);
         }
         self.times.readback += t1.elapsed();
         Ok(Frame {
@@ -627,40 +648,6 @@ fn blend_head(vertices: &mut [[f32; 6]], weights: &[f32], head: Mat4) {
     }
 }
 
-/// Lays the frame (straight alpha, sRGB) over a vertical gradient from
-/// `top` to `bottom` (interpolated in linear light), leaving it opaque.
-fn composite_gradient(rgba: &mut [u8], width: usize, top: [u8; 3], bottom: [u8; 3]) {
-    let rows = rgba.len() / (4 * width.max(1));
-    let encode = |lin: f64| {
-        let enc = if lin <= 0.003_130_8 {
-            lin * 12.92
-        } else {
-            1.055 * lin.min(1.0).powf(1.0 / 2.4) - 0.055
-        };
-        enc.clamp(0.0, 1.0) * 255.0
-    };
-    for (y, row) in rgba.chunks_exact_mut(4 * width.max(1)).enumerate() {
-        let t = if rows > 1 {
-            y as f64 / (rows - 1) as f64
-        } else {
-            0.0
-        };
-        let bg: [f64; 3] = std::array::from_fn(|c| {
-            encode(srgb_to_linear(top[c]) * (1.0 - t) + srgb_to_linear(bottom[c]) * t)
-        });
-        for px in row.chunks_exact_mut(4) {
-            if px[3] == 255 {
-                continue;
-            }
-            let a = px[3] as f64 / 255.0;
-            for (p, b) in px[..3].iter_mut().zip(bg) {
-                *p = (*p as f64 * a + b * (1.0 - a)).round() as u8;
-            }
-            px[3] = 255;
-        }
-    }
-}
-
 /// The resolved MSAA edge pixels hold colour × coverage; PNG wants straight
 /// alpha. Colour is sRGB-encoded, so undo the encoding to divide.
 fn unpremultiply(rgba: &mut [u8]) {
@@ -672,12 +659,7 @@ fn unpremultiply(rgba: &mut [u8]) {
         let alpha = a as f64 / 255.0;
         for c in &mut px[..3] {
             let lin = srgb_to_linear(*c) / alpha;
-            let enc = if lin <= 0.003_130_8 {
-                lin * 12.92
-            } else {
-                1.055 * lin.min(1.0).powf(1.0 / 2.4) - 0.055
-            };
-            *c = (enc.clamp(0.0, 1.0) * 255.0).round() as u8;
+            *c = (background::srgb_encode(lin) * 255.0).round() as u8;
         }
     }
 }

@@ -2,7 +2,7 @@
 engine (anti-aliasing off), for the speed comparison in
 scripts/bench-vs-blender.sh.
 
-    blender -b --factory-startup --python render_animation.py -- EXPORT.glb FPS SIZE FRAMES OUT_DIR
+    blender -b --factory-startup --python render_animation.py -- EXPORT.glb FPS WIDTHxHEIGHT FRAMES OUT_DIR
 
 Prints `blender-render-seconds S` (the rendering loop alone)."""
 import os
@@ -25,8 +25,9 @@ scene = bpy.context.scene
 scene.camera = next(o for o in bpy.data.objects if o.type == "CAMERA")
 scene.render.engine = "BLENDER_WORKBENCH"
 scene.display.render_aa = "OFF"
-scene.render.resolution_x = int(size)
-scene.render.resolution_y = int(size)
+width, _, height = size.partition("x")
+scene.render.resolution_x = int(width)
+scene.render.resolution_y = int(height or width)
 scene.render.resolution_percentage = 100
 scene.render.image_settings.file_format = "PNG"
 scene.render.image_settings.color_mode = "RGBA"
