@@ -188,12 +188,10 @@ mod tests {
 
     #[test]
     fn look2_a_wide_image_covers_a_square_frame_by_its_middle() {
-        // 4×1: black, red, green, black (linear); a 2×2 frame shows the
-        // middle two columns, red on the left, green on the right.
-        let mut rgb = vec![0.0; 12];
-        rgb[3] = 1.0;
-        rgb[7] = 1.0;
-        let image = BackgroundImage::from_linear(4, 1, rgb).unwrap();
+        // 4×2, each row black, red, green, black (linear); a 2×2 frame
+        // shows the middle two columns, red on the left, green on the right.
+        let row = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+        let image = BackgroundImage::from_linear(4, 2, [row, row].concat()).unwrap();
         let px = image.cover(2, 2);
         assert_eq!(px.len(), 4);
         for row in 0..2 {
