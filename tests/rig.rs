@@ -454,7 +454,7 @@ fn flip_between(
         lod_pixels: 0.0,
         ..Default::default()
     };
-    let mut ra = common::renderer(a, config)?;
+    let mut ra = common::renderer(a, config.clone())?;
     let mut rb = common::renderer(b, config)?;
     let ia = image::RgbaImage::from_raw(size, size, ra.render_frame(input).unwrap().rgba).unwrap();
     let ib = image::RgbaImage::from_raw(size, size, rb.render_frame(input).unwrap().rgba).unwrap();

@@ -66,7 +66,7 @@ fn goldens() -> Vec<Golden> {
         name,
         input,
         msaa: 1,
-        background: solid,
+        background: solid.clone(),
         light: LightPreset::Portrait,
         orbit: (0.0, 0.0),
         max_mean,
@@ -170,7 +170,7 @@ fn golden_stills() {
     type Key = (u32, Background, LightPreset, (f32, f32));
     let mut current: Option<(Key, Renderer)> = None;
     for g in goldens() {
-        let key = (g.msaa, g.background, g.light, g.orbit);
+        let key = (g.msaa, g.background.clone(), g.light, g.orbit);
         let reuse = matches!(&current, Some((k, _)) if *k == key);
         if !reuse {
             let mut rig = common::bundled_rig();
@@ -475,7 +475,7 @@ fn shader_and_target_srgb_encoding_agree() {
     // Every triangle in both (MSAA halves the level of detail's bound).
     let full = |msaa| RenderConfig {
         lod_pixels: 0.0,
-        ..config(msaa, solid)
+        ..config(msaa, solid.clone())
     };
     let Some(mut plain) = common::renderer(common::bundled_rig(), full(1)) else {
         return;
