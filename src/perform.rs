@@ -165,15 +165,18 @@ pub fn head_motion(
     let path = model.decode_units(&refs, &params.synth.network, Some(&bias));
     let energy: Vec<f32> = units.iter().flat_map(|u| u.iter().map(|o| o[1])).collect();
     // Nods on the vowels heard (or aligned from a transcript), else on
-    // the prosody alone.
+    // the prosody alone; with a transcript's stress, on stressed vowels.
+    let start = ranges.first().map_or(0.0, |r| r.start as f64 / rate);
     let vowels: Vec<crate::model::nods::Vowel> = prosody
         .phones
         .iter()
         .filter(|p| p.phone.is_vowel())
-        .map(|p| (p.start, p.end))
+        .map(|p| crate::model::nods::Vowel {
+            start: p.start - start,
+            end: p.end - start,
+            stress: p.stress,
+        })
         .collect();
-    let start = ranges.first().map_or(0.0, |r| r.start as f64 / rate);
-    let vowels: Vec<_> = vowels.iter().map(|(a, b)| (a - start, b - start)).collect();
     let accents = crate::model::nods::accents(&refs, rate, &vowels);
     let mut quats: Vec<Quat> = model
         .poses_from_path(&path, &energy, &accents, &params.synth)

@@ -1,10 +1,15 @@
 //! Builds the bundled phone recogniser files from the CMU Sphinx US-English
 //! model (Debian package `pocketsphinx-en-us`):
 //! `assets/phones/en-us.bin` (base-phone HMMs and the phone bigram) and
-//! `assets/phones/cmudict.txt.gz` (first pronunciation of every word).
+//! `assets/phones/cmudict.txt.gz` (first pronunciation of every word), and,
+//! given a CMU dictionary that keeps the stress digits (`cmudict.dict` of
+//! the cmudict project, for instance from the `cmudict` Python package,
+//! version 1.1.3), `assets/phones/stress.txt.gz` (the stress of each
+//! word's vowels).
 //!
-//! `make-phones [SPHINX_DIR] [OUT_DIR]`, by default
-//! `/usr/share/pocketsphinx/model/en-us` and `assets/phones`.
+//! `make-phones [SPHINX_DIR] [OUT_DIR] [STRESSED_CMUDICT]`, by default
+//! `/usr/share/pocketsphinx/model/en-us`, `assets/phones` and no stress
+//! table.
 
 use std::path::PathBuf;
 
@@ -19,6 +24,11 @@ fn main() -> anyhow::Result<()> {
     std::fs::create_dir_all(&out)?;
     std::fs::write(out.join("en-us.bin"), &model)?;
     std::fs::write(out.join("cmudict.txt.gz"), &dict)?;
+    if let Some(stressed) = args.next() {
+        let stress = headmotion::phones::build_stress(&src, &PathBuf::from(stressed))?;
+        std::fs::write(out.join("stress.txt.gz"), &stress)?;
+        eprintln!("{}: stress table {} bytes", out.display(), stress.len());
+    }
     eprintln!(
         "{}: phone model {} bytes, dictionary {} bytes",
         out.display(),

@@ -2,8 +2,10 @@
 //! extraction against real time on one core, training of the paper's eight
 //! configurations, synthesis of 60 s of audio including features, and
 //! Baum–Welch iterations) and can dump one cluster's training data and
-//! initial model for `scripts/compare-hmmlearn.py`. A benchmark to read,
-//! not a test: nothing here asserts.
+//! initial model for `scripts/compare-hmmlearn.py`; with `--phones SPEECH`
+//! (and `--text`), times only the synthesis of a minute of speech with
+//! features and phones. A benchmark to read, not a test: nothing here
+//! asserts.
 
 use super::args::CorpusArgs;
 use super::common::load_model;
@@ -31,6 +33,13 @@ pub struct BenchModelArgs {
     /// here, for scripts/compare-hmmlearn.py.
     #[arg(long)]
     pub dump: Option<PathBuf>,
+    /// Time only the synthesis of a minute of this speech with features and
+    /// phones (heard, and aligned when `--text` is given), stage by stage.
+    #[arg(long, value_name = "SPEECH")]
+    pub phones: Option<PathBuf>,
+    /// The transcript of the `--phones` speech, to time its alignment.
+    #[arg(long, requires = "phones")]
+    pub text: Option<PathBuf>,
     #[command(flatten)]
     pub corpus_args: CorpusArgs,
 }
@@ -49,6 +58,9 @@ fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 
 pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
     let options = a.corpus_args.options();
+    if let Some(speech) = &a.phones {
+        return bench_phones(speech, a.text.as_deref(), &options.pitch);
+    }
     let (load_s, takes) = best_of(1, || headmotion::corpus::load_corpus(&a.corpus, &options));
     let takes = takes.map_err(bad_input)?;
     let audio_s: f64 = takes.iter().map(|t| t.frames() as f64 / 120.0).sum();
@@ -214,6 +226,80 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
         println!(
             "dumped the cluster's data and initial model to {}",
             dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// `--phones SPEECH`: synthesis of a minute of speech with features and
+/// phones, each stage timed (best of five): the speech looped to at least
+/// 60 s (whole passes when `text` is given, the transcript once per pass),
+/// its features with the recogniser's cepstra, the phones heard (free
+/// decoding), the phones of the transcript aligned, and the head motion
+/// with the nod layer on those phones. Release build for figures.
+fn bench_phones(
+    speech: &std::path::Path,
+    text: Option<&std::path::Path>,
+    pitch: &headmotion::pitch::PitchParams,
+) -> Result<(), Failure> {
+    use headmotion::phones::{DecodeParams, Recogniser, Transcript};
+    let audio = headmotion::audio::read_audio_file(speech).map_err(bad_input)?;
+    let transcript = text
+        .map(|t| Transcript::read(t).map_err(bad_input))
+        .transpose()?;
+    let one = audio.samples.len().max(1);
+    let passes = (60.0 / audio.duration().max(1e-3)).ceil().max(1.0) as usize;
+    let samples = match transcript {
+        Some(_) => passes * one,
+        None => audio.rate as usize * 60,
+    };
+    let long = headmotion::audio::Audio {
+        rate: audio.rate,
+        samples: (0..samples).map(|i| audio.samples[i % one]).collect(),
+    };
+    let transcript = transcript.map(|t| Transcript {
+        words: (0..passes).flat_map(|_| t.words.iter().cloned()).collect(),
+        ..t
+    });
+    let seconds = long.duration();
+    let model = load_model(None)?;
+    let recogniser = Recogniser::bundled().map_err(bad_input)?;
+    let _ = recogniser.dictionary();
+    let decode = DecodeParams::default();
+    let (features_s, prosody) = best_of(5, || headmotion::prosody::analyse_speech(&long, pitch));
+    let (heard_s, heard) = best_of(5, || recogniser.recognise(&prosody.cepstra, None, &decode));
+    println!(
+        "phones: {seconds:.1} s of audio, features with cepstra in {features_s:.3} s, {} phones heard in {heard_s:.3} s",
+        heard.segments.len()
+    );
+    let params = headmotion::perform::PerformanceParams {
+        synth: SynthParams::from_model(&model, 1),
+        face: headmotion::face::animate::FaceParams::default(),
+        motion_scale: 1.0,
+        keys: Vec::new(),
+        segment: Default::default(),
+        layers: Default::default(),
+    };
+    let mut timed = vec![("heard", heard_s, heard)];
+    if let Some(t) = &transcript {
+        let (align_s, aligned) =
+            best_of(5, || recogniser.recognise(&prosody.cepstra, Some(t), &decode));
+        println!(
+            "phones: {} words aligned ({}) in {align_s:.3} s, free decoding included",
+            t.words.len(),
+            if aligned.aligned { "fits" } else { "did not fit: phones heard" }
+        );
+        timed.push(("aligned", align_s, aligned));
+    }
+    for (what, phones_s, recognition) in timed {
+        let mut p = prosody.clone();
+        p.phones = recognition.segments;
+        let (head_s, poses) = best_of(5, || headmotion::perform::head_motion(&model, &p, &params));
+        let poses = poses.map_err(bad_input)?;
+        println!(
+            "synth with phones {what}: {seconds:.1} s of audio to {} poses in {:.3} s (features {features_s:.3} + phones {phones_s:.3} + head motion {head_s:.3})",
+            poses.len(),
+            features_s + phones_s + head_s
         );
     }
     Ok(())

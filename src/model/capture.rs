@@ -5,9 +5,13 @@
 //! much (pitch is the angle a monocular fit sees worst) and carry the
 //! tracker's frame-to-frame noise; optical capture is the reference.
 //!
-//! At training, each capture type gets per-axis gains that give its motion
-//! the optical capture's axis balance (pitch : yaw : roll, each type's
-//! overall amplitude kept) and a zero-phase low-pass whose cutoff makes its
+//! At training, each capture type gets a gain on the axis it is known to
+//! mis-measure (for video fits, pitch) that gives it the optical capture's
+//! balance against the axis every tracker measures well (roll, a rotation
+//! in the image plane); the other axes stay as recorded, since how much a
+//! speaker turns or tilts is the speaker's and one optical take cannot tell
+//! a speaker's habit from a tracker's error. Each type also gets a
+//! zero-phase low-pass whose cutoff makes its
 //! share of motion above [`HIGH_PASS_HZ`] no larger than the optical
 //! capture's. The motion library stays as recorded; the calibration is
 //! stored beside it and applied when windows are drawn (`units`), so it can
@@ -58,6 +62,25 @@ const CUTOFFS_HZ: [f64; 6] = [6.0, 4.5, 3.5, 3.0, 2.5, 2.0];
 /// up or flatten it.
 const GAIN_RANGE: (f64, f64) = (0.5, 2.0);
 
+/// Roll, the axis the balance is measured against: a rotation in the image
+/// plane, which a fit to monocular video sees directly.
+const REFERENCE_AXIS: usize = 2;
+
+/// The axes (pitch, yaw, roll) a capture type is known to mis-measure, and
+/// so gets a gain for. A face model fitted to monocular video sees pitch
+/// worst (a nod foreshortens the face along the camera's axis, and the fit
+/// trades that against face shape and expression; head-pose benchmarks
+/// such as BIWI show pitch errors above roll's), while yaw shows in the
+/// face's left-right asymmetry and roll in the image plane. A phone's depth
+/// camera measures the face in 3D, and optical capture is the reference:
+/// no gains.
+fn mismeasured_axes(capture: Capture) -> [bool; 3] {
+    match capture {
+        Capture::Video => [true, false, false],
+        _ => [false; 3],
+    }
+}
+
 /// The calibration of one capture type, measured on the training takes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CaptureCalibration {
@@ -71,7 +94,8 @@ pub struct CaptureCalibration {
     /// recorded and after the low-pass, degrees.
     pub high_pass_rms_deg: f64,
     pub high_pass_rms_filtered_deg: f64,
-    /// Per-axis gains applied to the motion about each utterance's mean.
+    /// Per-axis gains applied to the motion about each utterance's mean (1
+    /// on the axes the type measures well).
     pub gains: [f64; 3],
     /// Cutoff of the zero-phase low-pass, Hz (`None`: not filtered).
     pub low_pass_hz: Option<f64>,
@@ -125,10 +149,11 @@ pub fn high_pass_rms<'a>(
 }
 
 /// The calibration of every capture type present in `units` (angles at
-/// `rate`): gains that give each the optical capture's axis balance, and
-/// the gentlest low-pass that brings its high-passed RMS, relative to its
-/// spread, down to the optical capture's. Without optical takes, every type
-/// keeps gains of 1 and is not filtered.
+/// `rate`): on each axis the type mis-measures, the gain that gives it the
+/// optical capture's balance against roll, and the gentlest low-pass that
+/// brings its high-passed RMS, relative to its spread, down to the optical
+/// capture's. Without optical takes, every type keeps gains of 1 and is not
+/// filtered.
 pub fn calibrate(units: &[CaptureMotion], rate: f64) -> Vec<CaptureCalibration> {
     let of = |c: Capture| {
         units
@@ -151,9 +176,14 @@ pub fn calibrate(units: &[CaptureMotion], rate: f64) -> Vec<CaptureCalibration> 
         let hf = high_pass_rms(of(capture), rate, None);
         let (gains, low_pass) = match reference {
             Some((balance, hf_share)) if capture != Capture::Optical => {
-                let (total, ref_total) = (rms3(&spread), rms3(&balance));
+                let total = rms3(&spread);
+                let r = REFERENCE_AXIS;
+                let mismeasured = mismeasured_axes(capture);
                 let gains = std::array::from_fn(|a| {
-                    let want = balance[a] / ref_total.max(1e-9) * total;
+                    if !mismeasured[a] {
+                        return 1.0;
+                    }
+                    let want = balance[a] / balance[r].max(1e-9) * spread[r];
                     (want / spread[a].max(1e-9)).clamp(GAIN_RANGE.0, GAIN_RANGE.1)
                 });
                 let limit = hf_share * total;
@@ -339,7 +369,10 @@ mod tests {
         assert_eq!(cal[0].low_pass_hz, None);
         let v = &cal[1];
         assert_eq!(v.capture, Capture::Video);
-        assert!(v.gains[0] > 1.5 * v.gains[2], "{:?}", v.gains);
+        // Pitch is raised to the optical pitch/roll balance; yaw and roll,
+        // which a video fit measures well, stay as recorded.
+        assert!((v.gains[0] - 2.0).abs() < 0.1, "{:?}", v.gains);
+        assert_eq!((v.gains[1], v.gains[2]), (1.0, 1.0));
         assert!(v.low_pass_hz.is_some());
         assert!(
             v.high_pass_rms_filtered_deg < 0.3 * v.high_pass_rms_deg,
@@ -349,6 +382,22 @@ mod tests {
         apply(&mut applied, rate, v);
         let (after, _) = pooled_spread(std::iter::once(applied.as_slice()));
         assert!((after[0] / after[2] - 1.0).abs() < 0.15, "{after:?}");
+        // A phone's depth camera keeps its balance (its jitter still goes).
+        let phone = calibrate(
+            &[
+                CaptureMotion {
+                    capture: Capture::Optical,
+                    angles: &optical,
+                },
+                CaptureMotion {
+                    capture: Capture::Phone,
+                    angles: &video,
+                },
+            ],
+            rate,
+        );
+        assert_eq!(phone[1].gains, [1.0; 3]);
+        assert!(phone[1].low_pass_hz.is_some());
         // Without an optical reference nothing changes.
         let alone = calibrate(
             &[CaptureMotion {

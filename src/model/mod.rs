@@ -6,9 +6,10 @@
 //! Beyond the paper (`Method::Units`, the default of models trained now):
 //! the decoded path is realised with windows of real motion from the
 //! training takes that follow it (`units`), optionally of one named style,
-//! each capture type's motion calibrated to the optical capture's axis
-//! balance and smoothness (`capture`), settled in pauses, and nods added on
-//! accented syllables and phrase ends (`nods`).
+//! each capture type's motion calibrated against the optical capture (the
+//! pitch of video fits, the smoothness of every type: `capture`), settled
+//! in pauses, and nods added on accented syllables (on the stressed vowels
+//! when a transcript gives them) and phrase ends (`nods`).
 //!
 //! The model file is JSON (`"format": "headmotion-model"`, `"version": 1`),
 //! every field named in the paper's terms; it is checked on load (shapes,

@@ -18,7 +18,9 @@
 //!   the peak), with a bonus at phrase ends (the last peak before a pause
 //!   or the utterance's end, more so with falling F0). With phones, each
 //!   candidate moves to the centre of its vowel and candidates off any
-//!   vowel are dropped.
+//!   vowel are dropped; with a transcript's lexical stress, accents move
+//!   to the primary-stressed vowel of their word instead, phrase ends
+//!   keep their last syllable.
 //! - [`nod_track`] turns the strongest candidates, as many as the learned
 //!   rate asks for, into raised-cosine down-up pulses of pitch.
 
@@ -290,12 +292,35 @@ pub struct Accent {
     pub phrase_end: bool,
 }
 
-/// A vowel's span, seconds from the start of the audio.
-pub type Vowel = (f64, f64);
+/// A vowel of the phones: its span, seconds from the start of the audio,
+/// and its lexical stress where a transcript gave it (CMU digits: 0 none, 1
+/// primary, 2 secondary; `None` for phones recognised without one).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Vowel {
+    pub start: f64,
+    pub end: f64,
+    pub stress: Option<u8>,
+}
+
+impl Vowel {
+    pub fn centre(&self) -> f64 {
+        0.5 * (self.start + self.end)
+    }
+}
+
+/// With lexical stress, an accent moves to a primary-stressed vowel at most
+/// this far from it (about a syllable either side: the stressed syllable of
+/// the word whose energy peak it is), seconds.
+pub const STRESS_REACH_S: f64 = 0.25;
 
 /// Candidate nods in consecutive utterances (normalised observations at
 /// `rate`; frames counted from the first utterance's start), moved onto
-/// `vowels` when given (empty: prosody alone).
+/// `vowels` when given (empty: prosody alone). Where the vowels carry
+/// lexical stress (a transcript), an accent moves onto the nearest
+/// primary-stressed vowel within [`STRESS_REACH_S`] (dropped without one),
+/// and a phrase end onto its own vowel (the phrase's last syllable,
+/// stressed or not); without stress, every candidate moves onto its own
+/// vowel and candidates off any vowel are dropped.
 pub fn accents(units: &[&[Obs]], rate: f64, vowels: &[Vowel]) -> Vec<Accent> {
     let reach = (0.125 * rate).round() as usize;
     let rise_span = (0.15 * rate).round() as usize;
@@ -356,20 +381,28 @@ pub fn accents(units: &[&[Obs]], rate: f64, vowels: &[Vowel]) -> Vec<Accent> {
         return out;
     }
     let slack = 0.06;
+    let stress_known = vowels.iter().any(|v| v.stress.is_some());
     out.into_iter()
         .filter_map(|a| {
             let t = a.frame as f64 / rate;
-            vowels
-                .iter()
-                .filter(|(s, e)| t >= s - slack && t <= e + slack)
-                .min_by(|x, y| {
-                    let d = |v: &Vowel| (0.5 * (v.0 + v.1) - t).abs();
-                    d(x).total_cmp(&d(y))
+            let nearest = |keep: &dyn Fn(&Vowel) -> bool| {
+                vowels
+                    .iter()
+                    .filter(|v| keep(v))
+                    .min_by(|x, y| (x.centre() - t).abs().total_cmp(&(y.centre() - t).abs()))
+            };
+            let own = |v: &Vowel| t >= v.start - slack && t <= v.end + slack;
+            let target = if stress_known && !a.phrase_end {
+                nearest(&|v: &Vowel| {
+                    v.stress == Some(1) && (v.centre() - t).abs() <= STRESS_REACH_S
                 })
-                .map(|(s, e)| Accent {
-                    frame: (0.5 * (s + e) * rate).round() as usize,
-                    ..a
-                })
+            } else {
+                nearest(&own)
+            };
+            target.map(|v| Accent {
+                frame: (v.centre() * rate).round() as usize,
+                ..a
+            })
         })
         .collect()
 }
@@ -538,10 +571,28 @@ mod tests {
         assert_eq!(track, nod_track(&found, u.len(), rate, &params, 1));
         // With phones: the nod moves onto the vowel's centre; candidates
         // off every vowel are dropped.
-        let vowels = [(0.9, 1.14)];
+        let vowel = |start: f64, end: f64, stress: Option<u8>| Vowel { start, end, stress };
+        let vowels = [vowel(0.9, 1.14, None)];
         let on_vowel = accents(&[&u], rate, &vowels);
         assert_eq!(on_vowel.len(), 1, "{on_vowel:?}");
         assert_eq!(on_vowel[0].frame, (1.02 * rate).round() as usize);
+        // With lexical stress: the accent at 1.0 s lies in an unstressed
+        // vowel; it moves to the word's primary-stressed vowel 0.2 s later.
+        // The one at 2.5 s has no stressed vowel within reach and is
+        // dropped; the phrase end keeps its own vowel.
+        let last = found.last().unwrap().frame as f64 / rate;
+        let stressed = [
+            vowel(0.92, 1.08, Some(0)),
+            vowel(1.13, 1.27, Some(1)),
+            vowel(2.42, 2.58, Some(0)),
+            vowel(last - 0.05, last + 0.05, Some(0)),
+        ];
+        let on_stress = accents(&[&u], rate, &stressed);
+        let times: Vec<f64> = on_stress.iter().map(|a| a.frame as f64 / rate).collect();
+        assert!(times.iter().any(|t| (t - 1.2).abs() < 0.01), "{times:?}");
+        assert!(!times.iter().any(|t| (t - 1.0).abs() < 0.05), "{times:?}");
+        assert!(!times.iter().any(|t| (t - 2.5).abs() < 0.05 && (t - last).abs() > 0.05), "{times:?}");
+        assert!(on_stress.last().is_some_and(|a| a.phrase_end), "{on_stress:?}");
         assert!(nod_track(
             &found,
             u.len(),

@@ -17,6 +17,10 @@ pub struct Unit {
     pub phone: usize,
     /// An optional pause may be skipped.
     pub optional: bool,
+    /// The lexical stress of a vowel, from the dictionary (CMU digits: 0
+    /// none, 1 primary, 2 secondary); `None` for consonants, pauses and
+    /// words without a stress entry.
+    pub stress: Option<u8>,
 }
 
 /// The chain for `words`: pause, word, pause, word, …, pause; and the
@@ -28,6 +32,7 @@ pub fn units(rec: &Recogniser, words: &[String]) -> (Vec<Unit>, Vec<String>) {
     let pause = Unit {
         phone: model.silence,
         optional: true,
+        stress: None,
     };
     let mut out = vec![pause];
     let mut unknown: Vec<String> = Vec::new();
@@ -36,17 +41,23 @@ pub fn units(rec: &Recogniser, words: &[String]) -> (Vec<Unit>, Vec<String>) {
         if !known && !unknown.contains(w) {
             unknown.push(w.clone());
         }
-        let ids: Vec<usize> = phones
+        // The stress digits go to the word's vowels in order.
+        let mut digits = dict.stress(w).unwrap_or(&[]).iter().copied();
+        let word: Vec<Unit> = phones
             .iter()
-            .filter_map(|p| model.index(p.name()))
+            .filter_map(|p| {
+                let stress = if p.is_vowel() { digits.next() } else { None };
+                model.index(p.name()).map(|phone| Unit {
+                    phone,
+                    optional: false,
+                    stress,
+                })
+            })
             .collect();
-        if ids.is_empty() {
+        if word.is_empty() {
             continue;
         }
-        out.extend(ids.into_iter().map(|phone| Unit {
-            phone,
-            optional: false,
-        }));
+        out.extend(word);
         out.push(pause);
     }
     (out, unknown)

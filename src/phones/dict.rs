@@ -1,5 +1,9 @@
 //! Words to phones: the CMU pronouncing dictionary (first pronunciation of
-//! each word), with letter-to-sound rules for words it lacks.
+//! each word), with letter-to-sound rules for words it lacks, and the
+//! lexical stress of each word's vowels where a stress table gives it (the
+//! Sphinx dictionary the phones come from has dropped CMU's stress digits;
+//! `assets/phones/stress.txt.gz` restores them from the full CMU
+//! dictionary, see [`Dictionary::stress_table`]).
 
 use super::Phone;
 use std::collections::HashMap;
@@ -8,6 +12,9 @@ use std::collections::HashMap;
 #[derive(Clone, Debug, Default)]
 pub struct Dictionary {
     words: HashMap<String, Vec<Phone>>,
+    /// Per word, the CMU stress digit of each vowel in order (0 none, 1
+    /// primary, 2 secondary).
+    stress: HashMap<String, Vec<u8>>,
 }
 
 impl Dictionary {
@@ -31,7 +38,10 @@ impl Dictionary {
                 words.entry(word.to_lowercase()).or_insert(phones);
             }
         }
-        Ok(Dictionary { words })
+        Ok(Dictionary {
+            words,
+            stress: HashMap::new(),
+        })
     }
 
     /// The dictionary's text in the same layout, sorted by word.
@@ -61,6 +71,88 @@ impl Dictionary {
     /// All pronunciations (for the phone bigram).
     pub fn pronunciations(&self) -> impl Iterator<Item = &Vec<Phone>> {
         self.words.values()
+    }
+
+    /// Adds lexical stress from `table` (lines `word digits`, one CMU stress
+    /// digit per vowel of the word's pronunciation: 0 none, 1 primary, 2
+    /// secondary; the layout [`Dictionary::stress_table`] writes). Lines for
+    /// words the dictionary lacks, or whose digits do not match its
+    /// pronunciation's vowels, are skipped; a malformed line is an error
+    /// naming it. Returns how many words got their stress.
+    pub fn add_stress(&mut self, table: &str) -> Result<usize, String> {
+        let mut added = 0;
+        for (n, line) in table.lines().enumerate() {
+            let mut it = line.split_whitespace();
+            let (Some(word), Some(digits), None) = (it.next(), it.next(), it.next()) else {
+                if line.trim().is_empty() {
+                    continue;
+                }
+                return Err(format!("line {}: expected `word digits`", n + 1));
+            };
+            let stress: Vec<u8> = digits
+                .bytes()
+                .map(|b| match b {
+                    b'0'..=b'2' => Ok(b - b'0'),
+                    _ => Err(format!("line {}: stress digits are 0, 1 or 2, not {digits}", n + 1)),
+                })
+                .collect::<Result<_, _>>()?;
+            let Some(phones) = self.words.get(word) else {
+                continue;
+            };
+            if phones.iter().filter(|p| p.is_vowel()).count() == stress.len() {
+                self.stress.insert(word.to_string(), stress);
+                added += 1;
+            }
+        }
+        Ok(added)
+    }
+
+    /// The stress digits of `word`'s vowels, in order (`None`: unknown).
+    pub fn stress(&self, word: &str) -> Option<&[u8]> {
+        self.stress.get(word).map(|s| s.as_slice())
+    }
+
+    /// The stress table of this dictionary's words from a CMU dictionary
+    /// that keeps the stress digits (`cmudict.dict` of the cmudict project:
+    /// `word AH0 B AE1 N D AH0 N`, alternatives as `word(2)`, `#` comments):
+    /// for each word, the digits of the first pronunciation whose phones
+    /// are this dictionary's; sorted by word, one `word digits` line each.
+    pub fn stress_table(&self, stressed: &str) -> String {
+        let mut found: HashMap<&str, String> = HashMap::new();
+        for line in stressed.lines() {
+            let line = line.split('#').next().unwrap_or("");
+            let mut it = line.split_whitespace();
+            let Some(entry) = it.next() else { continue };
+            let word = entry.split('(').next().unwrap_or(entry).to_lowercase();
+            let Some((key, mine)) = self.words.get_key_value(word.as_str()) else {
+                continue;
+            };
+            if found.contains_key(key.as_str()) {
+                continue;
+            }
+            let tokens: Vec<&str> = it.collect();
+            let phones: Option<Vec<Phone>> = tokens.iter().map(|t| Phone::parse(t)).collect();
+            if phones.as_ref() != Some(mine) {
+                continue;
+            }
+            let digits: String = tokens
+                .iter()
+                .filter_map(|t| t.chars().last().filter(|c| c.is_ascii_digit()))
+                .collect();
+            if digits.len() == mine.iter().filter(|p| p.is_vowel()).count() {
+                found.insert(key.as_str(), digits);
+            }
+        }
+        let mut keys: Vec<&&str> = found.keys().collect();
+        keys.sort();
+        let mut out = String::new();
+        for k in keys {
+            out.push_str(k);
+            out.push(' ');
+            out.push_str(&found[*k]);
+            out.push('\n');
+        }
+        out
     }
 
     /// The phones of `word` (lower case), and whether they came from the
@@ -234,5 +326,27 @@ mod tests {
             Dictionary::parse("the DH AH\nbad B QQ D\n").unwrap_err(),
             "line 2: unknown phone QQ"
         );
+    }
+
+    #[test]
+    fn stress_comes_from_the_stressed_dictionary_where_the_phones_agree() {
+        let mut d = Dictionary::parse("abandon AH B AE N D AH N\nthe DH AH\nread R IY D\n").unwrap();
+        assert_eq!(d.stress("abandon"), None);
+        let stressed = "# a comment\nabandon AH0 B AE1 N D AH0 N\nread R EH1 D\nread(2) R IY1 D\nthe DH AH0 # function word\nzebra Z IY1 B R AH0\n";
+        let table = d.stress_table(stressed);
+        // The first pronunciation with the same phones; words the
+        // dictionary lacks are left out.
+        assert_eq!(table, "abandon 010\nread 1\nthe 0\n");
+        assert_eq!(d.add_stress(&table), Ok(3));
+        assert_eq!(d.stress("abandon"), Some(&[0, 1, 0][..]));
+        assert_eq!(d.stress("read"), Some(&[1][..]));
+        // Digits that do not fit the vowels are skipped; bad ones are errors.
+        assert_eq!(d.add_stress("the 01\nzebra 10\n"), Ok(0));
+        assert_eq!(d.stress("the"), Some(&[0][..]));
+        assert_eq!(
+            d.add_stress("the 0\nread 7\n").unwrap_err(),
+            "line 2: stress digits are 0, 1 or 2, not 7"
+        );
+        assert!(d.add_stress("the\n").unwrap_err().contains("line 1"));
     }
 }

@@ -43,11 +43,22 @@ pub struct PhoneSegment {
     /// Seconds from the start of the audio.
     pub start: f64,
     pub end: f64,
+    /// A vowel's lexical stress from the dictionary, when the phones are a
+    /// transcript aligned to the audio (CMU digits: 0 none, 1 primary, 2
+    /// secondary); `None` for consonants, silence and phones heard without
+    /// a transcript.
+    pub stress: Option<u8>,
 }
 
 impl PhoneSegment {
+    /// A segment without stress.
     pub fn new(phone: Phone, start: f64, end: f64) -> PhoneSegment {
-        PhoneSegment { phone, start, end }
+        PhoneSegment {
+            phone,
+            start,
+            end,
+            stress: None,
+        }
     }
 }
 
@@ -91,6 +102,7 @@ impl Default for DecodeParams {
 
 const BUNDLED_MODEL: &[u8] = include_bytes!("../../assets/phones/en-us.bin");
 const BUNDLED_DICT: &[u8] = include_bytes!("../../assets/phones/cmudict.txt.gz");
+const BUNDLED_STRESS: &[u8] = include_bytes!("../../assets/phones/stress.txt.gz");
 
 /// The acoustic model prepared for decoding, and its dictionary.
 pub struct Recogniser {
@@ -98,6 +110,8 @@ pub struct Recogniser {
     scorer: score::Scorer,
     dict: OnceLock<dict::Dictionary>,
     dict_source: &'static [u8],
+    /// The gzipped stress table (`word digits` lines; empty: none).
+    stress_source: &'static [u8],
 }
 
 impl Recogniser {
@@ -106,7 +120,7 @@ impl Recogniser {
         static CELL: OnceLock<Result<Recogniser, String>> = OnceLock::new();
         CELL.get_or_init(|| {
             PhoneModel::from_bytes(BUNDLED_MODEL, "bundled phone model")
-                .map(|m| Recogniser::new(m, BUNDLED_DICT))
+                .map(|m| Recogniser::new(m, BUNDLED_DICT, BUNDLED_STRESS))
                 .map_err(|e| e.to_string())
         })
         .as_ref()
@@ -116,14 +130,20 @@ impl Recogniser {
         })
     }
 
-    /// A recogniser for `model`; `dict_gz` is the gzipped dictionary text.
-    pub fn new(model: PhoneModel, dict_gz: &'static [u8]) -> Recogniser {
+    /// A recogniser for `model`; `dict_gz` is the gzipped dictionary text,
+    /// `stress_gz` its gzipped stress table (empty: no stress).
+    pub fn new(
+        model: PhoneModel,
+        dict_gz: &'static [u8],
+        stress_gz: &'static [u8],
+    ) -> Recogniser {
         let scorer = score::Scorer::new(&model);
         Recogniser {
             model,
             scorer,
             dict: OnceLock::new(),
             dict_source: dict_gz,
+            stress_source: stress_gz,
         }
     }
 
@@ -137,7 +157,18 @@ impl Recogniser {
             // The bundled dictionary is checked by the tests; a broken
             // copy leaves every word to the letter-to-sound rules.
             let parsed = ok.then(|| dict::Dictionary::parse(&text).ok()).flatten();
-            parsed.unwrap_or_default()
+            let mut dictionary = parsed.unwrap_or_default();
+            // Likewise a broken stress table leaves words without stress
+            // (nods then follow the prosody alone).
+            let mut table = String::new();
+            if !self.stress_source.is_empty()
+                && flate2::read::GzDecoder::new(self.stress_source)
+                    .read_to_string(&mut table)
+                    .is_ok()
+            {
+                let _ = dictionary.add_stress(&table);
+            }
+            dictionary
         })
     }
 
@@ -200,7 +231,7 @@ impl Recogniser {
                         <= params.mismatch_per_frame =>
                 {
                     return Recognition {
-                        segments: segments(&self.model, &frames, |u| units[u].phone),
+                        segments: segments(&self.model, &frames, |u| (units[u].phone, units[u].stress)),
                         aligned: true,
                         warnings,
                     };
@@ -212,7 +243,7 @@ impl Recogniser {
             }
         }
         Recognition {
-            segments: segments(&self.model, &free, |p| p),
+            segments: segments(&self.model, &free, |p| (p, None)),
             aligned: false,
             warnings,
         }
@@ -239,6 +270,36 @@ pub fn build_bundled(src: &std::path::Path) -> Result<(Vec<u8>, Vec<u8>), PhoneE
         .map(|d| (model.to_bytes(), d))
         .map_err(|e| PhoneError::Model {
             name: dict_path.display().to_string(),
+            message: e.to_string(),
+        })
+}
+
+/// The bundled stress table's bytes (gzipped `word digits` lines, see
+/// [`dict::Dictionary::stress_table`]) for the dictionary of the Sphinx
+/// model folder `src`, from `stressed`, a CMU dictionary that keeps the
+/// stress digits (`cmudict.dict` of the cmudict project); the same input
+/// gives the same bytes.
+pub fn build_stress(
+    src: &std::path::Path,
+    stressed: &std::path::Path,
+) -> Result<Vec<u8>, PhoneError> {
+    let read = |path: &std::path::Path| {
+        std::fs::read_to_string(path).map_err(|e| PhoneError::Model {
+            name: path.display().to_string(),
+            message: e.to_string(),
+        })
+    };
+    let dict_path = src.join("cmudict-en-us.dict");
+    let dict = dict::Dictionary::parse(&read(&dict_path)?).map_err(|message| PhoneError::Model {
+        name: dict_path.display().to_string(),
+        message,
+    })?;
+    let table = dict.stress_table(&read(stressed)?);
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    std::io::Write::write_all(&mut gz, table.as_bytes())
+        .and_then(|_| gz.finish())
+        .map_err(|e| PhoneError::Model {
+            name: stressed.display().to_string(),
             message: e.to_string(),
         })
 }
@@ -340,17 +401,18 @@ fn loop_network(model: &PhoneModel, p: &DecodeParams) -> LoopNetwork {
 }
 
 /// Runs of one label per frame (a phone, or a unit of an aligned chain,
-/// `phone_of` naming its phone), as timed segments; fillers read as
-/// silence, and neighbouring silences merge.
+/// `phone_of` naming its phone and stress), as timed segments; fillers read
+/// as silence, and neighbouring silences merge.
 pub fn segments(
     model: &PhoneModel,
     labels: &[usize],
-    phone_of: impl Fn(usize) -> usize,
+    phone_of: impl Fn(usize) -> (usize, Option<u8>),
 ) -> Vec<PhoneSegment> {
     let mut out: Vec<PhoneSegment> = Vec::new();
     let half = 0.5 / frontend::FRAME_RATE;
     for (t, &label) in labels.iter().enumerate() {
-        let phone = model.phones[phone_of(label)].phone;
+        let (index, stress) = phone_of(label);
+        let phone = model.phones[index].phone;
         let (start, end) = (frame_time(t) - half, frame_time(t) + half);
         let same = t > 0 && (labels[t - 1] == label || phone == Phone::Sil);
         match out.last_mut() {
@@ -359,6 +421,7 @@ pub fn segments(
                 phone,
                 start: if out.is_empty() { 0.0 } else { start },
                 end,
+                stress: stress.filter(|_| phone.is_vowel()),
             }),
         }
     }
