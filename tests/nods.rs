@@ -24,10 +24,9 @@ fn with_a_transcript_nods_land_nearer_the_stressed_vowels() {
     };
     let model = headmotion::model::Model::bundled().unwrap();
     let rec = Recogniser::bundled().unwrap();
-    let text = Transcript::read(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/northwind.txt"),
-    )
-    .unwrap();
+    let text =
+        Transcript::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/northwind.txt"))
+            .unwrap();
     let params = PerformanceParams {
         synth: headmotion::model::SynthParams::from_model(&model, 1),
         face: Default::default(),
@@ -40,8 +39,8 @@ fn with_a_transcript_nods_land_nearer_the_stressed_vowels() {
     // (nods near a stressed vowel, nods) with and without the transcript.
     let mut with = (0usize, 0usize);
     let mut without = (0usize, 0usize);
-    let mut stressed_time = 0.0;
-    let mut speech_time = 0.0;
+    let mut stressed_time = 0.0f64;
+    let mut speech_time = 0.0f64;
     for speaker in ["f1", "f2", "f3", "f4", "f5", "m1", "m2", "m3", "m4", "m5"] {
         let wav = dir.join(format!("{speaker}nw0000.wav"));
         let audio = headmotion::audio::read_audio_file(&wav).unwrap();
@@ -54,7 +53,11 @@ fn with_a_transcript_nods_land_nearer_the_stressed_vowels() {
             .filter(|s| s.stress == Some(1))
             .map(|s| 0.5 * (s.start + s.end))
             .collect();
-        assert!(stressed.len() >= 40, "{speaker}: {} stressed vowels", stressed.len());
+        assert!(
+            stressed.len() >= 40,
+            "{speaker}: {} stressed vowels",
+            stressed.len()
+        );
         // How much of the speech lies that near a stressed vowel (what a
         // nod placed at random in speech would score).
         let heard = rec.recognise(&prosody.cepstra, None, &decode);
@@ -74,7 +77,10 @@ fn with_a_transcript_nods_land_nearer_the_stressed_vowels() {
                 }
             }
         }
-        for (phones, tally) in [(aligned.segments, &mut with), (heard.segments, &mut without)] {
+        for (phones, tally) in [
+            (aligned.segments, &mut with),
+            (heard.segments, &mut without),
+        ] {
             let mut p = prosody.clone();
             p.phones = phones;
             let poses = head_motion(&model, &p, &params).unwrap();

@@ -282,12 +282,17 @@ fn bench_phones(
     };
     let mut timed = vec![("heard", heard_s, heard)];
     if let Some(t) = &transcript {
-        let (align_s, aligned) =
-            best_of(5, || recogniser.recognise(&prosody.cepstra, Some(t), &decode));
+        let (align_s, aligned) = best_of(5, || {
+            recogniser.recognise(&prosody.cepstra, Some(t), &decode)
+        });
         println!(
             "phones: {} words aligned ({}) in {align_s:.3} s, free decoding included",
             t.words.len(),
-            if aligned.aligned { "fits" } else { "did not fit: phones heard" }
+            if aligned.aligned {
+                "fits"
+            } else {
+                "did not fit: phones heard"
+            }
         );
         timed.push(("aligned", align_s, aligned));
     }

@@ -576,23 +576,35 @@ mod tests {
         let on_vowel = accents(&[&u], rate, &vowels);
         assert_eq!(on_vowel.len(), 1, "{on_vowel:?}");
         assert_eq!(on_vowel[0].frame, (1.02 * rate).round() as usize);
-        // With lexical stress: the accent at 1.0 s lies in an unstressed
-        // vowel; it moves to the word's primary-stressed vowel 0.2 s later.
-        // The one at 2.5 s has no stressed vowel within reach and is
-        // dropped; the phrase end keeps its own vowel.
-        let last = found.last().unwrap().frame as f64 / rate;
+        // With lexical stress, in running speech (no pause between the
+        // syllables, so only the last accent ends a phrase): the accent at
+        // 1.0 s lies in an unstressed vowel and moves to the word's
+        // primary-stressed vowel 0.2 s later; the phrase end at 2.5 s keeps
+        // its own, unstressed vowel.
+        let running: Vec<Obs> = u
+            .iter()
+            .map(|o| {
+                let mut o = *o;
+                o[1] += 1.0;
+                o
+            })
+            .collect();
         let stressed = [
             vowel(0.92, 1.08, Some(0)),
             vowel(1.13, 1.27, Some(1)),
             vowel(2.42, 2.58, Some(0)),
-            vowel(last - 0.05, last + 0.05, Some(0)),
         ];
-        let on_stress = accents(&[&u], rate, &stressed);
+        let on_stress = accents(&[&running], rate, &stressed);
         let times: Vec<f64> = on_stress.iter().map(|a| a.frame as f64 / rate).collect();
-        assert!(times.iter().any(|t| (t - 1.2).abs() < 0.01), "{times:?}");
-        assert!(!times.iter().any(|t| (t - 1.0).abs() < 0.05), "{times:?}");
-        assert!(!times.iter().any(|t| (t - 2.5).abs() < 0.05 && (t - last).abs() > 0.05), "{times:?}");
-        assert!(on_stress.last().is_some_and(|a| a.phrase_end), "{on_stress:?}");
+        assert_eq!(times.len(), 2, "{on_stress:?}");
+        assert!((times[0] - 1.2).abs() < 0.01, "{times:?}");
+        assert!(!on_stress[0].phrase_end && on_stress[1].phrase_end);
+        assert!((times[1] - 2.5).abs() < 0.01, "{times:?}");
+        // No primary-stressed vowel within reach: the accent is dropped.
+        let far = [vowel(1.55, 1.65, Some(1)), vowel(2.42, 2.58, Some(0))];
+        let dropped = accents(&[&running], rate, &far);
+        assert_eq!(dropped.len(), 1, "{dropped:?}");
+        assert!(dropped[0].phrase_end);
         assert!(nod_track(
             &found,
             u.len(),

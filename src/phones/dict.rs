@@ -83,17 +83,20 @@ impl Dictionary {
         let mut added = 0;
         for (n, line) in table.lines().enumerate() {
             let mut it = line.split_whitespace();
-            let (Some(word), Some(digits), None) = (it.next(), it.next(), it.next()) else {
-                if line.trim().is_empty() {
-                    continue;
-                }
+            let Some(word) = it.next() else { continue };
+            // A word without vowels (`fs`) has no digits.
+            let digits = it.next().unwrap_or("");
+            if it.next().is_some() {
                 return Err(format!("line {}: expected `word digits`", n + 1));
-            };
+            }
             let stress: Vec<u8> = digits
                 .bytes()
                 .map(|b| match b {
                     b'0'..=b'2' => Ok(b - b'0'),
-                    _ => Err(format!("line {}: stress digits are 0, 1 or 2, not {digits}", n + 1)),
+                    _ => Err(format!(
+                        "line {}: stress digits are 0, 1 or 2, not {digits}",
+                        n + 1
+                    )),
                 })
                 .collect::<Result<_, _>>()?;
             let Some(phones) = self.words.get(word) else {
@@ -330,7 +333,8 @@ mod tests {
 
     #[test]
     fn stress_comes_from_the_stressed_dictionary_where_the_phones_agree() {
-        let mut d = Dictionary::parse("abandon AH B AE N D AH N\nthe DH AH\nread R IY D\n").unwrap();
+        let mut d =
+            Dictionary::parse("abandon AH B AE N D AH N\nthe DH AH\nread R IY D\n").unwrap();
         assert_eq!(d.stress("abandon"), None);
         let stressed = "# a comment\nabandon AH0 B AE1 N D AH0 N\nread R EH1 D\nread(2) R IY1 D\nthe DH AH0 # function word\nzebra Z IY1 B R AH0\n";
         let table = d.stress_table(stressed);
@@ -347,6 +351,12 @@ mod tests {
             d.add_stress("the 0\nread 7\n").unwrap_err(),
             "line 2: stress digits are 0, 1 or 2, not 7"
         );
-        assert!(d.add_stress("the\n").unwrap_err().contains("line 1"));
+        assert!(d.add_stress("the 0 1\n").unwrap_err().contains("line 1"));
+        // A word without vowels has no digits, and the lines after it
+        // still count.
+        let mut e = Dictionary::parse("fs F S\nthe DH AH\n").unwrap();
+        assert_eq!(e.stress_table("fs F S\nthe DH AH0\n"), "fs \nthe 0\n");
+        assert_eq!(e.add_stress("fs \nthe 0\n"), Ok(2));
+        assert_eq!(e.stress("the"), Some(&[0][..]));
     }
 }

@@ -132,11 +132,7 @@ impl Recogniser {
 
     /// A recogniser for `model`; `dict_gz` is the gzipped dictionary text,
     /// `stress_gz` its gzipped stress table (empty: no stress).
-    pub fn new(
-        model: PhoneModel,
-        dict_gz: &'static [u8],
-        stress_gz: &'static [u8],
-    ) -> Recogniser {
+    pub fn new(model: PhoneModel, dict_gz: &'static [u8], stress_gz: &'static [u8]) -> Recogniser {
         let scorer = score::Scorer::new(&model);
         Recogniser {
             model,
@@ -290,10 +286,11 @@ pub fn build_stress(
         })
     };
     let dict_path = src.join("cmudict-en-us.dict");
-    let dict = dict::Dictionary::parse(&read(&dict_path)?).map_err(|message| PhoneError::Model {
-        name: dict_path.display().to_string(),
-        message,
-    })?;
+    let dict =
+        dict::Dictionary::parse(&read(&dict_path)?).map_err(|message| PhoneError::Model {
+            name: dict_path.display().to_string(),
+            message,
+        })?;
     let table = dict.stress_table(&read(stressed)?);
     let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
     std::io::Write::write_all(&mut gz, table.as_bytes())
