@@ -44,6 +44,18 @@ pub struct BenchModelArgs {
     pub corpus_args: CorpusArgs,
 }
 
+/// The head motion as `synth` makes it by default (seed 1, no keys).
+fn plain_performance(model: &headmotion::model::Model) -> headmotion::perform::PerformanceParams {
+    headmotion::perform::PerformanceParams {
+        synth: SynthParams::from_model(model, 1),
+        face: headmotion::face::animate::FaceParams::default(),
+        motion_scale: 1.0,
+        keys: Vec::new(),
+        segment: Default::default(),
+        layers: Default::default(),
+    }
+}
+
 fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     let mut best = f64::INFINITY;
     let mut last = None;
@@ -122,14 +134,7 @@ pub fn run(a: BenchModelArgs) -> Result<(), Failure> {
             .map(|i| longest.samples[i % longest.samples.len()])
             .collect(),
     };
-    let params = headmotion::perform::PerformanceParams {
-        synth: SynthParams::from_model(&model, 1),
-        face: headmotion::face::animate::FaceParams::default(),
-        motion_scale: 1.0,
-        keys: Vec::new(),
-        segment: Default::default(),
-        layers: Default::default(),
-    };
+    let params = plain_performance(&model);
     let (synth_s, poses) = best_of(5, || {
         let p = headmotion::prosody::analyse(&minute, &options.pitch);
         headmotion::perform::head_motion(&model, &p, &params)
@@ -272,14 +277,7 @@ fn bench_phones(
         "phones: {seconds:.1} s of audio, features with cepstra in {features_s:.3} s, {} phones heard in {heard_s:.3} s",
         heard.segments.len()
     );
-    let params = headmotion::perform::PerformanceParams {
-        synth: SynthParams::from_model(&model, 1),
-        face: headmotion::face::animate::FaceParams::default(),
-        motion_scale: 1.0,
-        keys: Vec::new(),
-        segment: Default::default(),
-        layers: Default::default(),
-    };
+    let params = plain_performance(&model);
     let mut timed = vec![("heard", heard_s, heard)];
     if let Some(t) = &transcript {
         let (align_s, aligned) = best_of(5, || {
