@@ -378,9 +378,15 @@ fn obj_set_and_gltf_give_the_same_render() {
     assert_eq!(obj_rig.triangle_count(), gltf_rig.triangle_count());
     assert_eq!(obj_rig.parts.len(), gltf_rig.parts.len());
     // OBJ carries no pivot, camera or node attachments: take them over.
+    // Nor the bundled head's look masks (its detail shading of hair, brows
+    // and skin, drawn only for the bundled head): compare the geometry and
+    // colours both loaders give, without them.
     obj_rig.pivot = gltf_rig.pivot;
     obj_rig.camera = gltf_rig.camera;
-    for (o, g) in obj_rig.parts.iter_mut().zip(&gltf_rig.parts) {
+    let mut gltf_rig = gltf_rig;
+    for (o, g) in obj_rig.parts.iter_mut().zip(gltf_rig.parts.iter_mut()) {
+        assert!(o.look.is_none(), "an OBJ part has look masks");
+        g.look = None;
         o.attach = g.attach;
         // The neck's head weights (a skin in the GLB) follow the height.
         if !g.head_weights.is_empty() {

@@ -131,7 +131,23 @@ pub fn features(prosody: &Prosody) -> Features {
         })
         .collect();
     // The slope of the filled, lightly smoothed pitch contour.
-    let filled: Vec<f32> = prosody.f0_filled.iter().map(|f| st(*f)).collect();
+    // (A prosody made by hand may lack the filled contour: hold the last
+    // voiced pitch instead.)
+    let filled: Vec<f32> = if prosody.f0_filled.len() == n {
+        prosody.f0_filled.iter().map(|f| st(*f)).collect()
+    } else {
+        let mut last = median;
+        prosody
+            .f0_hz
+            .iter()
+            .map(|&f| {
+                if f > 0.0 {
+                    last = f;
+                }
+                st(last)
+            })
+            .collect()
+    };
     let smooth = smooth_zero_phase(&filled, RISE_SMOOTH_S, rate);
     let slope: Vec<f32> = (0..n)
         .map(|j| {
@@ -359,6 +375,31 @@ mod tests {
             energy_db: energy,
             ..Default::default()
         }
+    }
+
+    #[test]
+    fn a_prosody_without_the_filled_contour_holds_the_last_pitch() {
+        // Made by hand, with no `f0_filled`: the rise follows the held pitch.
+        let f0: Vec<f32> = (0..240)
+            .map(|j| {
+                if j % 40 < 30 {
+                    110.0 + j as f32 * 0.3
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let p = Prosody {
+            frame_rate: 120.0,
+            energy_db: vec![-20.0; f0.len()],
+            f0_hz: f0,
+            ..Default::default()
+        };
+        let with_filled = prosody(p.f0_hz.clone(), p.energy_db.clone());
+        let f = features(&p);
+        assert_eq!(f.rise_z.len(), 240);
+        assert!(f.rise_z.iter().all(|r| r.is_finite()));
+        assert_eq!(f.pitch_z, features(&with_filled).pitch_z);
     }
 
     #[test]

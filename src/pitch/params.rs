@@ -51,10 +51,14 @@ pub struct PitchParams {
     pub noise_floor_percentile: f64,
     /// The silence rule's threshold is never more than this above the noise
     /// floor, dB: speech that lost its low band (a telephone's 300 Hz
-    /// high-pass) keeps its quiet voiced frames above a quiet floor (120 =
-    /// the loudest-frame rule alone). 25 leaves clean Keele as it was (the
-    /// floor there lies 48–52 dB under the loudest frame) and lowers the
-    /// threshold under a 300 Hz high-pass, whose floor falls 10 dB more.
+    /// high-pass) keeps its quiet voiced frames above a quiet floor. The
+    /// default, 120, is the loudest-frame rule alone. 25 leaves clean Keele
+    /// as it was (the floor there lies 48–52 dB under the loudest frame)
+    /// and lowers the threshold under a 300 Hz high-pass, whose floor falls
+    /// 10 dB more (FFE 7.06 → 6.51 %), but costs a 100 Hz high-pass
+    /// (4.68 → 4.77 %) and changes the features the bundled model's styles
+    /// were trained on (calm and lively then differ too little), so it is
+    /// opt-in (`--pitch silence_floor_db=25`) for telephone-band audio.
     pub silence_floor_db: f64,
     /// Share of the noise floor's power taken off each frame's power before
     /// its correlations are normalised (0..1; 0 = none, the default):
@@ -98,7 +102,7 @@ impl Default for PitchParams {
             silence_db: 28.0,
             reference_percentile: 100.0,
             noise_floor_percentile: 5.0,
-            silence_floor_db: 25.0,
+            silence_floor_db: 120.0,
             noise_subtraction: 0.0,
             max_noise_gain: 2.0,
             edge_shift_ms: 6.0,
