@@ -900,22 +900,16 @@ fn bake_occlusion(geometry: &mut [Geometry], parts: &[PartMesh]) {
             "Lashes" => (1.0, 1.0),
             _ => (1.0, 0.45),
         };
-        let occlusion = |(r, o): (&f32, &f32)| {
-            floor + (1.0 - floor) * (rest_share * r + (1.0 - rest_share) * o)
-        };
-        for (c, a) in g
-            .colors
-            .iter_mut()
-            .zip(rest.iter().zip(open.iter()).map(occlusion))
-        {
-            *c *= a;
-        }
-        for (c, a) in g
-            .beneath
-            .iter_mut()
-            .zip(rest.iter().zip(open.iter()).map(occlusion))
-        {
-            *c *= a;
+        let occlusion: Vec<f32> = rest
+            .iter()
+            .zip(open)
+            .map(|(r, o)| floor + (1.0 - floor) * (rest_share * r + (1.0 - rest_share) * o))
+            .collect();
+        // The colours and, for the skin, the colours beneath its paint.
+        for colours in [&mut g.colors, &mut g.beneath] {
+            for (c, a) in colours.iter_mut().zip(&occlusion) {
+                *c *= *a;
+            }
         }
     }
 }

@@ -395,10 +395,10 @@ impl Renderer {
         let weights_changed = self.update_rig_weights(input);
         let pose_changed = self.last_pose != Some(input.pose);
         self.last_pose = Some(input.pose);
-        let morph_time = self.upload_parts(input, weights_changed, pose_changed);
+        let head = self.head_transform(input.pose);
+        let morph_time = self.upload_parts(input, head, weights_changed, pose_changed);
         self.last_weights = Some(input.weights);
         self.last_extra = Some(input.extra.clone());
-        let head = self.head_transform(input.pose);
         let g = Globals::new(self.view_proj(), &self.rig.camera, &self.config, head);
         self.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
@@ -446,15 +446,16 @@ impl Renderer {
 
     /// Writes each part's vertices (morphed and neck-blended again where the
     /// weights or, for blended parts, the pose changed) and its transform
-    /// and material; returns the time spent morphing.
+    /// (`head`, the frame's head transform) and material; returns the time
+    /// spent morphing.
     fn upload_parts(
         &mut self,
         input: &FrameInput,
+        head: Mat4,
         weights_changed: bool,
         pose_changed: bool,
     ) -> Duration {
         let mut morph_time = Duration::ZERO;
-        let head = self.head_transform(input.pose);
         for (gpu, part) in self.parts.iter().zip(&self.rig.parts) {
             let blended = !part.head_weights.is_empty();
             if (gpu.morphed && weights_changed) || (blended && (weights_changed || pose_changed)) {
