@@ -519,6 +519,39 @@ fn natural_spline_second_derivatives(knots: &[(f64, f64)]) -> Vec<f64> {
     m
 }
 
+/// Quiet stretches shorter than this (s) do not split a phrase.
+pub const MIN_PAUSE_S: f64 = 0.25;
+
+/// Phrases of speech, (onset, end) in seconds: runs of voiced or loud
+/// frames, quiet gaps under [`MIN_PAUSE_S`] bridged.
+pub fn phrases(prosody: &Prosody) -> Vec<(f64, f64)> {
+    let rate = prosody.frame_rate;
+    let top = crate::stats::percentile(&prosody.energy_db, 95.0);
+    let speaking: Vec<bool> = (0..prosody.len())
+        .map(|j| prosody.f0_hz[j] > 0.0 || prosody.energy_db[j] >= top - 25.0)
+        .collect();
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut j = 0;
+    while j < speaking.len() {
+        if !speaking[j] {
+            j += 1;
+            continue;
+        }
+        let a = j;
+        while j < speaking.len() && speaking[j] {
+            j += 1;
+        }
+        let (onset, end) = (a as f64 / rate, j as f64 / rate);
+        match out.last_mut() {
+            Some(last) if onset - last.1 < MIN_PAUSE_S => last.1 = end,
+            _ => out.push((onset, end)),
+        }
+    }
+    // A blip (a click, a breath) is not a phrase.
+    out.retain(|(a, b)| b - a >= 0.1);
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

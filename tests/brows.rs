@@ -2,20 +2,25 @@
 //! AU1, AU2, AU4 and AU5 on the bundled sample and on the Live Link Face
 //! take's audio, and the Pearson r of our AU1 with the take's captured
 //! `BrowInnerUp` (lag 0 and the best lag within ±100 ms) beside a
-//! loudness-only baseline, plus a leave-half-out check of the fit (fit on
-//! one half of the take, score on the other). The defaults were fitted on
-//! this same take, so the whole-take r is a fit, not a held-out score.
-//! Prints the figures (`cargo test --test brows -- --nocapture`).
+//! loudness-only baseline, and the fit held out: leave half out (fit on
+//! one half of the take, score on the other) and four blocks of 5 s (fit
+//! on three, score on the fourth), the held-out frames pooled into one
+//! r over the take beside the loudness shaped and scaled alike. The
+//! defaults were fitted on this same take, so the whole-take r is a fit,
+//! not a held-out score. Prints the figures (`cargo test --test brows --
+//! --nocapture`).
 
 mod common;
 
 use headmotion::face::animate::{animate, FaceParams};
 use headmotion::face::brows::{
-    best_lag_r, features, fit, lagged_r, loudness_baseline, upper_face, BrowParams, BrowTargets,
+    best_lag_r, features, fit, lagged_r, loudness_baseline, range_gain, select, upper_face,
+    BrowParams, BrowTargets, FIT_LEAD_STEPS, FIT_LEAD_STEP_S, FIT_TAUS_S,
 };
 use headmotion::face::Shape;
 use headmotion::prosody::Prosody;
 use headmotion::stats::{percentile, smooth_zero_phase};
+use std::ops::Range;
 use std::path::Path;
 
 /// ±100 ms at the 120 frames/s of the prosody.
@@ -152,30 +157,73 @@ fn the_brows_move_with_the_voice() {
         );
     }
 
-    // Leave half out: fit on one half, score on the other.
+    // The fit, and the fit held out: each fold fits on the frames outside
+    // its test block and predicts the block; the predictions of all the
+    // folds are pooled into one r over the take (per block, r is often
+    // undefined: this take's brows rest through whole blocks).
     let targets = BrowTargets {
         inner_up: &inner_up,
         outer_up: &outer_up,
         down: &down,
         wide: &wide,
     };
-    let full = fit(&prosody, &targets, 0..n);
+    let full = fit(&prosody, &targets, &[0..n]);
     println!("fit on the whole take: {full:?}");
-    // The defaults are that fit.
+    // The defaults are that fit, inside the grid searched.
     assert_eq!(full, BrowParams::default());
-    let half = n / 2;
-    for (train, test, name) in [
-        (0..half, half..n, "first half → second"),
-        (half..n, 0..half, "second half → first"),
-    ] {
-        let p = fit(&prosody, &targets, train);
-        let model = upper_face(&prosody, &p).inner;
-        let r = lagged_r(&model[test.clone()], &inner_up[test.clone()], 0);
-        let loud = loudness_baseline(&f, &p);
-        let base = lagged_r(&loud[test.clone()], &inner_up[test.clone()], 0);
+    let leads = FIT_LEAD_STEPS.start as f64 * FIT_LEAD_STEP_S
+        ..(FIT_LEAD_STEPS.end - 1) as f64 * FIT_LEAD_STEP_S;
+    assert!(
+        leads.start < full.lead_s && full.lead_s < leads.end,
+        "lead {} at the grid's edge",
+        full.lead_s
+    );
+    assert!(
+        full.tau_s < FIT_TAUS_S[FIT_TAUS_S.len() - 1],
+        "smoothing {} at the grid's edge",
+        full.tau_s
+    );
+    let block = |a: f64, b: f64| ((a * rate) as usize).min(n)..((b * rate) as usize).min(n);
+    let schemes: [(&str, Vec<Range<usize>>); 2] = [
+        ("leave half out", vec![0..n / 2, n / 2..n]),
+        (
+            "4 blocks of 5 s",
+            vec![
+                block(0.0, 5.0),
+                block(5.0, 10.0),
+                block(10.0, 15.0),
+                block(15.0, 99.0),
+            ],
+        ),
+    ];
+    let mut held_out = Vec::new();
+    for (name, folds) in &schemes {
+        let (mut pred, mut base) = (vec![0f32; n], vec![0f32; n]);
+        for test in folds {
+            let train = [0..test.start, test.end..n];
+            let p = fit(&prosody, &targets, &train);
+            let model = upper_face(&prosody, &p).inner;
+            let loud = loudness_baseline(&f, &p);
+            let g = range_gain(&select(&loud, &train), &select(&inner_up, &train));
+            for j in test.clone() {
+                pred[j] = model[j];
+                base[j] = (g * loud[j]).clamp(0.0, 1.0);
+            }
+            println!(
+                "{name}, fit outside {:.1}–{:.1} s: AU1 r {:.3} in the block (loudness {:.3}); tau {} s, lead {:+.3} s",
+                test.start as f64 / rate,
+                test.end as f64 / rate,
+                lagged_r(&model[test.clone()], &inner_up[test.clone()], 0),
+                lagged_r(&loud[test.clone()], &inner_up[test.clone()], 0),
+                p.tau_s,
+                p.lead_s
+            );
+        }
+        let (r, b) = (lagged_r(&pred, &inner_up, 0), lagged_r(&base, &inner_up, 0));
         println!(
-            "leave half out ({name}): AU1 r {r:.3} at lag 0 on the held-out half (loudness {base:.3}); {p:?}"
+            "{name}: held-out AU1 r {r:.3} over the take, loudness shaped and scaled alike {b:.3}"
         );
+        held_out.push((r, b));
     }
     check(sample_p95);
     check(take_p95);
@@ -183,4 +231,10 @@ fn the_brows_move_with_the_voice() {
         r0 > b0,
         "AU1 r {r0} does not beat the loudness baseline {b0}"
     );
+    for (r, b) in held_out {
+        assert!(
+            r > b,
+            "held out, AU1 r {r} does not beat the loudness baseline {b}"
+        );
+    }
 }

@@ -1,27 +1,33 @@
-//! Brows and upper face from the voice. Brow raises (AU1 inner, AU2 outer)
-//! come with pitch accents and rises, questions and emphasis (Cavé et al.
-//! 1996 found brow raises aligned with F0 rises; Granström and House 2005
-//! with focal accents); the brows lower (AU4) on loud, low-pitched,
-//! effortful stretches; the upper lids widen (AU5) on the strongest
-//! accents. Nothing here is random: the upper face is a function of the
-//! prosody alone.
+//! Brows and upper face from the voice. The brows go with the phrase, not
+//! the syllable: a phrase whose pitch peaks run high for the speaker holds
+//! the brows raised (AU1 inner, AU2 outer) while it lasts, a flat, low
+//! phrase holds them lowered (AU4) (Cavé et al. 1996 found brow raises
+//! aligned with F0 rises; Granström and House 2005 with focal accents; the
+//! one capture we have holds its raise over a whole high phrase and drops
+//! it at the pause). The upper lids widen (AU5) on the strongest accents,
+//! frame by frame. Nothing here is random: the upper face is a function of
+//! the prosody alone.
 //!
-//! The drive is built from three per-speaker normalised features: pitch in
-//! semitones about the clip's median, as a z-score over voiced frames; the
-//! pitch rise (semitones per second, positive part, as a z-score); and the
-//! loudness (0 at 30 dB below the clip's 95th percentile, 1 at it). The
-//! raise drive is `voiced · max(0, z + w_rise · rise − threshold) + w_loud ·
-//! loudness`, smoothed zero-phase with `tau_s` and moved `lead_s` earlier
-//! (negative: later; the fit put the brows 0.3 s after the voice). The settings in
+//! The features are per-speaker normalised: pitch in semitones about the
+//! clip's median, as a z-score over voiced frames; the loudness (0 at 30 dB
+//! below the clip's 95th percentile, 1 at it); the phrases of
+//! [`crate::prosody::phrases`], each with its register, the 90th percentile
+//! of its voiced frames' pitch z. The raise drive over a phrase is
+//! `max(0, register − threshold)`, the lowering drive `max(0,
+//! LOWER_REGISTER_Z − register)`, both zero in pauses, smoothed zero-phase
+//! with `tau_s` and moved `lead_s` earlier (negative: later; the fit put
+//! the brows 0.25 s after the voice). The smoothing and the delay in
 //! [`BrowParams::default`] were fitted by [`fit`] on the one Live Link Face
 //! take in `../shared/data/headmotion/livelinkface/` (its `BrowInnerUp`
 //! curve against its own audio; amplitudes by matching the 5–95 percentile
-//! range of the ARKit curves, scaled by [`ARKIT_TO_FACS`]): fitted and
-//! evaluated on that same take, with a leave-half-out check in
-//! `tests/brows.rs` (docs/FACE.md has the figures).
+//! range of the ARKit curves, scaled by [`ARKIT_TO_FACS`]); the threshold
+//! and [`LOWER_REGISTER_Z`] are choices, not fits. `tests/brows.rs` scores
+//! the fit held out (leave half out, and four blocks of 5 s) beside a
+//! loudness baseline; docs/FACE.md has the figures.
 
-use crate::prosody::{Prosody, SILENT_DB};
+use crate::prosody::{phrases, Prosody, SILENT_DB};
 use crate::stats::{pearson, percentile, smooth_zero_phase};
+use std::ops::Range;
 
 /// ARKit's brow and lid curves run high against FACS intensities (a
 /// relaxed face already reads 0.2–0.4 of `BrowInnerUp`): fitted ARKit
@@ -34,19 +40,33 @@ pub const ARKIT_TO_FACS: f32 = 0.7;
 /// analysis' silence floor).
 const LOUDNESS_RANGE_DB: f32 = 30.0;
 
-/// Smoothing of the pitch before its slope is taken, seconds.
-const RISE_SMOOTH_S: f64 = 0.04;
+/// The register (pitch z) above which a phrase raises the brows: 0, the
+/// speaker's median, so that every phrase whose peaks go above it raises
+/// them a little and the high ones more. A choice, not a fit: on the Live
+/// Link take the fitted threshold was 1.0, which left the brows of the
+/// bundled sample (two phrases of ordinary register) almost still
+/// (docs/FACE.md).
+pub const RAISE_THRESHOLD_Z: f32 = 0.0;
 
-/// The upper-face settings (see the module header for the drive).
+/// The register below which a phrase lowers the brows: 1.28, the 90th
+/// percentile of a normal distribution, so a phrase whose peaks stay under
+/// an ordinary speaker's 90th percentile (a flat, low phrase) lowers them.
+/// A choice, not a fit.
+pub const LOWER_REGISTER_Z: f32 = 1.28;
+
+/// Pitch z above which a loud frame widens the upper lids (AU5).
+const WIDE_Z: f32 = 1.5;
+
+/// A phrase needs this many voiced frames (about 80 ms at 120 frames/s) to
+/// have a register.
+const MIN_PHRASE_VOICED: usize = 10;
+
+/// The upper-face settings (see the module header for the drives).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BrowParams {
-    /// Pitch z-score above which an accent raises the brows.
+    /// Phrase register (pitch z) above which the brows rise.
     pub threshold: f32,
-    /// Weight of the pitch rise (z-score) in the raise drive.
-    pub rise_weight: f32,
-    /// Weight of the loudness in the raise drive.
-    pub loudness_weight: f32,
-    /// Zero-phase smoothing of the drive, seconds.
+    /// Zero-phase smoothing of the drives, seconds.
     pub tau_s: f64,
     /// How much earlier than the voice the brows move, seconds (negative:
     /// later).
@@ -64,19 +84,17 @@ impl Default for BrowParams {
     /// Fitted on the Live Link Face take (see the module header and
     /// docs/FACE.md): the result of `fit` over the whole take, which
     /// `tests/brows.rs` recomputes and compares. The brows follow the
-    /// pitch level (the rise and loudness terms were not chosen), 0.3 s
-    /// after the voice (the grid's edge), smoothed over 0.4 s.
+    /// phrase's register 0.25 s after the voice (inside the grid searched,
+    /// 0.8 s later to 0.3 s earlier), smoothed over 0.2 s.
     fn default() -> Self {
         BrowParams {
-            threshold: 0.5,
-            rise_weight: 0.0,
-            loudness_weight: 0.0,
-            tau_s: 0.4,
-            lead_s: -0.3,
-            gain_inner: 2.0282683,
-            gain_outer: 1.583751,
-            gain_lower: 3.7757056,
-            gain_wide: 7.0781517,
+            threshold: RAISE_THRESHOLD_Z,
+            tau_s: 0.2,
+            lead_s: -0.25,
+            gain_inner: 0.28831846,
+            gain_outer: 0.22513029,
+            gain_lower: 1.4638162,
+            gain_wide: 5.375415,
         }
     }
 }
@@ -88,13 +106,16 @@ pub struct Features {
     pub voiced: Vec<bool>,
     /// Pitch z-score (semitones about the median, over voiced frames).
     pub pitch_z: Vec<f32>,
-    /// Rise z-score: positive part of the pitch slope over its voiced sd.
-    pub rise_z: Vec<f32>,
     /// Loudness 0..1.
     pub loudness: Vec<f32>,
+    /// The phrases, as frame ranges, each with its register (the 90th
+    /// percentile of its voiced frames' pitch z; `None` with fewer than
+    /// [`MIN_PHRASE_VOICED`] voiced frames).
+    pub phrases: Vec<(Range<usize>, Option<f32>)>,
 }
 
-/// Features of `prosody` (all zero when it has under ten voiced frames).
+/// Features of `prosody` (pitch z all zero and no registers when it has
+/// under ten voiced frames).
 pub fn features(prosody: &Prosody) -> Features {
     let n = prosody.len();
     let rate = prosody.frame_rate;
@@ -106,14 +127,19 @@ pub fn features(prosody: &Prosody) -> Features {
         .iter()
         .map(|e| ((e - floor) / LOUDNESS_RANGE_DB).clamp(0.0, 1.0))
         .collect();
+    let frames = |(a, b): (f64, f64)| {
+        let a = ((a * rate).round() as usize).min(n);
+        a..((b * rate).round() as usize).clamp(a, n)
+    };
+    let spans: Vec<Range<usize>> = phrases(prosody).into_iter().map(frames).collect();
     let mut hz: Vec<f32> = prosody.f0_hz.iter().copied().filter(|f| *f > 0.0).collect();
     if hz.len() < 10 {
         return Features {
             frame_rate: rate,
             voiced,
             pitch_z: vec![0.0; n],
-            rise_z: vec![0.0; n],
             loudness,
+            phrases: spans.into_iter().map(|s| (s, None)).collect(),
         };
     }
     hz.sort_by(f32::total_cmp);
@@ -130,52 +156,24 @@ pub fn features(prosody: &Prosody) -> Features {
             }
         })
         .collect();
-    // The slope of the filled, lightly smoothed pitch contour.
-    // (A prosody made by hand may lack the filled contour: hold the last
-    // voiced pitch instead.)
-    let filled: Vec<f32> = if prosody.f0_filled.len() == n {
-        prosody.f0_filled.iter().map(|f| st(*f)).collect()
-    } else {
-        let mut last = median;
-        prosody
-            .f0_hz
-            .iter()
-            .map(|&f| {
-                if f > 0.0 {
-                    last = f;
-                }
-                st(last)
-            })
-            .collect()
-    };
-    let smooth = smooth_zero_phase(&filled, RISE_SMOOTH_S, rate);
-    let slope: Vec<f32> = (0..n)
-        .map(|j| {
-            let (a, b) = (j.saturating_sub(1), (j + 1).min(n - 1));
-            if b > a {
-                (smooth[b] - smooth[a]) * rate as f32 / (b - a) as f32
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    let voiced_slope: Vec<f32> = (0..n).filter(|j| voiced[*j]).map(|j| slope[j]).collect();
-    let slope_sd = sd(&voiced_slope).max(1e-3);
-    let rise_z = (0..n)
-        .map(|j| {
-            if voiced[j] {
-                (slope[j] / slope_sd).max(0.0)
-            } else {
-                0.0
-            }
+    let phrases = spans
+        .into_iter()
+        .map(|s| {
+            let z: Vec<f32> = s
+                .clone()
+                .filter(|j| voiced[*j])
+                .map(|j| pitch_z[j])
+                .collect();
+            let register = (z.len() >= MIN_PHRASE_VOICED).then(|| percentile(&z, 90.0));
+            (s, register)
         })
         .collect();
     Features {
         frame_rate: rate,
         voiced,
         pitch_z,
-        rise_z,
         loudness,
+        phrases,
     }
 }
 
@@ -196,49 +194,53 @@ fn shift(x: &[f32], lead: i64) -> Vec<f32> {
         .collect()
 }
 
+/// Lead in frames of `lead_s` seconds.
+fn lead_frames(lead_s: f64, rate: f64) -> i64 {
+    (lead_s * rate).round() as i64
+}
+
 /// `raw` smoothed by `p.tau_s` and moved `p.lead_s` earlier.
 fn shaped(raw: &[f32], f: &Features, p: &BrowParams) -> Vec<f32> {
-    let lead = (p.lead_s * f.frame_rate).round() as i64;
-    shift(&smooth_zero_phase(raw, p.tau_s, f.frame_rate), lead)
+    shift(
+        &smooth_zero_phase(raw, p.tau_s, f.frame_rate),
+        lead_frames(p.lead_s, f.frame_rate),
+    )
 }
 
-/// The raise drive (before its gains) under `p`.
+/// A value per phrase held over its frames, zero in the pauses.
+fn held(f: &Features, value: impl Fn(f32) -> f32) -> Vec<f32> {
+    let mut raw = vec![0.0; f.voiced.len()];
+    for (span, register) in &f.phrases {
+        if let Some(r) = register {
+            raw[span.clone()].fill(value(*r));
+        }
+    }
+    raw
+}
+
+/// The raise drive (before its gains) under `p`, unshaped.
+fn raise_raw(f: &Features, p: &BrowParams) -> Vec<f32> {
+    held(f, |r| (r - p.threshold).max(0.0))
+}
+
+/// The raise drive (before its gains) under `p`: each phrase's register
+/// above the threshold, held over the phrase.
 pub fn raise_drive(f: &Features, p: &BrowParams) -> Vec<f32> {
-    let raw: Vec<f32> = (0..f.voiced.len())
-        .map(|j| {
-            let accent = if f.voiced[j] {
-                (f.pitch_z[j] + p.rise_weight * f.rise_z[j] - p.threshold).max(0.0)
-            } else {
-                0.0
-            };
-            accent + p.loudness_weight * f.loudness[j]
-        })
-        .collect();
-    shaped(&raw, f, p)
+    shaped(&raise_raw(f, p), f, p)
 }
 
-/// The lowering drive: loud, low-pitched stretches (pitch below the
-/// speaker's median, weighted by loudness).
+/// The lowering drive: each phrase's register below
+/// [`LOWER_REGISTER_Z`], held over the phrase.
 pub fn lower_drive(f: &Features, p: &BrowParams) -> Vec<f32> {
-    let raw: Vec<f32> = (0..f.voiced.len())
-        .map(|j| {
-            if f.voiced[j] {
-                (-f.pitch_z[j] - 0.5).max(0.0) * f.loudness[j]
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    shaped(&raw, f, p)
+    shaped(&held(f, |r| (LOWER_REGISTER_Z - r).max(0.0)), f, p)
 }
 
-/// The emphasis drive: accents well above the raise threshold, loud.
+/// The emphasis drive: loud frames with pitch well above the median.
 pub fn wide_drive(f: &Features, p: &BrowParams) -> Vec<f32> {
     let raw: Vec<f32> = (0..f.voiced.len())
         .map(|j| {
             if f.voiced[j] {
-                (f.pitch_z[j] + p.rise_weight * f.rise_z[j] - p.threshold - 1.0).max(0.0)
-                    * f.loudness[j]
+                (f.pitch_z[j] - WIDE_Z).max(0.0) * f.loudness[j]
             } else {
                 0.0
             }
@@ -316,42 +318,54 @@ pub struct BrowTargets<'a> {
     pub wide: &'a [f32],
 }
 
-/// Fits the raise drive's threshold, weights, smoothing and lead to
-/// `targets.inner_up` (the highest Pearson r over a grid) and the four
-/// gains by matching ranges; the frames used are `range` (to fit on part
-/// of a take).
-pub fn fit(prosody: &Prosody, targets: &BrowTargets, range: std::ops::Range<usize>) -> BrowParams {
+/// The frames of `v` in `parts`, in order (out-of-range frames dropped).
+pub fn select(v: &[f32], parts: &[Range<usize>]) -> Vec<f32> {
+    parts
+        .iter()
+        .flat_map(|r| v[r.start.min(v.len())..r.end.min(v.len())].iter().copied())
+        .collect()
+}
+
+/// The smoothings (s) and leads (s: 25 ms steps from 0.8 s later to 0.3 s
+/// earlier than the voice) [`fit`] searches.
+pub const FIT_TAUS_S: [f64; 5] = [0.05, 0.1, 0.2, 0.4, 0.8];
+pub const FIT_LEAD_STEPS: Range<i64> = -32..13;
+pub const FIT_LEAD_STEP_S: f64 = 0.025;
+
+/// Fits the drives' smoothing and lead to `targets.inner_up` (the highest
+/// Pearson r over the grid of [`FIT_TAUS_S`] and the leads) and the four
+/// gains by matching ranges, on the frames in `train` only (to fit on part
+/// of a take and score on the rest). The threshold is
+/// [`RAISE_THRESHOLD_Z`], not fitted.
+pub fn fit(prosody: &Prosody, targets: &BrowTargets, train: &[Range<usize>]) -> BrowParams {
     let f = features(prosody);
-    let part = |v: &[f32]| v[range.clone()].to_vec();
-    let target = part(targets.inner_up);
-    let mut best = (f64::NEG_INFINITY, BrowParams::default());
-    for threshold in [-0.5, 0.0, 0.5, 1.0, 1.5] {
-        for rise_weight in [0.0, 0.5, 1.0, 2.0] {
-            for loudness_weight in [0.0, 0.5, 1.0, 2.0] {
-                for tau_s in [0.05, 0.1, 0.2, 0.4] {
-                    let p = BrowParams {
-                        threshold,
-                        rise_weight,
-                        loudness_weight,
+    let target = select(targets.inner_up, train);
+    let base = BrowParams {
+        threshold: RAISE_THRESHOLD_Z,
+        ..BrowParams::default()
+    };
+    let raw = raise_raw(&f, &base);
+    let mut best = (f64::NEG_INFINITY, base);
+    for tau_s in FIT_TAUS_S {
+        let smooth = smooth_zero_phase(&raw, tau_s, f.frame_rate);
+        for k in FIT_LEAD_STEPS {
+            let lead_s = k as f64 * FIT_LEAD_STEP_S;
+            let drive = shift(&smooth, lead_frames(lead_s, f.frame_rate));
+            let r = lagged_r(&select(&drive, train), &target, 0);
+            if r > best.0 {
+                best = (
+                    r,
+                    BrowParams {
                         tau_s,
-                        lead_s: 0.0,
-                        ..BrowParams::default()
-                    };
-                    let drive = part(&raise_drive(&f, &p));
-                    // Lead in 25 ms steps up to 0.3 s either way.
-                    let step = (0.025 * f.frame_rate).round().max(1.0) as i64;
-                    for k in -12..=12i64 {
-                        let r = lagged_r(&drive, &target, -k * step);
-                        if r > best.0 {
-                            let lead_s = (k * step) as f64 / f.frame_rate;
-                            best = (r, BrowParams { lead_s, ..p });
-                        }
-                    }
-                }
+                        lead_s,
+                        ..base
+                    },
+                );
             }
         }
     }
     let mut p = best.1;
+    let part = |v: &[f32]| select(v, train);
     let raise = part(&raise_drive(&f, &p));
     p.gain_inner = range_gain(&raise, &target);
     p.gain_outer = range_gain(&raise, &part(targets.outer_up));
@@ -364,72 +378,88 @@ pub fn fit(prosody: &Prosody, targets: &BrowTargets, range: std::ops::Range<usiz
 mod tests {
     use super::*;
 
-    fn prosody(f0: Vec<f32>, energy: Vec<f32>) -> Prosody {
+    /// A prosody at 120 frames/s from `f0` (0: unvoiced), loud where
+    /// voiced and silent elsewhere.
+    fn prosody(f0: Vec<f32>) -> Prosody {
         Prosody {
             frame_rate: 120.0,
+            energy_db: f0
+                .iter()
+                .map(|f| if *f > 0.0 { -20.0 } else { -80.0 })
+                .collect(),
             f0_filled: f0
                 .iter()
                 .map(|f| if *f > 0.0 { *f } else { 120.0 })
                 .collect(),
             f0_hz: f0,
-            energy_db: energy,
             ..Default::default()
         }
     }
 
     #[test]
-    fn a_prosody_without_the_filled_contour_holds_the_last_pitch() {
-        // Made by hand, with no `f0_filled`: the rise follows the held pitch.
-        let f0: Vec<f32> = (0..240)
+    fn a_prosody_made_by_hand_without_the_filled_contour_works() {
+        // Three phrases of 80 frames with pauses of 40 (0.33 s).
+        let f0: Vec<f32> = (0..360)
             .map(|j| {
-                if j % 40 < 30 {
+                if j % 120 < 80 {
                     110.0 + j as f32 * 0.3
                 } else {
                     0.0
                 }
             })
             .collect();
-        let p = Prosody {
-            frame_rate: 120.0,
-            energy_db: vec![-20.0; f0.len()],
-            f0_hz: f0,
-            ..Default::default()
-        };
-        let with_filled = prosody(p.f0_hz.clone(), p.energy_db.clone());
+        let mut p = prosody(f0);
+        let with_filled = features(&p);
+        p.f0_filled.clear();
         let f = features(&p);
-        assert_eq!(f.rise_z.len(), 240);
-        assert!(f.rise_z.iter().all(|r| r.is_finite()));
-        assert_eq!(f.pitch_z, features(&with_filled).pitch_z);
+        assert_eq!(f, with_filled);
+        assert_eq!(f.phrases.len(), 3);
+        assert!(f.phrases.iter().all(|(_, r)| r.is_some()));
+        let face = upper_face(&p, &BrowParams::default());
+        assert_eq!(face.inner.len(), 360);
+        assert!(face.inner.iter().all(|v| v.is_finite()));
     }
 
     #[test]
-    fn a_pitch_accent_raises_the_brows_and_a_low_loud_stretch_lowers_them() {
-        // 3 s at 120 Hz with an accent to 180 Hz at 1.0–1.3 s and a low
-        // stretch at 90 Hz at 2.0–2.5 s, all equally loud.
-        let n = 360;
-        let f0: Vec<f32> = (0..n)
-            .map(|j| match j {
-                120..=156 => 180.0,
-                240..=300 => 90.0,
-                _ => 120.0 + (j % 7) as f32,
+    fn a_high_phrase_raises_the_brows_and_a_flat_low_one_lowers_them() {
+        // Three phrases of 1 s at 120 frames/s, 0.5 s of silence between:
+        // an ordinary one (120 Hz with a little movement), a high one
+        // (peaks at 180 Hz over a third of it) and a flat one at 115 Hz.
+        let phrase = |j: usize| j % 180 < 120;
+        let f0: Vec<f32> = (0..540)
+            .map(|j| match (phrase(j), j / 180) {
+                (false, _) => 0.0,
+                (true, 0) => 120.0 + (j % 7) as f32 * 2.0,
+                (true, 1) if j % 180 < 40 => 180.0,
+                (true, 1) => 120.0 + (j % 5) as f32 * 2.0,
+                (true, _) => 115.0,
             })
             .collect();
         // Settings with no delay, so the frames line up with the voice.
         let params = BrowParams {
             lead_s: 0.0,
-            tau_s: 0.1,
+            tau_s: 0.05,
             gain_inner: 0.3,
             gain_outer: 0.25,
             gain_lower: 0.3,
             gain_wide: 0.3,
             ..BrowParams::default()
         };
-        let face = upper_face(&prosody(f0, vec![-20.0; n]), &params);
-        let mean = |v: &[f32], a: usize, b: usize| v[a..b].iter().sum::<f32>() / (b - a) as f32;
-        assert!(mean(&face.inner, 125, 150) > mean(&face.inner, 40, 80) + 0.1);
-        assert!(mean(&face.inner, 125, 150) > mean(&face.outer, 125, 150) * 0.99);
-        assert!(mean(&face.lower, 250, 290) > mean(&face.lower, 40, 80) + 0.05);
-        assert!(mean(&face.wide, 125, 150) > mean(&face.wide, 250, 290));
+        let p = prosody(f0);
+        let f = features(&p);
+        assert_eq!(f.phrases.len(), 3);
+        let face = upper_face(&p, &params);
+        let mean = |v: &[f32], a: usize| v[a + 20..a + 100].iter().sum::<f32>() / 80.0;
+        let (ordinary, high, flat) = (0, 180, 360);
+        assert!(mean(&face.inner, high) > mean(&face.inner, ordinary) + 0.1);
+        assert!(mean(&face.inner, high) > mean(&face.outer, high) * 0.99);
+        // Held over the phrase, not only on the accent.
+        assert!(face.inner[high + 90] > 0.5 * face.inner[high + 20]);
+        assert!(mean(&face.lower, flat) > mean(&face.lower, high) + 0.05);
+        assert!(mean(&face.lower, flat) > mean(&face.lower, ordinary));
+        assert!(face.wide[high + 20] > face.wide[flat + 20]);
+        // Near rest in the middle of the pauses.
+        assert!(face.inner[high - 30] < 0.05 && face.lower[flat - 30] < 0.05);
         assert!(face
             .inner
             .iter()
@@ -439,15 +469,16 @@ mod tests {
 
     #[test]
     fn silence_leaves_the_brows_at_rest_and_lags_are_found() {
-        let face = upper_face(
-            &prosody(vec![0.0; 200], vec![-60.0; 200]),
-            &Default::default(),
-        );
-        assert!(face.inner.iter().all(|v| *v == 0.0));
+        let face = upper_face(&prosody(vec![0.0; 200]), &Default::default());
+        assert!(face.inner.iter().chain(&face.lower).all(|v| *v == 0.0));
         let a: Vec<f32> = (0..300).map(|j| ((j as f32) * 0.1).sin()).collect();
         let b = shift(&a, -6);
         let (r, lag) = best_lag_r(&a, &b, 12);
         assert_eq!(lag, 6);
         assert!(r > 0.99);
+        assert_eq!(
+            select(&a[..10], &[0..2, 8..20]),
+            vec![a[0], a[1], a[8], a[9]]
+        );
     }
 }

@@ -28,10 +28,11 @@
 
 use super::animate::FaceParams;
 use crate::motion::Pose;
+/// The phrases of speech, shared with the brows (`crate::prosody`).
+pub use crate::prosody::phrases;
 use crate::prosody::Prosody;
 use crate::random::{uniform, Stream};
 use crate::shapes::{Shape, SHAPE_COUNT};
-use crate::stats::percentile;
 
 /// How far the eyes turn in the head, degrees, before they stop following
 /// (people turn the head rather than hold the eyes further).
@@ -58,8 +59,6 @@ const BACK_BEFORE_END_S: f64 = 0.3;
 /// this chance.
 const LONG_PHRASE_S: f64 = 2.5;
 const AVERT_MID_PHRASE: f64 = 0.3;
-/// Quiet stretches shorter than this (s) do not split a phrase.
-const MIN_PAUSE_S: f64 = 0.25;
 
 /// Upper-lid coupling to the eyes' pitch in the head (Becker and Fuchs
 /// 1988: the lid follows the eye): blink weight per degree down and upper
@@ -142,36 +141,6 @@ pub fn saccade_duration(amplitude_deg: f64) -> f64 {
 fn min_jerk(x: f64) -> f64 {
     let x = x.clamp(0.0, 1.0);
     x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
-}
-
-/// Phrases of speech, (onset, end) in seconds: runs of voiced or loud
-/// frames, quiet gaps under [`MIN_PAUSE_S`] bridged.
-pub fn phrases(prosody: &Prosody) -> Vec<(f64, f64)> {
-    let rate = prosody.frame_rate;
-    let top = percentile(&prosody.energy_db, 95.0);
-    let speaking: Vec<bool> = (0..prosody.len())
-        .map(|j| prosody.f0_hz[j] > 0.0 || prosody.energy_db[j] >= top - 25.0)
-        .collect();
-    let mut out: Vec<(f64, f64)> = Vec::new();
-    let mut j = 0;
-    while j < speaking.len() {
-        if !speaking[j] {
-            j += 1;
-            continue;
-        }
-        let a = j;
-        while j < speaking.len() && speaking[j] {
-            j += 1;
-        }
-        let (onset, end) = (a as f64 / rate, j as f64 / rate);
-        match out.last_mut() {
-            Some(last) if onset - last.1 < MIN_PAUSE_S => last.1 = end,
-            _ => out.push((onset, end)),
-        }
-    }
-    // A blip (a click, a breath) is not a phrase.
-    out.retain(|(a, b)| b - a >= 0.1);
-    out
 }
 
 /// Where an aversion looks, relative to the target: `spread` × 1.5..4
