@@ -167,7 +167,7 @@ fn the_brows_move_with_the_voice() {
         down: &down,
         wide: &wide,
     };
-    let full = fit(&prosody, &targets, &[0..n]);
+    let full = fit(&prosody, &targets, std::slice::from_ref(&(0..n)));
     println!("fit on the whole take: {full:?}");
     // The defaults are that fit, inside the grid searched.
     assert_eq!(full, BrowParams::default());
