@@ -27,8 +27,8 @@ struct Globals {
     // The head pose's rotation (rest to world): directions fixed in the
     // head (hair flow, the lids' shadow on the eyes) turn with it.
     head_rot: mat4x4<f32>,
-    // x: 1 with hair, 0 bald (`--hair none`); y: hair and brow shell
-    // layers drawn.
+    // x: 1 with hair, 0 bald (`--hair none`); y: hair shell layers drawn;
+    // z: brow shell layers drawn.
     look: vec4<f32>,
 };
 
@@ -267,6 +267,17 @@ const LIP_LINE_SPACING: f32 = 0.0011;
 // Lashes: spacing along the lid (metres).
 const LASH_SPACING: f32 = 0.0004;
 
+// What a detail draw computes (pipeline constants). lavapipe runs both sides
+// of every branch, uniform or not, under a mask, so work a draw does not need
+// is compiled out instead of branched around: the renderer draws the skin's
+// triangles in groups by what their corners carry (hair, brow, lips), and
+// leaves the pores and lip lines out where a pixel covers more than a pore
+// (where the bump below fades them out anyway).
+override DETAIL_HAIR: bool = true;
+override DETAIL_BROW: bool = true;
+override DETAIL_LIPS: bool = true;
+override DETAIL_PORES: bool = true;
+
 // A hash of integer cell coordinates to [0, 1): deterministic on any
 // device (integer arithmetic only).
 fn hash3(c: vec3<f32>) -> f32 {
@@ -353,6 +364,9 @@ fn skin_relief(rest: vec3<f32>, lips: f32) -> f32 {
     let jitter = vec3<f32>(hash3(cell + 31.0), hash3(cell + 57.0), hash3(cell + 83.0)) - 0.5;
     let r = length(fract(q) - 0.5 - 0.4 * jitter);
     let pit = step(h, 0.45) * (1.0 - smoothstep(0.08, 0.3, r));
+    if (!DETAIL_LIPS) {
+        return -PORE_DEPTH * pit;
+    }
     let wobble = sin(rest.y * 2400.0) * 0.25;
     let line = pow16(max(abs(sin((rest.x / LIP_LINE_SPACING + wobble) * 3.14159265)), 0.0));
     return -PORE_DEPTH * (pit * (1.0 - lips) + lips * 0.8 * (1.0 - line));
@@ -372,9 +386,13 @@ fn vs_detail(v: VsInDetail) -> VsOutDetail {
 
 // Shells: the hair and brow triangles again, pushed out along the normal
 // by a fraction of their depth per layer.
+// The brows' shells (a pipeline constant): their own number of layers.
+override SHELL_BROWS: bool = false;
+
 @vertex
 fn vs_shell(v: VsInDetail, @builtin(instance_index) layer: u32) -> VsOutDetail {
-    let f = f32(layer + 1u) / max(globals.look.y, 1.0);
+    let layers = select(globals.look.y, globals.look.z, SHELL_BROWS);
+    let f = f32(layer + 1u) / max(layers, 1.0);
     let depth = v.masks.r * HAIR_DEPTH * globals.look.x + v.masks.g * BROW_DEPTH;
     return shade_detail_vertex(v, depth * f, f);
 }
@@ -386,11 +404,11 @@ fn hair_at(in: VsOutDetail, thin: f32) -> vec3<f32> {
     let brow = in.masks.g;
     var c = vec2<f32>(0.0, 0.5);
     var is_brow = 0.0;
-    if (brow > hair) {
+    if (DETAIL_BROW && brow > hair) {
         let b = brow_coords(in.rest);
         c = strand(b.x + in.layer * 0.5, b.y, mix(1.0 - brow, 1.0, thin));
         is_brow = 1.0;
-    } else if (hair > 0.0) {
+    } else if (DETAIL_HAIR && hair > 0.0) {
         let h = hair_coords(in.rest);
         c = strand(h.x + in.layer * 2.0, h.y, mix(1.0 - hair, 1.0, thin));
     }
@@ -434,32 +452,43 @@ fn fs_lashes(in: VsOutDetail) -> @location(0) vec4<f32> {
 
 @fragment
 fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
-    // Derivatives first, in uniform control flow.
-    let lips = smoothstep(0.8, 0.95, in.masks.b);
-    let relief = skin_relief(in.rest, lips);
-    let dhx = dpdx(relief);
-    let dhy = dpdy(relief);
-    let dpx = dpdx(in.world);
-    let dpy = dpdy(in.world);
-    let footprint = length(dpx) + length(dpy);
     var n = normalize(in.normal);
-    // The relief as a bump (surface gradient from screen derivatives),
-    // faded where a pixel covers more than a few pores.
-    let fade = 1.0 - smoothstep(0.0004, 0.0009, footprint);
-    let r1 = cross(dpy, n);
-    let r2 = cross(n, dpx);
-    let det = dot(dpx, r1);
-    let grad = sign(det) * (dhx * r1 + dhy * r2);
-    let bumped = normalize(abs(det) * n - grad * fade * 1.0);
-    n = select(n, bumped, abs(det) > 1e-14);
-    let hair = in.masks.r * globals.look.x;
+    var lips = 0.0;
+    if (DETAIL_LIPS) {
+        lips = smoothstep(0.8, 0.95, in.masks.b);
+    }
+    // The pits' shade (0 without pores).
+    var pits = 0.0;
+    if (DETAIL_PORES) {
+        // Derivatives in uniform control flow (a pipeline constant).
+        let relief = skin_relief(in.rest, lips);
+        let dhx = dpdx(relief);
+        let dhy = dpdy(relief);
+        let dpx = dpdx(in.world);
+        let dpy = dpdy(in.world);
+        let footprint = length(dpx) + length(dpy);
+        // The relief as a bump (surface gradient from screen derivatives),
+        // faded where a pixel covers more than a few pores.
+        let fade = 1.0 - smoothstep(0.0004, 0.0009, footprint);
+        let r1 = cross(dpy, n);
+        let r2 = cross(n, dpx);
+        let det = dot(dpx, r1);
+        let grad = sign(det) * (dhx * r1 + dhy * r2);
+        let bumped = normalize(abs(det) * n - grad * fade * 1.0);
+        n = select(n, bumped, abs(det) > 1e-14);
+        pits = relief / PORE_DEPTH * 0.12 * fade;
+    }
+    var hair = 0.0;
+    if (DETAIL_HAIR) {
+        hair = in.masks.r * globals.look.x;
+    }
     let brow = in.masks.g;
     let gloss = in.masks.b;
     let wet = in.masks.a;
     // The scalp under the hair: strands lying on it, darkest at the roots.
     var lit = in.lit;
     var spec = vec3<f32>(0.0);
-    if (hair > 0.0) {
+    if (DETAIL_HAIR && hair > 0.0) {
         let h = hair_at(in, 0.0);
         let tone = mix(0.35, 0.9 + 0.5 * h.y, h.x);
         let scalp = in.lit * HAIR_OVER_SKIN * tone * 1.6;
@@ -469,13 +498,15 @@ fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
     }
     // Brows: the hairs lying on the skin, over a faint shadow of their
     // roots.
-    if (brow > 0.0) {
+    if (DETAIL_BROW && brow > 0.0) {
         let b = hair_at(in, 0.0);
         lit *= mix(vec3<f32>(1.0), BROW_OVER_SKIN * 4.0, 0.3 * brow);
         lit = mix(lit, in.lit * BROW_OVER_SKIN * (1.0 + 0.6 * b.y), b.x * b.z * brow);
     }
     // Pits hold a little shadow.
-    lit *= 1.0 + relief / PORE_DEPTH * 0.12 * fade;
+    if (DETAIL_PORES) {
+        lit *= 1.0 + pits;
+    }
     // Skin gloss: the T-zone oilier (a brighter, tighter highlight), the
     // cheeks rougher (a dim, broad one); lips wettest.
     let key = pow16(max(dot(n, in.half_key), 0.0));
@@ -483,8 +514,12 @@ fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
     let key2 = key * key;
     let oily = smoothstep(0.25, 0.75, gloss);
     var sheen = globals.key_color.a * mix(0.7, 1.35, oily) * (mix(0.5, 0.25, oily) * key + mix(0.5, 0.75, oily) * key2);
-    sheen += globals.key_color.a * lips * 0.8 * key2 * key2;
-    sheen *= 1.0 - hair;
+    if (DETAIL_LIPS) {
+        sheen += globals.key_color.a * lips * 0.8 * key2 * key2;
+    }
+    if (DETAIL_HAIR) {
+        sheen *= 1.0 - hair;
+    }
     // The wet line: a thin, bright, moist strip along the lower lids.
     lit = mix(lit, lit * 0.7 + globals.sky.rgb * 0.35 + vec3<f32>(0.06), wet);
     sheen += wet * 2.0 * key;

@@ -419,6 +419,64 @@ fn hair_is_strands_and_none_is_bald() {
     }
 }
 
+/// The detail shading drawn in groups of triangles, each computing only
+/// what its triangles carry, gives the same pixels as one draw computing
+/// everything (at close framing, where the level keeps every feature), and
+/// the level follows the size of a pixel on the head: the default 512²
+/// framing has no pores and no hair shells, 1080p pores and two hair
+/// shells, the 1024² face framing everything.
+#[test]
+fn the_detail_in_groups_matches_the_full_shading() {
+    use headmotion::render::{Detail, DetailLevel};
+    let rig = common::bundled_rig();
+    let mut face = rig.clone();
+    face.camera = rig.framed_camera(headmotion::face::Framing::Face, 1.0, 24f32.to_radians());
+    let close = |detail| RenderConfig {
+        width: 1024,
+        height: 1024,
+        detail,
+        ..config(Background::Solid([40, 44, 52]))
+    };
+    let Some(mut grouped) = common::renderer(face.clone(), close(Detail::Auto)) else {
+        return;
+    };
+    let mut full = Renderer::new(face, close(Detail::Full)).unwrap();
+    assert_eq!(
+        grouped.detail_level(),
+        DetailLevel {
+            grouped: true,
+            ..DetailLevel::FULL
+        }
+    );
+    let mut smile = FrameInput {
+        pose: Pose::new(4.0, 15.0, -3.0),
+        ..Default::default()
+    };
+    smile.weights = weights(&[
+        ("AU12_LipCornerPuller_L", 1.0),
+        ("AU12_LipCornerPuller_R", 1.0),
+        ("AU1_InnerBrowRaiser_L", 0.6),
+        ("AU1_InnerBrowRaiser_R", 0.6),
+    ]);
+    for input in [FrameInput::default(), smile] {
+        let a = render(&mut grouped, &input);
+        let b = render(&mut full, &input);
+        assert!(a == b, "grouped and full detail differ at {:?}", input.pose);
+    }
+    let level = |width, height| {
+        let config = RenderConfig {
+            width,
+            height,
+            ..Default::default()
+        };
+        Renderer::new(rig.clone(), config).unwrap().detail_level()
+    };
+    let default = level(512, 512);
+    assert!(!default.pores && default.hair_layers == 0 && default.brow_layers == 4);
+    let hd = level(1920, 1080);
+    assert!(hd.pores && hd.hair_layers == 2 && hd.brow_layers == 4);
+}
+
 /// `--background FILE`: an image covers the frame (scaled by its shorter
 /// side, cropped about its centre), the head is drawn over it as over a
 /// solid colour, and the same file gives the same frame.

@@ -640,6 +640,7 @@ impl ViewArgs {
             lod_pixels: self.lod,
             light: self.light,
             hair: self.hair == HairArg::Short,
+            detail: Default::default(),
         }
     }
 }

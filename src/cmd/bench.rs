@@ -94,6 +94,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
                 lod_pixels: a.lod,
                 light: Default::default(),
                 hair: true,
+                detail: Default::default(),
             };
             let mut renderer = Renderer::new(rig.clone(), config)?;
             // Warm up (pipeline compilation, first allocations).

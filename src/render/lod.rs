@@ -41,6 +41,13 @@ const SKIN_WEIGHT_SPAN: f32 = 0.05;
 /// The world-space error allowed for `pixels` of error at the output
 /// height: the size of a pixel at the depth of the rig's nearest vertex.
 pub fn error_bound(parts: &[Part], camera: &Camera, height: u32, pixels: f32) -> f32 {
+    pixels.max(0.0) * nearest_pixel(parts, camera, height)
+}
+
+/// The size of a pixel (metres) at the depth of the rig's nearest vertex
+/// at rest, at the output height: the smallest a pixel's footprint on the
+/// rig gets (0 when nothing lies in front of the camera).
+pub fn nearest_pixel(parts: &[Part], camera: &Camera, height: u32) -> f32 {
     let view = camera.view();
     let nearest = parts
         .iter()
@@ -51,8 +58,7 @@ pub fn error_bound(parts: &[Part], camera: &Camera, height: u32, pixels: f32) ->
     if !nearest.is_finite() || height == 0 {
         return 0.0;
     }
-    let pixel = 2.0 * nearest * (camera.yfov / 2.0).tan() / height as f32;
-    pixels.max(0.0) * pixel
+    2.0 * nearest * (camera.yfov / 2.0).tan() / height as f32
 }
 
 /// The part's triangles, simplified to within `error` metres (the part's

@@ -36,6 +36,72 @@ pub const DEFAULT_LOD_PIXELS: f32 = 0.5;
 /// Shell layers over the bundled head's hair and brows (each a pass over
 /// their triangles; more read as denser hair and cost fill).
 const SHELL_LAYERS: u32 = 4;
+/// The pores and lip lines fade out where a pixel's footprint (its width
+/// plus its height on the surface) passes 0.9 mm; a pixel at the rig's
+/// nearest vertex wider than this (0.9 of that half, for the head's turns
+/// and the face's motion) leaves none to see, and the shader skips them.
+const PORE_PIXEL: f32 = 0.9 * 0.0009 / 2.0;
+/// The widest spacing of the hair's strands (metres; 1,400 round the
+/// whorl, 0.45 mm apart at the sides of the head, closer toward the whorl).
+const STRAND_SPACING: f32 = 0.00045;
+
+/// How much of the bundled head's detail shading a renderer draws.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Detail {
+    /// By the size of a pixel on the head ([`DetailLevel::for_pixel`]).
+    #[default]
+    Auto,
+    /// Everything, in one draw per part, with every shell layer: the
+    /// reference the automatic level is checked against.
+    Full,
+}
+
+/// What a renderer draws of the detail shading.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DetailLevel {
+    /// Pores and lip lines as a bump.
+    pub pores: bool,
+    /// Shell layers over the hair and over the brows (0: none).
+    pub hair_layers: u32,
+    pub brow_layers: u32,
+    /// The skin's triangles drawn in groups by what their corners carry
+    /// (hair, brow, lips), each group's pipeline computing only that: the
+    /// same pixels as one draw computing everything, for less work.
+    pub grouped: bool,
+}
+
+impl DetailLevel {
+    /// Everything, in one draw per part.
+    pub const FULL: DetailLevel = DetailLevel {
+        pores: true,
+        hair_layers: SHELL_LAYERS,
+        brow_layers: SHELL_LAYERS,
+        grouped: false,
+    };
+
+    /// The level for a pixel `pixel` metres wide at the rig's nearest
+    /// vertex: pores where a pixel is finer than a pore (0.405 mm: 512²
+    /// with the bundled head's camera, 0.565 mm, has none; 1080p, 0.268 mm,
+    /// has them); the hair's four shells where its strands span two pixels
+    /// or more (0.225 mm: the 1024² face framing, 0.157 mm), two where they
+    /// span one (0.45 mm: 1080p), none where they are finer than a pixel
+    /// (512²: the scalp's strands alone); the brows' four shells always
+    /// (they make the brows' density, and cover few pixels).
+    pub fn for_pixel(pixel: f32) -> DetailLevel {
+        DetailLevel {
+            pores: pixel < PORE_PIXEL,
+            hair_layers: if pixel <= STRAND_SPACING / 2.0 {
+                SHELL_LAYERS
+            } else if pixel <= STRAND_SPACING {
+                SHELL_LAYERS / 2
+            } else {
+                0
+            },
+            brow_layers: SHELL_LAYERS,
+            grouped: true,
+        }
+    }
+}
 /// Frames in flight between drawing and readback.
 const RING: usize = 3;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -87,6 +153,8 @@ pub struct RenderConfig {
     /// The bundled head's hair: strands and shells (true), or a bald scalp
     /// (`--hair none`). Other rigs have none to draw.
     pub hair: bool,
+    /// How much of the bundled head's detail shading is drawn.
+    pub detail: Detail,
 }
 
 impl Default for RenderConfig {
@@ -99,6 +167,7 @@ impl Default for RenderConfig {
             lod_pixels: DEFAULT_LOD_PIXELS,
             light: LightPreset::Portrait,
             hair: true,
+            detail: Detail::Auto,
         }
     }
 }
@@ -150,6 +219,7 @@ impl Globals {
         camera: &crate::face::Camera,
         config: &RenderConfig,
         head: Mat4,
+        [hair_layers, brow_layers]: [u32; 2],
     ) -> Globals {
         let preset = config.light;
         let mut head_rot = head;
@@ -171,8 +241,8 @@ impl Globals {
             head_rot: head_rot.to_cols_array_2d(),
             look: [
                 if config.hair { 1.0 } else { 0.0 },
-                SHELL_LAYERS as f32,
-                0.0,
+                hair_layers as f32,
+                brow_layers as f32,
                 0.0,
             ],
         }
@@ -243,6 +313,8 @@ pub struct Renderer {
     color: setup::ColorTarget,
     /// What a gradient or image background lays under each frame.
     backdrop: Option<background::Backdrop>,
+    /// What is drawn of the bundled head's detail shading.
+    level: DetailLevel,
     pub times: StageTimes,
     adapter_name: String,
 }
@@ -254,15 +326,53 @@ impl Renderer {
     /// Opens the Vulkan device and uploads the rig, in named steps.
     pub fn new(rig: Rig, config: RenderConfig) -> Result<Self, RenderError> {
         let (device, queue, adapter_name) = setup::open_device(&config)?;
-        // Detail parts (the bundled head's) also need their shells' pipeline.
-        let keys: Vec<setup::PipelineKey> = rig
-            .parts
+        // With 4× MSAA edges are resolved to half a pixel: half the error.
+        let lod_pixels = config.lod_pixels / if config.msaa > 1 { 2.0 } else { 1.0 };
+        let lod_error = lod::error_bound(&rig.parts, &rig.camera, config.height, lod_pixels);
+        let drawable: Vec<&crate::face::Part> =
+            rig.parts.iter().filter(|p| !p.indices.is_empty()).collect();
+        let triangles: Vec<Vec<u32>> = drawable
             .iter()
-            .filter(|p| !p.indices.is_empty())
-            .map(setup::PipelineKey::of)
-            .flat_map(|k| [Some(k), k.detail.then(|| k.shell())])
-            .flatten()
+            .map(|p| lod::simplified_indices(p, lod_error))
             .collect();
+        // The detail by the size of a pixel on the head.
+        let pixel = lod::nearest_pixel(&rig.parts, &rig.camera, config.height);
+        let level = match config.detail {
+            Detail::Auto => DetailLevel::for_pixel(pixel),
+            Detail::Full => DetailLevel::FULL,
+        };
+        let plans: Vec<Option<setup::DetailPlan>> = drawable
+            .iter()
+            .zip(&triangles)
+            .map(|(p, t)| {
+                let key = setup::PipelineKey::of(p);
+                let look = p.look.as_ref().filter(|_| key.detail)?;
+                let plan = setup::plan_detail(p, look, t, config.hair, level.pores);
+                Some(if level.grouped {
+                    plan
+                } else {
+                    plan.ungrouped()
+                })
+            })
+            .collect();
+        // Detail parts (the bundled head's) draw through a pipeline per
+        // group of their triangles and one per shell.
+        let mut keys = Vec::new();
+        for (p, plan) in drawable.iter().zip(&plans) {
+            let key = setup::PipelineKey::of(p);
+            match plan {
+                None => keys.push(key),
+                Some(plan) => {
+                    keys.extend(plan.groups.iter().map(|g| key.with(g.0)));
+                    if level.hair_layers > 0 && !plan.hair.is_empty() && config.hair {
+                        keys.push(key.shell(plan.hair_features));
+                    }
+                    if level.brow_layers > 0 && !plan.brow.is_empty() {
+                        keys.push(key.shell(plan.brow_features));
+                    }
+                }
+            }
+        }
         let backdrop = match &config.background {
             Background::Gradient { top, bottom } => {
                 Some(background::Backdrop::gradient(*top, *bottom, config.height))
@@ -278,10 +388,7 @@ impl Renderer {
         let (pipelines, globals_layout, model_layout) =
             setup::build_pipeline(&device, config.msaa, &keys, color);
         let (globals, globals_bind) = setup::create_globals(&device, &globals_layout);
-        // With 4× MSAA edges are resolved to half a pixel: half the error.
-        let lod_pixels = config.lod_pixels / if config.msaa > 1 { 2.0 } else { 1.0 };
-        let lod_error = lod::error_bound(&rig.parts, &rig.camera, config.height, lod_pixels);
-        let parts = setup::upload_parts(&device, &queue, &rig, &model_layout, lod_error);
+        let parts = setup::upload_parts(&device, &queue, &rig, &model_layout, &triangles, &plans);
         // Keep only drawable parts on the CPU side too, in the same order.
         let mut rig = rig;
         rig.parts.retain(|p| !p.indices.is_empty());
@@ -320,6 +427,7 @@ impl Renderer {
             gaze_by_shapes,
             color,
             backdrop,
+            level,
             times: StageTimes::default(),
             adapter_name,
         })
@@ -344,6 +452,12 @@ impl Renderer {
     /// Triangles drawn per frame, after the level of detail.
     pub fn drawn_triangles(&self) -> usize {
         self.parts.iter().map(|g| g.index_count as usize / 3).sum()
+    }
+
+    /// What this renderer draws of the bundled head's detail shading
+    /// (chosen once, from the configuration and the camera).
+    pub fn detail_level(&self) -> DetailLevel {
+        self.level
     }
 
     pub fn adapter_name(&self) -> &str {
@@ -399,7 +513,13 @@ impl Renderer {
         let morph_time = self.upload_parts(input, head, weights_changed, pose_changed);
         self.last_weights = Some(input.weights);
         self.last_extra = Some(input.extra.clone());
-        let g = Globals::new(self.view_proj(), &self.rig.camera, &self.config, head);
+        let g = Globals::new(
+            self.view_proj(),
+            &self.rig.camera,
+            &self.config,
+            head,
+            [self.level.hair_layers, self.level.brow_layers],
+        );
         self.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
         let mut encoder = self
@@ -541,28 +661,48 @@ impl Renderer {
         // over them, blended parts last: (pipeline, part, triangles,
         // index count, instances).
         let hair = self.config.hair;
-        type Draw<'a> = (setup::PipelineKey, &'a GpuPart, &'a wgpu::Buffer, u32, u32);
-        fn whole(g: &GpuPart) -> Draw<'_> {
-            (g.key, g, &g.indices, g.index_count, 1)
+        let layers = [self.level.hair_layers, self.level.brow_layers];
+        // (pipeline, part, triangles, first index, index count, instances).
+        type Draw<'a> = (
+            setup::PipelineKey,
+            &'a GpuPart,
+            &'a wgpu::Buffer,
+            u32,
+            u32,
+            u32,
+        );
+        // A part in one draw, or a detail part in a draw per group.
+        fn whole(g: &GpuPart) -> Vec<Draw<'_>> {
+            match &g.detail {
+                Some(d) => d
+                    .groups
+                    .iter()
+                    .map(|&(f, first, count)| (g.key.with(f), g, &g.indices, first, count, 1))
+                    .collect(),
+                None => vec![(g.key, g, &g.indices, 0, g.index_count, 1)],
+            }
         }
         let shells = self.parts.iter().flat_map(|g| {
             let d = g.detail.as_ref();
             [
-                d.and_then(|d| d.hair.as_ref()).filter(|_| hair),
-                d.and_then(|d| d.brow.as_ref()),
+                d.and_then(|d| d.hair.as_ref())
+                    .filter(|_| hair)
+                    .zip(Some(layers[0])),
+                d.and_then(|d| d.brow.as_ref()).zip(Some(layers[1])),
             ]
             .into_iter()
             .flatten()
-            .map(move |(indices, count)| (g.key.shell(), g, indices, *count, SHELL_LAYERS))
+            .filter(|(_, n)| *n > 0)
+            .map(move |((indices, count, f), n)| (g.key.shell(*f), g, indices, 0, *count, n))
         });
         let draws = self
             .parts
             .iter()
             .filter(|g| !g.key.blend)
-            .map(whole)
+            .flat_map(whole)
             .chain(shells)
-            .chain(self.parts.iter().filter(|g| g.key.blend).map(whole));
-        for (key, gpu, indices, count, instances) in draws {
+            .chain(self.parts.iter().filter(|g| g.key.blend).flat_map(whole));
+        for (key, gpu, indices, first, count, instances) in draws {
             if current != Some(key) {
                 current = Some(key);
                 pass.set_pipeline(self.pipelines.get(key));
@@ -578,7 +718,7 @@ impl Renderer {
                 pass.set_vertex_buffer(3, d.masks.slice(..));
             }
             pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..count, 0, 0..instances);
+            pass.draw_indexed(first..first + count, 0, 0..instances);
         }
     }
 

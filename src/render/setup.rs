@@ -66,6 +66,21 @@ pub(super) struct PipelineKey {
     pub shell: bool,
     /// The bundled head's lashes (alpha-tested strands).
     pub lashes: bool,
+    /// Detail and shell pipelines: what the draw computes ([`features`]).
+    pub features: u8,
+}
+
+/// What a detail pipeline computes (the shader's `DETAIL_*` constants).
+pub(super) mod features {
+    /// The hair's strands and highlight.
+    pub const HAIR: u8 = 1;
+    /// The brows' strands.
+    pub const BROW: u8 = 2;
+    /// The lips' lines and tight highlight.
+    pub const LIPS: u8 = 4;
+    /// Pores and lip lines as a bump.
+    pub const PORES: u8 = 8;
+    pub const ALL: u8 = HAIR | BROW | LIPS | PORES;
 }
 
 impl PipelineKey {
@@ -79,25 +94,122 @@ impl PipelineKey {
             detail: part.look.is_some() && !textured,
             shell: false,
             lashes: part.name == "Lashes",
+            features: 0,
         }
     }
 
-    /// The key of this detail part's shells.
-    pub fn shell(self) -> PipelineKey {
+    /// The key of this detail part's shells computing `features`.
+    pub fn shell(self, features: u8) -> PipelineKey {
         PipelineKey {
             shell: true,
+            features,
+            ..self
+        }
+    }
+
+    /// The key of this detail part's triangles that need `features`.
+    pub fn with(self, features: u8) -> PipelineKey {
+        PipelineKey { features, ..self }
+    }
+}
+
+/// A detail part's triangles in draws by what they need, and the triangles
+/// its shells repeat.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(super) struct DetailPlan {
+    /// The part's triangles, grouped by the features they need.
+    pub indices: Vec<u32>,
+    /// (features, first index, index count) of each group.
+    pub groups: Vec<(u8, u32, u32)>,
+    /// The hair's shell triangles (a corner with hair) and their features.
+    pub hair: Vec<u32>,
+    pub hair_features: u8,
+    /// The brows' shell triangles (a corner with brow, none with hair) and
+    /// their features.
+    pub brow: Vec<u32>,
+    pub brow_features: u8,
+}
+
+impl DetailPlan {
+    /// The same triangles in one draw computing every feature, as are the
+    /// shells (the reference the groups are checked against).
+    pub fn ungrouped(self) -> DetailPlan {
+        let count = self.indices.len() as u32;
+        DetailPlan {
+            groups: vec![(features::ALL, 0, count)],
+            hair_features: features::ALL,
+            brow_features: features::ALL,
             ..self
         }
     }
 }
 
-/// A detail part's extra buffers: rest positions, look masks, and the
-/// triangles its hair and brow shells repeat (with their index counts).
+/// Groups a detail part's drawn `triangles` by what their corners carry:
+/// hair (where `hair` is on), brow, lips (gloss over 0.8, where the lip
+/// lines and the lips' highlight begin), and the pores where `pores`. A
+/// triangle whose corners all lack a feature computes nothing for it (its
+/// masks interpolate to exactly 0), so its pixels come out as with every
+/// feature on. The lashes stay one draw and repeat nothing.
+pub(super) fn plan_detail(
+    part: &crate::face::Part,
+    look: &crate::face::Look,
+    triangles: &[u32],
+    hair: bool,
+    pores: bool,
+) -> DetailPlan {
+    if part.name == "Lashes" {
+        return DetailPlan {
+            indices: triangles.to_vec(),
+            groups: vec![(0, 0, triangles.len() as u32)],
+            ..Default::default()
+        };
+    }
+    let any = |t: &[u32], f: &dyn Fn([u8; 4]) -> bool| t.iter().any(|&v| f(look.masks[v as usize]));
+    let base = if pores { features::PORES } else { 0 };
+    let mut by_features: Vec<Vec<u32>> = vec![Vec::new(); features::ALL as usize + 1];
+    let mut plan = DetailPlan::default();
+    for t in triangles.chunks_exact(3) {
+        let has_hair = any(t, &|m| m[0] > 0);
+        let has_brow = any(t, &|m| m[1] > 0);
+        let mut f = base;
+        if has_hair && hair {
+            f |= features::HAIR;
+        }
+        if has_brow {
+            f |= features::BROW;
+        }
+        // 204 / 255 is 0.8, where smoothstep(0.8, 0.95, gloss) starts.
+        if any(t, &|m| m[2] > 204) {
+            f |= features::LIPS;
+        }
+        by_features[f as usize].extend_from_slice(t);
+        if has_hair {
+            plan.hair.extend_from_slice(t);
+            plan.hair_features |= features::HAIR | if has_brow { features::BROW } else { 0 };
+        } else if has_brow {
+            plan.brow.extend_from_slice(t);
+            plan.brow_features = features::BROW;
+        }
+    }
+    for (f, group) in by_features.into_iter().enumerate() {
+        if !group.is_empty() {
+            plan.groups
+                .push((f as u8, plan.indices.len() as u32, group.len() as u32));
+            plan.indices.extend(group);
+        }
+    }
+    plan
+}
+
+/// A detail part's extra buffers: rest positions, look masks, the draws of
+/// its triangles (features, first index, index count), and the triangles
+/// its hair and brow shells repeat (with their index counts and features).
 pub(super) struct DetailGpu {
     pub rest: wgpu::Buffer,
     pub masks: wgpu::Buffer,
-    pub hair: Option<(wgpu::Buffer, u32)>,
-    pub brow: Option<(wgpu::Buffer, u32)>,
+    pub groups: Vec<(u8, u32, u32)>,
+    pub hair: Option<(wgpu::Buffer, u32, u8)>,
+    pub brow: Option<(wgpu::Buffer, u32, u8)>,
 }
 
 /// The render pipelines a rig needs, by key.
@@ -124,7 +236,7 @@ pub(super) fn build_pipeline(
     keys: &[PipelineKey],
     target: ColorTarget,
 ) -> (Pipelines, wgpu::BindGroupLayout, wgpu::BindGroupLayout) {
-    let constants = [("ENCODE_SRGB", if target.shader_encodes { 1.0 } else { 0.0 })];
+    let flag = |on: bool| if on { 1.0 } else { 0.0 };
     let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("head.wgsl"),
         source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
@@ -205,6 +317,21 @@ pub(super) fn build_pipeline(
     ];
     let textured_layouts = [Some(position_normal), Some(color), Some(uv)];
     let make = |key: PipelineKey| {
+        // Plain parts' entry points read none of the detail constants.
+        let f = if key.detail || key.shell {
+            key.features
+        } else {
+            features::ALL
+        };
+        let constants = [
+            ("ENCODE_SRGB", flag(target.shader_encodes)),
+            ("DETAIL_HAIR", flag(f & features::HAIR != 0)),
+            ("DETAIL_BROW", flag(f & features::BROW != 0)),
+            ("DETAIL_LIPS", flag(f & features::LIPS != 0)),
+            ("DETAIL_PORES", flag(f & features::PORES != 0)),
+        ];
+        // The brows' shells (no hair) have a number of layers of their own.
+        let vertex_constants = [("SHELL_BROWS", flag(key.shell && f & features::HAIR == 0))];
         let (vs, fs, buffers): (&str, &str, &[Option<wgpu::VertexBufferLayout>]) = if key.textured {
             ("vs_textured", "fs_textured", &textured_layouts)
         } else if key.shell {
@@ -234,7 +361,10 @@ pub(super) fn build_pipeline(
             vertex: wgpu::VertexState {
                 module: &shader,
                 entry_point: Some(vs),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &vertex_constants,
+                    ..Default::default()
+                },
                 buffers,
             },
             primitive: wgpu::PrimitiveState {
@@ -282,14 +412,12 @@ pub(super) fn build_pipeline(
     (pipelines, globals_layout, model_layout)
 }
 
-/// A detail part's rest positions, masks and shell triangles: the hair's
-/// (a corner with hair) and the brows' (a corner with brow, none with
-/// hair), from the part's drawn `triangles`.
+/// A detail part's rest positions, masks, draws and shell triangles.
 fn upload_detail(
     device: &wgpu::Device,
     part: &crate::face::Part,
     look: &crate::face::Look,
-    triangles: &[u32],
+    plan: &DetailPlan,
 ) -> DetailGpu {
     let buffer = |label: &str, contents: &[u8], usage| {
         device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -299,29 +427,19 @@ fn upload_detail(
         })
     };
     let rest: Vec<[f32; 3]> = part.positions.iter().map(|p| p.to_array()).collect();
-    let any = |t: &[u32], channel: usize| t.iter().any(|&v| look.masks[v as usize][channel] > 0);
-    let mut hair = Vec::new();
-    let mut brow = Vec::new();
-    for t in triangles.chunks_exact(3) {
-        if any(t, 0) {
-            hair.extend_from_slice(t);
-        } else if any(t, 1) {
-            brow.extend_from_slice(t);
-        }
-    }
-    let shells = |label: &str, indices: Vec<u32>| {
+    let shells = |label: &str, indices: &[u32], features: u8| {
         (!indices.is_empty()).then(|| {
             (
                 buffer(
                     label,
-                    bytemuck::cast_slice(&indices),
+                    bytemuck::cast_slice(indices),
                     wgpu::BufferUsages::INDEX,
                 ),
                 indices.len() as u32,
+                features,
             )
         })
     };
-    let lashes = part.name == "Lashes";
     DetailGpu {
         rest: buffer(
             "rest",
@@ -333,17 +451,9 @@ fn upload_detail(
             bytemuck::cast_slice(&look.masks),
             wgpu::BufferUsages::VERTEX,
         ),
-        // Lashes have no shells; their mask is a length, not hair.
-        hair: if lashes {
-            None
-        } else {
-            shells("hair shells", hair)
-        },
-        brow: if lashes {
-            None
-        } else {
-            shells("brow shells", brow)
-        },
+        groups: plan.groups.clone(),
+        hair: shells("hair shells", &plan.hair, plan.hair_features),
+        brow: shells("brow shells", &plan.brow, plan.brow_features),
     }
 }
 
@@ -436,17 +546,21 @@ fn upload_texture(
 
 /// Vertex, colour, texture, index and uniform buffers of every drawable
 /// part.
+/// `triangles` and `plans` are the drawable parts' (simplified) triangles
+/// and, for detail parts, their draws.
 pub(super) fn upload_parts(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     rig: &Rig,
     model_layout: &wgpu::BindGroupLayout,
-    lod_error: f32,
+    triangles: &[Vec<u32>],
+    plans: &[Option<DetailPlan>],
 ) -> Vec<GpuPart> {
     rig.parts
         .iter()
         .filter(|p| !p.indices.is_empty())
-        .map(|p| {
+        .zip(triangles.iter().zip(plans))
+        .map(|(p, (triangles, plan))| {
             let mut verts = Vec::new();
             morph_part(p, &[], &mut verts);
             let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -463,11 +577,13 @@ pub(super) fn upload_parts(
                 contents: bytemuck::cast_slice(look.map_or(&p.colors, |l| &l.base)),
                 usage: wgpu::BufferUsages::VERTEX,
             });
-            let triangles = super::lod::simplified_indices(p, lod_error);
-            let detail = look.map(|l| upload_detail(device, p, l, &triangles));
+            let detail = look
+                .zip(plan.as_ref())
+                .map(|(l, plan)| upload_detail(device, p, l, plan));
+            let triangles = plan.as_ref().map_or(triangles, |plan| &plan.indices);
             let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("indices"),
-                contents: bytemuck::cast_slice(&triangles),
+                contents: bytemuck::cast_slice(triangles),
                 usage: wgpu::BufferUsages::INDEX,
             });
             let uniform = device.create_buffer(&wgpu::BufferDescriptor {
