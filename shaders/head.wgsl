@@ -37,7 +37,8 @@ struct Model {
     // Rotation part for normals (the rig's transforms are rigid).
     normal: mat4x4<f32>,
     // x: alpha mode (0 opaque, 1 mask, 2 blend), y: mask cutoff, z: 1 for
-    // eyes (a sharp, bright key highlight: the catch light).
+    // eyes (a sharp, bright key highlight: the catch light), w: 1 for the
+    // mouth and teeth (their highlight dims in the mouth's shade).
     material: vec4<f32>,
     // Eyes: the centre of the ball in world space.
     centre: vec4<f32>,
@@ -190,7 +191,13 @@ fn shade_pixel(lit: vec3<f32>, normal: vec3<f32>, half_key: vec3<f32>, half_fill
     // Skin's sheen: a broad, faint lobe under a tighter one, in the key's
     // colour (the broad one keeps the forehead from reading as plastic).
     let key2 = key * key;
-    let sheen = globals.key_color.a * (0.35 * key + 0.65 * key2);
+    var sheen = globals.key_color.a * (0.35 * key + 0.65 * key2);
+    // The mouth and teeth (material.w): the highlight dims with the light
+    // their colours hold (the occlusion baked in, which follows the lips'
+    // gap), so teeth deep in the mouth do not glint in its dark.
+    if (model.material.w > 0.0) {
+        sheen *= min(dot(lit, vec3<f32>(0.2126, 0.7152, 0.0722)) * 2.5, 1.0);
+    }
     // The catch light: on eyes, a sharp highlight where the surface faces
     // a small light just up and left of the camera (the branch is uniform
     // over a draw).

@@ -1,5 +1,6 @@
 //! The look of the bundled head read from its pixels: the pupil stays dark
-//! however the eye turns, the mouth darkens with depth, and the light presets, the orbiting camera
+//! however the eye turns, the mouth darkens with depth and stays dark
+//! through the slit of a jaw drop, the open mouth's front teeth stay lit, and the light presets, the orbiting camera
 //! and the gradient background do what they say.
 
 mod common;
@@ -187,6 +188,160 @@ fn the_mouth_darkens_with_depth() {
         seen[1].1 < 0.8 * seen[0].1,
         "deeper in the mouth (depth, luminance): {seen:?}"
     );
+}
+
+/// The pixels where the mouth (`Some(false)`) and the teeth (`Some(true)`)
+/// show at `input`: the frame drawn again with the mouth pure green and
+/// the teeth pure blue (neither follows the lips' gap then), which no other
+/// surface of the head comes near.
+fn mouth_pixels(rig: &Rig, cfg: &RenderConfig, input: &FrameInput) -> Vec<Option<bool>> {
+    let mut marked = rig.clone();
+    for p in &mut marked.parts {
+        let c = match p.name.as_str() {
+            "Mouth" => [0, 255, 0, 255],
+            "Teeth" => [0, 0, 255, 255],
+            _ => continue,
+        };
+        p.colors.fill(c);
+        p.narrow = None;
+    }
+    let Some(mut r) = common::renderer(marked, cfg.clone()) else {
+        return Vec::new();
+    };
+    render(&mut r, input)
+        .pixels()
+        .map(|p| {
+            let [red, green, blue, _] = p.0.map(i32::from);
+            if green > red + 40 && green > blue + 40 {
+                Some(false)
+            } else if blue > red + 40 && blue > green + 40 {
+                Some(true)
+            } else {
+                None
+            }
+        })
+        .collect()
+}
+
+/// Relative luminance of an sRGB pixel, 0..255 (of the sRGB values, as the
+/// eye reads a picture).
+fn luma(p: &image::Rgba<u8>) -> f32 {
+    0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32
+}
+
+/// Issue 22: with the jaw dropped and the lips nearly together (`still
+/// --weights jawOpen=0.4`, frontal and at 20° yaw, 1024² face framing) one
+/// sees through the slit the tongue and the floor of the mouth behind the
+/// incisors, and at the corner the back teeth. Lit as if in the open they
+/// read as a pink surface over the incisors and white tooth shards; the
+/// light reaches them through the slit only, so they are dark: the mouth's
+/// pixels a deep shade on average and hardly any of them bright, the
+/// teeth (main's head: mean luma 149 and 136) darker than they were.
+#[test]
+fn the_jaw_drop_shows_a_dark_mouth_through_the_slit() {
+    let mut rig = common::bundled_rig();
+    rig.camera = rig.framed_camera(headmotion::face::Framing::Face, 1.0, 24f32.to_radians());
+    let cfg = RenderConfig {
+        width: 1024,
+        height: 1024,
+        ..config(Background::Solid([40, 44, 52]))
+    };
+    // The limits: the mouth's mean luma and the share of its pixels
+    // brighter than BRIGHT; the teeth's mean luma (the incisors' edges in
+    // the slit's top row stay lit).
+    const MEAN: f32 = 40.0;
+    const BRIGHT: f32 = 80.0;
+    const SHARE: f32 = 0.05;
+    const TEETH_MEAN: f32 = 110.0;
+    let (mut dark, mut seen) = (true, Vec::new());
+    for yaw in [0.0, 20.0] {
+        let input = FrameInput {
+            pose: Pose::new(0.0, yaw, 0.0),
+            weights: weights(&[("AU26_JawDrop", 0.4)]),
+            ..Default::default()
+        };
+        let which = mouth_pixels(&rig, &cfg, &input);
+        if which.is_empty() {
+            return;
+        }
+        let Some(mut r) = common::renderer(rig.clone(), cfg.clone()) else {
+            return;
+        };
+        let img = render(&mut r, &input);
+        for teeth in [false, true] {
+            let l: Vec<f32> = img
+                .pixels()
+                .zip(&which)
+                .filter(|(_, w)| **w == Some(teeth))
+                .map(|(p, _)| luma(p))
+                .collect();
+            let what = if teeth { "teeth" } else { "mouth" };
+            assert!(l.len() > 200, "yaw {yaw}: {} {what} pixels", l.len());
+            let mean = l.iter().sum::<f32>() / l.len() as f32;
+            let bright = l.iter().filter(|&&v| v > BRIGHT).count() as f32 / l.len() as f32;
+            seen.push(format!(
+                "yaw {yaw} {what}: {} pixels, mean luma {mean:.1}, {:.1} % over {BRIGHT}",
+                l.len(),
+                bright * 100.0
+            ));
+            dark &= if teeth {
+                mean < TEETH_MEAN
+            } else {
+                mean < MEAN && bright < SHARE
+            };
+        }
+    }
+    eprintln!("through the slit: {seen:#?}");
+    assert!(dark, "through the slit: {seen:#?}");
+}
+
+/// The mouth wide open with the lips parted keeps its front teeth in the
+/// light: the upper incisors (the teeth's pixels in the middle third of the
+/// mouth's width, upper half) are bright ivory.
+#[test]
+fn the_wide_open_mouth_keeps_its_front_teeth_bright() {
+    let mut rig = common::bundled_rig();
+    rig.camera = rig.framed_camera(headmotion::face::Framing::Face, 1.0, 24f32.to_radians());
+    let cfg = RenderConfig {
+        width: 1024,
+        height: 1024,
+        ..config(Background::Solid([40, 44, 52]))
+    };
+    let input = FrameInput {
+        weights: weights(&[("AU27_MouthStretch", 1.0), ("AU25_LipsPart", 1.0)]),
+        ..Default::default()
+    };
+    let which = mouth_pixels(&rig, &cfg, &input);
+    if which.is_empty() {
+        return;
+    }
+    let Some(mut r) = common::renderer(rig, cfg) else {
+        return;
+    };
+    let img = render(&mut r, &input);
+    let at = |k: usize| ((k % 1024) as u32, (k / 1024) as u32);
+    let inside: Vec<(u32, u32)> = (0..which.len())
+        .filter(|&k| which[k].is_some())
+        .map(at)
+        .collect();
+    let (x0, x1) = (
+        inside.iter().map(|p| p.0).min().unwrap(),
+        inside.iter().map(|p| p.0).max().unwrap(),
+    );
+    let (y0, y1) = (
+        inside.iter().map(|p| p.1).min().unwrap(),
+        inside.iter().map(|p| p.1).max().unwrap(),
+    );
+    let front: Vec<f32> = (0..which.len())
+        .filter(|&k| which[k] == Some(true))
+        .map(at)
+        .filter(|&(x, y)| 3 * x > 2 * x0 + x1 && 3 * x < x0 + 2 * x1 && 2 * y < y0 + y1)
+        .map(|(x, y)| luma(img.get_pixel(x, y)))
+        .collect();
+    assert!(front.len() > 300, "{} front teeth pixels", front.len());
+    let mean = front.iter().sum::<f32>() / front.len() as f32;
+    eprintln!("front teeth: {} pixels, mean luma {mean:.1}", front.len());
+    assert!(mean > 150.0, "the front teeth: mean luma {mean:.1}");
 }
 
 /// The presets light the head differently, and each is lit; `dramatic`

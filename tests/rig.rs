@@ -379,14 +379,17 @@ fn obj_set_and_gltf_give_the_same_render() {
     assert_eq!(obj_rig.parts.len(), gltf_rig.parts.len());
     // OBJ carries no pivot, camera or node attachments: take them over.
     // Nor the bundled head's look masks (its detail shading of hair, brows
-    // and skin, drawn only for the bundled head): compare the geometry and
-    // colours both loaders give, without them.
+    // and skin, drawn only for the bundled head) and its mouth's second
+    // colours (`_NARROW`): compare the geometry and colours both loaders
+    // give, without them.
     obj_rig.pivot = gltf_rig.pivot;
     obj_rig.camera = gltf_rig.camera;
     let mut gltf_rig = gltf_rig;
     for (o, g) in obj_rig.parts.iter_mut().zip(gltf_rig.parts.iter_mut()) {
         assert!(o.look.is_none(), "an OBJ part has look masks");
+        assert!(o.narrow.is_none(), "an OBJ part has narrow colours");
         g.look = None;
+        g.narrow = None;
         o.attach = g.attach;
         // The neck's head weights (a skin in the GLB) follow the height.
         if !g.head_weights.is_empty() {

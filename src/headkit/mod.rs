@@ -637,7 +637,7 @@ fn part_colour(kit: &Kit, part: &str, v: usize, eye: (Vec3, Vec3)) -> Vec3 {
                 * (1.0 - 0.7 * smoothstep(10.0, 5.0, p.z))
         }
         // Teeth are not white: an ivory that greys toward the molars.
-        "Teeth" => srgb(222, 214, 194) * (1.0 - 0.5 * smoothstep(10.2, 6.5, p.z)),
+        "Teeth" => srgb(222, 214, 194) * (1.0 - 0.6 * smoothstep(10.2, 7.0, p.z)),
         "Lashes" => srgb(36, 26, 22),
         _ => {
             // Eyeballs: the pupil, a grey-blue iris with a dark limbal
@@ -709,6 +709,7 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
         .map(|part| part_geometry(kit, part, &fields, &lash_roots, &eyes))
         .collect();
     bake_occlusion(&mut geometry, &parts);
+    let lip_gap = lip_gap(kit, &fields);
     // Pass 2: the triangles some view can see.
     let visible = if cull {
         visible_triangles(&parts, &geometry)
@@ -719,7 +720,7 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
             .collect()
     };
     // Pass 3: what is seen, packed.
-    Ok(pack(&parts, &geometry, &visible, &fields))
+    Ok(pack(&parts, &geometry, &visible, &fields, &lip_gap))
 }
 
 /// One part in full, before culling: node-local positions and normals at
@@ -737,6 +738,14 @@ struct Geometry {
     /// look masks (skin and lashes; empty for the other parts).
     beneath: Vec<Vec3>,
     masks: Vec<[u8; 4]>,
+    /// The mouth and teeth: their colours (occlusion baked in) when the
+    /// lips nearly meet over a dropped jaw (`_NARROW`; empty for the
+    /// other parts). `colors` are those of the mouth open wide.
+    narrow: Vec<Vec3>,
+    /// Per vertex of `narrow`: the share of the way from the narrow gap to
+    /// the wide one at which its colours are the wide ones (`_NARROW`'s
+    /// alpha).
+    narrow_span: Vec<f32>,
     shapes: Vec<(Vec<Vec3>, Vec<Vec3>)>,
 }
 
@@ -856,6 +865,8 @@ fn part_geometry(
         colors,
         beneath,
         masks,
+        narrow: Vec::new(),
+        narrow_span: Vec::new(),
         shapes,
     }
 }
@@ -876,20 +887,28 @@ fn eye_axis(kit: &Kit, part: &PartMesh) -> (Vec3, Vec3) {
     (centre_cm, front.normalize_or(Vec3::Z))
 }
 
+/// The mouth's occlusion is baked at two openings of the lips, and the
+/// renderer blends between them by the lips' gap (`lipGap`): wide, the jaw
+/// dropped and the lips parted (the front teeth in the light) ...
+const WIDE_POSE: [(&str, f32); 2] = [("AU26_JawDrop", 0.7), ("AU25_LipsPart", 1.0)];
+/// ... and narrow, the jaw dropped with the lips nearly together (`still
+/// --weights jawOpen=0.4`), where the light reaches the tongue and the
+/// floor of the mouth through a slit only.
+const NARROW_POSE: [(&str, f32); 1] = [("AU26_JawDrop", 0.4)];
+
 /// Bakes ambient occlusion into the colours: the skin, lashes and eyes at
 /// rest; the mouth and teeth with the jaw dropped and the lips parted, as
-/// they are whenever they are seen (at rest they lie in the dark).
+/// they are whenever they are seen (at rest they lie in the dark), and for
+/// the mouth and teeth a second set (`Geometry::narrow`) with the lips
+/// nearly together.
 fn bake_occlusion(geometry: &mut [Geometry], parts: &[PartMesh]) {
     let at_rest = occlusion_when_posed(geometry, parts, &[]);
-    let mouth_open = occlusion_when_posed(
-        geometry,
-        parts,
-        &[("AU26_JawDrop", 0.7), ("AU25_LipsPart", 1.0)],
-    );
-    for ((g, part), (rest, open)) in geometry
+    let mouth_open = occlusion_when_posed(geometry, parts, &WIDE_POSE);
+    let mouth_narrow = occlusion_when_posed(geometry, parts, &NARROW_POSE);
+    for ((g, part), ((rest, open), narrow)) in geometry
         .iter_mut()
         .zip(parts)
-        .zip(at_rest.iter().zip(&mouth_open))
+        .zip(at_rest.iter().zip(&mouth_open).zip(&mouth_narrow))
     {
         // Inside the mouth, mostly the open mouth's occlusion, a little of
         // the closed one's: a mouth is seldom as wide open as that bake.
@@ -900,6 +919,41 @@ fn bake_occlusion(geometry: &mut [Geometry], parts: &[PartMesh]) {
             "Lashes" => (1.0, 1.0),
             _ => (1.0, 0.45),
         };
+        // Through the slit: the narrow pose's occlusion alone, over a floor
+        // low enough that the cavity reads dark (Cycles shows it nearly
+        // black).
+        let narrow_floor = match part.name {
+            "Mouth" => Some(0.03),
+            "Teeth" => Some(0.06),
+            _ => None,
+        };
+        if let Some(f) = narrow_floor {
+            // Behind the slit the light falls off faster than the bake's
+            // maps resolve (the lips lie within the few millimetres its
+            // bias lets pass): from the part's front, a fifth of it is left
+            // 1.6 cm back (the corner teeth, the floor of the mouth).
+            let front = g.positions.iter().map(|p| p.z).fold(f32::MIN, f32::max);
+            let depth: Vec<f32> = g.positions.iter().map(|p| front - p.z).collect();
+            g.narrow = g
+                .colors
+                .iter()
+                .zip(narrow)
+                .zip(&depth)
+                .map(|((c, a), d)| {
+                    let behind = 1.0 - 0.8 * smoothstep(0.002, 0.016, *d);
+                    *c * (f + (1.0 - f) * a) * behind
+                })
+                .collect();
+            // How far the lips must part before a vertex takes the wide
+            // bake's colours, as a share of the way from the narrow gap to
+            // the wide one: the front teeth stand in the open once the
+            // lips clear them (lips parted over closed teeth show them
+            // lit), the back of the mouth only as the gap widens.
+            g.narrow_span = depth
+                .iter()
+                .map(|d| 0.25 + 0.75 * smoothstep(0.002, 0.02, *d))
+                .collect();
+        }
         let occlusion: Vec<f32> = rest
             .iter()
             .zip(open)
@@ -912,6 +966,47 @@ fn bake_occlusion(geometry: &mut [Geometry], parts: &[PartMesh]) {
             }
         }
     }
+}
+
+/// How the lips' gap follows the shapes, for the renderer's blend of the
+/// mouth's two bakes (the mouth and teeth meshes' `lipGap` extras): the
+/// vertical gap at the midline between the inner lip contour's top and
+/// bottom middle (landmarks 62 and 66), in metres, at rest and what each
+/// shape at weight 1 adds to it (the shapes are linear, so under any
+/// weights the gap is the rest plus their weighted sum), and the gaps of
+/// the two poses the bakes are made at.
+fn lip_gap(kit: &Kit, fields: &[(&'static str, Vec<Vec3>)]) -> serde_json::Value {
+    let (top, bottom) = (kit.landmarks[62], kit.landmarks[66]);
+    let base = &kit.neutral.positions;
+    // Metres, to 0.01 mm.
+    let m = |cm: f32| (cm as f64 * 1e3).round() / 1e5;
+    let rest = base[top].y - base[bottom].y;
+    let deltas: Vec<(&str, f32)> = fields
+        .iter()
+        .map(|(name, f)| (*name, f[top].y - f[bottom].y))
+        .collect();
+    let at = |pose: &[(&str, f32)]| {
+        rest + pose
+            .iter()
+            .map(|(n, w)| {
+                deltas
+                    .iter()
+                    .find(|(s, _)| s == n)
+                    .map_or(0.0, |(_, d)| d * w)
+            })
+            .sum::<f32>()
+    };
+    let shapes: serde_json::Map<String, serde_json::Value> = deltas
+        .iter()
+        .filter(|(_, d)| m(*d) != 0.0)
+        .map(|(n, d)| (n.to_string(), json!(m(*d))))
+        .collect();
+    json!({
+        "rest": m(rest),
+        "narrow": m(at(&NARROW_POSE)),
+        "wide": m(at(&WIDE_POSE)),
+        "shapes": shapes,
+    })
 }
 
 /// The ambient occlusion of every part's vertices with the shapes set to
@@ -992,12 +1087,13 @@ fn visible_triangles(parts: &[PartMesh], geometry: &[Geometry]) -> Vec<Vec<bool>
 
 /// Pass 3: the seen triangles of every part packed into the GLB, with the
 /// node tree (body, head pivot, the parts, the camera), the neck skin, the
-/// material and the camera.
+/// material and the camera; `lip_gap` goes with the mouth's narrow colours.
 fn pack(
     parts: &[PartMesh],
     geometry: &[Geometry],
     visible: &[Vec<bool>],
     fields: &[(&'static str, Vec<Vec3>)],
+    lip_gap: &serde_json::Value,
 ) -> Vec<u8> {
     let mut b = GlbBuilder::default();
     let mut meshes = Vec::new();
@@ -1006,7 +1102,7 @@ fn pack(
         json!({ "name": "HeadPivot", "translation": PIVOT.to_array(), "children": [] }),
     ];
     for ((part, g), seen) in parts.iter().zip(geometry).zip(visible) {
-        meshes.push(pack_part(&mut b, part, g, seen, fields));
+        meshes.push(pack_part(&mut b, part, g, seen, fields, lip_gap));
         let mesh_index = meshes.len() - 1;
         let node_index = nodes.len();
         if part.name == "Skin" {
@@ -1063,13 +1159,17 @@ fn pack(
 
 /// One part's mesh: its seen triangles over the vertices they use, the
 /// vertex colours, the neck skin's joints and weights (skin only) and the
-/// sparse morph targets of the shapes that move it.
+/// sparse morph targets of the shapes that move it; the mouth and teeth
+/// also their colours when the lips nearly meet (`_NARROW`, alpha the
+/// share of the gaps' range over which a vertex turns to its wide
+/// colours) and how the lips' gap follows the shapes (`extras.lipGap`).
 fn pack_part(
     b: &mut GlbBuilder,
     part: &PartMesh,
     g: &Geometry,
     seen: &[bool],
     fields: &[(&'static str, Vec<Vec3>)],
+    lip_gap: &serde_json::Value,
 ) -> serde_json::Value {
     let kept: Vec<u32> = part
         .indices
@@ -1121,6 +1221,17 @@ fn pack_part(
         let beneath: Vec<[u8; 4]> = used.iter().map(|&u| rgba8(g.beneath[u as usize])).collect();
         prim["attributes"]["_SKIN"] = json!(b.rgba8(&beneath));
     }
+    if !g.narrow.is_empty() {
+        let narrow: Vec<[u8; 4]> = used
+            .iter()
+            .map(|&u| {
+                let mut c = rgba8(g.narrow[u as usize]);
+                c[3] = (g.narrow_span[u as usize].clamp(0.0, 1.0) * 255.0).round() as u8;
+                c
+            })
+            .collect();
+        prim["attributes"]["_NARROW"] = json!(b.rgba8(&narrow));
+    }
     if part.name == "Skin" {
         let weights: Vec<[f32; 4]> = positions
             .iter()
@@ -1149,6 +1260,9 @@ fn pack_part(
     if !names.is_empty() {
         mesh["weights"] = json!(vec![0.0; names.len()]);
         mesh["extras"] = json!({ "targetNames": names });
+    }
+    if !g.narrow.is_empty() {
+        mesh["extras"]["lipGap"] = lip_gap.clone();
     }
     mesh
 }

@@ -192,6 +192,7 @@ mod tests {
             double_sided: false,
             head_weights: Vec::new(),
             look: None,
+            narrow: None,
         }
     }
 

@@ -184,7 +184,8 @@ impl Globals {
 struct ModelUniform {
     model: [[f32; 4]; 4],
     normal: [[f32; 4]; 4],
-    /// Alpha mode (0 opaque, 1 mask, 2 blend), mask cutoff, 1 for eyes.
+    /// Alpha mode (0 opaque, 1 mask, 2 blend), mask cutoff, 1 for eyes,
+    /// 1 for the mouth and teeth (a highlight that dims in their shade).
     material: [f32; 4],
     /// Eyes: the ball's centre in the world.
     centre: [f32; 4],
@@ -204,6 +205,8 @@ struct GpuPart {
     morphed: bool,
     /// The bundled head's detail buffers.
     detail: Option<setup::DetailGpu>,
+    /// The mouth's and teeth's colours follow the lips' gap.
+    narrow: Option<setup::MouthGpu>,
 }
 
 struct Slot {
@@ -468,6 +471,12 @@ impl Renderer {
                 self.queue
                     .write_buffer(&gpu.vertices, 0, bytemuck::cast_slice(&self.scratch));
             }
+            if let (Some(mouth), Some(narrow), true) = (&gpu.narrow, &part.narrow, weights_changed)
+            {
+                let colors = mouth.colors(&part.colors, &narrow.colors, &self.rig_weights);
+                self.queue
+                    .write_buffer(&gpu.colors, 0, bytemuck::cast_slice(&colors));
+            }
             let u = part_uniform(part, head, input.gaze);
             self.queue
                 .write_buffer(&gpu.uniform, 0, bytemuck::bytes_of(&u));
@@ -722,6 +731,11 @@ fn part_uniform(part: &crate::face::Part, head: Mat4, gaze: (f32, f32)) -> Model
     // catch light).
     if matches!(part.attach, Attach::Eye { .. }) {
         material[2] = 1.0;
+    }
+    // The mouth and teeth, whose light follows the lips' gap: their
+    // highlight dims with it.
+    if part.narrow.is_some() {
+        material[3] = 1.0;
     }
     ModelUniform {
         model: model.to_cols_array_2d(),

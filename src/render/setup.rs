@@ -458,10 +458,21 @@ pub(super) fn upload_parts(
             // The detail shading paints hair and brows itself: it draws
             // the colours beneath them.
             let look = p.look.as_ref().filter(|_| key.detail);
+            // The mouth's colours follow the lips' gap: rewritten when the
+            // weights change.
+            let narrow = p.narrow.as_ref().map(|n| MouthGpu::new(rig, n));
+            let initial = match (&narrow, &p.narrow) {
+                (Some(m), Some(n)) => m.colors(&p.colors, &n.colors, &[]),
+                _ => look.map_or(&p.colors, |l| &l.base).clone(),
+            };
             let colors = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("colors"),
-                contents: bytemuck::cast_slice(look.map_or(&p.colors, |l| &l.base)),
-                usage: wgpu::BufferUsages::VERTEX,
+                contents: bytemuck::cast_slice(&initial),
+                usage: if narrow.is_some() {
+                    wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST
+                } else {
+                    wgpu::BufferUsages::VERTEX
+                },
             });
             let triangles = super::lod::simplified_indices(p, lod_error);
             let detail = look.map(|l| upload_detail(device, p, l, &triangles));
@@ -520,9 +531,69 @@ pub(super) fn upload_parts(
                 bind_group,
                 morphed: !p.targets.is_empty(),
                 detail,
+                narrow,
             }
         })
         .collect()
+}
+
+/// A part whose colours follow the lips' gap (the bundled head's mouth
+/// and teeth, [`crate::rig::Narrow`]): the gap's model over the rig's
+/// shapes.
+pub(super) struct MouthGpu {
+    rest: f32,
+    /// (rig shape, what it adds to the gap at weight 1), for the shapes
+    /// the rig has.
+    shapes: Vec<(usize, f32)>,
+    gap: crate::rig::LipGap,
+}
+
+impl MouthGpu {
+    fn new(rig: &Rig, narrow: &crate::rig::Narrow) -> MouthGpu {
+        MouthGpu {
+            rest: narrow.gap.rest,
+            shapes: narrow
+                .gap
+                .shapes
+                .iter()
+                .filter_map(|(name, d)| Some((rig.shape_named(name)?, *d)))
+                .collect(),
+            gap: narrow.gap.clone(),
+        }
+    }
+
+    /// The lips' gap under the rig's weights (metres).
+    pub(super) fn gap(&self, rig_weights: &[f32]) -> f32 {
+        self.rest
+            + self
+                .shapes
+                .iter()
+                .map(|&(i, d)| rig_weights.get(i).copied().unwrap_or(0.0) * d)
+                .sum::<f32>()
+    }
+
+    /// The colours under the rig's weights: `narrow` toward `wide` as the
+    /// lips open (linear light, per channel; each vertex over its own
+    /// share of the gaps' range, `narrow`'s alpha).
+    pub(super) fn colors(
+        &self,
+        wide: &[[u8; 4]],
+        narrow: &[[u8; 4]],
+        rig_weights: &[f32],
+    ) -> Vec<[u8; 4]> {
+        let gap = self.gap(rig_weights);
+        wide.iter()
+            .zip(narrow)
+            .map(|(w, n)| {
+                let t = self.gap.openness(gap, n[3] as f32 / 255.0);
+                let mut c: [u8; 4] = std::array::from_fn(|k| {
+                    (n[k] as f32 + (w[k] as f32 - n[k] as f32) * t).round() as u8
+                });
+                c[3] = w[3];
+                c
+            })
+            .collect()
+    }
 }
 
 /// The colour target's format, and who encodes sRGB.

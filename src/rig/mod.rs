@@ -89,6 +89,51 @@ pub struct Part {
     /// The bundled head's look data (its `_LOOK` and `_SKIN` attributes),
     /// drawn by the detail shading; `None` for other rigs.
     pub look: Option<Look>,
+    /// The bundled head's mouth and teeth: their colours when the lips
+    /// nearly meet (`_NARROW`), which the renderer blends `colors` toward
+    /// as the lips close; `None` for other parts and rigs.
+    pub narrow: Option<Narrow>,
+}
+
+/// A part's second set of colours, baked by `make-head` with the jaw
+/// dropped and the lips nearly together (the light reaches the mouth
+/// through a slit), and how the lips' gap follows the shapes (the mesh's
+/// `lipGap` extras). `Part::colors` are those baked with the lips parted
+/// wide.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Narrow {
+    /// Linear RGB, 0..255, one per vertex; alpha: how far the lips must
+    /// part before the vertex takes `Part::colors`, as a share of the way
+    /// from the narrow gap to the wide one (0..255 for 0..1).
+    pub colors: Vec<[u8; 4]>,
+    pub gap: LipGap,
+}
+
+/// The lips' vertical gap at the midline (metres): at rest plus, for each
+/// named shape, its weight times what it adds at weight 1 (the shapes are
+/// linear); the colours are `Narrow::colors` at a gap of `narrow` or less,
+/// `Part::colors` at `wide` or more (sooner for vertices whose share is
+/// under 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LipGap {
+    pub rest: f32,
+    pub narrow: f32,
+    pub wide: f32,
+    pub shapes: Vec<(String, f32)>,
+}
+
+impl LipGap {
+    /// How far toward the wide colours a gap of `gap` metres takes a
+    /// vertex that reaches them at `share` of the way from the narrow gap
+    /// to the wide one (0..1, smooth).
+    pub fn openness(&self, gap: f32, share: f32) -> f32 {
+        let span = (self.wide - self.narrow) * share;
+        if !(span > 0.0) {
+            return if gap > self.narrow { 1.0 } else { 0.0 };
+        }
+        let t = ((gap - self.narrow) / span).clamp(0.0, 1.0);
+        t * t * (3.0 - 2.0 * t)
+    }
 }
 
 /// Per-vertex look data of the bundled head (`make-head`): masks the

@@ -323,6 +323,7 @@ fn read_primitive(
         return Err(c.error(format!(": {} colours for {count} vertices", colors.len())));
     }
     let look = read_look(c, prim, &colors)?;
+    let narrow = read_narrow(c, prim, count)?;
     let linear: Vec<Mat3> = match &skin {
         Some(s) => s.matrices.iter().map(|m| Mat3::from_mat4(*m)).collect(),
         None => vec![Mat3::from_mat4(world)],
@@ -408,6 +409,7 @@ fn read_primitive(
         double_sided: prim.material().double_sided(),
         head_weights,
         look,
+        narrow,
     })
 }
 
@@ -671,6 +673,32 @@ fn check_primitive(c: &PrimitiveContext, prim: &gltf::Primitive) -> Result<(), R
     Ok(())
 }
 
+/// An application-specific attribute `_NAME` of normalised unsigned-byte
+/// VEC4 values, one per vertex (`count`), if the primitive has it.
+fn read_rgba8(
+    c: &PrimitiveContext,
+    prim: &gltf::Primitive,
+    name: &str,
+    count: usize,
+) -> Result<Option<Vec<[u8; 4]>>, RigError> {
+    let Some(a) = prim.get(&gltf::Semantic::Extras(name.to_string())) else {
+        return Ok(None);
+    };
+    if a.data_type() != gltf::accessor::DataType::U8
+        || a.dimensions() != gltf::accessor::Dimensions::Vec4
+        || a.count() != count
+    {
+        return Err(c.error(format!(
+            ": _{name} must be {count} unsigned-byte VEC4 values, one per vertex"
+        )));
+    }
+    gltf::accessor::Iter::<[u8; 4]>::new(a, |b| c.buffers.get(b.index()).map(|d| d.as_slice()))
+        .map(|it| it.collect::<Vec<_>>())
+        .filter(|v| v.len() == count)
+        .map(Some)
+        .ok_or_else(|| c.error(format!(": _{name} could not be read")))
+}
+
 /// The bundled head's look attributes: `_LOOK` (masks) and `_SKIN` (the
 /// colours under the painted hair; `colors` where absent), each
 /// normalised unsigned-byte VEC4 with one value per vertex.
@@ -679,32 +707,69 @@ fn read_look(
     prim: &gltf::Primitive,
     colors: &[[u8; 4]],
 ) -> Result<Option<crate::face::Look>, RigError> {
-    let read = |name: &str| -> Result<Option<Vec<[u8; 4]>>, RigError> {
-        let Some(a) = prim.get(&gltf::Semantic::Extras(name.to_string())) else {
-            return Ok(None);
-        };
-        if a.data_type() != gltf::accessor::DataType::U8
-            || a.dimensions() != gltf::accessor::Dimensions::Vec4
-            || a.count() != colors.len()
-        {
-            return Err(c.error(format!(
-                ": _{name} must be {} unsigned-byte VEC4 values, one per vertex",
-                colors.len()
-            )));
-        }
-        let values = gltf::accessor::Iter::<[u8; 4]>::new(a, |b| {
-            c.buffers.get(b.index()).map(|d| d.as_slice())
-        })
-        .map(|it| it.collect::<Vec<_>>())
-        .filter(|v| v.len() == colors.len())
-        .ok_or_else(|| c.error(format!(": _{name} could not be read")))?;
-        Ok(Some(values))
-    };
-    let Some(masks) = read("LOOK")? else {
+    let Some(masks) = read_rgba8(c, prim, "LOOK", colors.len())? else {
         return Ok(None);
     };
-    let base = read("SKIN")?.unwrap_or_else(|| colors.to_vec());
+    let base = read_rgba8(c, prim, "SKIN", colors.len())?.unwrap_or_else(|| colors.to_vec());
     Ok(Some(crate::face::Look { masks, base }))
+}
+
+/// The bundled head's mouth colours with the lips nearly together
+/// (`_NARROW`) and the mesh's `lipGap` extras (`rest`, `narrow` and `wide`
+/// gaps in metres, `shapes`: what each shape adds to the gap), which go
+/// together: either without the other is an error.
+fn read_narrow(
+    c: &PrimitiveContext,
+    prim: &gltf::Primitive,
+    count: usize,
+) -> Result<Option<crate::rig::Narrow>, RigError> {
+    let colors = read_rgba8(c, prim, "NARROW", count)?;
+    let extras = c
+        .mesh
+        .extras()
+        .as_ref()
+        .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok());
+    let gap = extras.as_ref().and_then(|e| e.get("lipGap"));
+    let (colors, gap) = match (colors, gap) {
+        (None, None) => return Ok(None),
+        (Some(colors), Some(gap)) => (colors, gap),
+        _ => {
+            return Err(c.error(
+                ": _NARROW colours and the mesh's lipGap extras come together (one is missing)",
+            ))
+        }
+    };
+    let bad =
+        || c.error(": lipGap must hold finite numbers rest, narrow, wide and an object of shapes");
+    let number = |key: &str| {
+        gap.get(key)
+            .and_then(|v| v.as_f64())
+            .map(|v| v as f32)
+            .filter(|v| v.is_finite())
+            .ok_or_else(bad)
+    };
+    let shapes = gap
+        .get("shapes")
+        .and_then(|s| s.as_object())
+        .ok_or_else(bad)?
+        .iter()
+        .map(|(name, d)| {
+            d.as_f64()
+                .map(|d| d as f32)
+                .filter(|d| d.is_finite())
+                .map(|d| (name.clone(), d))
+                .ok_or_else(bad)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Some(crate::rig::Narrow {
+        colors,
+        gap: crate::rig::LipGap {
+            rest: number("rest")?,
+            narrow: number("narrow")?,
+            wide: number("wide")?,
+            shapes,
+        },
+    }))
 }
 
 /// Vertex colours (COLOR_0 times the base colour factor), or the base

@@ -247,6 +247,7 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
                 },
                 double_sided: false,
                 look: None,
+                narrow: None,
                 head_weights: Vec::new(),
             }
         })
