@@ -47,20 +47,33 @@ fn vowel(phone: Phone) -> [f32; 46] {
     weights_at(&phones, 0.425)
 }
 
-/// Whether a pixel shows the inside of the mouth: the dark behind the
-/// teeth, or the teeth (every channel over 130 and within 45 of each
-/// other), as tests/stills.rs counts them.
+/// Whether a pixel shows the inside of the mouth: the frames are drawn
+/// with the mouth pure green and the teeth pure blue (see [`marked`]), so
+/// the opening is measured whatever light the inside of the mouth holds
+/// (it once was the dark behind the teeth or the teeth's pale ivory, which
+/// moved with the mouth's shading).
 fn inside(p: &image::Rgba<u8>) -> bool {
-    let (lo, hi) = (
-        *p.0[..3].iter().min().unwrap(),
-        *p.0[..3].iter().max().unwrap(),
-    );
-    p[3] == 255 && ((p[0] < 60 && p[1] < 35) || (lo > 130 && hi - lo < 45))
+    let [r, g, b, a] = p.0.map(i32::from);
+    a == 255 && ((g > r + 40 && g > b + 40) || (b > r + 40 && b > g + 40))
+}
+
+/// The rig with its mouth pure green and its teeth pure blue, their
+/// colours fixed (not following the lips' gap).
+fn marked(mut rig: headmotion::face::Rig) -> headmotion::face::Rig {
+    for p in &mut rig.parts {
+        let c = match p.name.as_str() {
+            "Mouth" => [0, 255, 0, 255],
+            "Teeth" => [0, 0, 255, 255],
+            _ => continue,
+        };
+        p.colors.fill(c);
+        p.narrow = None;
+    }
+    rig
 }
 
 /// The opening of the mouth: pixels of the inside in the lower half of the
-/// face that are not inside-coloured in the neutral face (nostrils and
-/// shadows are), as (rows holding two or more, the widest such row's
+/// face that are not inside in the neutral face, as (rows holding two or more, the widest such row's
 /// extent in pixels, their count).
 fn opening(img: &RgbaImage, neutral: &RgbaImage) -> (u32, u32, usize) {
     let (mut rows, mut widest, mut count) = (0, 0, 0);
@@ -88,7 +101,7 @@ fn vowel_targets_read_apart_in_the_pixels() {
         background: Background::Transparent,
         ..Default::default()
     };
-    let Some(mut r) = common::renderer(rig, config) else {
+    let Some(mut r) = common::renderer(marked(rig), config) else {
         return;
     };
     let save = std::env::var_os("VOWEL_STILLS").map(std::path::PathBuf::from);
