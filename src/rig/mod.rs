@@ -128,7 +128,7 @@ impl LipGap {
     /// to the wide one (0..1, smooth).
     pub fn openness(&self, gap: f32, share: f32) -> f32 {
         let span = (self.wide - self.narrow) * share;
-        if !(span > 0.0) {
+        if span.is_nan() || span <= 0.0 {
             return if gap > self.narrow { 1.0 } else { 0.0 };
         }
         let t = ((gap - self.narrow) / span).clamp(0.0, 1.0);
