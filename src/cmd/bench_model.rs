@@ -19,7 +19,8 @@ use headmotion::model::hmm::{
     baum_welch_step_with, initialise, usable_segments, Hmm, HmmParams, Obs, VarianceCentre,
 };
 use headmotion::model::{
-    cluster_segments, pose_point, train, vq, ModelConfig, SynthParams, TrainParams, Utterance,
+    cluster_segments, clustering_points, take_spreads, train, vq, ModelConfig, SynthParams,
+    TrainParams, Utterance,
 };
 use headmotion::sink::write_atomic;
 use std::path::{Path, PathBuf};
@@ -186,13 +187,10 @@ fn time_synthesis(audios: &[Audio], options: &CorpusOptions) -> Result<(), Failu
 /// segments): its index and those segments.
 fn largest_cluster(units: &[Utterance]) -> (usize, Vec<&[Obs]>) {
     let config = ModelConfig::default();
-    let points: Vec<[f64; 3]> = units
-        .iter()
-        .flat_map(|u| u.poses.iter().map(pose_point))
-        .collect();
+    let (points, gains) = clustering_points(units, &take_spreads(units));
     let book = vq::lbg(&points, config.clusters);
     let means: Vec<[f64; 3]> = book.iter().map(|c| c.mean).collect();
-    let (per_cluster, _) = cluster_segments(units, &means);
+    let (per_cluster, _) = cluster_segments(units, &means, &gains);
     let usable = |c: usize| usable_segments(&per_cluster[c], config.states, config.topology);
     let largest = (0..config.clusters)
         .max_by_key(|&c| usable(c).iter().map(|s| s.len()).sum::<usize>())

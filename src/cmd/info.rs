@@ -83,14 +83,24 @@ fn describe_model(path: Option<&std::path::Path>) -> Result<(), Failure> {
                 s[1],
                 s[2]
             );
+            match (lib.median_spread(), lib.target_spread(None)) {
+                (Some(m), Some(t)) => println!(
+                    "poses clustered on each take's range: codebook in the median take's spread, pitch {:.2}°, yaw {:.2}°, roll {:.2}°; target spread (mean over takes) pitch {:.2}°, yaw {:.2}°, roll {:.2}°",
+                    m[0], m[1], m[2], t[0], t[1], t[2]
+                ),
+                _ => println!("poses clustered as recorded; target as decoded (no take spreads)"),
+            }
             if lib.styles.is_empty() {
                 println!("styles: none");
             }
             for (i, style) in lib.styles.iter().enumerate() {
                 let s = lib.spread(Some(i));
+                let target = lib.target_spread(Some(i)).map_or(String::new(), |g| {
+                    format!("; target spread {:.2}° / {:.2}° / {:.2}°", g[0], g[1], g[2])
+                });
                 let names: Vec<String> = style.takes.iter().map(|&k| take_name(k)).collect();
                 println!(
-                    "style {}: spread pitch {:.1}°, yaw {:.1}°, roll {:.1}°; takes {}",
+                    "style {}: spread pitch {:.1}°, yaw {:.1}°, roll {:.1}°{target}; takes {}",
                     style.name,
                     s[0],
                     s[1],

@@ -351,18 +351,21 @@ pub fn segments(labels: &[usize]) -> Vec<(usize, usize, usize)> {
 /// Each utterance's frames labelled with their nearest codeword and cut
 /// into segments: the prosody of every segment, by cluster (the HMMs'
 /// training data), and the cluster sequence of each utterance (the
-/// bigram's).
+/// bigram's). Poses are scaled per axis by their take's gain
+/// ([`take_gains`]; a take without one: 1).
 pub fn cluster_segments<'a>(
     units: &'a [Utterance],
     means: &[[f64; 3]],
+    gains: &[[f64; 3]],
 ) -> (Vec<Vec<&'a [Obs]>>, Vec<Vec<usize>>) {
     let mut per_cluster: Vec<Vec<&[Obs]>> = vec![Vec::new(); means.len()];
     let mut sequences = Vec::with_capacity(units.len());
     for u in units {
+        let g = gains.get(u.take).copied().unwrap_or([1.0; 3]);
         let labels: Vec<usize> = u
             .poses
             .iter()
-            .map(|p| vq::nearest(means, &pose_point(p)))
+            .map(|p| vq::nearest(means, &scaled_point(p, &g)))
             .collect();
         let segs = segments(&labels);
         sequences.push(segs.iter().map(|s| s.0).collect::<Vec<_>>());
@@ -378,6 +381,95 @@ pub fn pose_point(p: &Pose) -> [f64; 3] {
     [p.pitch as f64, p.yaw as f64, p.roll as f64]
 }
 
+/// A pose as a codebook point, each angle times its gain.
+fn scaled_point(p: &Pose, gain: &[f64; 3]) -> [f64; 3] {
+    let x = pose_point(p);
+    std::array::from_fn(|a| x[a] * gain[a])
+}
+
+/// Per take (by index, up to the highest take of `units`): the standard
+/// deviation of pitch, yaw and roll over its utterances' frames, about
+/// their mean, degrees, rounded to thousandths (as the model file keeps
+/// them); 0 for a take without frames.
+pub fn take_spreads(units: &[Utterance]) -> Vec<[f64; 3]> {
+    let takes = units.iter().map(|u| u.take + 1).max().unwrap_or(0);
+    let mut sum = vec![[0f64; 3]; takes];
+    let mut sum2 = vec![[0f64; 3]; takes];
+    let mut count = vec![0usize; takes];
+    for u in units {
+        for p in &u.poses {
+            let x = pose_point(p);
+            for a in 0..3 {
+                sum[u.take][a] += x[a];
+                sum2[u.take][a] += x[a] * x[a];
+            }
+        }
+        count[u.take] += u.poses.len();
+    }
+    (0..takes)
+        .map(|t| {
+            let n = count[t].max(1) as f64;
+            std::array::from_fn(|a| {
+                let m = sum[t][a] / n;
+                let sd = (sum2[t][a] / n - m * m).max(0.0).sqrt();
+                (sd * 1000.0).round() / 1000.0
+            })
+        })
+        .collect()
+}
+
+/// Gains at most this far from 1 (either way): a take that hardly moves on
+/// an axis is not blown up to the typical speaker's range.
+const MAX_TAKE_GAIN: f64 = 10.0;
+
+/// Per take, per axis: the median take's spread over the take's own
+/// (1 where the take has none), within 1/[`MAX_TAKE_GAIN`]..=[`MAX_TAKE_GAIN`].
+/// Scaling each take's poses by it before clustering puts every speaker's
+/// range on the typical speaker's; with one take it is 1 (the paper's
+/// clustering).
+pub fn take_gains(spreads: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let moving: Vec<&[f64; 3]> = spreads
+        .iter()
+        .filter(|s| s.iter().all(|v| *v > 0.0))
+        .collect();
+    if moving.is_empty() {
+        return vec![[1.0; 3]; spreads.len()];
+    }
+    let typical: [f64; 3] =
+        std::array::from_fn(|a| units::median(moving.iter().map(|s| s[a]).collect()));
+    spreads
+        .iter()
+        .map(|s| {
+            std::array::from_fn(|a| {
+                if s[a] > 0.0 {
+                    (typical[a] / s[a]).clamp(1.0 / MAX_TAKE_GAIN, MAX_TAKE_GAIN)
+                } else {
+                    1.0
+                }
+            })
+        })
+        .collect()
+}
+
+/// The points the codebook is trained on: every frame's pose, each take's
+/// scaled onto the median take's range (the codebook spans a typical
+/// speaker's motion, not the liveliest takes'), and the gains per take
+/// ([`take_gains`] of `spreads`, from [`take_spreads`]).
+pub fn clustering_points(
+    units: &[Utterance],
+    spreads: &[[f64; 3]],
+) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let gains = take_gains(spreads);
+    let points = units
+        .iter()
+        .flat_map(|u| {
+            let g = gains.get(u.take).copied().unwrap_or([1.0; 3]);
+            u.poses.iter().map(move |p| scaled_point(p, &g))
+        })
+        .collect();
+    (points, gains)
+}
+
 /// Trains a model on `units`, with `takes` recorded as provenance.
 pub fn train(
     units: &[Utterance],
@@ -386,10 +478,8 @@ pub fn train(
 ) -> Result<Model, TrainError> {
     let config = params.config;
     params.validate()?;
-    let points: Vec<[f64; 3]> = units
-        .iter()
-        .flat_map(|u| u.poses.iter().map(pose_point))
-        .collect();
+    let spreads = take_spreads(units);
+    let (points, gains) = clustering_points(units, &spreads);
     let needed = config.clusters * FRAMES_PER_CLUSTER;
     if points.len() < needed {
         return Err(TrainError::TooFewFrames {
@@ -419,7 +509,7 @@ pub fn train(
         }
     }
     let floor: [f64; DIM] = std::array::from_fn(|d| (var[d] * params.variance_floor).max(1e-6));
-    let (per_cluster, sequences) = cluster_segments(units, &means);
+    let (per_cluster, sequences) = cluster_segments(units, &means, &gains);
     let bigram = Bigram::train(&sequences, config.clusters);
     let hmm_params = HmmParams {
         states: config.states,
@@ -460,7 +550,8 @@ pub fn train(
             }
         }
     }
-    let (library, nod_layer) = library_and_nods(units, params.styles.clone());
+    let (mut library, nod_layer) = library_and_nods(units, params.styles.clone());
+    library.take_spread = spreads;
     Ok(Model {
         format: MODEL_FORMAT.into(),
         version: MODEL_VERSION,
@@ -552,6 +643,36 @@ fn library_and_nods(units: &[Utterance], styles: Vec<Style>) -> (Library, NodLay
     )
 }
 
+/// Largest factor by which [`scale_to_spread`] widens or narrows a target.
+const MAX_TARGET_GAIN: f64 = 4.0;
+
+/// Scales each angle of `target` about its mean so that its standard
+/// deviation is `want` (degrees), by at most [`MAX_TARGET_GAIN`] either way
+/// (a target that hardly moves on an axis stays near still).
+pub fn scale_to_spread(target: &mut [glam::Quat], want: &[f64; 3]) {
+    if target.is_empty() {
+        return;
+    }
+    let poses: Vec<[f64; 3]> = target
+        .iter()
+        .map(|q| pose_point(&Pose::from_quat(*q)))
+        .collect();
+    let n = poses.len() as f64;
+    let mean: [f64; 3] = std::array::from_fn(|a| poses.iter().map(|p| p[a]).sum::<f64>() / n);
+    let gain: [f64; 3] = std::array::from_fn(|a| {
+        let sd = (poses.iter().map(|p| (p[a] - mean[a]).powi(2)).sum::<f64>() / n).sqrt();
+        if sd > 1e-6 {
+            (want[a] / sd).clamp(1.0 / MAX_TARGET_GAIN, MAX_TARGET_GAIN)
+        } else {
+            1.0
+        }
+    });
+    for (q, p) in target.iter_mut().zip(&poses) {
+        let x: [f64; 3] = std::array::from_fn(|a| mean[a] + (p[a] - mean[a]) * gain[a]);
+        *q = Pose::new(x[0] as f32, x[1] as f32, x[2] as f32).to_quat();
+    }
+}
+
 /// Synthesis settings for one run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SynthParams {
@@ -631,9 +752,17 @@ impl Model {
             .collect();
         let smooth = match (&self.library, params.method) {
             (Some(lib), Method::Units) => {
+                let mut target =
+                    smooth_keyframes(&quats, params.frame_rate, units::TARGET_KEY_RATE);
+                // The decoded path says where the head goes, not how far
+                // (the prosody says little about a speaker's range): its
+                // spread is set to that of a speaker of the style.
+                if let Some(want) = lib.target_spread(params.style) {
+                    scale_to_spread(&mut target, &want);
+                }
                 let mut q = units::realise(
                     lib,
-                    &smooth_keyframes(&quats, params.frame_rate, units::TARGET_KEY_RATE),
+                    &target,
                     energy,
                     params.frame_rate,
                     params.style,
@@ -1021,6 +1150,149 @@ mod tests {
                 }
             })
             .collect()
+    }
+
+    /// Utterances of three takes that turn with the given yaw amplitudes.
+    fn turning_takes(amplitudes: [f32; 3]) -> Vec<Utterance> {
+        (0..9)
+            .map(|u| {
+                let take = u % 3;
+                let poses: Vec<Pose> = (0..600)
+                    .map(|t| {
+                        let x = (t as f32 + 37.0 * u as f32) * 0.01;
+                        Pose::new(
+                            2.0 * x.sin(),
+                            amplitudes[take] * (0.7 * x).cos(),
+                            1.5 * (1.3 * x).sin(),
+                        )
+                    })
+                    .collect();
+                let obs = poses
+                    .iter()
+                    .map(|p| {
+                        std::array::from_fn(|d| if d == 1 { p.yaw / 4.0 } else { p.pitch / 2.0 })
+                    })
+                    .collect();
+                Utterance {
+                    obs,
+                    poses,
+                    take,
+                    capture: Capture::Video,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn poses_are_clustered_on_each_takes_own_range() {
+        let params = TrainParams {
+            config: ModelConfig {
+                clusters: 4,
+                states: 2,
+                mixtures: 1,
+                topology: Topology::Lr,
+            },
+            styles: vec![Style {
+                name: "lively".into(),
+                takes: vec![2],
+            }],
+            ..Default::default()
+        };
+        let raw_yaw = |units: &[Utterance]| {
+            let points: Vec<[f64; 3]> = units
+                .iter()
+                .flat_map(|u| u.poses.iter().map(pose_point))
+                .collect();
+            vq::lbg(&points, 4)
+                .iter()
+                .map(|c| c.mean[1].abs())
+                .fold(0.0, f64::max)
+        };
+        // One take turning 10° and two turning 2°: as recorded, the
+        // codebook reaches far out along yaw; on each take's own range it
+        // spans the typical (2°) take's.
+        let units = turning_takes([2.0, 2.0, 10.0]);
+        let model = train(&units, &params, vec![]).unwrap();
+        let yaw = model
+            .codebook
+            .iter()
+            .map(|c| c.mean[1].abs())
+            .fold(0.0, f64::max);
+        assert!(
+            raw_yaw(&units) > 5.0,
+            "raw codebook yaw {}",
+            raw_yaw(&units)
+        );
+        assert!(yaw < 2.5, "codebook yaw reaches {yaw}°");
+        // The codebook is in the median take's degrees; the target is
+        // given the mean take's spread, or the style's own.
+        let lib = model.library.as_ref().unwrap();
+        let sd = 2.0 / 2f64.sqrt();
+        let median = lib.median_spread().unwrap();
+        assert!((median[1] - sd).abs() < 0.1, "{median:?}");
+        let all = lib.target_spread(None).unwrap();
+        assert!((all[1] - 7.0 * sd / 3.0).abs() < 0.2, "{all:?}");
+        let lively = lib.target_spread(Some(0)).unwrap();
+        assert!((lively[1] - 5.0 * sd).abs() < 0.3, "{lively:?}");
+        assert!((lively[0] - all[0]).abs() < 0.05 && (lively[2] - all[2]).abs() < 0.05);
+        // Takes alike: every gain is 1 and the codebook is the paper's
+        // (poses as recorded).
+        let alike = turning_takes([4.0, 4.0, 4.0]);
+        let one: Vec<Utterance> = alike
+            .iter()
+            .cloned()
+            .map(|u| Utterance { take: 0, ..u })
+            .collect();
+        let model = train(&one, &params, vec![]).unwrap();
+        let points: Vec<[f64; 3]> = one
+            .iter()
+            .flat_map(|u| u.poses.iter().map(pose_point))
+            .collect();
+        assert_eq!(model.codebook, vq::lbg(&points, 4));
+        assert_eq!(take_gains(&take_spreads(&one)), vec![[1.0; 3]]);
+    }
+
+    #[test]
+    fn targets_are_scaled_to_the_spread_asked_for() {
+        let spread = |q: &[glam::Quat]| -> [f64; 3] {
+            let p: Vec<[f64; 3]> = q.iter().map(|q| pose_point(&Pose::from_quat(*q))).collect();
+            let n = p.len() as f64;
+            std::array::from_fn(|a| {
+                let m = p.iter().map(|x| x[a]).sum::<f64>() / n;
+                (p.iter().map(|x| (x[a] - m).powi(2)).sum::<f64>() / n).sqrt()
+            })
+        };
+        // Yaw swinging 6° about 2°, pitch a little, roll still.
+        let mut target: Vec<glam::Quat> = (0..1000)
+            .map(|t| {
+                let x = t as f32 * 0.01;
+                Pose::new(0.5 * (1.7 * x).sin(), 2.0 + 6.0 * x.sin(), 0.0).to_quat()
+            })
+            .collect();
+        let mean_yaw =
+            |q: &[glam::Quat]| q.iter().map(|q| Pose::from_quat(*q).yaw).sum::<f32>() / 1000.0;
+        let (before, centre) = (spread(&target), mean_yaw(&target));
+        scale_to_spread(&mut target, &[1.0, 3.0, 2.0]);
+        let after = spread(&target);
+        assert!(
+            (after[1] - 3.0).abs() < 0.05,
+            "yaw {after:?} from {before:?}"
+        );
+        assert!(
+            (after[0] - 1.0).abs() < 0.05,
+            "pitch {after:?} from {before:?}"
+        );
+        assert!(after[2] < 1e-3, "a still axis stays still: {after:?}");
+        assert!(
+            (mean_yaw(&target) - centre).abs() < 0.05,
+            "scaled about its mean"
+        );
+        // At most 4× wider: 0.07° of yaw asked to be 3° becomes 0.28°.
+        let mut little: Vec<glam::Quat> = (0..1000)
+            .map(|t| Pose::new(0.0, 0.1 * (t as f32 * 0.01).sin(), 0.0).to_quat())
+            .collect();
+        scale_to_spread(&mut little, &[1.0, 3.0, 1.0]);
+        assert!((spread(&little)[1] - 4.0 * 0.1 / 2f64.sqrt()).abs() < 0.01);
     }
 
     #[test]

@@ -61,6 +61,15 @@ pub struct Library {
     /// windows are drawn (empty in older model files: none).
     #[serde(default)]
     pub calibration: Vec<CaptureCalibration>,
+    /// Per training take (by index): its spread, the standard deviation of
+    /// pitch, yaw and roll over its utterances, degrees (0 for a take
+    /// without motion). Training clustered each take's poses scaled to
+    /// the median take's spread, so the codebook is in the degrees of a
+    /// typical speaker; synthesis scales the decoded target to the mean
+    /// spread of the style's takes, or of all ([`Library::target_spread`]).
+    /// Empty in older model files: no scaling.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub take_spread: Vec<[f64; 3]>,
 }
 
 /// One training utterance's motion.
@@ -157,7 +166,38 @@ impl Library {
             units,
             styles,
             calibration: Vec::new(),
+            take_spread: Vec::new(),
         }
+    }
+
+    /// Per axis, the median of the recorded spreads ([`Library::take_spread`])
+    /// of every take: the range the codebook is in; `None` without spreads.
+    pub fn median_spread(&self) -> Option<[f64; 3]> {
+        let chosen = self.spreads_of(None);
+        (!chosen.is_empty())
+            .then(|| std::array::from_fn(|a| median(chosen.iter().map(|s| s[a]).collect())))
+    }
+
+    /// Per axis, the mean of the recorded spreads of a style's takes, or
+    /// of every take: how far a speaker drawn from them moves, the spread
+    /// synthesis gives the decoded target ([`super::scale_to_spread`]);
+    /// `None` without spreads.
+    pub fn target_spread(&self, style: Option<usize>) -> Option<[f64; 3]> {
+        let chosen = self.spreads_of(style);
+        let n = chosen.len() as f64;
+        (!chosen.is_empty())
+            .then(|| std::array::from_fn(|a| chosen.iter().map(|s| s[a]).sum::<f64>() / n))
+    }
+
+    /// The spreads of a style's takes (or every take's) that move.
+    fn spreads_of(&self, style: Option<usize>) -> Vec<&[f64; 3]> {
+        let takes = style.and_then(|s| self.styles.get(s)).map(|s| &s.takes);
+        self.take_spread
+            .iter()
+            .enumerate()
+            .filter(|(i, s)| takes.is_none_or(|t| t.contains(i)) && s.iter().all(|v| *v > 0.0))
+            .map(|(_, s)| s)
+            .collect()
     }
 
     /// A unit's angles with its capture's calibration applied.
@@ -244,6 +284,18 @@ impl Library {
                 / n)
                 .sqrt()
         })
+    }
+}
+
+/// The median of `v` (not empty): the middle value, or the mean of the
+/// two middle ones.
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
     }
 }
 
@@ -484,6 +536,7 @@ mod tests {
         Library {
             rate: LIBRARY_RATE,
             calibration: Vec::new(),
+            take_spread: Vec::new(),
             units: vec![unit(0, 0.0), unit(1, 0.5), unit(0, 1.0), unit(1, 1.5)],
             styles: vec![
                 Style {
