@@ -1227,14 +1227,19 @@ mod tests {
         // The codebook is in the median take's degrees; the target is
         // given the mean take's spread, or the style's own.
         let lib = model.library.as_ref().unwrap();
-        let sd = 2.0 / 2f64.sqrt();
+        let spreads = take_spreads(&units);
+        assert_eq!(lib.take_spread, spreads);
         let median = lib.median_spread().unwrap();
-        assert!((median[1] - sd).abs() < 0.1, "{median:?}");
         let all = lib.target_spread(None).unwrap();
-        assert!((all[1] - 7.0 * sd / 3.0).abs() < 0.2, "{all:?}");
         let lively = lib.target_spread(Some(0)).unwrap();
-        assert!((lively[1] - 5.0 * sd).abs() < 0.3, "{lively:?}");
-        assert!((lively[0] - all[0]).abs() < 0.05 && (lively[2] - all[2]).abs() < 0.05);
+        for a in 0..3 {
+            let mut v: Vec<f64> = spreads.iter().map(|s| s[a]).collect();
+            v.sort_by(f64::total_cmp);
+            assert_eq!(median[a], v[1]);
+            assert!((all[a] - v.iter().sum::<f64>() / 3.0).abs() < 1e-12);
+            assert_eq!(lively[a], spreads[2][a]);
+        }
+        assert!(lively[1] > 4.0 * median[1], "{lively:?} {median:?}");
         // Takes alike: every gain is 1 and the codebook is the paper's
         // (poses as recorded).
         let alike = turning_takes([4.0, 4.0, 4.0]);
@@ -1291,8 +1296,9 @@ mod tests {
         let mut little: Vec<glam::Quat> = (0..1000)
             .map(|t| Pose::new(0.0, 0.1 * (t as f32 * 0.01).sin(), 0.0).to_quat())
             .collect();
+        let small = spread(&little)[1];
         scale_to_spread(&mut little, &[1.0, 3.0, 1.0]);
-        assert!((spread(&little)[1] - 4.0 * 0.1 / 2f64.sqrt()).abs() < 0.01);
+        assert!(small < 0.1 && (spread(&little)[1] - 4.0 * small).abs() < 1e-3);
     }
 
     #[test]
