@@ -6,7 +6,8 @@ use super::args;
 use super::exit::{bad, bad_input, Failure};
 use clap::Args;
 use headmotion::pitch::{
-    read_reference_file, score, voicing, Analyzer, PitchParams, PitchScores, VoicingModel,
+    read_reference_file, score, voicing, Analyzer, Condition, PitchParams, PitchScores,
+    VoicingModel,
 };
 use std::path::PathBuf;
 use std::time::Instant;
@@ -25,7 +26,11 @@ pub struct PitchEvalArgs {
     /// voicing_switch_energy, voicing_bias, silence_db, reference_percentile,
     /// noise_floor_percentile, silence_floor_db, noise_subtraction,
     /// max_noise_gain, edge_shift_ms, speaker_range_octaves,
-    /// voicing_cue_weight (0 = no learned voicing cue).
+    /// voicing_cue_weight (0 = no learned voicing cue), band_limit_db,
+    /// pause_band_limit_db, band_limited_floor_db, band_limited_bias,
+    /// noisy_snr_db, noisy_high_band_db, noisy_subtraction (the recording
+    /// condition's tests and rules; band_limit_db=0 or noisy_snr_db=0 turns
+    /// one off).
     #[arg(long, default_value = "", value_parser = args::pitch_params)]
     pub pitch: PitchParams,
     /// Fit the voicing cue afresh instead of using the bundled one: each
@@ -49,10 +54,23 @@ struct Recording {
     held_out: bool,
 }
 
-/// One table row: label, frames, GPE, VDE (missed + false), FFE.
-fn row(label: &str, s: &PitchScores) {
+/// One table row: label, frames, GPE, VDE (missed + false), FFE, and the
+/// recording condition the tracker judged a file to be in.
+fn row(label: &str, s: &PitchScores, condition: Option<&Condition>) {
+    let condition = condition.map_or(String::new(), |c| {
+        let rules = match (c.band_limited, c.noisy) {
+            (false, false) => "clean",
+            (true, false) => "band-limited",
+            (false, true) => "noisy",
+            (true, true) => "band-limited, noisy",
+        };
+        format!(
+            " {rules}: low band {:.1} dB, in pauses {:.1} dB; SNR {:.1} dB, pauses' high band {:.1} dB |",
+            c.low_band_db, c.pause_low_band_db, c.snr_db, c.pause_high_band_db
+        )
+    });
     println!(
-        "| {label} | {} | {:.2} | {:.2} ({:.2} + {:.2}) | {:.2} |",
+        "| {label} | {} | {:.2} | {:.2} ({:.2} + {:.2}) | {:.2} |{condition}",
         s.frames,
         s.gpe(),
         s.vde(),
@@ -110,8 +128,8 @@ pub fn run(a: PitchEvalArgs) -> Result<(), Failure> {
         PitchScores::default(),
     );
     let (mut seconds, mut busy) = (0.0, 0.0);
-    println!("| file | frames | GPE % | VDE % (missed + false) | FFE % |");
-    println!("|---|---|---|---|---|");
+    println!("| file | frames | GPE % | VDE % (missed + false) | FFE % | condition |");
+    println!("|---|---|---|---|---|---|");
     for (i, r) in recordings.iter().enumerate() {
         let mut analyzer = Analyzer::new(r.audio.rate, params);
         if let Some(m) = &models {
@@ -132,11 +150,12 @@ pub fn run(a: PitchEvalArgs) -> Result<(), Failure> {
         row(
             &format!("{}{}", r.stem, if r.held_out { " (held out)" } else { "" }),
             &s,
+            Some(&track.condition),
         );
     }
     for (name, s) in [("tuning", tuning), ("held out", held), ("all", all)] {
         if s.frames > 0 {
-            row(&format!("**{name}**"), &s);
+            row(&format!("**{name}**"), &s, None);
         }
     }
     println!(

@@ -9,11 +9,13 @@
 //! one at 16 kHz around the few best peaks only. Every parameter is in
 //! physical terms (Hz, ms, dB) so it does not depend on one corpus's rates.
 
+pub mod condition;
 pub mod params;
 pub mod score;
 pub mod voicing;
 
 use crate::audio::Audio;
+pub use condition::Condition;
 pub use params::{apply_overrides, PitchParams};
 pub use score::{read_reference, read_reference_file, score, PitchScores, ReferenceError};
 pub use voicing::VoicingModel;
@@ -36,6 +38,9 @@ pub struct PitchTrack {
     /// ([`crate::phones::frontend`]), from the same 16 kHz signal; empty
     /// unless the analyzer was made [`Analyzer::with_cepstra`].
     pub cepstra: Vec<[f32; crate::phones::frontend::CEPSTRA]>,
+    /// The recording condition the input was judged to be in, and so which
+    /// rules the tracker switched on ([`condition`]).
+    pub condition: Condition,
 }
 
 /// Number of feature frames for a signal of `seconds` at `frame_rate`: one
@@ -121,10 +126,12 @@ pub fn track_pitch(audio: &Audio, params: &PitchParams) -> PitchTrack {
 /// F2 region (900–2500 Hz) and frication (2.5–8 kHz).
 pub const BANDS: [(f64, f64); 3] = [(500.0, 0.8), (1500.0, 1.0), (4500.0, 0.8)];
 
-/// RBJ band-pass biquad (0 dB peak gain), run sample by sample.
+/// RBJ biquad (band-pass with 0 dB peak gain, or low-pass), run sample
+/// by sample.
 #[derive(Clone, Copy, Debug)]
 struct Biquad {
     b0: f64,
+    b1: f64,
     b2: f64,
     a1: f64,
     a2: f64,
@@ -141,6 +148,7 @@ impl Biquad {
         let a0 = 1.0 + alpha;
         Biquad {
             b0: alpha / a0,
+            b1: 0.0,
             b2: -alpha / a0,
             a1: -2.0 * w0.cos() / a0,
             a2: (1.0 - alpha) / a0,
@@ -151,8 +159,28 @@ impl Biquad {
         }
     }
 
+    fn low_pass(rate: f64, cutoff: f64, q: f64) -> Biquad {
+        let w0 = std::f64::consts::TAU * cutoff / rate;
+        let alpha = w0.sin() / (2.0 * q);
+        let a0 = 1.0 + alpha;
+        let b1 = (1.0 - w0.cos()) / a0;
+        Biquad {
+            b0: b1 / 2.0,
+            b1,
+            b2: b1 / 2.0,
+            a1: -2.0 * w0.cos() / a0,
+            a2: (1.0 - alpha) / a0,
+            x1: 0.0,
+            x2: 0.0,
+            y1: 0.0,
+            y2: 0.0,
+        }
+    }
+
     fn run(&mut self, x: f64) -> f64 {
-        let y = self.b0 * x + self.b2 * self.x2 - self.a1 * self.y1 - self.a2 * self.y2;
+        let y = self.b0 * x + self.b1 * self.x1 + self.b2 * self.x2
+            - self.a1 * self.y1
+            - self.a2 * self.y2;
         self.x2 = self.x1;
         self.x1 = x;
         self.y2 = self.y1;
@@ -181,9 +209,12 @@ pub struct Analyzer {
     fine_start: i64,
     coarse: Vec<f32>,
     coarse_start: i64,
-    /// Squared band-pass outputs, aligned with `fine`.
-    band_sq: [Vec<f32>; 3],
+    /// Squared outputs of the [`BANDS`] and of the low band
+    /// ([`condition::LOW_BAND_HZ`]), aligned with `fine`.
+    band_sq: [Vec<f32>; 4],
     filters: [Biquad; 3],
+    /// The low band: two low-pass sections, a fourth-order Butterworth.
+    low_pass: [Biquad; 2],
     /// The phone recogniser's front end, when asked for.
     cepstra: Option<crate::phones::frontend::Frontend>,
     /// The voicing cue's weights; the bundled ones when `None`.
@@ -215,6 +246,8 @@ struct Geometry {
 struct Frames {
     energy: Vec<f32>,
     bands: Vec<[f32; 3]>,
+    /// Low-band power (linear), for the condition.
+    low: Vec<f32>,
     strength: Vec<f32>,
     candidates: Vec<Vec<Candidate>>,
 }
@@ -249,6 +282,10 @@ impl Analyzer {
             energy_half,
         };
         let filters = BANDS.map(|(c, q)| Biquad::band_pass(fine_rate, c, q));
+        // Butterworth's fourth order: sections of Q 1/(2 cos(π/8)) and
+        // 1/(2 cos(3π/8)).
+        let low_pass = [0.541_196_1, 1.306_563]
+            .map(|q| Biquad::low_pass(fine_rate, condition::LOW_BAND_HZ, q));
         Analyzer {
             params: params.clone(),
             in_rate,
@@ -258,8 +295,9 @@ impl Analyzer {
             fine_start: 0,
             coarse: Vec::new(),
             coarse_start: 0,
-            band_sq: [Vec::new(), Vec::new(), Vec::new()],
+            band_sq: [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
             filters,
+            low_pass,
             cepstra: None,
             voicing: None,
             input_samples: 0,
@@ -297,6 +335,9 @@ impl Analyzer {
                 let y = f.run(x as f64);
                 b.push((y * y) as f32);
             }
+            let [a, b] = &mut self.low_pass;
+            let y = b.run(a.run(x as f64));
+            self.band_sq[3].push((y * y) as f32);
         }
         self.fine.extend_from_slice(samples);
         if let Some(c) = self.cepstra.as_mut() {
@@ -354,9 +395,10 @@ impl Analyzer {
         for j in first..end {
             let fc = frame_centre(j, fr, FINE_RATE) - block.fine_from;
             let cc = frame_centre(j, fr, COARSE_RATE) - block.coarse_from;
-            let (energy, bands) = block.power(fc, g.energy_half);
+            let (energy, [b0, b1, b2, low]) = block.power(fc, g.energy_half);
             self.out.energy.push(energy);
-            self.out.bands.push(bands);
+            self.out.bands.push([b0, b1, b2]);
+            self.out.low.push(low);
             let peaks = coarse_peaks(&coarse, cc, &g, &self.params, &mut r);
             let (candidates, best_r) = refine_peaks(&fine, fc, peaks, &g, &self.params);
             self.out.strength.push(best_r.max(0.0) as f32);
@@ -487,9 +529,10 @@ struct BlockSignal {
 }
 
 impl BlockSignal {
-    /// Energy (dB) and mean band powers over the window of `energy_half`
-    /// samples either side of `fc` (an index into `fine`).
-    fn power(&self, fc: i64, energy_half: i64) -> (f32, [f32; 3]) {
+    /// Energy (dB) and mean band powers (the [`BANDS`], then the low band)
+    /// over the window of `energy_half` samples either side of `fc` (an
+    /// index into `fine`).
+    fn power(&self, fc: i64, energy_half: i64) -> (f32, [f32; 4]) {
         let (a, b) = ((fc - energy_half) as usize, (fc + energy_half) as usize);
         let width = (2 * energy_half) as f64;
         let power: f64 = self.fine[a..b]
@@ -592,16 +635,22 @@ fn refine_peaks(
 }
 
 /// The search state after the first pass: candidates with their quiet
-/// penalty, the first pass's path and the speaker's F0 range from it.
+/// penalty, the first pass's path and the speaker's F0 range from it, and
+/// the parameters as the recording's condition adjusted them.
 struct FirstPass {
     frames: Frames,
+    params: PitchParams,
+    condition: Condition,
     f0: Vec<f32>,
     /// Second-pass F0 range, when the first pass found enough voicing.
     range: Option<(f64, f64)>,
 }
 
-/// The first pass: every candidate, voicing from the correlation alone.
+/// The first pass: every candidate, voicing from the correlation alone,
+/// with the parameters the recording's condition calls for.
 fn first_pass(mut frames: Frames, params: &PitchParams) -> FirstPass {
+    let condition = Condition::assess(&frames.energy, &frames.bands, &frames.low, params);
+    let params = &condition.adjust(params);
     // The levels quiet frames are measured against: the reference
     // (100th percentile: the loudest frame) and the noise floor.
     let loudest = crate::stats::percentile(&frames.energy, params.reference_percentile) as f64;
@@ -632,7 +681,13 @@ fn first_pass(mut frames: Frames, params: &PitchParams) -> FirstPass {
         let factor = 2f64.powf(params.speaker_range_octaves);
         (median / factor, median * factor)
     });
-    FirstPass { frames, f0, range }
+    FirstPass {
+        frames,
+        params: params.clone(),
+        condition,
+        f0,
+        range,
+    }
 }
 
 /// Raises each frame's correlations (and its strength) as if the noise
@@ -729,7 +784,8 @@ impl FirstPass {
 
     /// The second pass: candidates within the speaker's range only, voicing
     /// from the best of them plus the weighted voicing cue.
-    fn second_pass(mut self, params: &PitchParams, log_odds: Option<&[f64]>) -> PitchTrack {
+    fn second_pass(mut self, log_odds: Option<&[f64]>) -> PitchTrack {
+        let params = &self.params;
         if self.range.is_some() || log_odds.is_some() {
             let mut candidates = std::mem::take(&mut self.frames.candidates);
             let unvoiced_cost: Vec<f64> = candidates
@@ -756,6 +812,7 @@ impl FirstPass {
             energy_db: energy,
             bands,
             cepstra: Vec::new(),
+            condition: self.condition,
         }
     }
 }
@@ -768,10 +825,10 @@ impl FirstPass {
 fn decide(out: Frames, params: &PitchParams, model: &VoicingModel) -> PitchTrack {
     let first = first_pass(out, params);
     if params.voicing_cue_weight == 0.0 {
-        return first.second_pass(params, None);
+        return first.second_pass(None);
     }
     let log_odds = model.log_odds(&first.cues());
-    first.second_pass(params, Some(&log_odds))
+    first.second_pass(Some(&log_odds))
 }
 
 /// Viterbi over each frame's candidates plus an unvoiced state.

@@ -82,6 +82,27 @@ pub struct PitchParams {
     /// second pass's unvoiced cost (0 = correlation alone, the tracker
     /// before the cue).
     pub voicing_cue_weight: f64,
+    /// The input counts as band-limited (a telephone's high-pass) when its
+    /// power below 100 Hz over the loud frames lies more than this many dB
+    /// under its F1 band's ([`super::condition`]; 0 = never)…
+    pub band_limit_db: f64,
+    /// … and that of its pauses more than this many dB under theirs.
+    pub pause_band_limit_db: f64,
+    /// The silence floor (`silence_floor_db`) applied to band-limited
+    /// input, dB.
+    pub band_limited_floor_db: f64,
+    /// Added to `voicing_bias` for band-limited input (> 0 favours voiced).
+    pub band_limited_bias: f64,
+    /// The input counts as noisy when its speech level (the 90th
+    /// percentile of the frame levels) lies less than this many dB above
+    /// its noise floor ([`super::condition`]; 0 = never)…
+    pub noisy_snr_db: f64,
+    /// … and the floor is broadband: its pauses' power above 2.5 kHz lies
+    /// less than this many dB under their whole power (a hum or a rumble,
+    /// which correlates at pitch lags, is not subtracted).
+    pub noisy_high_band_db: f64,
+    /// The noise subtraction (`noise_subtraction`) applied to noisy input.
+    pub noisy_subtraction: f64,
 }
 
 impl Default for PitchParams {
@@ -108,6 +129,13 @@ impl Default for PitchParams {
             edge_shift_ms: 6.0,
             speaker_range_octaves: 1.0,
             voicing_cue_weight: 0.15,
+            band_limit_db: 22.0,
+            pause_band_limit_db: 5.0,
+            band_limited_floor_db: 25.0,
+            band_limited_bias: 0.2,
+            noisy_snr_db: 30.0,
+            noisy_high_band_db: 8.0,
+            noisy_subtraction: 0.5,
         }
     }
 }
@@ -123,7 +151,7 @@ type Field = (
 
 /// Every real-valued field, the one list `apply_overrides` sets by name and
 /// `validate` checks (`max_f0_hz` is also checked against `min_f0_hz`).
-fn fields() -> [Field; 20] {
+fn fields() -> [Field; 27] {
     [
         ("min_f0_hz", |p| &mut p.min_f0_hz, 20.0..=2000.0, " Hz"),
         ("max_f0_hz", |p| &mut p.max_f0_hz, 20.0..=2000.0, " Hz"),
@@ -208,6 +236,38 @@ fn fields() -> [Field; 20] {
             "voicing_cue_weight",
             |p| &mut p.voicing_cue_weight,
             0.0..=5.0,
+            "",
+        ),
+        ("band_limit_db", |p| &mut p.band_limit_db, 0.0..=60.0, " dB"),
+        (
+            "pause_band_limit_db",
+            |p| &mut p.pause_band_limit_db,
+            -60.0..=60.0,
+            " dB",
+        ),
+        (
+            "band_limited_floor_db",
+            |p| &mut p.band_limited_floor_db,
+            0.0..=120.0,
+            " dB",
+        ),
+        (
+            "band_limited_bias",
+            |p| &mut p.band_limited_bias,
+            -5.0..=5.0,
+            "",
+        ),
+        ("noisy_snr_db", |p| &mut p.noisy_snr_db, 0.0..=60.0, " dB"),
+        (
+            "noisy_high_band_db",
+            |p| &mut p.noisy_high_band_db,
+            0.0..=60.0,
+            " dB",
+        ),
+        (
+            "noisy_subtraction",
+            |p| &mut p.noisy_subtraction,
+            0.0..=1.0,
             "",
         ),
     ]
@@ -310,6 +370,13 @@ mod tests {
             "edge_shift_ms=30",
             "speaker_range_octaves=5",
             "voicing_cue_weight=6",
+            "band_limit_db=-1",
+            "pause_band_limit_db=61",
+            "band_limited_floor_db=130",
+            "band_limited_bias=6",
+            "noisy_snr_db=70",
+            "noisy_high_band_db=-1",
+            "noisy_subtraction=2",
         ] {
             let mut p = PitchParams::default();
             let e = apply_overrides(&mut p, spec).unwrap_err();
