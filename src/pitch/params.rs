@@ -9,7 +9,8 @@ pub const FRAME_RATE: f64 = 120.0;
 
 /// Tracker parameters. The defaults were tuned on six Keele speakers (f1–f3,
 /// m1–m3) and checked on the other four (see `headmotion pitch-eval` and
-/// `scripts/pitch-conditions.sh`).
+/// `scripts/pitch-conditions.sh`), the band-limited and noisy rules on their
+/// 300 Hz high-passed and noisy copies.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PitchParams {
     /// Lowest F0 searched, Hz. 50 covers low male voices.
@@ -56,16 +57,18 @@ pub struct PitchParams {
     /// as it was (the floor there lies 48–52 dB under the loudest frame)
     /// and lowers the threshold under a 300 Hz high-pass, whose floor falls
     /// 10 dB more (FFE 7.06 → 6.51 %), but costs a 100 Hz high-pass
-    /// (4.68 → 4.77 %) and changes the features the bundled model's styles
-    /// were trained on (calm and lively then differ too little), so it is
-    /// opt-in (`--pitch silence_floor_db=25`) for telephone-band audio.
+    /// (4.68 → 4.77 %) and, on every input, changed the features the
+    /// bundled model's styles were trained on, so it is not the default:
+    /// input judged band-limited gets `band_limited_floor_db` instead
+    /// ([`super::condition`]).
     pub silence_floor_db: f64,
     /// Share of the noise floor's power taken off each frame's power before
     /// its correlations are normalised (0..1; 0 = none, the default):
     /// additive noise lowers the correlation of a periodic frame by its
     /// share of the frame's power, and this undoes that share. 0.5 helps
     /// in white noise (Keele at 17–20 dB SNR) but costs clean speech a
-    /// little, so it is left to the user.
+    /// little, so it is not the default: input judged noisy gets
+    /// `noisy_subtraction` instead ([`super::condition`]).
     pub noise_subtraction: f64,
     /// Most a frame's correlations are raised by the noise subtraction (a
     /// factor; 2 = up to twice, reached at a frame as loud as the floor).
