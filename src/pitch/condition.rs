@@ -225,9 +225,11 @@ mod tests {
         assert!(!c.band_limited && !c.noisy, "{c:?}");
         assert!(c.snr_db > 40.0, "{c:?}");
         // With both tests off the track is the same, bit for bit.
-        let mut off = PitchParams::default();
-        off.band_limit_db = 0.0;
-        off.noisy_snr_db = 0.0;
+        let off = PitchParams {
+            band_limit_db: 0.0,
+            noisy_snr_db: 0.0,
+            ..PitchParams::default()
+        };
         let q = track(&x, &off);
         assert_eq!((&p.f0_hz, &p.strength), (&q.f0_hz, &q.strength));
         assert!(p.f0_hz.iter().filter(|f| **f > 0.0).count() > 200);
@@ -247,8 +249,10 @@ mod tests {
         assert_eq!(adjusted.silence_floor_db, 25.0);
         assert!(adjusted.voicing_bias > PitchParams::default().voicing_bias);
         // Turned off, the test measures the same and does not fire.
-        let mut off = PitchParams::default();
-        off.band_limit_db = 0.0;
+        let off = PitchParams {
+            band_limit_db: 0.0,
+            ..PitchParams::default()
+        };
         assert!(
             track(&x, &off).condition
                 == super::Condition {
