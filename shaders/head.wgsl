@@ -47,7 +47,9 @@ struct Model {
 override ENCODE_SRGB: bool = false;
 
 @group(0) @binding(0) var<uniform> globals: Globals;
-@group(1) @binding(0) var<uniform> model: Model;
+// A storage buffer, not a uniform one (see src/render/setup.rs: lavapipe
+// would recompile the pipelines whenever it changes).
+@group(1) @binding(0) var<storage, read> model: Model;
 // The part's base-colour texture (1x1 white for parts without one, which
 // are drawn by the untextured entry points and never sample it); it
 // multiplies the vertex colour's lighting per pixel.

@@ -550,3 +550,41 @@ fn a_bad_background_file_is_one_line_and_exit_2() {
         assert!(!out_png.exists());
     }
 }
+
+/// The renderer's memory stays flat over a moving take: `bench` (head
+/// turning, jaw, blinks, gaze) reports the peak RSS after a quarter of its
+/// frames and after all of them. When the per-part block was a uniform
+/// buffer rewritten every frame, lavapipe compiled and kept a new variant
+/// of the pipelines every frame: 215 MiB after 30 frames, 386 MiB after
+/// 120 at 512x512.
+#[test]
+fn memory_stays_flat_while_the_head_moves() {
+    let out = std::process::Command::new(common::bin())
+        .args(["bench", "--configs", "512", "--frames", "120"])
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    let line = text
+        .lines()
+        .find(|l| l.contains("peak RSS"))
+        .unwrap_or_else(|| panic!("no peak RSS in bench's output:\n{text}"));
+    let tail = &line[line.find("peak RSS").unwrap() + "peak RSS".len()..];
+    let mib: Vec<f64> = tail
+        .split_whitespace()
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    // "A MiB after 30 frames, B MiB after 120"
+    let (early, late) = (mib[0], mib[2]);
+    println!("peak RSS {early} MiB after 30 frames, {late} MiB after 120");
+    assert!(
+        late - early < 20.0,
+        "memory grew from {early} to {late} MiB over 90 frames: {line}"
+    );
+}

@@ -241,11 +241,11 @@ pub(super) fn build_pipeline(
         label: Some("head.wgsl"),
         source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
     });
-    let uniform_entry = wgpu::BindGroupLayoutEntry {
+    let buffer_entry = |ty| wgpu::BindGroupLayoutEntry {
         binding: 0,
         visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
         ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
+            ty,
             has_dynamic_offset: false,
             min_binding_size: None,
         },
@@ -253,13 +253,19 @@ pub(super) fn build_pipeline(
     };
     let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("globals"),
-        entries: &[uniform_entry],
+        entries: &[buffer_entry(wgpu::BufferBindingType::Uniform)],
     });
-    // Per part: its transform, its base-colour texture and sampler.
+    // Per part: its transform and material, its base-colour texture and
+    // sampler. The part's block is a read-only storage buffer, not a
+    // uniform one: lavapipe specialises a shader on the uniform values its
+    // branches read, and since the block is rewritten every frame (the
+    // head's transform) it compiled a new variant of the pipelines every
+    // frame, keeping each (1.5 MiB a frame, and most of a frame's time at
+    // 512x512); storage buffers are not specialised.
     let model_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("model"),
         entries: &[
-            uniform_entry,
+            buffer_entry(wgpu::BufferBindingType::Storage { read_only: true }),
             wgpu::BindGroupLayoutEntry {
                 binding: 1,
                 visibility: wgpu::ShaderStages::FRAGMENT,
@@ -589,7 +595,7 @@ pub(super) fn upload_parts(
             let uniform = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("model"),
                 size: std::mem::size_of::<ModelUniform>() as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
             // Only the textured path reads texture coordinates (zeros for
