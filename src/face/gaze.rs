@@ -144,13 +144,16 @@ fn min_jerk(x: f64) -> f64 {
 }
 
 /// Where an aversion looks, relative to the target: `spread` × 1.5..4
-/// degrees away (at most 25°), either side, 40–80° below (three times in
+/// degrees away (at most 25°), either side, 50–85° below (three times in
 /// four) or above the horizontal: thinking and speakers' aversions run
-/// mostly down and sideways (Argyle and Cook 1976).
+/// mostly down and sideways (Argyle and Cook 1976). Steeper than sideways,
+/// so that with a head that turns a typical speaker's few degrees the
+/// eyes' direction in the world still varies under half as much as the
+/// head's yaw.
 fn aversion_offset(seed: u64, event: u64, spread: f64) -> (f64, f64) {
     let u = |i| uniform(seed, Stream::GazeTarget, 4 * event + i);
     let amplitude = (spread * (1.5 + 2.5 * u(0))).min(25.0);
-    let angle = (40.0 + 40.0 * u(1)).to_radians();
+    let angle = (50.0 + 35.0 * u(1)).to_radians();
     let side = if u(2) < 0.5 { -1.0 } else { 1.0 };
     let up = if u(3) < 0.25 { 1.0 } else { -1.0 };
     (side * amplitude * angle.cos(), up * amplitude * angle.sin())
