@@ -19,7 +19,14 @@ pub fn install() {
         if COOPERATIVE.load(Ordering::SeqCst) {
             STOP.store(true, Ordering::SeqCst);
         } else {
-            std::process::exit(130);
+            // `_exit`, not `process::exit`: the main thread may be inside
+            // the Vulkan driver (compiling pipelines, drawing), and running
+            // the C library's exit handlers and the driver's destructors
+            // under it can crash, which ends the process by a signal
+            // instead of with 130. Nothing is lost that a stop should keep:
+            // outputs are written under temporary names.
+            // SAFETY: `_exit` takes no pointers and never returns.
+            unsafe { libc::_exit(130) }
         }
     });
 }
