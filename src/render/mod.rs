@@ -36,11 +36,10 @@ pub const DEFAULT_LOD_PIXELS: f32 = 0.5;
 /// Shell layers over the bundled head's hair and brows (each a pass over
 /// their triangles; more read as denser hair and cost fill).
 const SHELL_LAYERS: u32 = 4;
-/// The pores and lip lines fade out where a pixel's footprint (its width
-/// plus its height on the surface) passes 0.9 mm; a pixel at the rig's
-/// nearest vertex wider than this (0.9 of that half, for the head's turns
-/// and the face's motion) leaves none to see, and the shader skips them.
-const PORE_PIXEL: f32 = 0.9 * 0.0009 / 2.0;
+/// The pores and lip lines are drawn where a pixel at the rig's nearest
+/// vertex is under 0.2 mm (less than half a 0.45 mm pore cell); the shader
+/// also fades them out as a pixel's footprint grows toward 0.9 mm.
+const PORE_PIXEL: f32 = 0.0002;
 /// The widest spacing of the hair's strands (metres; 1,400 round the
 /// whorl, 0.45 mm apart at the sides of the head, closer toward the whorl).
 const STRAND_SPACING: f32 = 0.00045;
@@ -80,20 +79,18 @@ impl DetailLevel {
     };
 
     /// The level for a pixel `pixel` metres wide at the rig's nearest
-    /// vertex: pores where a pixel is finer than a pore (0.405 mm: 512²
-    /// with the bundled head's camera, 0.565 mm, has none; 1080p, 0.268 mm,
-    /// has them); the hair's four shells where its strands span two pixels
-    /// or more (0.225 mm: the 1024² face framing, 0.157 mm), two where they
-    /// span one (0.45 mm: 1080p), none where they are finer than a pixel
-    /// (512²: the scalp's strands alone); the brows' four shells always
+    /// vertex: pores and lip lines where a pixel is under 0.2 mm, less than
+    /// half a pore cell (the 1024² face framing, 0.157 mm; at 1080p, 0.268
+    /// mm, they would be faint and shimmer, and cost most of the frame);
+    /// the hair's four shells where its strands span two pixels or more
+    /// (0.225 mm: the face framing), none where they span fewer (1080p and
+    /// 512²: the scalp's strands alone); the brows' four shells always
     /// (they make the brows' density, and cover few pixels).
     pub fn for_pixel(pixel: f32) -> DetailLevel {
         DetailLevel {
             pores: pixel < PORE_PIXEL,
             hair_layers: if pixel <= STRAND_SPACING / 2.0 {
                 SHELL_LAYERS
-            } else if pixel <= STRAND_SPACING {
-                SHELL_LAYERS / 2
             } else {
                 0
             },
