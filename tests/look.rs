@@ -195,17 +195,7 @@ fn the_mouth_darkens_with_depth() {
 /// the teeth pure blue (neither follows the lips' gap then), which no other
 /// surface of the head comes near.
 fn mouth_pixels(rig: &Rig, cfg: &RenderConfig, input: &FrameInput) -> Vec<Option<bool>> {
-    let mut marked = rig.clone();
-    for p in &mut marked.parts {
-        let c = match p.name.as_str() {
-            "Mouth" => [0, 255, 0, 255],
-            "Teeth" => [0, 0, 255, 255],
-            _ => continue,
-        };
-        p.colors.fill(c);
-        p.narrow = None;
-    }
-    let Some(mut r) = common::renderer(marked, cfg.clone()) else {
+    let Some(mut r) = common::renderer(common::mouth_marked(rig.clone()), cfg.clone()) else {
         return Vec::new();
     };
     render(&mut r, input)

@@ -57,21 +57,6 @@ fn inside(p: &image::Rgba<u8>) -> bool {
     a == 255 && ((g > r + 40 && g > b + 40) || (b > r + 40 && b > g + 40))
 }
 
-/// The rig with its mouth pure green and its teeth pure blue, their
-/// colours fixed (not following the lips' gap).
-fn marked(mut rig: headmotion::face::Rig) -> headmotion::face::Rig {
-    for p in &mut rig.parts {
-        let c = match p.name.as_str() {
-            "Mouth" => [0, 255, 0, 255],
-            "Teeth" => [0, 0, 255, 255],
-            _ => continue,
-        };
-        p.colors.fill(c);
-        p.narrow = None;
-    }
-    rig
-}
-
 /// The opening of the mouth: pixels of the inside in the lower half of the
 /// face that are not inside in the neutral face, as (rows holding two or more, the widest such row's
 /// extent in pixels, their count).
@@ -101,7 +86,7 @@ fn vowel_targets_read_apart_in_the_pixels() {
         background: Background::Transparent,
         ..Default::default()
     };
-    let Some(mut r) = common::renderer(marked(rig), config) else {
+    let Some(mut r) = common::renderer(common::mouth_marked(rig), config) else {
         return;
     };
     let save = std::env::var_os("VOWEL_STILLS").map(std::path::PathBuf::from);

@@ -171,3 +171,19 @@ pub fn skinned_column() -> Vec<u8> {
         }] }],
     }))
 }
+
+/// The rig with its mouth pure green and its teeth pure blue, their colours
+/// fixed (not following the lips' gap), which no other surface of the head
+/// comes near: their pixels can then be found whatever the shading.
+pub fn mouth_marked(mut rig: Rig) -> Rig {
+    for p in &mut rig.parts {
+        let c = match p.name.as_str() {
+            "Mouth" => [0, 255, 0, 255],
+            "Teeth" => [0, 0, 255, 255],
+            _ => continue,
+        };
+        p.colors.fill(c);
+        p.narrow = None;
+    }
+    rig
+}
