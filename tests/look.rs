@@ -213,6 +213,19 @@ fn mouth_pixels(rig: &Rig, cfg: &RenderConfig, input: &FrameInput) -> Vec<Option
         .collect()
 }
 
+/// The bundled head framed on the face at 1024², the close-up the mouth
+/// tests look at.
+fn face_close_up() -> (Rig, RenderConfig) {
+    let mut rig = common::bundled_rig();
+    rig.camera = rig.framed_camera(headmotion::face::Framing::Face, 1.0, 24f32.to_radians());
+    let cfg = RenderConfig {
+        width: 1024,
+        height: 1024,
+        ..config(Background::Solid([40, 44, 52]))
+    };
+    (rig, cfg)
+}
+
 /// Relative luminance of an sRGB pixel, 0..255 (of the sRGB values, as the
 /// eye reads a picture).
 fn luma(p: &image::Rgba<u8>) -> f32 {
@@ -229,13 +242,7 @@ fn luma(p: &image::Rgba<u8>) -> f32 {
 /// teeth (main's head: mean luma 149 and 136) darker than they were.
 #[test]
 fn the_jaw_drop_shows_a_dark_mouth_through_the_slit() {
-    let mut rig = common::bundled_rig();
-    rig.camera = rig.framed_camera(headmotion::face::Framing::Face, 1.0, 24f32.to_radians());
-    let cfg = RenderConfig {
-        width: 1024,
-        height: 1024,
-        ..config(Background::Solid([40, 44, 52]))
-    };
+    let (rig, cfg) = face_close_up();
     // The limits: the mouth's mean luma and the share of its pixels
     // brighter than BRIGHT; the teeth's mean luma (the incisors' edges in
     // the slit's top row stay lit).
@@ -290,13 +297,7 @@ fn the_jaw_drop_shows_a_dark_mouth_through_the_slit() {
 /// mouth's width, upper half) are bright ivory.
 #[test]
 fn the_wide_open_mouth_keeps_its_front_teeth_bright() {
-    let mut rig = common::bundled_rig();
-    rig.camera = rig.framed_camera(headmotion::face::Framing::Face, 1.0, 24f32.to_radians());
-    let cfg = RenderConfig {
-        width: 1024,
-        height: 1024,
-        ..config(Background::Solid([40, 44, 52]))
-    };
+    let (rig, cfg) = face_close_up();
     let input = FrameInput {
         weights: weights(&[("AU27_MouthStretch", 1.0), ("AU25_LipsPart", 1.0)]),
         ..Default::default()
