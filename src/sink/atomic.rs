@@ -1,6 +1,10 @@
 //! Atomic file output: every file the program writes goes through a
 //! temporary name in the same folder and a rename, so a file under its final
 //! name is always complete, and a failure leaves no partial file behind.
+//! A target that exists and is not a regular file (`/dev/null`, a named
+//! pipe, a terminal) is written in place: renaming over it would replace
+//! the device with a file, which for `-o /dev/null` run as root breaks
+//! every later program that reads or writes `/dev/null`.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -56,6 +60,17 @@ fn write_renamed_with(
         path: path.to_path_buf(),
         source,
     };
+    if is_special(path) {
+        let result = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .and_then(|f| {
+                let mut w = std::io::BufWriter::new(f);
+                write(&mut w)?;
+                w.flush()
+            });
+        return result.map_err(io);
+    }
     let tmp = partial_path(path);
     let result = std::fs::File::create(&tmp).and_then(|f| {
         let mut w = std::io::BufWriter::new(f);
@@ -74,6 +89,12 @@ fn write_renamed_with(
         let _ = std::fs::remove_file(&tmp);
         io(e)
     })
+}
+
+/// Whether `path` exists and is neither a regular file nor a folder: a
+/// device or a named pipe, which is written in place rather than replaced.
+fn is_special(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
 }
 
 /// Makes everything written into `dir` durable: on Linux one `syncfs` of
@@ -136,5 +157,26 @@ mod tests {
         assert_eq!(std::fs::read(&path).unwrap(), b"whole");
         assert!(!partial_path(&path).exists());
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_device_is_written_in_place_not_replaced() {
+        let null = Path::new("/dev/null");
+        if !is_special(null) {
+            eprintln!("skipped: /dev/null is not a device on this machine");
+            return;
+        }
+        let before = std::fs::metadata(null).unwrap();
+        write_atomic(null, b"discarded").unwrap();
+        write_renamed(null, b"discarded").unwrap();
+        let after = std::fs::metadata(null).unwrap();
+        assert!(
+            is_special(null),
+            "writing /dev/null replaced it with a file"
+        );
+        use std::os::unix::fs::MetadataExt;
+        assert_eq!(before.ino(), after.ino(), "/dev/null is a new inode");
+        assert!(!partial_path(null).exists());
     }
 }
