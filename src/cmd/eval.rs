@@ -7,6 +7,7 @@ use super::exit::{bad, bad_input, Failure};
 use clap::Args;
 use headmotion::eval::{evaluate, plot::plot_angles, report, EvalSettings};
 use headmotion::model::SynthDefaults;
+use headmotion::phones::Transcript;
 use headmotion::sink::write_atomic;
 use std::path::PathBuf;
 
@@ -32,6 +33,37 @@ pub struct EvalArgs {
     /// Configuration for the cross-validations.
     #[command(flatten)]
     pub model: ModelArgs,
+    /// Folder of transcripts TAKE.txt (e.g. words recognised by
+    /// scripts/transcribe.py): each take with one has its words aligned to
+    /// its audio, and the report scores nods on primary-stressed vowels.
+    #[arg(long, value_name = "DIR")]
+    pub transcripts: Option<PathBuf>,
+}
+
+/// Each take's transcript `dir/TAKE.txt`, where there is one; an error
+/// when the folder holds none for any take.
+fn read_transcripts(
+    dir: &std::path::Path,
+    takes: &[headmotion::corpus::Take],
+) -> Result<Vec<Option<Transcript>>, Failure> {
+    let mut out = Vec::new();
+    for take in takes {
+        let path = dir.join(format!("{}.txt", take.name));
+        out.push(if path.is_file() {
+            Some(Transcript::read(&path).map_err(bad_input)?)
+        } else {
+            None
+        });
+    }
+    if out.iter().all(|t| t.is_none()) {
+        return Err(bad(format!(
+            "--transcripts {}: no TAKE.txt for any of the {} takes (e.g. {}.txt)",
+            dir.display(),
+            takes.len(),
+            takes.first().map_or("", |t| t.name.as_str())
+        )));
+    }
+    Ok(out)
 }
 
 pub fn run(a: EvalArgs) -> Result<(), Failure> {
@@ -42,6 +74,7 @@ pub fn run(a: EvalArgs) -> Result<(), Failure> {
         quick: a.quick,
         cross_validation: a.model.config()?,
         styles: Vec::new(),
+        transcripts: Vec::new(),
     };
     std::fs::create_dir_all(&a.output).map_err(|e| {
         bad(format!(
@@ -49,9 +82,18 @@ pub fn run(a: EvalArgs) -> Result<(), Failure> {
             a.output.display()
         ))
     })?;
+    if let Some(dir) = a.transcripts.as_ref().filter(|d| !d.is_dir()) {
+        return Err(bad(format!(
+            "--transcripts {}: not a folder",
+            dir.display()
+        )));
+    }
     let takes =
         headmotion::corpus::load_corpus(&a.corpus, &a.corpus_args.options()).map_err(bad_input)?;
     settings.styles = a.corpus_args.styles(&takes)?;
+    if let Some(dir) = &a.transcripts {
+        settings.transcripts = read_transcripts(dir, &takes)?;
+    }
     let evaluation = evaluate(&takes, &settings, &mut |line| {
         eprintln!("headmotion: eval: {line}")
     })

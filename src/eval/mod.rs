@@ -15,6 +15,7 @@ pub mod naturalness;
 pub mod plot;
 pub mod protocol;
 pub mod report;
+pub mod stress;
 
 use crate::corpus::{utterance_units, Take};
 use crate::model::units::Style;
@@ -41,6 +42,9 @@ pub struct EvalSettings {
     pub cross_validation: ModelConfig,
     /// Motion styles (takes by index into the evaluated takes).
     pub styles: Vec<Style>,
+    /// Transcripts of the takes, parallel to them (`None` for a take
+    /// without one; empty: no transcripts), for the nods-on-stress score.
+    pub transcripts: Vec<Option<crate::phones::Transcript>>,
 }
 
 /// One way of synthesizing, as the cross-validation compares them.
@@ -106,6 +110,9 @@ pub struct Evaluation {
     pub leave_one_source_out: Vec<(String, Vec<TakeScores>)>,
     /// (take, r, r after 100 ms smoothing) for takes with a real jaw.
     pub mouth: Vec<mouth::MouthRow>,
+    /// The takes' transcripts aligned, for those that have one (empty
+    /// without transcripts).
+    pub stress: Vec<stress::TakeStress>,
 }
 
 /// How well 2 s windows of motion pass for real (leave one take out).
@@ -199,13 +206,42 @@ pub fn naturalness(loto: &[TakeScores], rate: f64) -> Naturalness {
     }
 }
 
+/// What can stop an evaluation.
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    #[error(transparent)]
+    Train(#[from] TrainError),
+    #[error(transparent)]
+    Transcript(#[from] stress::StressError),
+}
+
 /// Runs every protocol on `takes`; `progress` hears a line as each
 /// configuration finishes.
 pub fn evaluate(
     takes: &[Take],
     settings: &EvalSettings,
     progress: &mut dyn FnMut(&str),
-) -> Result<Evaluation, TrainError> {
+) -> Result<Evaluation, EvalError> {
+    // Transcripts aligned first: a bad one stops the run before training.
+    let mut aligned = Vec::new();
+    let mut vowels = Vec::new();
+    if !settings.transcripts.is_empty() {
+        for (take, transcript) in takes.iter().zip(&settings.transcripts) {
+            match transcript {
+                Some(t) => {
+                    let s = stress::align_take(take, t)?;
+                    vowels.push(s.vowels.clone());
+                    aligned.push(s);
+                }
+                None => vowels.push(Vec::new()),
+            }
+        }
+        progress(&format!(
+            "transcripts aligned: {} of {} fit the audio",
+            aligned.iter().filter(|s| s.aligned).count(),
+            aligned.len()
+        ));
+    }
     let units = utterance_units(takes);
     let params = SynthParams::new(&settings.synthesis, settings.seed);
     let data_cca: Vec<f64> = units
@@ -267,7 +303,7 @@ pub fn evaluate(
             ..SynthParams::new(&m.synthesis, settings.seed)
         })
         .collect();
-    let loto = leave_one_take_out(takes, &tp, &synth)?;
+    let loto = leave_one_take_out(takes, &vowels, &tp, &synth)?;
     progress("leave one take out done");
     let real = real_baselines(&loto[0], crate::prosody::FRAME_RATE);
     let methods = compared
@@ -294,6 +330,7 @@ pub fn evaluate(
         real_baselines: real,
         leave_one_source_out: loso,
         mouth: mouth::mouth_rows(takes),
+        stress: aligned,
     })
 }
 

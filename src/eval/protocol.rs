@@ -8,6 +8,7 @@
 use super::metrics::{angular_speed, coupling, distances, pose_rows, spread};
 use crate::corpus::{utterance_units, Take};
 use crate::model::hmm::{Obs, Topology};
+use crate::model::nods::Vowel;
 use crate::model::{train, Model, ModelConfig, SynthParams, TrainError, TrainParams, Utterance};
 use crate::motion::Pose;
 use crate::stats::{cca, mean_std};
@@ -125,17 +126,27 @@ pub struct TakeScores {
     pub f0_hz: Vec<f32>,
     /// Frames of the prosodic accents (candidate nod times) of its audio.
     pub accents: Vec<usize>,
+    /// Frames of the centres of its primary-stressed vowels, from a
+    /// transcript aligned to its audio (empty without one).
+    pub stressed: Vec<usize>,
+    /// The motion synthesized with the transcript's vowels and stress (as
+    /// `synth --text` does), when the take has an aligned transcript.
+    pub with_transcript: Option<Vec<Pose>>,
     pub capture: crate::model::capture::Capture,
 }
 
 /// Trains on `train_takes`, synthesizes each of `test_takes` from its own
 /// audio and from `mismatch`'s audio with each of `settings`, and scores
 /// them: one list of take scores per setting. Styles in `train_params`
-/// name takes by their index in `all_takes`.
+/// name takes by their index in `all_takes`. `test_vowels`, parallel to
+/// `test_takes` (or empty), holds the vowels of a take's aligned
+/// transcript (seconds from its start; empty without one).
+#[allow(clippy::too_many_arguments)]
 fn cross_validate(
     all_takes: &[&Take],
     train_takes: &[&Take],
     test_takes: &[&Take],
+    test_vowels: &[&[Vowel]],
     mismatch: &dyn Fn(&Take) -> Vec<Obs>,
     train_params: &TrainParams,
     settings: &[SynthParams],
@@ -166,19 +177,29 @@ fn cross_validate(
     )?;
     settings
         .iter()
-        .map(|params| Ok(score_takes(&model, test_takes, mismatch, params)))
+        .map(|params| {
+            Ok(score_takes(
+                &model,
+                test_takes,
+                test_vowels,
+                mismatch,
+                params,
+            ))
+        })
         .collect()
 }
 
-/// Scores `model` on each of `test_takes`.
+/// Scores `model` on each of `test_takes` (with the vowels of each one's
+/// aligned transcript in `test_vowels`, parallel or empty).
 fn score_takes(
     model: &Model,
     test_takes: &[&Take],
+    test_vowels: &[&[Vowel]],
     mismatch: &dyn Fn(&Take) -> Vec<Obs>,
     params: &SynthParams,
 ) -> Vec<TakeScores> {
     let mut out = Vec::new();
-    for take in test_takes {
+    for (i, take) in test_takes.iter().enumerate() {
         let unit_obs: Vec<Vec<Obs>> = take
             .utterances
             .iter()
@@ -189,6 +210,28 @@ fn score_takes(
         let other = mismatch(take);
         let mis = model.synthesize(&[&other], params);
         let rate = take.prosody.frame_rate;
+        let vowels = test_vowels.get(i).copied().unwrap_or(&[]);
+        let stressed: Vec<usize> = vowels
+            .iter()
+            .filter(|v| v.stress == Some(1))
+            .map(|v| (v.centre() * rate).round() as usize)
+            .collect();
+        // Vowel times from the first utterance's start, as synthesis takes
+        // them (the utterances cover the take, so that is its start).
+        let start = take
+            .utterances
+            .first()
+            .map_or(0.0, |r| r.start as f64 / rate);
+        let shifted: Vec<Vowel> = vowels
+            .iter()
+            .map(|v| Vowel {
+                start: v.start - start,
+                end: v.end - start,
+                stress: v.stress,
+            })
+            .collect();
+        let with_transcript =
+            (!vowels.is_empty()).then(|| model.synthesize_with_vowels(&refs, &shifted, params));
         let (mut c_own, mut c_mis) = (Vec::new(), Vec::new());
         for r in &take.utterances {
             let real = pose_rows(&take.poses[r.clone()]);
@@ -216,6 +259,8 @@ fn score_takes(
                 .iter()
                 .map(|a| a.frame)
                 .collect(),
+            stressed,
+            with_transcript,
             capture: take.capture,
         });
     }
@@ -251,9 +296,13 @@ pub fn summarise(s: &[TakeScores]) -> CvSummary {
 
 /// Leave-one-take-out over `takes`: every take synthesized by a model that
 /// never saw it, with each of `settings` (one list of take scores per
-/// setting); the mismatched control uses the next take's audio.
+/// setting); the mismatched control uses the next take's audio. `vowels`,
+/// parallel to `takes` (or empty), holds the vowels of each take's aligned
+/// transcript (empty for a take without one): those takes are also
+/// synthesized with them, and their stressed vowels scored.
 pub fn leave_one_take_out(
     takes: &[Take],
+    vowels: &[Vec<Vowel>],
     train_params: &TrainParams,
     settings: &[SynthParams],
 ) -> Result<Vec<Vec<TakeScores>>, TrainError> {
@@ -271,7 +320,16 @@ pub fn leave_one_take_out(
             let o = other.prosody.observations(0..other.prosody.len());
             fit_length(&o, t.frames())
         };
-        let scores = cross_validate(&refs, &rest, &[take], &mismatch, train_params, settings)?;
+        let own_vowels: Vec<&[Vowel]> = vowels.get(i).map(|v| v.as_slice()).into_iter().collect();
+        let scores = cross_validate(
+            &refs,
+            &rest,
+            &[take],
+            &own_vowels,
+            &mismatch,
+            train_params,
+            settings,
+        )?;
         for (row, s) in all.iter_mut().zip(scores) {
             row.extend(s);
         }
@@ -305,6 +363,7 @@ pub fn leave_one_source_out(
             &refs,
             &rest,
             &test,
+            &[],
             &mismatch,
             train_params,
             std::slice::from_ref(params),

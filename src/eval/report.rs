@@ -18,6 +18,7 @@ pub fn markdown(e: &Evaluation, settings: &EvalSettings, seconds: f64) -> String
     leave_one_take_out(&mut md, e, &cv);
     naturalness_table(&mut md, e, &cv);
     gesture_tables(&mut md, e);
+    stress_tables(&mut md, e);
     leave_one_source_out(&mut md, e, &cv);
     mouth_table(&mut md, e);
     let _ = writeln!(md, "\nEvaluation took {seconds:.1} s.");
@@ -236,5 +237,75 @@ fn gesture_tables(md: &mut String, e: &Evaluation) {
                 s.spread[2],
             );
         }
+    }
+}
+
+/// Nods on primary-stressed vowels of the recognised transcripts, per
+/// method and capture type, and what each take's transcript gave (only
+/// with `--transcripts`).
+fn stress_tables(md: &mut String, e: &Evaluation) {
+    if e.stress.is_empty() {
+        return;
+    }
+    let fitted = e.stress.iter().filter(|s| s.aligned).count();
+    let _ = writeln!(
+        md,
+        "\n### Nods on stressed vowels (leave one take out, transcripts given)\n\nThe words of {} takes' transcripts ({fitted} fitted their audio) aligned to the audio by the aligner `synth --text` uses, words the dictionary lacks pronounced by its spelling rules (no stress for them). When the transcripts are recognised by speech recognition (`scripts/transcribe.py`: CMU Sphinx US English), their word error rate is unknown: no reference transcripts exist for these takes. On stress: nod peaks within ±{:.0} ms of the centre of a primary-stressed vowel (CMU stress 1, function words included), pooled over the takes with a fitted transcript (on / nods), with a one-sided binomial p against chance (nods taken as independent); chance: the share of speech frames (outside unvoiced stretches of at least {:.1} s) that near one, and of all frames (nods fall in pauses too); the p is against the first. Synthesized: from the audio alone (nods on prosodic accents, no phones), as above; with transcript: the same model given the aligned vowels and their stress, as `synth --text` does (the paper's method has no nod layer, so there it changes nothing); mismatched: the model driven by the next take's audio, scored against this take's vowels.\n\n| method | takes | real | synthesized | with transcript | mismatched | chance: speech / all frames |\n|---|---|---|---|---|---|---|",
+        e.stress.len(),
+        1000.0 * super::gestures::ON_ACCENT_S,
+        super::gestures::PAUSE_S,
+    );
+    for m in &e.methods {
+        for g in &m.gestures {
+            let Some(s) = &g.stress else { continue };
+            let who = match g.capture {
+                None => m.label.clone(),
+                Some(c) => format!("{}, {} capture", m.label, c.name()),
+            };
+            let chance = s.chance();
+            let cell = |n: &super::gestures::NodsNear| match n.share() {
+                None => "– (0 nods)".to_string(),
+                Some(x) => format!("{x:.2} ({}/{}, p {:.2})", n.on, n.nods, n.p_above(chance)),
+            };
+            let _ = writeln!(
+                md,
+                "| {who} | {} | {} | {} | {} | {} | {chance:.2} / {:.2} |",
+                s.takes,
+                cell(&s.real),
+                cell(&s.synthesized),
+                cell(&s.with_transcript),
+                cell(&s.mismatched),
+                s.chance_all_frames(),
+            );
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\nPer take (real motion; the chosen method's scores carry the same vowels):\n\n| take | words | fits the audio | vowels (primary-stressed) | words not in the dictionary | real nods on stress | chance |\n|---|---|---|---|---|---|---|"
+    );
+    let rate = crate::prosody::FRAME_RATE;
+    for s in &e.stress {
+        let scores = e.methods[0].takes.iter().find(|t| t.name == s.name);
+        let (on, chance) = match scores.filter(|_| s.aligned) {
+            Some(t) => {
+                let (on, nods) = super::gestures::nods_near(&t.real, &t.stressed, rate);
+                let (near, speech) = super::gestures::speech_near(&t.f0_hz, &t.stressed, rate);
+                (
+                    format!("{on}/{nods}"),
+                    format!("{:.2}", near as f64 / speech.max(1) as f64),
+                )
+            }
+            None => ("–".into(), "–".into()),
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} ({}) | {} | {on} | {chance} |",
+            s.name,
+            s.words,
+            if s.aligned { "yes" } else { "no" },
+            s.vowels.len(),
+            s.primary(),
+            s.unknown.len(),
+        );
     }
 }
