@@ -494,3 +494,54 @@ fn quiet_silences_notes_but_not_errors() {
         "{err}"
     );
 }
+
+#[test]
+fn eval_transcripts_must_be_a_folder_holding_a_take_s_words() {
+    let dir = common::scratch("cli-eval-transcripts");
+    let report = dir.join("report");
+    let report = report.to_str().unwrap();
+    // Refused before the corpus is read.
+    assert_bad_input(
+        &[
+            "eval",
+            "nowhere",
+            "-o",
+            report,
+            "--transcripts",
+            "no-such-folder",
+        ],
+        &["--transcripts", "no-such-folder", "not a folder"],
+    );
+    let Some(corpus) = common::shared_data("headmotion/livelinkface") else {
+        return;
+    };
+    let corpus = corpus.to_str().unwrap();
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let empty = empty.to_str().unwrap();
+    assert_bad_input(
+        &[
+            "eval",
+            corpus,
+            "-o",
+            report,
+            "--quick",
+            "--transcripts",
+            empty,
+        ],
+        &["--transcripts", "no TAKE.txt", "take1.txt"],
+    );
+    std::fs::write(dir.join("empty/take1.txt"), " \n").unwrap();
+    assert_bad_input(
+        &[
+            "eval",
+            corpus,
+            "-o",
+            report,
+            "--quick",
+            "--transcripts",
+            empty,
+        ],
+        &["take1.txt", "no words"],
+    );
+}

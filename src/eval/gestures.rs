@@ -446,7 +446,7 @@ mod tests {
         assert_eq!(binomial_at_least(0, 5, 0.3), 1.0);
         assert_eq!(binomial_at_least(6, 5, 0.3), 0.0);
         // Against the terms summed directly, C(n, j) by products.
-        let (n, p) = (40usize, 0.76);
+        let (n, p) = (40usize, 0.76f64);
         for k in [20usize, 30, 35, 40] {
             let mut sum = 0.0;
             for j in k..=n {

@@ -141,7 +141,6 @@ pub struct TakeScores {
 /// name takes by their index in `all_takes`. `test_vowels`, parallel to
 /// `test_takes` (or empty), holds the vowels of a take's aligned
 /// transcript (seconds from its start; empty without one).
-#[allow(clippy::too_many_arguments)]
 fn cross_validate(
     all_takes: &[&Take],
     train_takes: &[&Take],
