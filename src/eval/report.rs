@@ -281,7 +281,7 @@ fn stress_tables(md: &mut String, e: &Evaluation) {
     }
     let _ = writeln!(
         md,
-        "\nPer take (real motion; the chosen method's scores carry the same vowels):\n\n| take | words | fits the audio | vowels (primary-stressed) | words not in the dictionary | real nods on stress | chance |\n|---|---|---|---|---|---|---|"
+        "\nPer take: what its transcript gave, and the real motion's nods on its primary-stressed vowels:\n\n| take | words | fits the audio | vowels (primary-stressed) | words not in the dictionary | real nods on stress | chance |\n|---|---|---|---|---|---|---|"
     );
     let rate = crate::prosody::FRAME_RATE;
     for s in &e.stress {
