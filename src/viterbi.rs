@@ -93,6 +93,10 @@ impl LoopNetwork {
         }
         let mut next = vec![0.0; n];
         let mut exit_best = vec![(f64::NEG_INFINITY, 0u32); k];
+        // `[l·k + c]`: the switch scores into model l, contiguous for the
+        // search over c below (the same sums and comparisons as reading
+        // `log_switch[c][l]`).
+        let into: Vec<f64> = (0..k * k).map(|i| self.log_switch[i % k][i / k]).collect();
         for t in 1..frames {
             emissions(t, &mut emit);
             for (c, eb) in exit_best.iter_mut().enumerate() {
@@ -104,10 +108,10 @@ impl LoopNetwork {
                     }
                 }
             }
-            for l in 0..k {
+            for (l, switch) in into.chunks_exact(k).enumerate() {
                 let mut entry = (f64::NEG_INFINITY, 0u32);
-                for (c, eb) in exit_best.iter().enumerate() {
-                    let v = eb.0 + self.log_switch[c][l];
+                for (eb, sw) in exit_best.iter().zip(switch) {
+                    let v = eb.0 + sw;
                     if v > entry.0 {
                         entry = (v, eb.1);
                     }

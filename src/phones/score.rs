@@ -66,21 +66,48 @@ impl Scorer {
         phone: usize,
         state: usize,
     ) -> [(f32, f32); FEATURE_DIM] {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor was just found to support AVX2, the only
+            // feature the function is compiled for.
+            #[allow(unsafe_code)]
+            return unsafe { self.dominant_avx2(x, phone, state) };
+        }
+        self.dominant_portable(x, phone, state)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[allow(unsafe_code)]
+    unsafe fn dominant_avx2(
+        &self,
+        x: &[f32; FEATURE_DIM],
+        phone: usize,
+        state: usize,
+    ) -> [(f32, f32); FEATURE_DIM] {
+        self.dominant_portable(x, phone, state)
+    }
+
+    #[inline(always)]
+    fn dominant_portable(
+        &self,
+        x: &[f32; FEATURE_DIM],
+        phone: usize,
+        state: usize,
+    ) -> [(f32, f32); FEATURE_DIM] {
         let mut out = [(0.0, 1.0); FEATURE_DIM];
+        let mut scores = [0f32; GAUSSIANS];
         for (f, cb) in self.codebooks[phone].iter().enumerate() {
             let w = &self.log_weights[phone][state][f];
-            let xs = &x[f * CEPSTRA..(f + 1) * CEPSTRA];
-            let score = |g: usize| {
-                let mut d = cb.constant[g] + w[g];
-                for (k, xd) in xs.iter().enumerate() {
-                    let diff = xd - cb.means[k][g];
-                    d -= diff * diff * cb.half_precision[k][g];
-                }
-                d
-            };
-            let best = (0..GAUSSIANS)
-                .map(|g| (score(g), g))
-                .fold((f32::NEG_INFINITY, 0), |a, b| if b.0 > a.0 { b } else { a })
+            let start: [f32; GAUSSIANS] = std::array::from_fn(|g| cb.constant[g] + w[g]);
+            densities(cb, stream(x, f), &start, &mut scores);
+            let best = scores
+                .iter()
+                .enumerate()
+                .fold(
+                    (f32::NEG_INFINITY, 0),
+                    |a, (g, &s)| if s > a.0 { (s, g) } else { a },
+                )
                 .1;
             for k in 0..STREAM_DIM {
                 out[f * CEPSTRA + k] = (cb.means[k][best], 0.5 / cb.half_precision[k][best]);
@@ -164,20 +191,23 @@ impl Scorer {
                 let weights: [&[f32; GAUSSIANS]; STATES] =
                     std::array::from_fn(|s| &self.log_weights[p][s][f]);
                 for (x, row) in frames.iter().zip(out.iter_mut()) {
-                    dens.copy_from_slice(&cb.constant);
-                    let xs = &x[f * CEPSTRA..(f + 1) * CEPSTRA];
-                    for d in 0..STREAM_DIM {
-                        let (m, h, xd) = (&cb.means[d], &cb.half_precision[d], xs[d]);
-                        for g in 0..GAUSSIANS {
-                            let diff = xd - m[g];
-                            dens[g] -= diff * diff * h[g];
-                        }
-                    }
+                    densities(cb, stream(x, f), &cb.constant, &mut dens);
                     let top = top_n(&dens);
                     for (s, w) in weights.iter().enumerate() {
                         let terms = top.map(|g| w[g] + dens[g]);
                         let best = terms.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
-                        let sum: f32 = terms.iter().map(|v| (v - best).exp()).sum();
+                        // exp(0) is exactly 1: the best term needs no call.
+                        let sum: f32 = terms
+                            .iter()
+                            .map(|v| {
+                                let e = v - best;
+                                if e == 0.0 {
+                                    1.0
+                                } else {
+                                    e.exp()
+                                }
+                            })
+                            .sum();
                         row[(p - first) * STATES + s] += best + sum.ln();
                     }
                 }
@@ -187,21 +217,93 @@ impl Scorer {
     }
 }
 
+/// Gaussians held in registers together by [`densities`] (four 256-bit
+/// vectors).
+const G_BLOCK: usize = 32;
+/// Values compared together by [`top_n`]'s first pass (a 256-bit vector).
+const LANES: usize = 8;
+
+/// Stream `f`'s coefficients of feature frame `x`.
+#[inline(always)]
+fn stream(x: &[f32; FEATURE_DIM], f: usize) -> &[f32; STREAM_DIM] {
+    x[f * CEPSTRA..(f + 1) * CEPSTRA]
+        .try_into()
+        .expect("a stream is STREAM_DIM wide")
+}
+
+/// `start[g] − Σ_d (x_d − μ_gd)²·h_gd` for every Gaussian g of codebook
+/// `cb` at stream features `xs`, dimension by dimension in order with no
+/// fused multiply-adds: the operations of one Gaussian alone, so the
+/// blocking (`G_BLOCK` Gaussians kept in registers over the 13
+/// dimensions) changes no bit.
+#[inline(always)]
+fn densities(
+    cb: &Codebook,
+    xs: &[f32; STREAM_DIM],
+    start: &[f32; GAUSSIANS],
+    out: &mut [f32; GAUSSIANS],
+) {
+    for g0 in (0..GAUSSIANS).step_by(G_BLOCK) {
+        let block = |row: &[f32; GAUSSIANS]| -> [f32; G_BLOCK] {
+            row[g0..g0 + G_BLOCK]
+                .try_into()
+                .expect("G_BLOCK divides GAUSSIANS")
+        };
+        let mut acc = block(start);
+        for (d, &xd) in xs.iter().enumerate() {
+            let (m, h) = (block(&cb.means[d]), block(&cb.half_precision[d]));
+            for g in 0..G_BLOCK {
+                let diff = xd - m[g];
+                acc[g] -= diff * diff * h[g];
+            }
+        }
+        out[g0..g0 + G_BLOCK].copy_from_slice(&acc);
+    }
+}
+
 /// Indices of the `TOP_N` largest values, best first (the earlier index
-/// on ties): one pass that rejects a value with a single comparison
-/// against the fourth best so far, the usual case.
+/// on ties). The fourth largest of the [`LANES`] column maxima (values
+/// `g`, `g + LANES`, …) is a floor under the fourth largest value, so only
+/// the groups of `LANES` holding a value at or above it need the exact
+/// insertion, which gives the same indices as over all values.
 #[inline(always)]
 fn top_n(v: &[f32; GAUSSIANS]) -> [usize; TOP_N] {
+    let mut column = [f32::NEG_INFINITY; LANES];
+    for chunk in v.chunks_exact(LANES) {
+        for (c, &x) in column.iter_mut().zip(chunk) {
+            *c = if x > *c { x } else { *c };
+        }
+    }
+    let mut four = [f32::NEG_INFINITY; TOP_N];
+    for mut x in column {
+        for t in four.iter_mut() {
+            let (hi, lo) = if x > *t { (x, *t) } else { (*t, x) };
+            *t = hi;
+            x = lo;
+        }
+    }
+    let floor = four[TOP_N - 1];
+    let mut mask = 0u128;
+    for (c, chunk) in v.chunks_exact(LANES).enumerate() {
+        let bits = chunk
+            .iter()
+            .enumerate()
+            .fold(0u32, |m, (i, &x)| m | (((x >= floor) as u32) << i));
+        mask |= (bits as u128) << (c * LANES);
+    }
     let mut best = [(f32::NEG_INFINITY, 0usize); TOP_N];
-    for (g, &x) in v.iter().enumerate() {
+    while mask != 0 {
+        let g = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        let x = v[g];
         // Later indices lose ties, so only a strictly larger value enters.
         if x > best[TOP_N - 1].0 {
-            let mut i = TOP_N - 1;
-            while i > 0 && x > best[i - 1].0 {
-                best[i] = best[i - 1];
-                i -= 1;
+            let mut k = TOP_N - 1;
+            while k > 0 && x > best[k - 1].0 {
+                best[k] = best[k - 1];
+                k -= 1;
             }
-            best[i] = (x, g);
+            best[k] = (x, g);
         }
     }
     best.map(|b| b.1)
@@ -242,6 +344,169 @@ mod tests {
         };
         assert_eq!(bits(&portable), bits(&avx2));
         assert!(portable.iter().flatten().all(|v| v.is_finite()));
+    }
+
+    /// Feature frames near the model's Gaussians (a mean of some phone's
+    /// codebook in each stream, moved by up to two standard deviations),
+    /// so that the best few Gaussians of a codebook are close contenders.
+    fn frames_near_the_model(model: &PhoneModel, count: usize) -> Vec<[f32; FEATURE_DIM]> {
+        let mut h = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = move || {
+            h ^= h << 13;
+            h ^= h >> 7;
+            h ^= h << 17;
+            h
+        };
+        (0..count)
+            .map(|_| {
+                let p = &model.phones[next() as usize % model.phones.len()];
+                let mut x = [0f32; FEATURE_DIM];
+                for f in 0..STREAMS {
+                    let g = next() as usize % GAUSSIANS;
+                    for d in 0..STREAM_DIM {
+                        let u = (next() >> 40) as f32 / (1u64 << 24) as f32 * 4.0 - 2.0;
+                        x[f * CEPSTRA + d] = p.means[f][g][d] + u * p.variances[f][g][d].sqrt();
+                    }
+                }
+                x
+            })
+            .collect()
+    }
+
+    /// The scores the plain way: each Gaussian's density on its own, the
+    /// best four by a full sort (higher first, the earlier index on
+    /// ties), every term's exponential taken.
+    fn reference_scores(scorer: &Scorer, frames: &[[f32; FEATURE_DIM]]) -> Vec<Vec<f32>> {
+        frames
+            .iter()
+            .map(|x| {
+                let mut row = vec![0f32; scorer.states()];
+                for (p, books) in scorer.codebooks.iter().enumerate() {
+                    for (f, cb) in books.iter().enumerate() {
+                        let dens: Vec<f32> = (0..GAUSSIANS)
+                            .map(|g| {
+                                let mut v = cb.constant[g];
+                                for d in 0..STREAM_DIM {
+                                    let diff = x[f * CEPSTRA + d] - cb.means[d][g];
+                                    v -= diff * diff * cb.half_precision[d][g];
+                                }
+                                v
+                            })
+                            .collect();
+                        let mut order: Vec<usize> = (0..GAUSSIANS).collect();
+                        order.sort_by(|a, b| dens[*b].total_cmp(&dens[*a]).then(a.cmp(b)));
+                        for s in 0..STATES {
+                            let w = &scorer.log_weights[p][s][f];
+                            let terms: Vec<f32> =
+                                order[..TOP_N].iter().map(|&g| w[g] + dens[g]).collect();
+                            let best = terms.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
+                            let sum: f32 = terms.iter().map(|v| (v - best).exp()).sum();
+                            row[p * STATES + s] += best + sum.ln();
+                        }
+                    }
+                }
+                row
+            })
+            .collect()
+    }
+
+    /// The fast scorer (registers blocking, the floor under the top four,
+    /// no exponential of the best term) gives the plain scores bit for
+    /// bit, and so does the dominant Gaussian.
+    #[test]
+    fn the_scorer_gives_the_plain_scores_bit_for_bit() {
+        let model = &crate::phones::Recogniser::bundled().unwrap().model;
+        let scorer = Scorer::new(model);
+        let mut frames = frames_near_the_model(model, 60);
+        // And a frame far from every Gaussian.
+        frames.push([40.0; FEATURE_DIM]);
+        let bits = |rows: &[Vec<f32>]| -> Vec<u32> {
+            rows.iter().flatten().map(|v| v.to_bits()).collect()
+        };
+        let fast = scorer.score_all(&frames);
+        assert_eq!(bits(&fast), bits(&reference_scores(&scorer, &frames)));
+        assert!(fast.iter().flatten().all(|v| v.is_finite()));
+        for (t, x) in frames.iter().enumerate().take(20) {
+            let (p, s) = (t % model.phones.len(), t % STATES);
+            let got = scorer.dominant(x, p, s);
+            for f in 0..STREAMS {
+                let w = &scorer.log_weights[p][s][f];
+                let cb = &scorer.codebooks[p][f];
+                let score = |g: usize| {
+                    let mut v = cb.constant[g] + w[g];
+                    for d in 0..STREAM_DIM {
+                        let diff = x[f * CEPSTRA + d] - cb.means[d][g];
+                        v -= diff * diff * cb.half_precision[d][g];
+                    }
+                    v
+                };
+                let best = (0..GAUSSIANS)
+                    .fold((f32::NEG_INFINITY, 0), |a, g| {
+                        if score(g) > a.0 {
+                            (score(g), g)
+                        } else {
+                            a
+                        }
+                    })
+                    .1;
+                for d in 0..STREAM_DIM {
+                    assert_eq!(got[f * CEPSTRA + d].0, cb.means[d][best], "frame {t}");
+                }
+            }
+        }
+    }
+
+    /// The same order as a full sort (higher first, the earlier index on
+    /// ties), with many ties, infinities and NaNs (never chosen).
+    #[test]
+    fn top_n_orders_ties_and_odd_values_as_a_full_sort() {
+        let reference = |v: &[f32; GAUSSIANS]| -> Vec<usize> {
+            let mut order: Vec<usize> = (0..GAUSSIANS)
+                .filter(|g| v[*g] > f32::NEG_INFINITY)
+                .collect();
+            order.sort_by(|a, b| v[*b].total_cmp(&v[*a]).then(a.cmp(b)));
+            order.resize(TOP_N.max(order.len()), 0);
+            order.truncate(TOP_N);
+            order
+        };
+        for seed in 0..200u64 {
+            let v: [f32; GAUSSIANS] = std::array::from_fn(|g| {
+                let h = (g as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                    ^ seed.wrapping_mul(0xD6E8_FEB8_6659_FD93);
+                let h = h ^ (h >> 29);
+                match seed % 5 {
+                    // Five values only: ties everywhere.
+                    0 => (h % 5) as f32,
+                    // Mostly −∞, a few values in one column.
+                    1 => {
+                        if g % LANES == 3 && h % 7 == 0 {
+                            (h % 11) as f32
+                        } else {
+                            f32::NEG_INFINITY
+                        }
+                    }
+                    // NaNs among the values.
+                    2 => {
+                        if h % 9 == 0 {
+                            f32::NAN
+                        } else {
+                            (h % 1000) as f32
+                        }
+                    }
+                    // The best values crowded into one column.
+                    3 => {
+                        if g % LANES == 5 {
+                            1000.0 + (h % 100) as f32
+                        } else {
+                            (h % 1000) as f32
+                        }
+                    }
+                    _ => ((h >> 20) % 100_000) as f32 / 7.0 - 5000.0,
+                }
+            });
+            assert_eq!(top_n(&v).to_vec(), reference(&v), "seed {seed}: {v:?}");
+        }
+        assert_eq!(top_n(&[f32::NAN; GAUSSIANS]), [0; TOP_N]);
     }
 
     #[test]
