@@ -479,7 +479,7 @@ mod tests {
                     0 => (h % 5) as f32,
                     // Mostly −∞, a few values in one column.
                     1 => {
-                        if g % LANES == 3 && h % 7 == 0 {
+                        if g % LANES == 3 && h.is_multiple_of(7) {
                             (h % 11) as f32
                         } else {
                             f32::NEG_INFINITY
@@ -487,7 +487,7 @@ mod tests {
                     }
                     // NaNs among the values.
                     2 => {
-                        if h % 9 == 0 {
+                        if h.is_multiple_of(9) {
                             f32::NAN
                         } else {
                             (h % 1000) as f32
