@@ -109,7 +109,13 @@ impl LoopNetwork {
                 }
             }
             for (l, switch) in into.chunks_exact(k).enumerate() {
-                let entry = best_entry(&exit_best, switch);
+                let mut entry = (f64::NEG_INFINITY, 0u32);
+                for (eb, sw) in exit_best.iter().zip(switch) {
+                    let v = eb.0 + sw;
+                    if v > entry.0 {
+                        entry = (v, eb.1);
+                    }
+                }
                 let b = bias.map_or(0.0, |f| f(t, l));
                 for j in 0..s {
                     let mut best = (entry.0 + self.log_enter[l][j], entry.1);
@@ -169,49 +175,6 @@ impl LoopNetwork {
     }
 }
 
-/// Searches of the best entry run side by side in [`best_entry`] (models
-/// c, c + 4, … in search c mod 4), so that the comparisons do not wait
-/// on each other.
-const SEARCHES: usize = 4;
-
-/// The best `exit_best[c].0 + switch[c]` and its exit state: the first
-/// best c, as one search in order of c keeps it, and `(−∞, 0)` when no
-/// value beats −∞. The searches' results merge by value, then by exit
-/// state (which grows with c).
-#[inline(always)]
-fn best_entry(exit_best: &[(f64, u32)], switch: &[f64]) -> (f64, u32) {
-    let mut part = [(f64::NEG_INFINITY, 0u32); SEARCHES];
-    let whole = exit_best.len() / SEARCHES * SEARCHES;
-    for (ebs, sws) in exit_best[..whole]
-        .chunks_exact(SEARCHES)
-        .zip(switch[..whole].chunks_exact(SEARCHES))
-    {
-        for ((p, eb), sw) in part.iter_mut().zip(ebs).zip(sws) {
-            let v = eb.0 + sw;
-            if v > p.0 {
-                *p = (v, eb.1);
-            }
-        }
-    }
-    for ((p, eb), sw) in part
-        .iter_mut()
-        .zip(&exit_best[whole..])
-        .zip(&switch[whole..])
-    {
-        let v = eb.0 + sw;
-        if v > p.0 {
-            *p = (v, eb.1);
-        }
-    }
-    let mut entry = (f64::NEG_INFINITY, 0u32);
-    for p in part {
-        if p.0 > entry.0 || (p.0 == entry.0 && p.0 > f64::NEG_INFINITY && p.1 < entry.1) {
-            entry = p;
-        }
-    }
-    entry
-}
-
 fn backtrack(delta: &[f64], back: &[u32], n: usize, s: usize, frames: usize) -> Decoded {
     let (mut state, log_score) =
         delta
@@ -232,51 +195,5 @@ fn backtrack(delta: &[f64], back: &[u32], n: usize, s: usize, frames: usize) -> 
     Decoded {
         clusters,
         log_score,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The side-by-side searches find what one search in order finds,
-    /// ties (the first c) and −∞ included.
-    #[test]
-    fn best_entry_equals_one_search_in_order() {
-        let mut h = 0x853C_49E6_748F_EA9Bu64;
-        let mut next = move || {
-            h ^= h << 13;
-            h ^= h >> 7;
-            h ^= h << 17;
-            h
-        };
-        for k in [1, 3, 4, 5, 42, 43] {
-            for _ in 0..200 {
-                let s = 3;
-                let exit_best: Vec<(f64, u32)> = (0..k)
-                    .map(|c| match next() % 4 {
-                        0 => (f64::NEG_INFINITY, 0),
-                        r => (-((next() % 3) as f64), (c * s) as u32 + r as u32 - 1),
-                    })
-                    .collect();
-                let switch: Vec<f64> = (0..k)
-                    .map(|_| match next() % 5 {
-                        0 => f64::NEG_INFINITY,
-                        _ => -((next() % 2) as f64),
-                    })
-                    .collect();
-                let mut want = (f64::NEG_INFINITY, 0u32);
-                for (eb, sw) in exit_best.iter().zip(&switch) {
-                    if eb.0 + sw > want.0 {
-                        want = (eb.0 + sw, eb.1);
-                    }
-                }
-                assert_eq!(
-                    best_entry(&exit_best, &switch),
-                    want,
-                    "{exit_best:?} {switch:?}"
-                );
-            }
-        }
     }
 }
