@@ -87,12 +87,13 @@ fn the_brows_move_with_the_voice() {
         seconds / best
     );
 
-    let check = |p: [f32; 4]| {
-        assert!(p[0] >= 0.3 || p[1] >= 0.3, "brow raise p95 {p:?}");
-        assert!(p[2] > 0.02, "AU4 unused: p95 {}", p[2]);
-    };
+    // The brows rise on speech; they lower on speech with flat, low
+    // phrases (the Live Link take has one; the sample's two phrases both
+    // raise, and a phrase does not do both).
+    let raises = |p: [f32; 4]| assert!(p[0] >= 0.3 || p[1] >= 0.3, "brow raise p95 {p:?}");
+    let lowers = |p: [f32; 4]| assert!(p[2] > 0.02, "AU4 unused: p95 {}", p[2]);
     let Some(dir) = common::shared_data("headmotion/livelinkface") else {
-        check(sample_p95);
+        raises(sample_p95);
         return;
     };
     let prosody =
@@ -144,6 +145,11 @@ fn the_brows_move_with_the_voice() {
         lagged_r(&plain, &inner_up, 0),
         plag as f64 / rate * 1000.0
     );
+    // Raised inner brows and lowered brows are antagonists in the capture;
+    // ours must not move them together.
+    let real_pair = lagged_r(&inner_up, &down, 0);
+    let ours_pair = lagged_r(&ours.inner, &ours.lower, 0);
+    println!("AU1 with AU4: r {ours_pair:.3} (BrowInnerUp with BrowDownLeft in the capture {real_pair:.3})");
     for (name, model, target) in [
         ("AU2 vs BrowOuterUpLeft", &ours.outer, &outer_up),
         ("AU4 vs BrowDownLeft", &ours.lower, &down),
@@ -225,8 +231,13 @@ fn the_brows_move_with_the_voice() {
         );
         held_out.push((r, b));
     }
-    check(sample_p95);
-    check(take_p95);
+    raises(sample_p95);
+    raises(take_p95);
+    lowers(take_p95);
+    assert!(
+        ours_pair < 0.0,
+        "AU1 and AU4 move together (r {ours_pair}); the capture's are {real_pair}"
+    );
     assert!(
         r0 > b0,
         "AU1 r {r0} does not beat the loudness baseline {b0}"

@@ -1,7 +1,7 @@
 //! Brows and upper face from the voice. The brows go with the phrase, not
 //! the syllable: a phrase whose pitch peaks run high for the speaker holds
 //! the brows raised (AU1 inner, AU2 outer) while it lasts, a flat, low
-//! phrase holds them lowered (AU4) (Cavé et al. 1996 found brow raises
+//! phrase holds them lowered (AU4), never both at once ([`upper_face`]) (Cavé et al. 1996 found brow raises
 //! aligned with F0 rises; Granström and House 2005 with focal accents; the
 //! one capture we have holds its raise over a whole high phrase and drops
 //! it at the pause). The upper lids widen (AU5) on the strongest accents,
@@ -232,7 +232,12 @@ pub fn raise_drive(f: &Features, p: &BrowParams) -> Vec<f32> {
 /// The lowering drive: each phrase's register below
 /// [`LOWER_REGISTER_Z`], held over the phrase.
 pub fn lower_drive(f: &Features, p: &BrowParams) -> Vec<f32> {
-    shaped(&held(f, |r| (LOWER_REGISTER_Z - r).max(0.0)), f, p)
+    shaped(&held(f, lower), f, p)
+}
+
+/// The lowering drive of a phrase of register `r`.
+fn lower(r: f32) -> f32 {
+    (LOWER_REGISTER_Z - r).max(0.0)
 }
 
 /// The emphasis drive: loud frames with pitch well above the median.
@@ -264,15 +269,33 @@ pub struct UpperFace {
     pub wide: Vec<f32>,
 }
 
-/// The upper face for `prosody` under `p`.
+/// The upper face for `prosody` under `p`. A phrase either raises the
+/// brows or lowers them, whichever of its inner-brow raise (AU1) and its
+/// lowering (AU4) weighs more, never both: the two drives overlap in
+/// register (an ordinary phrase has some of each), and raised inner brows
+/// over lowered ones read as worry, not speech (on the Live Link take the
+/// captured `BrowInnerUp` and `BrowDownLeft` correlate at −0.33). Only the
+/// smoothing blends them, at the change from one phrase to the next.
 pub fn upper_face(prosody: &Prosody, p: &BrowParams) -> UpperFace {
     let f = features(prosody);
-    let raise = raise_drive(&f, p);
+    let raises = |r: f32| p.gain_inner * (r - p.threshold).max(0.0) >= p.gain_lower * lower(r);
+    let raise = shaped(
+        &held(&f, |r| {
+            if raises(r) {
+                (r - p.threshold).max(0.0)
+            } else {
+                0.0
+            }
+        }),
+        &f,
+        p,
+    );
+    let lowered = shaped(&held(&f, |r| if raises(r) { 0.0 } else { lower(r) }), &f, p);
     let scale = |v: &[f32], g: f32| v.iter().map(|x| (g * x).clamp(0.0, 1.0)).collect();
     UpperFace {
         inner: scale(&raise, p.gain_inner),
         outer: scale(&raise, p.gain_outer),
-        lower: scale(&lower_drive(&f, p), p.gain_lower),
+        lower: scale(&lowered, p.gain_lower),
         wide: scale(&wide_drive(&f, p), p.gain_wide),
     }
 }
@@ -460,6 +483,18 @@ mod tests {
         assert!(face.wide[high + 20] > face.wide[flat + 20]);
         // Near rest in the middle of the pauses.
         assert!(face.inner[high - 30] < 0.05 && face.lower[flat - 30] < 0.05);
+        // Each phrase raises or lowers, not both: inside every phrase one
+        // of the two is at rest.
+        for a in [ordinary, high, flat] {
+            for j in a + 20..a + 100 {
+                assert!(
+                    face.inner[j].min(face.lower[j]) < 1e-3,
+                    "frame {j}: AU1 {} with AU4 {}",
+                    face.inner[j],
+                    face.lower[j]
+                );
+            }
+        }
         assert!(face
             .inner
             .iter()
