@@ -37,8 +37,8 @@ struct Model {
     // Rotation part for normals (the rig's transforms are rigid).
     normal: mat4x4<f32>,
     // x: alpha mode (0 opaque, 1 mask, 2 blend), y: mask cutoff, z: 1 for
-    // eyes (a sharp, bright key highlight: the catch light), w: 1 for the
-    // mouth and teeth (their highlight dims in the mouth's shade).
+    // eyes, w: 1 for the mouth and teeth (what PART_EYE and PART_MOUTH
+    // compile in: the shader reads x and y only).
     material: vec4<f32>,
     // Eyes: the centre of the ball in world space.
     centre: vec4<f32>,
@@ -46,6 +46,13 @@ struct Model {
 
 // The shader, not the target, encodes sRGB (a pipeline constant).
 override ENCODE_SRGB: bool = false;
+// The part is an eye (the lids' shadow, the catch light) or the mouth or
+// teeth (a highlight that dims in their shade): pipeline constants, as
+// lavapipe runs both sides of a branch on the material (see the detail's
+// constants below), and every other part would pay for them. They match
+// the material's z and w.
+override PART_EYE: bool = false;
+override PART_MOUTH: bool = false;
 
 @group(0) @binding(0) var<uniform> globals: Globals;
 // A storage buffer, not a uniform one (see src/render/setup.rs: lavapipe
@@ -122,7 +129,7 @@ fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsO
     let fill_dir = globals.fill_dir.xyz;
     // Wrapped key and fill, red wrapping furthest: the terminator softened
     // and warmed as skin scatters the light (eyes, hard and wet, barely).
-    let wrap = select(SKIN_WRAP, EYE_WRAP, model.material.z > 0.0);
+    let wrap = select(SKIN_WRAP, EYE_WRAP, PART_EYE);
     let key = max((vec3<f32>(dot(n, key_dir)) + wrap) / (1.0 + wrap), vec3<f32>(0.0));
     let fill = max((vec3<f32>(dot(n, fill_dir)) + 0.5 * wrap) / (1.0 + 0.5 * wrap), vec3<f32>(0.0));
     let ambient = mix(globals.ground.rgb, globals.sky.rgb, 0.5 + 0.5 * n.y);
@@ -133,7 +140,7 @@ fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsO
     lit += globals.rim_color.rgb * rim * 0.5;
     // Eyes: the upper lid and the brow ridge shade the top of the ball
     // (fixed in the head as the eye turns), the socket its sides.
-    if (model.material.z > 0.0) {
+    if (PART_EYE) {
         let up = (globals.head_rot * vec4<f32>(0.0, 1.0, 0.0, 0.0)).xyz;
         let from_centre = normalize(world.xyz - model.centre.xyz);
         let lid = smoothstep(0.2, 0.62, dot(from_centre, up));
@@ -194,17 +201,16 @@ fn shade_pixel(lit: vec3<f32>, normal: vec3<f32>, half_key: vec3<f32>, half_fill
     // colour (the broad one keeps the forehead from reading as plastic).
     let key2 = key * key;
     var sheen = globals.key_color.a * (0.35 * key + 0.65 * key2);
-    // The mouth and teeth (material.w): the highlight dims with the light
+    // The mouth and teeth (PART_MOUTH): the highlight dims with the light
     // their colours hold (the occlusion baked in, which follows the lips'
     // gap), so teeth deep in the mouth do not glint in its dark.
-    if (model.material.w > 0.0) {
+    if (PART_MOUTH) {
         sheen *= min(dot(lit, vec3<f32>(0.2126, 0.7152, 0.0722)) * 2.5, 1.0);
     }
     // The catch light: on eyes, a sharp highlight where the surface faces
-    // a small light just up and left of the camera (the branch is uniform
-    // over a draw).
+    // a small light just up and left of the camera.
     var catch_light = 0.0;
-    if (model.material.z > 0.0) {
+    if (PART_EYE) {
         catch_light = 1.2 * pow16(pow16(max(dot(n, globals.catch_dir.xyz), 0.0)));
     }
     let color = min(
@@ -325,10 +331,12 @@ fn hair_coords(rest: vec3<f32>) -> vec2<f32> {
     let e2 = cross(CROWN_AXIS, e1);
     // The branch cut of the angle lies at the nape, seldom seen.
     let around = atan2(dot(d, e1), -dot(d, e2));
-    let polar = acos(clamp(dot(d, CROWN_AXIS), -1.0, 1.0));
+    let c = clamp(dot(d, CROWN_AXIS), -1.0, 1.0);
+    let polar = acos(c);
     // Fewer strands toward the whorl, where they would crowd below a
-    // pixel and show as rings: they merge as they near it.
-    let strands = HAIR_STRANDS * clamp(sin(polar) * 2.5, 0.1, 1.0);
+    // pixel and show as rings: they merge as they near it (sin(polar) as
+    // the root, far cheaper than sin() on a software rasteriser).
+    let strands = HAIR_STRANDS * clamp(sqrt(1.0 - c * c) * 2.5, 0.1, 1.0);
     return vec2<f32>(around * (strands / 6.2831853), polar / HAIR_SEGMENT);
 }
 
@@ -397,29 +405,35 @@ fn vs_detail(v: VsInDetail) -> VsOutDetail {
 // by a fraction of their depth per layer.
 // The brows' shells (a pipeline constant): their own number of layers.
 override SHELL_BROWS: bool = false;
+// The brows' shells in one pass (a pipeline constant), where a pixel is about
+// as wide as the layers' parallax (512² and 1080p): drawn at the outermost
+// layer, each pixel looks the layers' strands up there, outermost first, as
+// the depth test of four passes would pick them. Each pass cost far more
+// than its shading (lavapipe rasterises and bins it again).
+override SHELL_MERGED: bool = false;
 
 @vertex
 fn vs_shell(v: VsInDetail, @builtin(instance_index) layer: u32) -> VsOutDetail {
     let layers = select(globals.look.y, globals.look.z, SHELL_BROWS);
-    let f = f32(layer + 1u) / max(layers, 1.0);
+    let f = select(f32(layer + 1u) / max(layers, 1.0), 1.0, SHELL_MERGED);
     let depth = v.masks.r * HAIR_DEPTH * globals.look.x + v.masks.g * BROW_DEPTH;
     return shade_detail_vertex(v, depth * f, f);
 }
 
-// Hair and brow at a point: x coverage, y tone (hair), z the share that is
-// brow rather than hair.
-fn hair_at(in: VsOutDetail, thin: f32) -> vec3<f32> {
+// Hair and brow at a point on shell `layer` (0 the skin): x coverage, y
+// tone (hair), z the share that is brow rather than hair.
+fn hair_at(in: VsOutDetail, rest: vec3<f32>, layer: f32, thin: f32) -> vec3<f32> {
     let hair = in.masks.r * globals.look.x;
     let brow = in.masks.g;
     var c = vec2<f32>(0.0, 0.5);
     var is_brow = 0.0;
     if (DETAIL_BROW && brow > hair) {
-        let b = brow_coords(in.rest);
-        c = strand(b.x + in.layer * 0.5, b.y, mix(1.0 - brow, 1.0, thin));
+        let b = brow_coords(rest);
+        c = strand(b.x + layer * 0.5, b.y, mix(1.0 - brow, 1.0, thin));
         is_brow = 1.0;
     } else if (DETAIL_HAIR && hair > 0.0) {
-        let h = hair_coords(in.rest);
-        c = strand(h.x + in.layer * 2.0, h.y, mix(1.0 - hair, 1.0, thin));
+        let h = hair_coords(rest);
+        c = strand(h.x + layer * 2.0, h.y, mix(1.0 - hair, 1.0, thin));
     }
     return vec3<f32>(c, is_brow);
 }
@@ -427,14 +441,31 @@ fn hair_at(in: VsOutDetail, thin: f32) -> vec3<f32> {
 @fragment
 fn fs_shell(in: VsOutDetail) -> @location(0) vec4<f32> {
     // Strands thin out toward the outer layers.
-    let h = hair_at(in, 0.15 + 0.55 * in.layer);
+    var layer = in.layer;
+    var h = hair_at(in, in.rest, layer, 0.15 + 0.55 * layer);
+    if (SHELL_MERGED) {
+        // Where the view ray through this pixel meets each inner layer
+        // (their parallax), in rest space: back along the ray, the part of
+        // it along the surface, per metre below the outermost layer.
+        let n = normalize(in.normal);
+        let v = normalize(globals.camera_pos.xyz - in.world);
+        let nv = max(dot(n, v), 0.2);
+        let back = (vec4<f32>((n * nv - v) / nv, 0.0) * globals.head_rot).xyz;
+        let depth = in.masks.g * BROW_DEPTH;
+        let layers = max(globals.look.z, 1.0);
+        for (var i = 1.0; i < layers && h.x < 0.5; i += 1.0) {
+            layer = (layers - i) / layers;
+            let rest = in.rest + back * (depth * (1.0 - layer));
+            h = hair_at(in, rest, layer, 0.15 + 0.55 * layer);
+        }
+    }
     if (h.x < 0.5) {
         discard;
     }
     let n = normalize(in.normal);
     let ratio = mix(HAIR_OVER_SKIN, BROW_OVER_SKIN, h.z);
     // Darker toward the roots (the inner layers lie in the others' shade).
-    let tone = (0.7 + 0.6 * h.y) * mix(0.55, 1.15, in.layer);
+    let tone = (0.7 + 0.6 * h.y) * mix(0.55, 1.15, layer);
     let albedo = in.lit * ratio * tone * 1.6;
     let t = select(hair_tangent(in.rest, n), n, h.z > 0.5);
     var spec = hair_highlight(t, in.half_key, h.y, ratio * 6.0);
@@ -498,7 +529,7 @@ fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
     var lit = in.lit;
     var spec = vec3<f32>(0.0);
     if (DETAIL_HAIR && hair > 0.0) {
-        let h = hair_at(in, 0.0);
+        let h = hair_at(in, in.rest, 0.0, 0.0);
         let tone = mix(0.35, 0.9 + 0.5 * h.y, h.x);
         let scalp = in.lit * HAIR_OVER_SKIN * tone * 1.6;
         lit = mix(lit, scalp, smoothstep(0.0, 0.5, hair));
@@ -508,7 +539,7 @@ fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
     // Brows: the hairs lying on the skin, over a faint shadow of their
     // roots.
     if (DETAIL_BROW && brow > 0.0) {
-        let b = hair_at(in, 0.0);
+        let b = hair_at(in, in.rest, 0.0, 0.0);
         lit *= mix(vec3<f32>(1.0), BROW_OVER_SKIN * 4.0, 0.3 * brow);
         lit = mix(lit, in.lit * BROW_OVER_SKIN * (1.0 + 0.6 * b.y), b.x * b.z * brow);
     }

@@ -569,8 +569,8 @@ fn hair_is_strands_and_none_is_bald() {
 /// what its triangles carry, gives the same pixels as one draw computing
 /// everything (at close framing, where the level keeps every feature), and
 /// the level follows the size of a pixel on the head: the default 512²
-/// framing and 1080p have no pores and no hair shells, the 1024² face
-/// framing everything.
+/// framing and 1080p have no pores and no hair shells and draw the brows'
+/// four shells in one pass, the 1024² face framing everything.
 #[test]
 fn the_detail_in_groups_matches_the_full_shading() {
     use headmotion::render::{Detail, DetailLevel};
@@ -619,8 +619,10 @@ fn the_detail_in_groups_matches_the_full_shading() {
     };
     let default = level(512, 512);
     assert!(!default.pores && default.hair_layers == 0 && default.brow_layers == 4);
+    assert!(default.merged_brows);
     let hd = level(1920, 1080);
     assert!(!hd.pores && hd.hair_layers == 0 && hd.brow_layers == 4);
+    assert!(hd.merged_brows);
 }
 
 /// `--background FILE`: an image covers the frame (scaled by its shorter

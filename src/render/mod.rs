@@ -40,6 +40,9 @@ const SHELL_LAYERS: u32 = 4;
 /// vertex is under 0.2 mm (less than half a 0.45 mm pore cell); the shader
 /// also fades them out as a pixel's footprint grows toward 0.9 mm.
 const PORE_PIXEL: f32 = 0.0002;
+/// The brows' shells are drawn in one pass where a pixel is wider than this
+/// (metres).
+const BROW_MERGE_PIXEL: f32 = 0.00025;
 /// The widest spacing of the hair's strands (metres; 1,400 round the
 /// whorl, 0.45 mm apart at the sides of the head, closer toward the whorl).
 const STRAND_SPACING: f32 = 0.00045;
@@ -63,6 +66,9 @@ pub struct DetailLevel {
     /// Shell layers over the hair and over the brows (0: none).
     pub hair_layers: u32,
     pub brow_layers: u32,
+    /// The brows' layers drawn in one pass, each pixel looking them up
+    /// at the outermost (where a pixel is about as wide as their parallax).
+    pub merged_brows: bool,
     /// The skin's triangles drawn in groups by what their corners carry
     /// (hair, brow, lips), each group's pipeline computing only that: the
     /// same pixels as one draw computing everything, for less work.
@@ -75,6 +81,7 @@ impl DetailLevel {
         pores: true,
         hair_layers: SHELL_LAYERS,
         brow_layers: SHELL_LAYERS,
+        merged_brows: false,
         grouped: false,
     };
 
@@ -85,7 +92,9 @@ impl DetailLevel {
     /// the hair's four shells where its strands span two pixels or more
     /// (0.225 mm: the face framing), none where they span fewer (1080p and
     /// 512²: the scalp's strands alone); the brows' four shells always
-    /// (they make the brows' density, and cover few pixels).
+    /// (they make the brows' density), in one pass where a pixel is over
+    /// 0.25 mm (512² and 1080p: the outermost layer, 1.2 mm out, moves
+    /// about a pixel over the inner ones as the head turns).
     pub fn for_pixel(pixel: f32) -> DetailLevel {
         DetailLevel {
             pores: pixel < PORE_PIXEL,
@@ -95,6 +104,7 @@ impl DetailLevel {
                 0
             },
             brow_layers: SHELL_LAYERS,
+            merged_brows: pixel > BROW_MERGE_PIXEL,
             grouped: true,
         }
     }
@@ -347,7 +357,10 @@ impl Renderer {
             .map(|(p, t)| {
                 let key = setup::PipelineKey::of(p);
                 let look = p.look.as_ref().filter(|_| key.detail)?;
-                let plan = setup::plan_detail(p, look, t, config.hair, level.pores);
+                let mut plan = setup::plan_detail(p, look, t, config.hair, level.pores);
+                if level.merged_brows {
+                    plan.brow_features |= setup::features::MERGED;
+                }
                 Some(if level.grouped {
                     plan
                 } else {
@@ -668,6 +681,7 @@ impl Renderer {
         // index count, instances).
         let hair = self.config.hair;
         let layers = [self.level.hair_layers, self.level.brow_layers];
+        let merged = self.level.merged_brows && layers[1] > 0;
         // (pipeline, part, triangles, first index, index count, instances).
         type Draw<'a> = (
             setup::PipelineKey,
@@ -694,7 +708,8 @@ impl Renderer {
                 d.and_then(|d| d.hair.as_ref())
                     .filter(|_| hair)
                     .zip(Some(layers[0])),
-                d.and_then(|d| d.brow.as_ref()).zip(Some(layers[1])),
+                d.and_then(|d| d.brow.as_ref())
+                    .zip(Some(if merged { 1 } else { layers[1] })),
             ]
             .into_iter()
             .flatten()

@@ -68,6 +68,11 @@ pub(super) struct PipelineKey {
     pub lashes: bool,
     /// Detail and shell pipelines: what the draw computes ([`features`]).
     pub features: u8,
+    /// An eye (the lids' shadow and the catch light), or the mouth or
+    /// teeth (a highlight dimmed in their shade): the shader's `PART_EYE`
+    /// and `PART_MOUTH`, compiled out of every other part's pipelines.
+    pub eye: bool,
+    pub mouth: bool,
 }
 
 /// What a detail pipeline computes (the shader's `DETAIL_*` constants).
@@ -81,6 +86,8 @@ pub(super) mod features {
     /// Pores and lip lines as a bump.
     pub const PORES: u8 = 8;
     pub const ALL: u8 = HAIR | BROW | LIPS | PORES;
+    /// The brows' shells in one pass (`SHELL_MERGED`; not in [`ALL`]).
+    pub const MERGED: u8 = 16;
 }
 
 impl PipelineKey {
@@ -95,6 +102,8 @@ impl PipelineKey {
             shell: false,
             lashes: part.name == "Lashes",
             features: 0,
+            eye: matches!(part.attach, crate::face::Attach::Eye { .. }),
+            mouth: part.narrow.is_some(),
         }
     }
 
@@ -329,15 +338,24 @@ pub(super) fn build_pipeline(
         } else {
             features::ALL
         };
+        // The brows' shells in one pass.
+        let merged = ("SHELL_MERGED", flag(key.shell && f & features::MERGED != 0));
         let constants = [
             ("ENCODE_SRGB", flag(target.shader_encodes)),
             ("DETAIL_HAIR", flag(f & features::HAIR != 0)),
             ("DETAIL_BROW", flag(f & features::BROW != 0)),
             ("DETAIL_LIPS", flag(f & features::LIPS != 0)),
             ("DETAIL_PORES", flag(f & features::PORES != 0)),
+            ("PART_EYE", flag(key.eye)),
+            ("PART_MOUTH", flag(key.mouth)),
+            merged,
         ];
         // The brows' shells (no hair) have a number of layers of their own.
-        let vertex_constants = [("SHELL_BROWS", flag(key.shell && f & features::HAIR == 0))];
+        let vertex_constants = [
+            ("SHELL_BROWS", flag(key.shell && f & features::HAIR == 0)),
+            ("PART_EYE", flag(key.eye)),
+            merged,
+        ];
         let (vs, fs, buffers): (&str, &str, &[Option<wgpu::VertexBufferLayout>]) = if key.textured {
             ("vs_textured", "fs_textured", &textured_layouts)
         } else if key.shell {
