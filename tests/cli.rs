@@ -519,29 +519,16 @@ fn eval_transcripts_must_be_a_folder_holding_a_take_s_words() {
     let empty = dir.join("empty");
     std::fs::create_dir_all(&empty).unwrap();
     let empty = empty.to_str().unwrap();
-    assert_bad_input(
-        &[
-            "eval",
-            corpus,
-            "-o",
-            report,
-            "--quick",
-            "--transcripts",
-            empty,
-        ],
-        &["--transcripts", "no TAKE.txt", "take1.txt"],
-    );
+    let args = [
+        "eval",
+        corpus,
+        "-o",
+        report,
+        "--quick",
+        "--transcripts",
+        empty,
+    ];
+    assert_bad_input(&args, &["--transcripts", "no TAKE.txt", "take1.txt"]);
     std::fs::write(dir.join("empty/take1.txt"), " \n").unwrap();
-    assert_bad_input(
-        &[
-            "eval",
-            corpus,
-            "-o",
-            report,
-            "--quick",
-            "--transcripts",
-            empty,
-        ],
-        &["take1.txt", "no words"],
-    );
+    assert_bad_input(&args, &["take1.txt", "no words"]);
 }

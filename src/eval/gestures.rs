@@ -341,21 +341,14 @@ mod tests {
         assert_eq!(pauses.iter().filter(|p| **p).count(), 120);
         // Motion twice as fast in speech as in the pause, nods at 0.5 and
         // 3.5 s; accents at 0.55 s (near the first) and 2.0 s.
-        let poses: Vec<Pose> = (0..480)
-            .map(|j| {
-                let t = j as f32 / 120.0;
-                let mut yaw = 0.0;
+        let poses: Vec<Pose> = nodding(&[0.5, 3.5])
+            .into_iter()
+            .enumerate()
+            .map(|(j, mut p)| {
                 for k in 0..j {
-                    yaw += if (180..300).contains(&k) { 0.05 } else { 0.1 };
+                    p.yaw += if (180..300).contains(&k) { 0.05 } else { 0.1 };
                 }
-                let mut pitch = 0.0;
-                for c in [0.5f32, 3.5] {
-                    let x = (t - c) / 0.3 + 0.5;
-                    if (0.0..=1.0).contains(&x) {
-                        pitch += 1.5 * (1.0 - (2.0 * std::f32::consts::PI * x).cos());
-                    }
-                }
-                Pose::new(pitch, yaw, 0.0)
+                p
             })
             .collect();
         let accents = [66usize, 240];

@@ -220,7 +220,12 @@ fn held(f: &Features, value: impl Fn(f32) -> f32) -> Vec<f32> {
 
 /// The raise drive (before its gains) under `p`, unshaped.
 fn raise_raw(f: &Features, p: &BrowParams) -> Vec<f32> {
-    held(f, |r| (r - p.threshold).max(0.0))
+    held(f, |r| raise(r, p))
+}
+
+/// The raise drive of a phrase of register `r` under `p`.
+fn raise(r: f32, p: &BrowParams) -> f32 {
+    (r - p.threshold).max(0.0)
 }
 
 /// The raise drive (before its gains) under `p`: each phrase's register
@@ -278,23 +283,17 @@ pub struct UpperFace {
 /// smoothing blends them, at the change from one phrase to the next.
 pub fn upper_face(prosody: &Prosody, p: &BrowParams) -> UpperFace {
     let f = features(prosody);
-    let raises = |r: f32| p.gain_inner * (r - p.threshold).max(0.0) >= p.gain_lower * lower(r);
-    let raise = shaped(
-        &held(&f, |r| {
-            if raises(r) {
-                (r - p.threshold).max(0.0)
-            } else {
-                0.0
-            }
-        }),
+    let raises = |r: f32| p.gain_inner * raise(r, p) >= p.gain_lower * lower(r);
+    let raised = shaped(
+        &held(&f, |r| if raises(r) { raise(r, p) } else { 0.0 }),
         &f,
         p,
     );
     let lowered = shaped(&held(&f, |r| if raises(r) { 0.0 } else { lower(r) }), &f, p);
     let scale = |v: &[f32], g: f32| v.iter().map(|x| (g * x).clamp(0.0, 1.0)).collect();
     UpperFace {
-        inner: scale(&raise, p.gain_inner),
-        outer: scale(&raise, p.gain_outer),
+        inner: scale(&raised, p.gain_inner),
+        outer: scale(&raised, p.gain_outer),
         lower: scale(&lowered, p.gain_lower),
         wide: scale(&wide_drive(&f, p), p.gain_wide),
     }

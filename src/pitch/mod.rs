@@ -142,16 +142,14 @@ struct Biquad {
 }
 
 impl Biquad {
-    fn band_pass(rate: f64, centre: f64, q: f64) -> Biquad {
-        let w0 = std::f64::consts::TAU * centre / rate;
-        let alpha = w0.sin() / (2.0 * q);
-        let a0 = 1.0 + alpha;
+    /// A section with coefficients `b` and `a` (a0 = 1), at rest.
+    fn new([b0, b1, b2]: [f64; 3], [a1, a2]: [f64; 2]) -> Biquad {
         Biquad {
-            b0: alpha / a0,
-            b1: 0.0,
-            b2: -alpha / a0,
-            a1: -2.0 * w0.cos() / a0,
-            a2: (1.0 - alpha) / a0,
+            b0,
+            b1,
+            b2,
+            a1,
+            a2,
             x1: 0.0,
             x2: 0.0,
             y1: 0.0,
@@ -159,22 +157,25 @@ impl Biquad {
         }
     }
 
+    fn band_pass(rate: f64, centre: f64, q: f64) -> Biquad {
+        let w0 = std::f64::consts::TAU * centre / rate;
+        let alpha = w0.sin() / (2.0 * q);
+        let a0 = 1.0 + alpha;
+        Biquad::new(
+            [alpha / a0, 0.0, -alpha / a0],
+            [-2.0 * w0.cos() / a0, (1.0 - alpha) / a0],
+        )
+    }
+
     fn low_pass(rate: f64, cutoff: f64, q: f64) -> Biquad {
         let w0 = std::f64::consts::TAU * cutoff / rate;
         let alpha = w0.sin() / (2.0 * q);
         let a0 = 1.0 + alpha;
         let b1 = (1.0 - w0.cos()) / a0;
-        Biquad {
-            b0: b1 / 2.0,
-            b1,
-            b2: b1 / 2.0,
-            a1: -2.0 * w0.cos() / a0,
-            a2: (1.0 - alpha) / a0,
-            x1: 0.0,
-            x2: 0.0,
-            y1: 0.0,
-            y2: 0.0,
-        }
+        Biquad::new(
+            [b1 / 2.0, b1, b1 / 2.0],
+            [-2.0 * w0.cos() / a0, (1.0 - alpha) / a0],
+        )
     }
 
     fn run(&mut self, x: f64) -> f64 {

@@ -60,27 +60,25 @@ fn write_renamed_with(
         path: path.to_path_buf(),
         source,
     };
-    if is_special(path) {
-        let result = std::fs::OpenOptions::new()
-            .write(true)
-            .open(path)
-            .and_then(|f| {
-                let mut w = std::io::BufWriter::new(f);
-                write(&mut w)?;
-                w.flush()
-            });
-        return result.map_err(io);
-    }
+    let special = is_special(path);
     let tmp = partial_path(path);
-    let result = std::fs::File::create(&tmp).and_then(|f| {
+    let file = if special {
+        std::fs::OpenOptions::new().write(true).open(path)
+    } else {
+        std::fs::File::create(&tmp)
+    };
+    let result = file.and_then(|f| {
         let mut w = std::io::BufWriter::new(f);
         write(&mut w)?;
         w.flush()?;
-        if sync {
+        if sync && !special {
             w.get_ref().sync_data()?;
         }
         Ok(())
     });
+    if special {
+        return result.map_err(io);
+    }
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
         return Err(io(e));
