@@ -253,6 +253,14 @@ struct VsOutDetail {
     @location(6) world: vec3<f32>,
     // Shells: how far out this layer lies (0 the skin, 1 the outermost).
     @location(7) layer: f32,
+    // The skin's highlight, per vertex from its masks: the weights of the
+    // key's lobe and of its square (the gloss, the wet line, no sheen
+    // under hair) and of the lips' tighter one.
+    @location(8) sheen: vec3<f32>,
+    // Strand coordinates, per vertex (the hair's xy, the brows' zw; see
+    // hair_coords and brow_coords), and the hair's flow in the world.
+    @location(9) strands: vec4<f32>,
+    @location(10) flow: vec3<f32>,
 };
 
 // Linear albedo ratios of hair and brow to the skin beneath them (the
@@ -292,6 +300,14 @@ override DETAIL_HAIR: bool = true;
 override DETAIL_BROW: bool = true;
 override DETAIL_LIPS: bool = true;
 override DETAIL_PORES: bool = true;
+// The hair's and brows' strands one by one, with shells over them, where a
+// pixel is narrow enough to resolve them (the 1024² face framing). Where it
+// is not (512², 1080p) strands finer than a pixel, sampled once per pixel,
+// came out as noise that boiled from one frame to the next as the head
+// moved: there they are drawn as clumps (`globals.look.w` strands to a
+// clump, each over two pixels wide) and the skin's layer carries the
+// shells' density too.
+override DETAIL_STRANDS: bool = true;
 
 // A hash of integer cell coordinates to [0, 1): deterministic on any
 // device (integer arithmetic only).
@@ -308,10 +324,24 @@ fn hash2(c: vec2<f32>) -> f32 {
     return hash3(vec3<f32>(c, 17.0));
 }
 
+// The mean coverage of `strand`'s pattern (over its cells' random tones,
+// phases and lengths, and along the strands): what a pixel covering many
+// strands averages it to.
+fn strand_mean(thin: f32) -> f32 {
+    // (1 - 0.9 thin) of the cells are alive; a segment of length a (0.55 to
+    // 1 of the cycle, uniform) and width 1 - 0.4 seg covers a - 0.2 a²
+    // of it on average, 0.6515.
+    return 0.9 * max(1.0 - thin, 0.0) * max(1.0 - 0.9 * thin, 0.0) * 0.6515;
+}
+
 // One strand pattern: `across` counts strands, `along` runs with them.
 // x: coverage (1 on a strand, 0 between), y: the strand's own tone (0..1).
-// `thin` narrows the strands (0 full width, 1 gone) and shortens them.
-fn strand(across: f32, along: f32, thin: f32) -> vec2<f32> {
+// `thin` narrows the strands (0 full width, 1 gone) and shortens them; `w`
+// is a pixel's width across them, in strands: the edges are smoothed over
+// it, and as it nears a strand the pattern fades to its mean coverage and
+// tone (so strands never sample below a pixel).
+fn strand(across: f32, along: f32, thin: f32, w: f32) -> vec2<f32> {
+    let mean = vec2<f32>(strand_mean(thin), 0.5);
     let cell = floor(across);
     let h = hash2(vec2<f32>(cell, 1.0));
     let h2 = hash2(vec2<f32>(cell, 2.0));
@@ -320,7 +350,9 @@ fn strand(across: f32, along: f32, thin: f32) -> vec2<f32> {
     let x = abs(fract(across) - 0.5) * 2.0;
     let width = 0.9 * (1.0 - thin) * (1.0 - 0.4 * seg);
     let alive = step(thin * 0.9, h) * step(seg, 0.55 + 0.45 * h2);
-    return vec2<f32>(step(x, width) * alive, h);
+    // x runs 0..1 over half a strand: a pixel spans 2w of it.
+    let edge = clamp((width - x) / max(2.0 * w, 1e-4) + 0.5, 0.0, 1.0);
+    return mix(vec2<f32>(edge * alive, h), mean, smoothstep(0.6, 1.2, w));
 }
 
 // The hair's strand coordinates at a rest position: around the whorl
@@ -340,12 +372,16 @@ fn hair_coords(rest: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(around * (strands / 6.2831853), polar / HAIR_SEGMENT);
 }
 
-// The hair's flow direction in the world: away from the whorl, in the
-// surface.
-fn hair_tangent(rest: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+// The hair's flow direction in the world at a rest position: away from
+// the whorl.
+fn hair_flow(rest: vec3<f32>) -> vec3<f32> {
     let d = normalize(rest - HAIR_CENTRE);
     let t_rest = dot(d, CROWN_AXIS) * d - CROWN_AXIS;
-    let t = (globals.head_rot * vec4<f32>(t_rest, 0.0)).xyz;
+    return (globals.head_rot * vec4<f32>(t_rest, 0.0)).xyz;
+}
+
+// The flow `t` laid in the surface of normal `n`.
+fn hair_tangent(t: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return normalize(t - n * dot(n, t) + vec3<f32>(1e-6, 0.0, 0.0));
 }
 
@@ -393,7 +429,34 @@ fn shade_detail_vertex(v: VsInDetail, offset: f32, layer: f32) -> VsOutDetail {
     let position = v.position + normalize(v.normal) * offset;
     let s = shade_vertex(position, v.normal, v.color);
     let world = (model.model * vec4<f32>(position, 1.0)).xyz;
-    return VsOutDetail(s.clip, s.lit, s.normal, s.half_key, s.half_fill, v.rest, v.masks, world, layer);
+    // Skin gloss: the T-zone oilier (a brighter, tighter highlight), the
+    // cheeks rougher (a dim, broad one); lips wettest; none under the hair.
+    // The wet line: a thin, bright, moist strip along the lower lids.
+    let gloss = v.masks.b;
+    let wet = v.masks.a;
+    let oily = smoothstep(0.25, 0.75, gloss);
+    let strength = globals.key_color.a * mix(0.7, 1.35, oily) * (1.0 - v.masks.r * globals.look.x);
+    let lips = smoothstep(0.8, 0.95, gloss);
+    let sheen = vec3<f32>(
+        strength * mix(0.5, 0.25, oily) + wet * 2.0,
+        strength * mix(0.5, 0.75, oily),
+        globals.key_color.a * lips * 0.8,
+    );
+    let lit = mix(s.lit, s.lit * 0.7 + globals.sky.rgb * 0.35 + vec3<f32>(0.06), wet);
+    // The strands' coordinates vary smoothly over a triangle, so they are
+    // interpolated rather than computed per pixel (the angles cost most of
+    // the hair's shading). Triangles across the hair's branch cut, at the
+    // nape, span so many strands that they fade to the strands' mean.
+    var strands = vec4<f32>(0.0);
+    var flow = vec3<f32>(0.0);
+    if (DETAIL_HAIR) {
+        strands = vec4<f32>(hair_coords(v.rest), strands.zw);
+        flow = hair_flow(v.rest);
+    }
+    if (DETAIL_BROW) {
+        strands = vec4<f32>(strands.xy, brow_coords(v.rest));
+    }
+    return VsOutDetail(s.clip, lit, s.normal, s.half_key, s.half_fill, v.rest, v.masks, world, layer, sheen, strands, flow);
 }
 
 @vertex
@@ -402,63 +465,129 @@ fn vs_detail(v: VsInDetail) -> VsOutDetail {
 }
 
 // Shells: the hair and brow triangles again, pushed out along the normal
-// by a fraction of their depth per layer.
+// by a fraction of their depth per layer (where the strands are drawn).
 // The brows' shells (a pipeline constant): their own number of layers.
 override SHELL_BROWS: bool = false;
-// The brows' shells in one pass (a pipeline constant), where a pixel is about
-// as wide as the layers' parallax (512² and 1080p): drawn at the outermost
-// layer, each pixel looks the layers' strands up there, outermost first, as
-// the depth test of four passes would pick them. Each pass cost far more
-// than its shading (lavapipe rasterises and bins it again).
-override SHELL_MERGED: bool = false;
 
 @vertex
 fn vs_shell(v: VsInDetail, @builtin(instance_index) layer: u32) -> VsOutDetail {
     let layers = select(globals.look.y, globals.look.z, SHELL_BROWS);
-    let f = select(f32(layer + 1u) / max(layers, 1.0), 1.0, SHELL_MERGED);
+    let f = f32(layer + 1u) / max(layers, 1.0);
     let depth = v.masks.r * HAIR_DEPTH * globals.look.x + v.masks.g * BROW_DEPTH;
     return shade_detail_vertex(v, depth * f, f);
 }
 
-// Hair and brow at a point on shell `layer` (0 the skin): x coverage, y
-// tone (hair), z the share that is brow rather than hair.
-fn hair_at(in: VsOutDetail, rest: vec3<f32>, layer: f32, thin: f32) -> vec3<f32> {
+// A pixel's width across the strands at a point whose strand coordinate
+// is `across` (the coordinate's screen derivatives; in uniform control
+// flow).
+fn strands_per_pixel(across: f32) -> f32 {
+    return abs(dpdx(across)) + abs(dpdy(across));
+}
+
+// A pixel's width across the hair's strands (x) and the brows' hairs (y),
+// from the screen derivatives of their coordinates (so called in uniform
+// control flow).
+fn footprints(in: VsOutDetail) -> vec2<f32> {
+    var w = vec2<f32>(1.0);
+    if (DETAIL_HAIR) {
+        w.x = strands_per_pixel(in.strands.x);
+    }
+    if (DETAIL_BROW) {
+        w.y = strands_per_pixel(in.strands.z);
+    }
+    return w;
+}
+
+// Hair and brow on shell `layer` (0 the skin) at strand coordinates `hc`
+// (hair) and `bc` (brows), a pixel `w.x` hair strands and `w.y` brow hairs
+// wide: x coverage, y tone, z the share that is brow rather than hair.
+// The strands are gathered into clumps of `globals.look.w`.
+fn hair_at(in: VsOutDetail, hc: vec2<f32>, bc: vec2<f32>, w: vec2<f32>, layer: f32, thin: f32) -> vec3<f32> {
     let hair = in.masks.r * globals.look.x;
     let brow = in.masks.g;
+    let clump = globals.look.w;
     var c = vec2<f32>(0.0, 0.5);
     var is_brow = 0.0;
     if (DETAIL_BROW && brow > hair) {
-        let b = brow_coords(rest);
-        c = strand(b.x + layer * 0.5, b.y, mix(1.0 - brow, 1.0, thin));
+        c = strand((bc.x + layer * 0.5) / clump, bc.y, mix(1.0 - brow, 1.0, thin), w.y / clump);
         is_brow = 1.0;
     } else if (DETAIL_HAIR && hair > 0.0) {
-        let h = hair_coords(rest);
-        c = strand(h.x + layer * 2.0, h.y, mix(1.0 - hair, 1.0, thin));
+        c = strand((hc.x + layer * 2.0) / clump, hc.y, mix(1.0 - hair, 1.0, thin), w.x / clump);
     }
     return vec3<f32>(c, is_brow);
 }
 
-@fragment
-fn fs_shell(in: VsOutDetail) -> @location(0) vec4<f32> {
-    // Strands thin out toward the outer layers.
-    var layer = in.layer;
-    var h = hair_at(in, in.rest, layer, 0.15 + 0.55 * layer);
-    if (SHELL_MERGED) {
-        // Where the view ray through this pixel meets each inner layer
-        // (their parallax), in rest space: back along the ray, the part of
-        // it along the surface, per metre below the outermost layer.
-        let n = normalize(in.normal);
-        let v = normalize(globals.camera_pos.xyz - in.world);
-        let nv = max(dot(n, v), 0.2);
-        let back = (vec4<f32>((n * nv - v) / nv, 0.0) * globals.head_rot).xyz;
-        let depth = in.masks.g * BROW_DEPTH;
-        let layers = max(globals.look.z, 1.0);
-        for (var i = 1.0; i < layers && h.x < 0.5; i += 1.0) {
-            layer = (layers - i) / layers;
-            let rest = in.rest + back * (depth * (1.0 - layer));
-            h = hair_at(in, rest, layer, 0.15 + 0.55 * layer);
+// Clumps of strands as smooth bands: `across` counts clumps, `along` runs
+// with them (a clump's strength and tone drift along it, smoothly from one
+// unit of `along` to the next). x: density, 0..1 about a mean of 0.5, y:
+// tone; both fade to their mean where a pixel (`w` clumps wide) nears a
+// clump. Smooth, so they move with the head without snapping from pixel to
+// pixel.
+fn bands(across: f32, along: f32, w: f32) -> vec2<f32> {
+    let cell = vec2<f32>(floor(across), floor(along));
+    let next = cell + vec2<f32>(0.0, 1.0);
+    let t = smoothstep(0.0, 1.0, fract(along));
+    let h = mix(hash2(cell), hash2(next), t);
+    let h2 = mix(hash2(cell + vec2<f32>(0.5, 0.0)), hash2(next + vec2<f32>(0.5, 0.0)), t);
+    let profile = 0.5 - 0.5 * cos(6.2831853 * fract(across));
+    // The tone is the clump's in its middle and the mean at its edges, so
+    // that neighbouring clumps meet without a seam.
+    let c = vec2<f32>(profile * (1.6 * h * h + 0.2), mix(0.5, h2, profile));
+    return mix(c, vec2<f32>(0.5), smoothstep(0.25, 0.5, w));
+}
+
+// `bands` wide enough for the pixel: where a pixel spans more than a
+// third of a clump (toward the whorl, where the strands crowd, and at
+// grazing angles), clumps of two, four, ... clumps, blended between the
+// two nearest as a mipmap blends its levels.
+fn wide_bands(across: f32, along: f32, w: f32) -> vec2<f32> {
+    let level = max(log2(max(3.0 * w, 1e-6)), 0.0);
+    let s0 = exp2(floor(level));
+    let a = bands(across / s0, along, w / s0);
+    let b = bands(across / (2.0 * s0), along, w / (2.0 * s0));
+    return mix(a, b, fract(level));
+}
+
+// Hair and brow where a pixel is too wide for single strands (no shells):
+// the density of the skin's layer and the shells' together (their mean
+// coverage, as if seen straight down through them), modulated by clumps
+// of full-width strands so it reads as combed hair, not paint.
+fn clumped_at(in: VsOutDetail, hc: vec2<f32>, bc: vec2<f32>, w: vec2<f32>) -> vec3<f32> {
+    let hair = in.masks.r * globals.look.x;
+    let brow = in.masks.g;
+    let clump = globals.look.w;
+    let is_brow = DETAIL_BROW && brow > hair;
+    let share = select(hair, brow, is_brow);
+    // The brows' hairs lie closer: half as many again to a clump, so that
+    // theirs span three pixels too. Their bands run the brow's length.
+    var c = vec2<f32>(0.5);
+    if (is_brow) {
+        c = wide_bands(bc.x / (clump * 1.5), bc.y * 1.5, w.y / (clump * 1.5));
+    } else if (DETAIL_HAIR) {
+        c = wide_bands(hc.x / clump, hc.y * 0.5, w.x / clump);
+    }
+    var bare = 1.0 - strand_mean(1.0 - share);
+    if (is_brow) {
+        bare = 1.0 - strand_mean(1.0 - share) * share;
+        for (var i = 1.0; i <= 4.0; i += 1.0) {
+            bare *= 1.0 - strand_mean(mix(1.0 - share, 1.0, 0.15 + 0.55 * i / 4.0));
         }
     }
+    // The brows a little denser than their mean: at this size their hairs
+    // would read as dark specks, which the eye does not average away.
+    let density = (1.0 - bare) * select(1.0, 1.5, is_brow);
+    let cover = min(density * mix(1.0, c.x * 2.0, select(0.45, 0.6, is_brow)), 1.0);
+    return vec3<f32>(cover * select(0.0, 1.0, share > 0.0), c.y, select(0.0, 1.0, is_brow));
+}
+
+@fragment
+fn fs_shell(in: VsOutDetail) -> @location(0) vec4<f32> {
+    let hc = in.strands.xy;
+    let bc = in.strands.zw;
+    let w = footprints(in);
+    // Strands thin out toward the outer layers.
+    let layer = in.layer;
+    let h = hair_at(in, hc, bc, w, layer, 0.15 + 0.55 * layer);
     if (h.x < 0.5) {
         discard;
     }
@@ -467,7 +596,7 @@ fn fs_shell(in: VsOutDetail) -> @location(0) vec4<f32> {
     // Darker toward the roots (the inner layers lie in the others' shade).
     let tone = (0.7 + 0.6 * h.y) * mix(0.55, 1.15, layer);
     let albedo = in.lit * ratio * tone * 1.6;
-    let t = select(hair_tangent(in.rest, n), n, h.z > 0.5);
+    let t = select(hair_tangent(in.flow, n), n, h.z > 0.5);
     var spec = hair_highlight(t, in.half_key, h.y, ratio * 6.0);
     spec *= 1.0 - h.z * 0.7;
     return finish(albedo + spec);
@@ -523,46 +652,51 @@ fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
         hair = in.masks.r * globals.look.x;
     }
     let brow = in.masks.g;
-    let gloss = in.masks.b;
-    let wet = in.masks.a;
     // The scalp under the hair: strands lying on it, darkest at the roots.
     var lit = in.lit;
     var spec = vec3<f32>(0.0);
+    // Strand coordinates and a pixel's width across them.
+    let hc = in.strands.xy;
+    let bc = in.strands.zw;
+    let w = footprints(in);
     if (DETAIL_HAIR && hair > 0.0) {
-        let h = hair_at(in, in.rest, 0.0, 0.0);
+        var h = hair_at(in, hc, bc, w, 0.0, 0.0);
+        if (!DETAIL_STRANDS) {
+            h = clumped_at(in, hc, bc, w);
+        }
         let tone = mix(0.35, 0.9 + 0.5 * h.y, h.x);
         let scalp = in.lit * HAIR_OVER_SKIN * tone * 1.6;
         lit = mix(lit, scalp, smoothstep(0.0, 0.5, hair));
-        let t = hair_tangent(in.rest, n);
+        let t = hair_tangent(in.flow, n);
         spec = hair_highlight(t, in.half_key, h.y, HAIR_OVER_SKIN * 6.0) * hair * h.x;
     }
     // Brows: the hairs lying on the skin, over a faint shadow of their
     // roots.
     if (DETAIL_BROW && brow > 0.0) {
-        let b = hair_at(in, in.rest, 0.0, 0.0);
+        var b = hair_at(in, hc, bc, w, 0.0, 0.0);
+        var cover = b.x * brow;
+        var tone = 1.0 + 0.6 * b.y;
+        if (!DETAIL_STRANDS) {
+            // The shells' hairs in the skin's layer, in their tones.
+            b = clumped_at(in, hc, bc, w);
+            cover = b.x;
+            tone = 0.9 + 0.6 * b.y;
+        }
         lit *= mix(vec3<f32>(1.0), BROW_OVER_SKIN * 4.0, 0.3 * brow);
-        lit = mix(lit, in.lit * BROW_OVER_SKIN * (1.0 + 0.6 * b.y), b.x * b.z * brow);
+        lit = mix(lit, in.lit * BROW_OVER_SKIN * tone, cover * b.z);
     }
     // Pits hold a little shadow.
     if (DETAIL_PORES) {
         lit *= 1.0 + pits;
     }
-    // Skin gloss: the T-zone oilier (a brighter, tighter highlight), the
-    // cheeks rougher (a dim, broad one); lips wettest.
+    // The skin's highlight, weighted per vertex (shade_detail_vertex).
     let key = pow16(max(dot(n, in.half_key), 0.0));
     let fill = pow16(max(dot(n, in.half_fill), 0.0));
     let key2 = key * key;
-    let oily = smoothstep(0.25, 0.75, gloss);
-    var sheen = globals.key_color.a * mix(0.7, 1.35, oily) * (mix(0.5, 0.25, oily) * key + mix(0.5, 0.75, oily) * key2);
+    var sheen = in.sheen.x * key + in.sheen.y * key2;
     if (DETAIL_LIPS) {
-        sheen += globals.key_color.a * lips * 0.8 * key2 * key2;
+        sheen += in.sheen.z * key2 * key2;
     }
-    if (DETAIL_HAIR) {
-        sheen *= 1.0 - hair;
-    }
-    // The wet line: a thin, bright, moist strip along the lower lids.
-    lit = mix(lit, lit * 0.7 + globals.sky.rgb * 0.35 + vec3<f32>(0.06), wet);
-    sheen += wet * 2.0 * key;
     let color = lit + globals.key_color.rgb * sheen + spec + globals.fill_color.rgb * (0.1 * fill);
     return finish(color);
 }

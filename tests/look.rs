@@ -506,8 +506,8 @@ fn the_bundled_head_marks_hair_brows_lids_and_lashes() {
     assert!(along.iter().any(|&a| a < 20) && along.iter().any(|&a| a > 235));
 }
 
-/// Hair is drawn as strands (the crown varies from pixel to pixel, a
-/// painted cap did not) and `hair: false` (`--hair none`) leaves a bald
+/// Hair is drawn with a texture (the crown varies from pixel to pixel, a
+/// painted cap or the bald scalp do not) and `hair: false` (`--hair none`) leaves a bald
 /// scalp, brighter, while the face below is untouched.
 #[test]
 fn hair_is_strands_and_none_is_bald() {
@@ -535,23 +535,28 @@ fn hair_is_strands_and_none_is_bald() {
     let mut hair_sum = 0.0;
     let mut bald_sum = 0.0;
     let mut steps = 0.0;
+    let mut bald_steps = 0.0;
     let mut n = 0.0;
     for y in cy - 8..=cy + 8 {
         for x in cx - 8..=cx + 8 {
             hair_sum += luminance(&a, x, y);
             bald_sum += luminance(&b, x, y);
             steps += (luminance(&a, x + 1, y) - luminance(&a, x, y)).abs();
+            bald_steps += (luminance(&b, x + 1, y) - luminance(&b, x, y)).abs();
             n += 1.0;
         }
     }
-    let (hair, scalp, step) = (hair_sum / n, bald_sum / n, steps / n);
+    let (hair, scalp, step, bald_step) = (hair_sum / n, bald_sum / n, steps / n, bald_steps / n);
+    eprintln!("crown: hair {hair:.1}, scalp {scalp:.1}; neighbouring pixels differ by {step:.2} (bald {bald_step:.2})");
     assert!(
         scalp > 2.0 * hair,
         "scalp {scalp:.1} against hair {hair:.1}"
     );
+    // At 512² the hair is drawn in clumps (see hair_and_brows_move_without_boiling):
+    // a texture, over the smooth skin's variation.
     assert!(
-        step > 3.0,
-        "neighbouring hair pixels differ by {step:.2} on average"
+        step > 1.0 && step > 10.0 * bald_step,
+        "neighbouring hair pixels differ by {step:.2} on average (bald scalp {bald_step:.2})"
     );
     // The face, from the chin up past the eyes, is the same without hair.
     let chin = with_hair.project(Vec3::new(0.0, -0.06, 0.1), Pose::default());
@@ -569,8 +574,9 @@ fn hair_is_strands_and_none_is_bald() {
 /// what its triangles carry, gives the same pixels as one draw computing
 /// everything (at close framing, where the level keeps every feature), and
 /// the level follows the size of a pixel on the head: the default 512²
-/// framing and 1080p have no pores and no hair shells and draw the brows'
-/// four shells in one pass, the 1024² face framing everything.
+/// framing and 1080p have no pores, no single strands and no shells (the
+/// hair and brows in clumps, wider at 512²), the 1024² face framing
+/// everything.
 #[test]
 fn the_detail_in_groups_matches_the_full_shading() {
     use headmotion::render::{Detail, DetailLevel};
@@ -618,11 +624,97 @@ fn the_detail_in_groups_matches_the_full_shading() {
         Renderer::new(rig.clone(), config).unwrap().detail_level()
     };
     let default = level(512, 512);
-    assert!(!default.pores && default.hair_layers == 0 && default.brow_layers == 4);
-    assert!(default.merged_brows);
+    assert!(
+        !default.pores && !default.strands && default.hair_layers == 0 && default.brow_layers == 0
+    );
+    assert!(default.clump > 3.0, "{default:?}");
     let hd = level(1920, 1080);
-    assert!(!hd.pores && hd.hair_layers == 0 && hd.brow_layers == 4);
-    assert!(hd.merged_brows);
+    assert!(!hd.pores && !hd.strands && hd.hair_layers == 0 && hd.brow_layers == 0);
+    assert!(hd.clump > 1.5 && hd.clump < default.clump, "{hd:?}");
+}
+
+/// The hair and brows move with the head, without boiling, as it turns
+/// slowly (0.15° a frame, the sample's pace at 120 fps) at the default 512²
+/// and at 1080p: over three frames a pixel's change is steady (the second
+/// difference under the first, as a pattern fixed on the skin gives), not
+/// the noise of strands finer than a pixel sampled once each (a mean change
+/// of 16 and 14 sRGB codes a frame at the crown and brows, which the second
+/// difference exceeds). The crown keeps a texture: neighbouring pixels
+/// differ.
+#[test]
+fn hair_and_brows_move_without_boiling() {
+    let rig = common::bundled_rig();
+    for (width, height) in [(512, 512), (1920, 1080)] {
+        let cfg = RenderConfig {
+            width,
+            height,
+            ..config(Background::Solid([40, 44, 52]))
+        };
+        let Some(mut r) = common::renderer(rig.clone(), cfg) else {
+            return;
+        };
+        let pose = |yaw| Pose::new(-4.0, yaw, 2.0);
+        let frames: Vec<RgbaImage> = [10.0, 10.15, 10.3]
+            .into_iter()
+            .map(|yaw| {
+                render(
+                    &mut r,
+                    &FrameInput {
+                        pose: pose(yaw),
+                        ..Default::default()
+                    },
+                )
+            })
+            .collect();
+        let luminance = |img: &RgbaImage, x: i32, y: i32| {
+            let p = img.get_pixel(x as u32, y as u32);
+            0.3 * p[0] as f32 + 0.6 * p[1] as f32 + 0.1 * p[2] as f32
+        };
+        // Over a patch about a point of the head (half-size `h` pixels):
+        // the mean change from the first frame to the second, the mean
+        // second difference of the three, and the mean step between
+        // neighbouring pixels of the first.
+        let patch = |point: Vec3, h: i32| {
+            let (cx, cy) = r.project(point, pose(10.0));
+            let (cx, cy) = (cx as i32, cy as i32);
+            let (mut change, mut jitter, mut step, mut n) = (0.0, 0.0, 0.0, 0.0);
+            for y in cy - h..=cy + h {
+                for x in cx - h..=cx + h {
+                    let [a, b, c] = [0, 1, 2].map(|k| luminance(&frames[k], x, y));
+                    change += (b - a).abs();
+                    jitter += (a - 2.0 * b + c).abs();
+                    step += (luminance(&frames[0], x + 1, y) - a).abs();
+                    n += 1.0;
+                }
+            }
+            (change / n, jitter / n, step / n)
+        };
+        let s = height as i32 / 512;
+        let size = format!("{width}x{height}");
+        for (name, point, h) in [
+            ("crown", Vec3::new(0.0, 0.135, 0.03), 8 * s),
+            ("brow", Vec3::new(0.03, 0.065, 0.1), 3 * s),
+        ] {
+            let (change, jitter, step) = patch(point, h);
+            eprintln!(
+                "{size} {name}: change {change:.2}, second difference {jitter:.2}, step {step:.2}"
+            );
+            assert!(
+                jitter < 0.8 * change + 0.3,
+                "{size}: the {name} boils: second difference {jitter:.2} against a change of {change:.2}"
+            );
+            assert!(
+                change < 6.0,
+                "{size}: the {name} changes by {change:.2} a frame"
+            );
+            if name == "crown" {
+                assert!(
+                    step > 1.5,
+                    "{size}: crown pixels differ by {step:.2} from their neighbours"
+                );
+            }
+        }
+    }
 }
 
 /// `--background FILE`: an image covers the frame (scaled by its shorter

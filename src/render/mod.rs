@@ -40,12 +40,17 @@ const SHELL_LAYERS: u32 = 4;
 /// vertex is under 0.2 mm (less than half a 0.45 mm pore cell); the shader
 /// also fades them out as a pixel's footprint grows toward 0.9 mm.
 const PORE_PIXEL: f32 = 0.0002;
-/// The brows' shells are drawn in one pass where a pixel is wider than this
-/// (metres).
-const BROW_MERGE_PIXEL: f32 = 0.00025;
-/// The widest spacing of the hair's strands (metres; 1,400 round the
-/// whorl, 0.45 mm apart at the sides of the head, closer toward the whorl).
-const STRAND_SPACING: f32 = 0.00045;
+/// The hair's and brows' single strands (and their shells) are drawn where
+/// a pixel at the rig's nearest vertex is under 0.2 mm: the hair's strands
+/// (1,400 round the whorl, 0.45 mm apart at the sides of the head, closer
+/// toward it) then span two pixels or more, the brows' hairs (0.34 mm)
+/// about two. The shader fades them to their mean as a pixel's footprint
+/// nears a strand.
+const STRAND_PIXEL: f32 = 0.0002;
+/// Where a pixel is wider than this (metres) the strands are gathered into
+/// clumps as many times wider: a clump of the hair (0.45 mm strands) then
+/// spans 2.8 pixels, one of the brows' (0.34 mm) 2.1.
+const CLUMP_PIXEL: f32 = 0.00016;
 
 /// How much of the bundled head's detail shading a renderer draws.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -59,16 +64,20 @@ pub enum Detail {
 }
 
 /// What a renderer draws of the detail shading.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DetailLevel {
     /// Pores and lip lines as a bump.
     pub pores: bool,
+    /// The hair's and brows' single strands; without them, what a pixel
+    /// too wide for them averages them to (their mean coverage and tone,
+    /// and the locks' coarser bands).
+    pub strands: bool,
+    /// Strands to a clump: 1 where they are drawn one by one, more where a
+    /// pixel is wider (each clump then spans over two pixels).
+    pub clump: f32,
     /// Shell layers over the hair and over the brows (0: none).
     pub hair_layers: u32,
     pub brow_layers: u32,
-    /// The brows' layers drawn in one pass, each pixel looking them up
-    /// at the outermost (where a pixel is about as wide as their parallax).
-    pub merged_brows: bool,
     /// The skin's triangles drawn in groups by what their corners carry
     /// (hair, brow, lips), each group's pipeline computing only that: the
     /// same pixels as one draw computing everything, for less work.
@@ -79,9 +88,10 @@ impl DetailLevel {
     /// Everything, in one draw per part.
     pub const FULL: DetailLevel = DetailLevel {
         pores: true,
+        strands: true,
+        clump: 1.0,
         hair_layers: SHELL_LAYERS,
         brow_layers: SHELL_LAYERS,
-        merged_brows: false,
         grouped: false,
     };
 
@@ -89,24 +99,27 @@ impl DetailLevel {
     /// vertex: pores and lip lines where a pixel is under 0.2 mm, less than
     /// half a pore cell (the 1024² face framing, 0.157 mm; at 1080p, 0.268
     /// mm, they would be faint and shimmer, and cost most of the frame);
-    /// the hair's four shells where its strands span two pixels or more
-    /// (0.225 mm: the face framing), none where they span fewer (1080p and
-    /// 512²: the scalp's strands alone); the brows' four shells always
-    /// (they make the brows' density), in one pass where a pixel is over
-    /// 0.25 mm (512² and 1080p: the outermost layer, 1.2 mm out, moves
-    /// about a pixel over the inner ones as the head turns).
+    /// the hair's and brows' single strands and their four shells where a
+    /// pixel is under 0.2 mm too (the face framing); at 512² and 1080p
+    /// they would fall between pixels and boil from frame to frame, so
+    /// there the hair and brows are drawn filtered, without shells.
     pub fn for_pixel(pixel: f32) -> DetailLevel {
+        let strands = pixel < STRAND_PIXEL;
+        let layers = if strands { SHELL_LAYERS } else { 0 };
         DetailLevel {
             pores: pixel < PORE_PIXEL,
-            hair_layers: if pixel <= STRAND_SPACING / 2.0 {
-                SHELL_LAYERS
-            } else {
-                0
-            },
-            brow_layers: SHELL_LAYERS,
-            merged_brows: pixel > BROW_MERGE_PIXEL,
+            strands,
+            clump: (pixel / CLUMP_PIXEL).max(1.0),
+            hair_layers: layers,
+            brow_layers: layers,
             grouped: true,
         }
+    }
+
+    /// The features every detail draw of this level computes.
+    fn base_features(&self) -> u8 {
+        let f = |on: bool, feature: u8| if on { feature } else { 0 };
+        f(self.pores, setup::features::PORES) | f(self.strands, setup::features::STRANDS)
     }
 }
 /// Frames in flight between drawing and readback.
@@ -227,6 +240,7 @@ impl Globals {
         config: &RenderConfig,
         head: Mat4,
         [hair_layers, brow_layers]: [u32; 2],
+        clump: f32,
     ) -> Globals {
         let preset = config.light;
         let mut head_rot = head;
@@ -250,7 +264,7 @@ impl Globals {
                 if config.hair { 1.0 } else { 0.0 },
                 hair_layers as f32,
                 brow_layers as f32,
-                0.0,
+                clump,
             ],
         }
     }
@@ -357,10 +371,7 @@ impl Renderer {
             .map(|(p, t)| {
                 let key = setup::PipelineKey::of(p);
                 let look = p.look.as_ref().filter(|_| key.detail)?;
-                let mut plan = setup::plan_detail(p, look, t, config.hair, level.pores);
-                if level.merged_brows {
-                    plan.brow_features |= setup::features::MERGED;
-                }
+                let plan = setup::plan_detail(p, look, t, config.hair, level.base_features());
                 Some(if level.grouped {
                     plan
                 } else {
@@ -532,6 +543,7 @@ impl Renderer {
             &self.config,
             head,
             [self.level.hair_layers, self.level.brow_layers],
+            self.level.clump,
         );
         self.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
@@ -681,7 +693,6 @@ impl Renderer {
         // index count, instances).
         let hair = self.config.hair;
         let layers = [self.level.hair_layers, self.level.brow_layers];
-        let merged = self.level.merged_brows && layers[1] > 0;
         // (pipeline, part, triangles, first index, index count, instances).
         type Draw<'a> = (
             setup::PipelineKey,
@@ -708,8 +719,7 @@ impl Renderer {
                 d.and_then(|d| d.hair.as_ref())
                     .filter(|_| hair)
                     .zip(Some(layers[0])),
-                d.and_then(|d| d.brow.as_ref())
-                    .zip(Some(if merged { 1 } else { layers[1] })),
+                d.and_then(|d| d.brow.as_ref()).zip(Some(layers[1])),
             ]
             .into_iter()
             .flatten()

@@ -85,9 +85,10 @@ pub(super) mod features {
     pub const LIPS: u8 = 4;
     /// Pores and lip lines as a bump.
     pub const PORES: u8 = 8;
-    pub const ALL: u8 = HAIR | BROW | LIPS | PORES;
-    /// The brows' shells in one pass (`SHELL_MERGED`; not in [`ALL`]).
-    pub const MERGED: u8 = 16;
+    /// The hair's and brows' single strands (without: what a pixel too
+    /// wide for them averages them to).
+    pub const STRANDS: u8 = 16;
+    pub const ALL: u8 = HAIR | BROW | LIPS | PORES | STRANDS;
 }
 
 impl PipelineKey {
@@ -155,7 +156,8 @@ impl DetailPlan {
 
 /// Groups a detail part's drawn `triangles` by what their corners carry:
 /// hair (where `hair` is on), brow, lips (gloss over 0.8, where the lip
-/// lines and the lips' highlight begin), and the pores where `pores`. A
+/// lines and the lips' highlight begin), with the `base` features (pores,
+/// strands) the level draws everywhere. A
 /// triangle whose corners all lack a feature computes nothing for it (its
 /// masks interpolate to exactly 0), so its pixels come out as with every
 /// feature on. The lashes stay one draw and repeat nothing.
@@ -164,7 +166,7 @@ pub(super) fn plan_detail(
     look: &crate::face::Look,
     triangles: &[u32],
     hair: bool,
-    pores: bool,
+    base: u8,
 ) -> DetailPlan {
     if part.name == "Lashes" {
         return DetailPlan {
@@ -174,7 +176,6 @@ pub(super) fn plan_detail(
         };
     }
     let any = |t: &[u32], f: &dyn Fn([u8; 4]) -> bool| t.iter().any(|&v| f(look.masks[v as usize]));
-    let base = if pores { features::PORES } else { 0 };
     let mut by_features: Vec<Vec<u32>> = vec![Vec::new(); features::ALL as usize + 1];
     let mut plan = DetailPlan::default();
     for t in triangles.chunks_exact(3) {
@@ -194,10 +195,10 @@ pub(super) fn plan_detail(
         by_features[f as usize].extend_from_slice(t);
         if has_hair {
             plan.hair.extend_from_slice(t);
-            plan.hair_features |= features::HAIR | if has_brow { features::BROW } else { 0 };
+            plan.hair_features |= base | features::HAIR | if has_brow { features::BROW } else { 0 };
         } else if has_brow {
             plan.brow.extend_from_slice(t);
-            plan.brow_features = features::BROW;
+            plan.brow_features = base | features::BROW;
         }
     }
     for (f, group) in by_features.into_iter().enumerate() {
@@ -338,23 +339,22 @@ pub(super) fn build_pipeline(
         } else {
             features::ALL
         };
-        // The brows' shells in one pass.
-        let merged = ("SHELL_MERGED", flag(key.shell && f & features::MERGED != 0));
         let constants = [
             ("ENCODE_SRGB", flag(target.shader_encodes)),
             ("DETAIL_HAIR", flag(f & features::HAIR != 0)),
             ("DETAIL_BROW", flag(f & features::BROW != 0)),
             ("DETAIL_LIPS", flag(f & features::LIPS != 0)),
             ("DETAIL_PORES", flag(f & features::PORES != 0)),
+            ("DETAIL_STRANDS", flag(f & features::STRANDS != 0)),
             ("PART_EYE", flag(key.eye)),
             ("PART_MOUTH", flag(key.mouth)),
-            merged,
         ];
         // The brows' shells (no hair) have a number of layers of their own.
         let vertex_constants = [
             ("SHELL_BROWS", flag(key.shell && f & features::HAIR == 0)),
             ("PART_EYE", flag(key.eye)),
-            merged,
+            ("DETAIL_HAIR", flag(f & features::HAIR != 0)),
+            ("DETAIL_BROW", flag(f & features::BROW != 0)),
         ];
         let (vs, fs, buffers): (&str, &str, &[Option<wgpu::VertexBufferLayout>]) = if key.textured {
             ("vs_textured", "fs_textured", &textured_layouts)
