@@ -28,7 +28,8 @@ struct Globals {
     // head (hair flow, the lids' shadow on the eyes) turn with it.
     head_rot: mat4x4<f32>,
     // x: 1 with hair, 0 bald (`--hair none`); y: hair shell layers drawn;
-    // z: brow shell layers drawn.
+    // z: brow shell layers drawn; w: strands to a clump (1: single
+    // strands).
     look: vec4<f32>,
 };
 
@@ -444,9 +445,9 @@ fn shade_detail_vertex(v: VsInDetail, offset: f32, layer: f32) -> VsOutDetail {
     );
     let lit = mix(s.lit, s.lit * 0.7 + globals.sky.rgb * 0.35 + vec3<f32>(0.06), wet);
     // The strands' coordinates vary smoothly over a triangle, so they are
-    // interpolated rather than computed per pixel (the angles cost most of
-    // the hair's shading). Triangles across the hair's branch cut, at the
-    // nape, span so many strands that they fade to the strands' mean.
+    // interpolated rather than computed per pixel (the angles and the flow
+    // once a vertex). Triangles across the hair's branch cut, at the nape,
+    // span so many strands that they fade to the strands' mean.
     var strands = vec4<f32>(0.0);
     var flow = vec3<f32>(0.0);
     if (DETAIL_HAIR) {

@@ -48,8 +48,9 @@ const PORE_PIXEL: f32 = 0.0002;
 /// nears a strand.
 const STRAND_PIXEL: f32 = 0.0002;
 /// Where a pixel is wider than this (metres) the strands are gathered into
-/// clumps as many times wider: a clump of the hair (0.45 mm strands) then
-/// spans 2.8 pixels, one of the brows' (0.34 mm) 2.1.
+/// clumps as many times wider: a clump of the hair's (0.43 mm apart at the
+/// sides of the head) then spans 2.7 pixels, one of the brows' (0.34 mm,
+/// half as many again to a clump in the shader) 3.2.
 const CLUMP_PIXEL: f32 = 0.00016;
 
 /// How much of the bundled head's detail shading a renderer draws.
@@ -68,9 +69,9 @@ pub enum Detail {
 pub struct DetailLevel {
     /// Pores and lip lines as a bump.
     pub pores: bool,
-    /// The hair's and brows' single strands; without them, what a pixel
-    /// too wide for them averages them to (their mean coverage and tone,
-    /// and the locks' coarser bands).
+    /// The hair's and brows' single strands; without them, clumps of
+    /// strands (smooth bands over the strands' mean coverage) that hold
+    /// still where a pixel is too wide for single ones.
     pub strands: bool,
     /// Strands to a clump: 1 where they are drawn one by one, more where a
     /// pixel is wider (each clump then spans over two pixels).
@@ -102,7 +103,7 @@ impl DetailLevel {
     /// the hair's and brows' single strands and their four shells where a
     /// pixel is under 0.2 mm too (the face framing); at 512² and 1080p
     /// they would fall between pixels and boil from frame to frame, so
-    /// there the hair and brows are drawn filtered, without shells.
+    /// there the hair and brows are drawn as clumps, without shells.
     pub fn for_pixel(pixel: f32) -> DetailLevel {
         let strands = pixel < STRAND_PIXEL;
         let layers = if strands { SHELL_LAYERS } else { 0 };
