@@ -661,8 +661,10 @@ fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
     let bc = in.strands.zw;
     let w = footprints(in);
     if (DETAIL_HAIR && hair > 0.0) {
-        var h = hair_at(in, hc, bc, w, 0.0, 0.0);
-        if (!DETAIL_STRANDS) {
+        var h: vec3<f32>;
+        if (DETAIL_STRANDS) {
+            h = hair_at(in, hc, bc, w, 0.0, 0.0);
+        } else {
             h = clumped_at(in, hc, bc, w);
         }
         let tone = mix(0.35, 0.9 + 0.5 * h.y, h.x);
@@ -674,10 +676,14 @@ fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
     // Brows: the hairs lying on the skin, over a faint shadow of their
     // roots.
     if (DETAIL_BROW && brow > 0.0) {
-        var b = hair_at(in, hc, bc, w, 0.0, 0.0);
-        var cover = b.x * brow;
-        var tone = 1.0 + 0.6 * b.y;
-        if (!DETAIL_STRANDS) {
+        var b: vec3<f32>;
+        var cover: f32;
+        var tone: f32;
+        if (DETAIL_STRANDS) {
+            b = hair_at(in, hc, bc, w, 0.0, 0.0);
+            cover = b.x * brow;
+            tone = 1.0 + 0.6 * b.y;
+        } else {
             // The shells' hairs in the skin's layer, in their tones.
             b = clumped_at(in, hc, bc, w);
             cover = b.x;

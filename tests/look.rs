@@ -49,6 +49,13 @@ fn around(img: &RgbaImage, (x, y): (f32, f32)) -> [f32; 3] {
     sum
 }
 
+/// A rough luminance of the sRGB pixel at (x, y), 0..255, for comparing
+/// neighbouring pixels and frames.
+fn luminance(img: &RgbaImage, x: i32, y: i32) -> f32 {
+    let p = img.get_pixel(x as u32, y as u32);
+    0.3 * p[0] as f32 + 0.6 * p[1] as f32 + 0.1 * p[2] as f32
+}
+
 /// Each eye's pupil, in rig space at rest, with the eye's centre: the
 /// middle of the eyeball's darkest vertices on its front half.
 fn pupils(rig: &Rig) -> Vec<(Vec3, Vec3)> {
@@ -527,10 +534,6 @@ fn hair_is_strands_and_none_is_bald() {
     let a = render(&mut with_hair, &FrameInput::default());
     let b = render(&mut bald, &FrameInput::default());
     let crown = with_hair.project(Vec3::new(0.0, 0.135, 0.03), Pose::default());
-    let luminance = |img: &RgbaImage, x: i32, y: i32| {
-        let p = img.get_pixel(x as u32, y as u32);
-        0.3 * p[0] as f32 + 0.6 * p[1] as f32 + 0.1 * p[2] as f32
-    };
     let (cx, cy) = (crown.0 as i32, crown.1 as i32);
     let mut hair_sum = 0.0;
     let mut bald_sum = 0.0;
@@ -666,10 +669,6 @@ fn hair_and_brows_move_without_boiling() {
                 )
             })
             .collect();
-        let luminance = |img: &RgbaImage, x: i32, y: i32| {
-            let p = img.get_pixel(x as u32, y as u32);
-            0.3 * p[0] as f32 + 0.6 * p[1] as f32 + 0.1 * p[2] as f32
-        };
         // Over a patch about a point of the head (half-size `h` pixels):
         // the mean change from the first frame to the second, the mean
         // second difference of the three, and the mean step between

@@ -85,8 +85,8 @@ pub(super) mod features {
     pub const LIPS: u8 = 4;
     /// Pores and lip lines as a bump.
     pub const PORES: u8 = 8;
-    /// The hair's and brows' single strands (without: what a pixel too
-    /// wide for them averages them to).
+    /// The hair's and brows' single strands (without: clumps of them, for
+    /// pixels too wide for single ones).
     pub const STRANDS: u8 = 16;
     pub const ALL: u8 = HAIR | BROW | LIPS | PORES | STRANDS;
 }
