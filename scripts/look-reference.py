@@ -5,7 +5,11 @@ our real-time shading is judged against by eye (docs/look.md).
 
     blender -b --factory-startup --python scripts/look-reference.py -- \\
         HEAD.glb OUT.png SIZE PRESET CAMERA_YAW CAMERA_PITCH PITCH,YAW,ROLL \\
-        [NAME=WEIGHT,...] [SAMPLES]
+        [NAME=WEIGHT,...] [SAMPLES] [LEFT,TOP,RIGHT,BOTTOM]
+
+The last argument, when given, renders only that region of the frame
+(fractions of its width and height from the top left) and writes it
+cropped: a close look at the mouth or an eye at a high SIZE in a minute.
 
 PRESET is one of portrait, studio, soft, dramatic, rim (the directions and
 colours are those of src/render/light.rs, in camera space, turned with the
@@ -73,7 +77,8 @@ if len(a) > 7 and a[7]:
     for pair in a[7].split(","):
         name, value = pair.split("=")
         weights[name] = float(value)
-samples = int(a[8]) if len(a) > 8 else 48
+samples = int(a[8]) if len(a) > 8 and a[8] else 48
+region = [float(v) for v in a[9].split(",")] if len(a) > 9 else None
 
 import_glb(head)
 scene = bpy.context.scene
@@ -198,5 +203,12 @@ scene.render.resolution_percentage = 100
 scene.view_settings.view_transform = "Standard"
 scene.render.image_settings.file_format = "PNG"
 scene.render.image_settings.color_mode = "RGB"
+if region is not None:
+    # Blender's border counts up from the bottom.
+    left, top, right, bottom = region
+    scene.render.use_border = True
+    scene.render.use_crop_to_border = True
+    scene.render.border_min_x, scene.render.border_max_x = left, right
+    scene.render.border_min_y, scene.render.border_max_y = 1 - bottom, 1 - top
 scene.render.filepath = out
 bpy.ops.render.render(write_still=True)

@@ -137,7 +137,14 @@ fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsO
     var lit = color.rgb * (ambient + globals.key_color.rgb * key + globals.fill_color.rgb * fill);
     // Rim: light from behind grazing the silhouette.
     let facing = 1.0 - max(dot(n, view), 0.0);
-    let rim = facing * facing * facing * max(dot(n, globals.rim_dir.xyz) + 0.35, 0.0);
+    var rim = facing * facing * facing * max(dot(n, globals.rim_dir.xyz) + 0.35, 0.0);
+    // Inside the mouth the rim light reaches only what the light baked
+    // into the colours reaches: the surfaces seen edge-on through the
+    // lips (the tongue's sides, the back teeth) would glow blue-grey in
+    // the dark otherwise.
+    if (PART_MOUTH) {
+        rim *= min(dot(color.rgb, vec3<f32>(0.2126, 0.7152, 0.0722)) * 2.5, 1.0);
+    }
     lit += globals.rim_color.rgb * rim * 0.5;
     // Eyes: the upper lid and the brow ridge shade the top of the ball
     // (fixed in the head as the eye turns), the socket its sides.

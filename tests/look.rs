@@ -245,18 +245,19 @@ fn luma(p: &image::Rgba<u8>) -> f32 {
 /// incisors, and at the corner the back teeth. Lit as if in the open they
 /// read as a pink surface over the incisors and white tooth shards; the
 /// light reaches them through the slit only, so they are dark: the mouth's
-/// pixels a deep shade on average and hardly any of them bright, the
-/// teeth (main's head: mean luma 149 and 136) darker than they were.
+/// pixels near black on average and hardly any of them bright, the teeth
+/// dark but for the incisors' edges (mean luma 149 and 136 at first; 92.7
+/// and 76.3 before the depth falloff and the mouth's dimmed rim light).
 #[test]
 fn the_jaw_drop_shows_a_dark_mouth_through_the_slit() {
     let (rig, cfg) = face_close_up();
     // The limits: the mouth's mean luma and the share of its pixels
     // brighter than BRIGHT; the teeth's mean luma (the incisors' edges in
     // the slit's top row stay lit).
-    const MEAN: f32 = 40.0;
+    const MEAN: f32 = 10.0;
     const BRIGHT: f32 = 80.0;
-    const SHARE: f32 = 0.05;
-    const TEETH_MEAN: f32 = 110.0;
+    const SHARE: f32 = 0.01;
+    const TEETH_MEAN: f32 = 85.0;
     let (mut dark, mut seen) = (true, Vec::new());
     for yaw in [0.0, 20.0] {
         let input = FrameInput {
@@ -301,7 +302,9 @@ fn the_jaw_drop_shows_a_dark_mouth_through_the_slit() {
 
 /// The mouth wide open with the lips parted keeps its front teeth in the
 /// light: the upper incisors (the teeth's pixels in the middle third of the
-/// mouth's width, upper half) are bright ivory.
+/// mouth's width, upper half) are bright ivory, and the side teeth, deeper
+/// in, under half as bright (Cycles shows them near black; 0.65 of the
+/// front before the depth falloff).
 #[test]
 fn the_wide_open_mouth_keeps_its_front_teeth_bright() {
     let (rig, cfg) = face_close_up();
@@ -338,8 +341,26 @@ fn the_wide_open_mouth_keeps_its_front_teeth_bright() {
         .collect();
     assert!(front.len() > 300, "{} front teeth pixels", front.len());
     let mean = front.iter().sum::<f32>() / front.len() as f32;
-    eprintln!("front teeth: {} pixels, mean luma {mean:.1}", front.len());
+    // The side teeth (the outer thirds of the mouth's width), deeper in,
+    // are in the mouth's shade.
+    let side: Vec<f32> = (0..which.len())
+        .filter(|&k| which[k] == Some(true))
+        .map(at)
+        .filter(|&(x, _)| 3 * x < 2 * x0 + x1 || 3 * x > x0 + 2 * x1)
+        .map(|(x, y)| luma(img.get_pixel(x, y)))
+        .collect();
+    assert!(side.len() > 300, "{} side teeth pixels", side.len());
+    let side_mean = side.iter().sum::<f32>() / side.len() as f32;
+    eprintln!(
+        "front teeth: {} pixels, mean luma {mean:.1}; side teeth: {} pixels, mean luma {side_mean:.1}",
+        front.len(),
+        side.len()
+    );
     assert!(mean > 150.0, "the front teeth: mean luma {mean:.1}");
+    assert!(
+        side_mean < 0.5 * mean,
+        "the side teeth: mean luma {side_mean:.1}, the front ones {mean:.1}"
+    );
 }
 
 /// The presets light the head differently, and each is lit; `dramatic`

@@ -927,20 +927,24 @@ fn bake_occlusion(geometry: &mut [Geometry], parts: &[PartMesh]) {
             "Teeth" => Some(0.06),
             _ => None,
         };
+        // Depth behind the part's front (metres), for the mouth and teeth.
+        let depth: Vec<f32> = {
+            let front = g.positions.iter().map(|p| p.z).fold(f32::MIN, f32::max);
+            g.positions.iter().map(|p| front - p.z).collect()
+        };
         if let Some(f) = narrow_floor {
             // Behind the slit the light falls off faster than the bake's
             // maps resolve (the lips lie within the few millimetres its
-            // bias lets pass): from the part's front, a fifth of it is left
-            // 1.6 cm back (the corner teeth, the floor of the mouth).
-            let front = g.positions.iter().map(|p| p.z).fold(f32::MIN, f32::max);
-            let depth: Vec<f32> = g.positions.iter().map(|p| front - p.z).collect();
+            // bias lets pass): from the part's front, a twentieth of it is
+            // left 1.4 cm back (the corner teeth, the floor of the mouth;
+            // Cycles shows them black through a jaw drop's slit).
             g.narrow = g
                 .colors
                 .iter()
                 .zip(narrow)
                 .zip(&depth)
                 .map(|((c, a), d)| {
-                    let behind = 1.0 - 0.8 * smoothstep(0.002, 0.016, *d);
+                    let behind = 1.0 - 0.95 * smoothstep(0.002, 0.014, *d);
                     *c * (f + (1.0 - f) * a) * behind
                 })
                 .collect();
@@ -954,10 +958,25 @@ fn bake_occlusion(geometry: &mut [Geometry], parts: &[PartMesh]) {
                 .map(|d| 0.25 + 0.75 * smoothstep(0.002, 0.02, *d))
                 .collect();
         }
+        // The wide-open mouth: the hemisphere the bake integrates lets in
+        // more than the lights do, which reach the back of the mouth only
+        // through the opening (Cycles shows the tongue and the side teeth
+        // near black behind lit front teeth): a falloff with the depth
+        // behind the front, to a tenth 3 cm back for the tongue and the
+        // gums, under a sixth 1.8 cm back for the teeth.
+        let wide_behind = |d: f32| match part.name {
+            "Mouth" => 1.0 - 0.9 * smoothstep(0.0, 0.03, d),
+            "Teeth" => 1.0 - 0.85 * smoothstep(0.001, 0.018, d),
+            _ => 1.0,
+        };
         let occlusion: Vec<f32> = rest
             .iter()
             .zip(open)
-            .map(|(r, o)| floor + (1.0 - floor) * (rest_share * r + (1.0 - rest_share) * o))
+            .zip(&depth)
+            .map(|((r, o), d)| {
+                (floor + (1.0 - floor) * (rest_share * r + (1.0 - rest_share) * o))
+                    * wide_behind(*d)
+            })
             .collect();
         // The colours and, for the skin, the colours beneath its paint.
         for colours in [&mut g.colors, &mut g.beneath] {

@@ -353,6 +353,7 @@ pub(super) fn build_pipeline(
         let vertex_constants = [
             ("SHELL_BROWS", flag(key.shell && f & features::HAIR == 0)),
             ("PART_EYE", flag(key.eye)),
+            ("PART_MOUTH", flag(key.mouth)),
             ("DETAIL_HAIR", flag(f & features::HAIR != 0)),
             ("DETAIL_BROW", flag(f & features::BROW != 0)),
         ];
