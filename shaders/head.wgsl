@@ -27,8 +27,8 @@ struct Globals {
     // The head pose's rotation (rest to world): directions fixed in the
     // head (hair flow, the lids' shadow on the eyes) turn with it.
     head_rot: mat4x4<f32>,
-    // x: 1 with hair, 0 bald (`--hair none`); y: hair shell layers drawn;
-    // z: brow shell layers drawn; w: strands to a clump (1: single
+    // x: 1 with hair, 0 bald (`--hair none`); y: shell layers drawn (hair
+    // and brows alike); z: unused; w: strands to a clump (1: single
     // strands).
     look: vec4<f32>,
 };
@@ -143,7 +143,7 @@ fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsO
     // lips (the tongue's sides, the back teeth) would glow blue-grey in
     // the dark otherwise.
     if (PART_MOUTH) {
-        rim *= min(dot(color.rgb, vec3<f32>(0.2126, 0.7152, 0.0722)) * 2.5, 1.0);
+        rim *= mouth_light(color.rgb);
     }
     lit += globals.rim_color.rgb * rim * 0.5;
     // Eyes: the upper lid and the brow ridge shade the top of the ball
@@ -162,6 +162,13 @@ fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsO
     out.half_key = normalize(key_dir + view) * select(0.0, 1.0, dot(n, key_dir) > 0.0);
     out.half_fill = normalize(fill_dir + view) * select(0.0, 1.0, dot(n, fill_dir) > 0.0);
     return out;
+}
+
+// Inside the mouth, how much of the light reaches a surface whose colour
+// (or lit colour) is `c`: its luminance, which holds the occlusion baked
+// in, full from 0.4 up. It scales the rim light and the highlight there.
+fn mouth_light(c: vec3<f32>) -> f32 {
+    return min(dot(c, vec3<f32>(0.2126, 0.7152, 0.0722)) * 2.5, 1.0);
 }
 
 // x^16 by repeated squaring: cheaper than pow() on a software rasteriser.
@@ -213,7 +220,7 @@ fn shade_pixel(lit: vec3<f32>, normal: vec3<f32>, half_key: vec3<f32>, half_fill
     // their colours hold (the occlusion baked in, which follows the lips'
     // gap), so teeth deep in the mouth do not glint in its dark.
     if (PART_MOUTH) {
-        sheen *= min(dot(lit, vec3<f32>(0.2126, 0.7152, 0.0722)) * 2.5, 1.0);
+        sheen *= mouth_light(lit);
     }
     // The catch light: on eyes, a sharp highlight where the surface faces
     // a small light just up and left of the camera.
@@ -474,12 +481,10 @@ fn vs_detail(v: VsInDetail) -> VsOutDetail {
 
 // Shells: the hair and brow triangles again, pushed out along the normal
 // by a fraction of their depth per layer (where the strands are drawn).
-// The brows' shells (a pipeline constant): their own number of layers.
-override SHELL_BROWS: bool = false;
 
 @vertex
 fn vs_shell(v: VsInDetail, @builtin(instance_index) layer: u32) -> VsOutDetail {
-    let layers = select(globals.look.y, globals.look.z, SHELL_BROWS);
+    let layers = globals.look.y;
     let f = f32(layer + 1u) / max(layers, 1.0);
     let depth = v.masks.r * HAIR_DEPTH * globals.look.x + v.masks.g * BROW_DEPTH;
     return shade_detail_vertex(v, depth * f, f);

@@ -648,12 +648,10 @@ fn the_detail_in_groups_matches_the_full_shading() {
         Renderer::new(rig.clone(), config).unwrap().detail_level()
     };
     let default = level(512, 512);
-    assert!(
-        !default.pores && !default.strands && default.hair_layers == 0 && default.brow_layers == 0
-    );
+    assert!(!default.pores && !default.strands && default.shell_layers == 0);
     assert!(default.clump > 3.0, "{default:?}");
     let hd = level(1920, 1080);
-    assert!(!hd.pores && !hd.strands && hd.hair_layers == 0 && hd.brow_layers == 0);
+    assert!(!hd.pores && !hd.strands && hd.shell_layers == 0);
     assert!(hd.clump > 1.5 && hd.clump < default.clump, "{hd:?}");
 }
 

@@ -77,8 +77,7 @@ pub struct DetailLevel {
     /// pixel is wider (each clump then spans over two pixels).
     pub clump: f32,
     /// Shell layers over the hair and over the brows (0: none).
-    pub hair_layers: u32,
-    pub brow_layers: u32,
+    pub shell_layers: u32,
     /// The skin's triangles drawn in groups by what their corners carry
     /// (hair, brow, lips), each group's pipeline computing only that: the
     /// same pixels as one draw computing everything, for less work.
@@ -91,8 +90,7 @@ impl DetailLevel {
         pores: true,
         strands: true,
         clump: 1.0,
-        hair_layers: SHELL_LAYERS,
-        brow_layers: SHELL_LAYERS,
+        shell_layers: SHELL_LAYERS,
         grouped: false,
     };
 
@@ -106,13 +104,11 @@ impl DetailLevel {
     /// there the hair and brows are drawn as clumps, without shells.
     pub fn for_pixel(pixel: f32) -> DetailLevel {
         let strands = pixel < STRAND_PIXEL;
-        let layers = if strands { SHELL_LAYERS } else { 0 };
         DetailLevel {
             pores: pixel < PORE_PIXEL,
             strands,
             clump: (pixel / CLUMP_PIXEL).max(1.0),
-            hair_layers: layers,
-            brow_layers: layers,
+            shell_layers: if strands { SHELL_LAYERS } else { 0 },
             grouped: true,
         }
     }
@@ -240,7 +236,7 @@ impl Globals {
         camera: &crate::face::Camera,
         config: &RenderConfig,
         head: Mat4,
-        [hair_layers, brow_layers]: [u32; 2],
+        shell_layers: u32,
         clump: f32,
     ) -> Globals {
         let preset = config.light;
@@ -263,8 +259,8 @@ impl Globals {
             head_rot: head_rot.to_cols_array_2d(),
             look: [
                 if config.hair { 1.0 } else { 0.0 },
-                hair_layers as f32,
-                brow_layers as f32,
+                shell_layers as f32,
+                0.0,
                 clump,
             ],
         }
@@ -389,10 +385,10 @@ impl Renderer {
                 None => keys.push(key),
                 Some(plan) => {
                     keys.extend(plan.groups.iter().map(|g| key.with(g.0)));
-                    if level.hair_layers > 0 && !plan.hair.is_empty() && config.hair {
+                    if level.shell_layers > 0 && !plan.hair.is_empty() && config.hair {
                         keys.push(key.shell(plan.hair_features));
                     }
-                    if level.brow_layers > 0 && !plan.brow.is_empty() {
+                    if level.shell_layers > 0 && !plan.brow.is_empty() {
                         keys.push(key.shell(plan.brow_features));
                     }
                 }
@@ -543,7 +539,7 @@ impl Renderer {
             &self.rig.camera,
             &self.config,
             head,
-            [self.level.hair_layers, self.level.brow_layers],
+            self.level.shell_layers,
             self.level.clump,
         );
         self.queue
@@ -693,7 +689,7 @@ impl Renderer {
         // over them, blended parts last: (pipeline, part, triangles,
         // index count, instances).
         let hair = self.config.hair;
-        let layers = [self.level.hair_layers, self.level.brow_layers];
+        let layers = self.level.shell_layers;
         // (pipeline, part, triangles, first index, index count, instances).
         type Draw<'a> = (
             setup::PipelineKey,
@@ -717,15 +713,13 @@ impl Renderer {
         let shells = self.parts.iter().flat_map(|g| {
             let d = g.detail.as_ref();
             [
-                d.and_then(|d| d.hair.as_ref())
-                    .filter(|_| hair)
-                    .zip(Some(layers[0])),
-                d.and_then(|d| d.brow.as_ref()).zip(Some(layers[1])),
+                d.and_then(|d| d.hair.as_ref()).filter(|_| hair),
+                d.and_then(|d| d.brow.as_ref()),
             ]
             .into_iter()
             .flatten()
-            .filter(|(_, n)| *n > 0)
-            .map(move |((indices, count, f), n)| (g.key.shell(*f), g, indices, 0, *count, n))
+            .filter(move |_| layers > 0)
+            .map(move |(indices, count, f)| (g.key.shell(*f), g, indices, 0, *count, layers))
         });
         let draws = self
             .parts

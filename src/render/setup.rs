@@ -349,9 +349,7 @@ pub(super) fn build_pipeline(
             ("PART_EYE", flag(key.eye)),
             ("PART_MOUTH", flag(key.mouth)),
         ];
-        // The brows' shells (no hair) have a number of layers of their own.
         let vertex_constants = [
-            ("SHELL_BROWS", flag(key.shell && f & features::HAIR == 0)),
             ("PART_EYE", flag(key.eye)),
             ("PART_MOUTH", flag(key.mouth)),
             ("DETAIL_HAIR", flag(f & features::HAIR != 0)),
