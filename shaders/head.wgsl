@@ -481,7 +481,6 @@ fn vs_detail(v: VsInDetail) -> VsOutDetail {
 
 // Shells: the hair and brow triangles again, pushed out along the normal
 // by a fraction of their depth per layer (where the strands are drawn).
-
 @vertex
 fn vs_shell(v: VsInDetail, @builtin(instance_index) layer: u32) -> VsOutDetail {
     let layers = globals.look.y;
