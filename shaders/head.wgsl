@@ -131,7 +131,15 @@ fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsO
     // Wrapped key and fill, red wrapping furthest: the terminator softened
     // and warmed as skin scatters the light (eyes, hard and wet, barely).
     let wrap = select(SKIN_WRAP, EYE_WRAP, PART_EYE);
-    let key = max((vec3<f32>(dot(n, key_dir)) + wrap) / (1.0 + wrap), vec3<f32>(0.0));
+    var key = max((vec3<f32>(dot(n, key_dir)) + wrap) / (1.0 + wrap), vec3<f32>(0.0));
+    // Inside the mouth the key reaches only what sees it between the lips:
+    // the share the renderer works out each frame, in the colour's alpha
+    // (src/render/lips.rs).
+    var through = 1.0;
+    if (PART_MOUTH) {
+        through = color.a;
+        key *= through;
+    }
     let fill = max((vec3<f32>(dot(n, fill_dir)) + 0.5 * wrap) / (1.0 + 0.5 * wrap), vec3<f32>(0.0));
     let ambient = mix(globals.ground.rgb, globals.sky.rgb, 0.5 + 0.5 * n.y);
     var lit = color.rgb * (ambient + globals.key_color.rgb * key + globals.fill_color.rgb * fill);
@@ -159,7 +167,7 @@ fn shade_vertex(position: vec3<f32>, normal: vec3<f32>, color: vec4<f32>) -> VsO
     out.normal = n;
     // Half vectors, zeroed where the light is behind the surface, scaled
     // by the highlight's strength.
-    out.half_key = normalize(key_dir + view) * select(0.0, 1.0, dot(n, key_dir) > 0.0);
+    out.half_key = normalize(key_dir + view) * select(0.0, through, dot(n, key_dir) > 0.0);
     out.half_fill = normalize(fill_dir + view) * select(0.0, 1.0, dot(n, fill_dir) > 0.0);
     return out;
 }

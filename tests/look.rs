@@ -1,7 +1,8 @@
 //! The look of the bundled head read from its pixels: the pupil stays dark
 //! however the eye turns, the mouth darkens with depth and stays dark
-//! through the slit of a jaw drop, the open mouth's front teeth stay lit, and the light presets, the orbiting camera
-//! and the gradient background do what they say.
+//! through the slit of a jaw drop, the open mouth's front teeth stay lit,
+//! the upper lip shades the top of the teeth, and the light presets, the
+//! orbiting camera and the gradient background do what they say.
 
 mod common;
 
@@ -300,11 +301,14 @@ fn the_jaw_drop_shows_a_dark_mouth_through_the_slit() {
     assert!(dark, "through the slit: {seen:#?}");
 }
 
-/// The mouth wide open with the lips parted keeps its front teeth in the
-/// light: the upper incisors (the teeth's pixels in the middle third of the
-/// mouth's width, upper half) are bright ivory, and the side teeth, deeper
+/// The mouth wide open with the lips parted keeps its front teeth light:
+/// the upper incisors (the teeth's pixels in the middle third of the
+/// mouth's width, upper half) are light ivory, and the side teeth, deeper
 /// in, under half as bright (Cycles shows them near black; 0.65 of the
-/// front before the depth falloff).
+/// front before the depth falloff). The sliver of the upper incisors that
+/// shows lies in the upper lip's shadow under the portrait key (seen from
+/// the key the lip hides it), so it takes the fill and the ambient light
+/// and less of the key: mean luma 121 (172 before the lips' shadow).
 #[test]
 fn the_wide_open_mouth_keeps_its_front_teeth_bright() {
     let (rig, cfg) = face_close_up();
@@ -356,10 +360,87 @@ fn the_wide_open_mouth_keeps_its_front_teeth_bright() {
         front.len(),
         side.len()
     );
-    assert!(mean > 150.0, "the front teeth: mean luma {mean:.1}");
+    assert!(mean > 100.0, "the front teeth: mean luma {mean:.1}");
     assert!(
         side_mean < 0.5 * mean,
         "the side teeth: mean luma {side_mean:.1}, the front ones {mean:.1}"
+    );
+}
+
+/// A pixel and its luma: (x, y, luma).
+type Lit = (u32, u32, f32);
+
+/// The teeth's pixels at `input` in the close-up, as (x, y, luma), and the
+/// rendered frame's mouth bounds (x0, x1, y0, y1) over the mouth and teeth.
+fn teeth_lumas(rig: &Rig, cfg: &RenderConfig, input: &FrameInput) -> Option<(Vec<Lit>, [u32; 4])> {
+    let which = mouth_pixels(rig, cfg, input);
+    if which.is_empty() {
+        return None;
+    }
+    let mut r = common::renderer(rig.clone(), cfg.clone())?;
+    let img = render(&mut r, input);
+    let w = cfg.width as usize;
+    let at = |k: usize| ((k % w) as u32, (k / w) as u32);
+    let inside: Vec<(u32, u32)> = (0..which.len())
+        .filter(|&k| which[k].is_some())
+        .map(at)
+        .collect();
+    let bounds = [
+        inside.iter().map(|p| p.0).min()?,
+        inside.iter().map(|p| p.0).max()?,
+        inside.iter().map(|p| p.1).min()?,
+        inside.iter().map(|p| p.1).max()?,
+    ];
+    let teeth = (0..which.len())
+        .filter(|&k| which[k] == Some(true))
+        .map(at)
+        .map(|(x, y)| (x, y, luma(img.get_pixel(x, y))))
+        .collect();
+    Some((teeth, bounds))
+}
+
+/// Issue 22: lips parted over closed teeth (`AU25_LipsPart=1`) leave the
+/// top of the front teeth in the upper lip's shadow under the portrait
+/// key (high on the left), as Cycles shows them: in the middle third of
+/// the mouth's width the top quarter of the teeth's rows (just under the
+/// lip) is darker than the middle half (mean luma 123 against 159; without
+/// the lips' shadow 174 against 169).
+#[test]
+fn the_upper_lip_shades_the_top_of_the_front_teeth() {
+    let (rig, cfg) = face_close_up();
+    let input = FrameInput {
+        weights: weights(&[("AU25_LipsPart", 1.0)]),
+        ..Default::default()
+    };
+    let Some((teeth, [x0, x1, _, _])) = teeth_lumas(&rig, &cfg, &input) else {
+        return;
+    };
+    let front: Vec<&Lit> = teeth
+        .iter()
+        .filter(|&&(x, _, _)| 3 * x > 2 * x0 + x1 && 3 * x < x0 + 2 * x1)
+        .collect();
+    assert!(front.len() > 500, "{} front teeth pixels", front.len());
+    let top = front.iter().map(|t| t.1).min().unwrap();
+    let bottom = front.iter().map(|t| t.1).max().unwrap();
+    let band = |lo: u32, hi: u32| {
+        let l: Vec<f32> = front
+            .iter()
+            .filter(|t| t.1 >= lo && t.1 <= hi)
+            .map(|t| t.2)
+            .collect();
+        l.iter().sum::<f32>() / l.len().max(1) as f32
+    };
+    let quarter = (bottom - top) / 4;
+    let (upper, middle) = (
+        band(top, top + quarter),
+        band(top + quarter, bottom - quarter),
+    );
+    eprintln!(
+        "front teeth rows {top}..{bottom}: top quarter luma {upper:.1}, middle half {middle:.1}"
+    );
+    assert!(
+        upper < 0.9 * middle,
+        "top quarter luma {upper:.1}, middle half {middle:.1}"
     );
 }
 

@@ -709,6 +709,9 @@ fn build(kit: &Kit, cull: bool) -> Result<Vec<u8>, String> {
         .map(|part| part_geometry(kit, part, &fields, &lash_roots, &eyes))
         .collect();
     bake_occlusion(&mut geometry, &parts);
+    if let Some(skin) = parts.iter().position(|p| p.name == "Skin") {
+        geometry[skin].opening = lips_opening(kit, &parts[skin])?;
+    }
     let lip_gap = lip_gap(kit, &fields);
     // Pass 2: the triangles some view can see.
     let visible = if cull {
@@ -746,6 +749,10 @@ struct Geometry {
     /// the wide one at which its colours are the wide ones (`_NARROW`'s
     /// alpha).
     narrow_span: Vec<f32>,
+    /// The skin: its vertices along the lips' inner contour, where the
+    /// mouth shows through (`extras.lipsOpening`; empty for the other
+    /// parts).
+    opening: Vec<u32>,
     shapes: Vec<(Vec<Vec3>, Vec<Vec3>)>,
 }
 
@@ -867,6 +874,7 @@ fn part_geometry(
         masks,
         narrow: Vec::new(),
         narrow_span: Vec::new(),
+        opening: Vec::new(),
         shapes,
     }
 }
@@ -985,6 +993,77 @@ fn bake_occlusion(geometry: &mut [Geometry], parts: &[PartMesh]) {
             }
         }
     }
+}
+
+/// The skin's vertices (its own indices) along the lips' inner contour, the
+/// line where the lips meet or part, through which alone the mouth and
+/// teeth can be seen: the shortest paths over the skin's edges from each
+/// inner lip landmark (60 to 67, the corners 60 and 64) to the next, round
+/// the mouth. The renderer draws the mouth and teeth only within its
+/// projected bounds (`src/render/opening.rs`).
+fn lips_opening(kit: &Kit, skin: &PartMesh) -> Result<Vec<u32>, String> {
+    let base = &kit.neutral.positions;
+    let n = skin.kit_vertices.len();
+    let local = |kit_vertex: usize| {
+        skin.kit_vertices
+            .binary_search(&kit_vertex)
+            .map(|i| i as u32)
+            .map_err(|_| format!("inner lip landmark vertex {kit_vertex} is not on the skin"))
+    };
+    let at = |v: u32| base[skin.kit_vertices[v as usize]];
+    let mut next: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for t in skin.indices.chunks_exact(3) {
+        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            next[a as usize].push(b);
+            next[b as usize].push(a);
+        }
+    }
+    let landmarks: Vec<u32> = (60..68)
+        .map(|i| local(kit.landmarks[i]))
+        .collect::<Result<_, _>>()?;
+    let mut ring: Vec<u32> = Vec::new();
+    for (k, &from) in landmarks.iter().enumerate() {
+        let to = landmarks[(k + 1) % landmarks.len()];
+        // Dijkstra over edge lengths, from `from` until `to` is settled.
+        let mut dist = vec![f32::INFINITY; n];
+        let mut prev = vec![u32::MAX; n];
+        let mut heap = std::collections::BinaryHeap::new();
+        dist[from as usize] = 0.0;
+        heap.push((std::cmp::Reverse(0u64), from));
+        while let Some((std::cmp::Reverse(key), v)) = heap.pop() {
+            let d = f64::from_bits(key) as f32;
+            if v == to {
+                break;
+            }
+            if d > dist[v as usize] {
+                continue;
+            }
+            for &w in &next[v as usize] {
+                let nd = d + (at(w) - at(v)).length();
+                if nd < dist[w as usize] {
+                    dist[w as usize] = nd;
+                    prev[w as usize] = v;
+                    heap.push((std::cmp::Reverse((nd as f64).to_bits()), w));
+                }
+            }
+        }
+        if prev[to as usize] == u32::MAX && to != from {
+            let (a, b) = (60 + k, 60 + (k + 1) % 8);
+            return Err(format!(
+                "no path over the skin between inner lip landmarks {a} and {b}"
+            ));
+        }
+        let mut path = vec![to];
+        let mut v = to;
+        while v != from {
+            v = prev[v as usize];
+            path.push(v);
+        }
+        path.reverse();
+        // Each landmark once: the path's end is the next one's start.
+        ring.extend(&path[..path.len() - 1]);
+    }
+    Ok(ring)
 }
 
 /// How the lips' gap follows the shapes, for the renderer's blend of the
@@ -1282,6 +1361,16 @@ fn pack_part(
     }
     if !g.narrow.is_empty() {
         mesh["extras"]["lipGap"] = lip_gap.clone();
+    }
+    if !g.opening.is_empty() {
+        // The opening's vertices as packed, those on seen triangles.
+        let opening: Vec<u32> = g
+            .opening
+            .iter()
+            .map(|&v| new_index[v as usize])
+            .filter(|&v| v != u32::MAX)
+            .collect();
+        mesh["extras"]["lipsOpening"] = json!(opening);
     }
     mesh
 }

@@ -198,6 +198,7 @@ mod tests {
             double_sided: false,
             head_weights: Vec::new(),
             look: None,
+            opening: Vec::new(),
             narrow: None,
         }
     }

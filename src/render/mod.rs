@@ -23,6 +23,7 @@ use std::time::{Duration, Instant};
 mod background;
 pub mod bench;
 pub mod light;
+pub mod lips;
 pub mod lod;
 mod setup;
 
@@ -336,6 +337,14 @@ pub struct Renderer {
     backdrop: Option<background::Backdrop>,
     /// What is drawn of the bundled head's detail shading.
     level: DetailLevel,
+    /// The part whose inner lip contour shades the key inside the mouth
+    /// ([`lips`]), that ring's vertices, and their positions under the
+    /// current weights (rig space).
+    lips_part: Option<usize>,
+    lips_vertices: Vec<u32>,
+    lips_ring: Vec<Vec3>,
+    /// Toward the key light, world space.
+    key_dir: Vec3,
     pub times: StageTimes,
     adapter_name: String,
 }
@@ -418,6 +427,25 @@ impl Renderer {
         let (slots, padded_row) = setup::create_readback_slots(&device, &config);
         let shape_map = ShapeMap::new(&rig.shape_names);
         let rig_weights = vec![0.0; rig.shape_names.len()];
+        // The ring only shades parts whose key it dims (the mouth's).
+        let lips_part = rig
+            .parts
+            .iter()
+            .position(|p| p.opening.len() >= 3)
+            .filter(|_| rig.parts.iter().any(|p| p.narrow.is_some()));
+        let lips_vertices = lips_part
+            .map(|i| lips::ring_vertices(&rig.parts[i].opening, &rig.parts[i].positions))
+            .unwrap_or_default();
+        let lips_ring = lips_part
+            .map(|i| {
+                let positions = &rig.parts[i].positions;
+                lips_vertices
+                    .iter()
+                    .filter_map(|&v| positions.get(v as usize).copied())
+                    .collect()
+            })
+            .unwrap_or_default();
+        let key_dir = config.light.lights().turned(rig.camera.rotation).key_dir;
         let gaze_by_shapes = !shape_map.gaze.is_empty()
             && !rig
                 .parts
@@ -449,6 +477,10 @@ impl Renderer {
             color,
             backdrop,
             level,
+            lips_part,
+            lips_vertices,
+            lips_ring,
+            key_dir,
             times: StageTimes::default(),
             adapter_name,
         })
@@ -598,27 +630,50 @@ impl Renderer {
         pose_changed: bool,
     ) -> Duration {
         let mut morph_time = Duration::ZERO;
-        for (gpu, part) in self.parts.iter().zip(&self.rig.parts) {
+        for (i, (gpu, part)) in self.parts.iter_mut().zip(&self.rig.parts).enumerate() {
             let blended = !part.head_weights.is_empty();
             if (gpu.morphed && weights_changed) || (blended && (weights_changed || pose_changed)) {
                 let tm = Instant::now();
                 morph_part(part, &self.rig_weights, &mut self.scratch);
+                if self.lips_part == Some(i) {
+                    // Before the neck's blend: the lips turn with the head.
+                    self.lips_ring.clear();
+                    self.lips_ring
+                        .extend(self.lips_vertices.iter().filter_map(|&v| {
+                            let m = self.scratch.get(v as usize)?;
+                            Some(Vec3::new(m[0], m[1], m[2]))
+                        }));
+                }
                 if blended {
                     blend_head(&mut self.scratch, &part.head_weights, head);
                 }
                 morph_time += tm.elapsed();
                 self.queue
                     .write_buffer(&gpu.vertices, 0, bytemuck::cast_slice(&self.scratch));
+                if let Some(mouth) = &mut gpu.narrow {
+                    mouth.set_positions(&self.scratch);
+                }
             }
-            if let (Some(mouth), Some(narrow), true) = (&gpu.narrow, &part.narrow, weights_changed)
+            if let (Some(mouth), Some(narrow), true) =
+                (&mut gpu.narrow, &part.narrow, weights_changed)
             {
-                let colors = mouth.colors(&part.colors, &narrow.colors, &self.rig_weights);
-                self.queue
-                    .write_buffer(&gpu.colors, 0, bytemuck::cast_slice(&colors));
+                mouth.set_colors(&part.colors, &narrow.colors, &self.rig_weights);
             }
             let u = part_uniform(part, head, input.gaze);
             self.queue
                 .write_buffer(&gpu.uniform, 0, bytemuck::bytes_of(&u));
+        }
+        // The mouth's and teeth's colours, with the key's share through the
+        // lips (which moves with the weights and the head's turn).
+        if weights_changed || pose_changed {
+            let lips = lips::KeyThroughLips::new(&self.lips_ring, head, self.key_dir);
+            for gpu in &self.parts {
+                if let Some(mouth) = &gpu.narrow {
+                    let colors = mouth.lit_colors(lips.as_ref());
+                    self.queue
+                        .write_buffer(&gpu.colors, 0, bytemuck::cast_slice(&colors));
+                }
+            }
         }
         morph_time
     }

@@ -595,12 +595,16 @@ pub(super) fn upload_parts(
             // The detail shading paints hair and brows itself: it draws
             // the colours beneath them.
             let look = p.look.as_ref().filter(|_| key.detail);
-            // The mouth's colours follow the lips' gap: rewritten when the
-            // weights change.
-            let narrow = p.narrow.as_ref().map(|n| MouthGpu::new(rig, n));
-            let initial = match (&narrow, &p.narrow) {
-                (Some(m), Some(n)) => m.colors(&p.colors, &n.colors, &[]),
-                _ => look.map_or(&p.colors, |l| &l.base).clone(),
+            // The mouth's colours follow the lips' gap, and their alpha the
+            // key's share through the lips: rewritten when the weights or
+            // the pose change.
+            let narrow = p
+                .narrow
+                .as_ref()
+                .map(|n| MouthGpu::new(rig, p, n, triangles));
+            let initial = match &narrow {
+                Some(m) => m.lit_colors(None),
+                None => look.map_or(&p.colors, |l| &l.base).clone(),
             };
             let colors = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("colors"),
@@ -685,11 +689,26 @@ pub(super) struct MouthGpu {
     /// the rig has.
     shapes: Vec<(usize, f32)>,
     gap: crate::rig::LipGap,
+    /// The part's vertices under the current weights (rig space) and its
+    /// colours at the current gap (alpha unused).
+    positions: Vec<Vec3>,
+    colors: Vec<[u8; 4]>,
+    /// The vertices the drawn triangles use (the level of detail's), the
+    /// only ones whose key share is worked out.
+    used: Vec<u32>,
 }
 
 impl MouthGpu {
-    fn new(rig: &Rig, narrow: &crate::rig::Narrow) -> MouthGpu {
-        MouthGpu {
+    fn new(
+        rig: &Rig,
+        part: &crate::face::Part,
+        narrow: &crate::rig::Narrow,
+        triangles: &[u32],
+    ) -> MouthGpu {
+        let mut used = triangles.to_vec();
+        used.sort_unstable();
+        used.dedup();
+        let mut mouth = MouthGpu {
             rest: narrow.gap.rest,
             shapes: narrow
                 .gap
@@ -698,7 +717,48 @@ impl MouthGpu {
                 .filter_map(|(name, d)| Some((rig.shape_named(name)?, *d)))
                 .collect(),
             gap: narrow.gap.clone(),
+            positions: part.positions.clone(),
+            colors: Vec::new(),
+            used,
+        };
+        mouth.set_colors(&part.colors, &narrow.colors, &[]);
+        mouth
+    }
+
+    /// Takes the part's vertices as morphed (position then normal).
+    pub(super) fn set_positions(&mut self, morphed: &[[f32; 6]]) {
+        self.positions.clear();
+        self.positions
+            .extend(morphed.iter().map(|m| Vec3::new(m[0], m[1], m[2])));
+    }
+
+    /// Takes the colours at the rig's weights ([`MouthGpu::colors`]).
+    pub(super) fn set_colors(&mut self, wide: &[[u8; 4]], narrow: &[[u8; 4]], rig_weights: &[f32]) {
+        self.colors = self.colors(wide, narrow, rig_weights);
+    }
+
+    /// The colours to draw: the current ones, each with the share of the
+    /// key that reaches its vertex through the lips in its alpha (all of
+    /// it without a ring).
+    pub(super) fn lit_colors(&self, lips: Option<&super::lips::KeyThroughLips>) -> Vec<[u8; 4]> {
+        let mut colors: Vec<[u8; 4]> = self
+            .colors
+            .iter()
+            .map(|&[r, g, b, _]| [r, g, b, 255])
+            .collect();
+        if let Some(lips) = lips {
+            let points: Vec<Vec3> = self
+                .used
+                .iter()
+                .map(|&v| self.positions.get(v as usize).copied().unwrap_or_default())
+                .collect();
+            for (&v, key) in self.used.iter().zip(lips.keys_at(&points)) {
+                if let Some(c) = colors.get_mut(v as usize) {
+                    c[3] = (key * 255.0).round() as u8;
+                }
+            }
         }
+        colors
     }
 
     /// The lips' gap under the rig's weights (metres).

@@ -93,6 +93,10 @@ pub struct Part {
     /// nearly meet (`_NARROW`), which the renderer blends `colors` toward
     /// as the lips close; `None` for other parts and rigs.
     pub narrow: Option<Narrow>,
+    /// The bundled head's skin: its vertices along the lips' inner contour
+    /// (the mesh's `lipsOpening` extras), the only place the mouth and
+    /// teeth show through; empty for other parts and rigs.
+    pub opening: Vec<u32>,
 }
 
 /// A part's second set of colours, baked by `make-head` with the jaw

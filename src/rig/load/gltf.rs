@@ -324,6 +324,7 @@ fn read_primitive(
     }
     let look = read_look(c, prim, &colors)?;
     let narrow = read_narrow(c, prim, count)?;
+    let opening = read_opening(c, count)?;
     let linear: Vec<Mat3> = match &skin {
         Some(s) => s.matrices.iter().map(|m| Mat3::from_mat4(*m)).collect(),
         None => vec![Mat3::from_mat4(world)],
@@ -410,6 +411,7 @@ fn read_primitive(
         head_weights,
         look,
         narrow,
+        opening,
     })
 }
 
@@ -770,6 +772,35 @@ fn read_narrow(
             shapes,
         },
     }))
+}
+
+/// The vertices along the lips' inner contour (the bundled head's skin,
+/// the mesh's `lipsOpening` extras: indices under `count`); empty when the
+/// mesh has none.
+fn read_opening(c: &PrimitiveContext, count: usize) -> Result<Vec<u32>, RigError> {
+    let extras = c
+        .mesh
+        .extras()
+        .as_ref()
+        .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok());
+    let Some(list) = extras.as_ref().and_then(|e| e.get("lipsOpening")) else {
+        return Ok(Vec::new());
+    };
+    list.as_array()
+        .and_then(|a| {
+            a.iter()
+                .map(|v| {
+                    v.as_u64()
+                        .filter(|&v| (v as usize) < count)
+                        .map(|v| v as u32)
+                })
+                .collect::<Option<Vec<u32>>>()
+        })
+        .ok_or_else(|| {
+            c.error(format!(
+                ": lipsOpening must be a list of vertex indices under {count}"
+            ))
+        })
 }
 
 /// Vertex colours (COLOR_0 times the base colour factor), or the base

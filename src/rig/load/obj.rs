@@ -248,6 +248,7 @@ pub fn load_obj_files(neutral: &Path, shapes: &[PathBuf]) -> Result<Rig, RigErro
                 double_sided: false,
                 look: None,
                 narrow: None,
+                opening: Vec::new(),
                 head_weights: Vec::new(),
             }
         })
