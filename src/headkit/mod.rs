@@ -999,8 +999,8 @@ fn bake_occlusion(geometry: &mut [Geometry], parts: &[PartMesh]) {
 /// line where the lips meet or part, through which alone the mouth and
 /// teeth can be seen: the shortest paths over the skin's edges from each
 /// inner lip landmark (60 to 67, the corners 60 and 64) to the next, round
-/// the mouth. The renderer draws the mouth and teeth only within its
-/// projected bounds (`src/render/opening.rs`).
+/// the mouth. The renderer lets the key light into the mouth only within
+/// it (`src/render/lips.rs`).
 fn lips_opening(kit: &Kit, skin: &PartMesh) -> Result<Vec<u32>, String> {
     let base = &kit.neutral.positions;
     let n = skin.kit_vertices.len();

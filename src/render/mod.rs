@@ -343,8 +343,6 @@ pub struct Renderer {
     lips_part: Option<usize>,
     lips_vertices: Vec<u32>,
     lips_ring: Vec<Vec3>,
-    /// Toward the key light, world space.
-    key_dir: Vec3,
     pub times: StageTimes,
     adapter_name: String,
 }
@@ -445,7 +443,6 @@ impl Renderer {
                     .collect()
             })
             .unwrap_or_default();
-        let key_dir = config.light.lights().turned(rig.camera.rotation).key_dir;
         let gaze_by_shapes = !shape_map.gaze.is_empty()
             && !rig
                 .parts
@@ -480,7 +477,6 @@ impl Renderer {
             lips_part,
             lips_vertices,
             lips_ring,
-            key_dir,
             times: StageTimes::default(),
             adapter_name,
         })
@@ -666,7 +662,8 @@ impl Renderer {
         // The mouth's and teeth's colours, with the key's share through the
         // lips (which moves with the weights and the head's turn).
         if weights_changed || pose_changed {
-            let lips = lips::KeyThroughLips::new(&self.lips_ring, head, self.key_dir);
+            let key = self.config.light.lights().turned(self.rig.camera.rotation);
+            let lips = lips::KeyThroughLips::new(&self.lips_ring, head, key.key_dir);
             for gpu in &self.parts {
                 if let Some(mouth) = &gpu.narrow {
                     let colors = mouth.lit_colors(lips.as_ref());

@@ -690,7 +690,7 @@ pub(super) struct MouthGpu {
     shapes: Vec<(usize, f32)>,
     gap: crate::rig::LipGap,
     /// The part's vertices under the current weights (rig space) and its
-    /// colours at the current gap (alpha unused).
+    /// colours at the current gap (alpha 255).
     positions: Vec<Vec3>,
     colors: Vec<[u8; 4]>,
     /// The vertices the drawn triangles use (the level of detail's), the
@@ -741,11 +741,7 @@ impl MouthGpu {
     /// key that reaches its vertex through the lips in its alpha (all of
     /// it without a ring).
     pub(super) fn lit_colors(&self, lips: Option<&super::lips::KeyThroughLips>) -> Vec<[u8; 4]> {
-        let mut colors: Vec<[u8; 4]> = self
-            .colors
-            .iter()
-            .map(|&[r, g, b, _]| [r, g, b, 255])
-            .collect();
+        let mut colors = self.colors.clone();
         if let Some(lips) = lips {
             let points: Vec<Vec3> = self
                 .used
@@ -788,7 +784,8 @@ impl MouthGpu {
                 let mut c: [u8; 4] = std::array::from_fn(|k| {
                     (n[k] as f32 + (w[k] as f32 - n[k] as f32) * t).round() as u8
                 });
-                c[3] = w[3];
+                // Full key; `lit_colors` sets its share.
+                c[3] = 255;
                 c
             })
             .collect()

@@ -94,8 +94,8 @@ pub struct Part {
     /// as the lips close; `None` for other parts and rigs.
     pub narrow: Option<Narrow>,
     /// The bundled head's skin: its vertices along the lips' inner contour
-    /// (the mesh's `lipsOpening` extras), the only place the mouth and
-    /// teeth show through; empty for other parts and rigs.
+    /// (the mesh's `lipsOpening` extras), through which alone the key
+    /// light reaches the mouth and teeth; empty for other parts and rigs.
     pub opening: Vec<u32>,
 }
 

@@ -48,6 +48,10 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
             .flatten()
             .any(is_body_name);
         let under_pivot = in_head && !body;
+        let extras: Option<serde_json::Value> = mesh
+            .extras()
+            .as_ref()
+            .and_then(|raw| serde_json::from_str(raw.get()).ok());
         for (pi, prim) in mesh.primitives().enumerate() {
             if prim.mode() != gltf::mesh::Mode::Triangles {
                 continue;
@@ -65,6 +69,7 @@ pub fn load_gltf_bytes(bytes: &[u8], path: &Path) -> Result<Rig, RigError> {
                     mesh.index(),
                     mesh.name().unwrap_or("")
                 ),
+                extras: extras.as_ref(),
             };
             parts.push(read_primitive(&context, &prim, &mut shape_names)?);
         }
@@ -248,6 +253,8 @@ struct PrimitiveContext<'a> {
     under_pivot: bool,
     /// "mesh 0 ('Face') primitive 1", for messages.
     label: String,
+    /// The mesh's extras as JSON (`None`: none, or not JSON).
+    extras: Option<&'a serde_json::Value>,
 }
 
 impl PrimitiveContext<'_> {
@@ -726,12 +733,7 @@ fn read_narrow(
     count: usize,
 ) -> Result<Option<crate::rig::Narrow>, RigError> {
     let colors = read_rgba8(c, prim, "NARROW", count)?;
-    let extras = c
-        .mesh
-        .extras()
-        .as_ref()
-        .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok());
-    let gap = extras.as_ref().and_then(|e| e.get("lipGap"));
+    let gap = c.extras.and_then(|e| e.get("lipGap"));
     let (colors, gap) = match (colors, gap) {
         (None, None) => return Ok(None),
         (Some(colors), Some(gap)) => (colors, gap),
@@ -778,12 +780,7 @@ fn read_narrow(
 /// the mesh's `lipsOpening` extras: indices under `count`); empty when the
 /// mesh has none.
 fn read_opening(c: &PrimitiveContext, count: usize) -> Result<Vec<u32>, RigError> {
-    let extras = c
-        .mesh
-        .extras()
-        .as_ref()
-        .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok());
-    let Some(list) = extras.as_ref().and_then(|e| e.get("lipsOpening")) else {
+    let Some(list) = c.extras.and_then(|e| e.get("lipsOpening")) else {
         return Ok(Vec::new());
     };
     list.as_array()
