@@ -9,11 +9,13 @@
 //! largest morph targets, its normals and its share of the head joint's
 //! skinning are attributes of the collapse, so the lids, lips and neck keep
 //! the vertices their shapes need. Open borders (lid rims, the lip line,
-//! part edges) are kept whole. Eyes, blended parts and small parts are
-//! left as they are. The result depends only on the rig, the camera and
+//! part edges) are kept whole. Blended parts and small parts are left as
+//! they are. The bundled head's mouth and teeth, seen only between the
+//! lips, are held to looser attribute tolerances than the rest
+//! ([`INSIDE_GAIN`]). The result depends only on the rig, the camera and
 //! the output height, so frames stay a pure function of the configuration.
 
-use crate::face::{AlphaMode, Attach, Camera, Part};
+use crate::face::{AlphaMode, Camera, Part};
 
 /// Parts with fewer triangles are not simplified.
 const MIN_TRIANGLES: usize = 1000;
@@ -34,6 +36,15 @@ const COLOR_TOLERANCE: f32 = 0.03;
 /// at 512×512 and 0.003 at 1080p, with no visible change in the brows,
 /// lids or lips.
 const ATTRIBUTE_GAIN: f32 = 30.0;
+/// The gain for the bundled head's mouth and teeth (the parts with
+/// `narrow` colours): their normals, colours and shapes are held to the
+/// nominal tolerances. They show only between the lips, darkened with
+/// depth, and at gain 30 their normals kept 7,078 of their 7,322
+/// triangles at 512×512; at gain 1 they keep 4,480 (2,126 + 2,354), with
+/// no difference to the eye in crops of the open, parted and dropped jaw
+/// at 512×512 and 1080p (about 100 more pixels of the open mouth's crop
+/// at 512×512 differ by over 8 codes from the full mesh's).
+const INSIDE_GAIN: f32 = 1.0;
 /// Metres a vertex moves per unit of head-joint skin weight, roughly (a
 /// 20° turn, 15 cm from the pivot), for weighing the skinning attribute.
 const SKIN_WEIGHT_SPAN: f32 = 0.05;
@@ -65,11 +76,7 @@ pub fn nearest_pixel(parts: &[Part], camera: &Camera, height: u32) -> f32 {
 /// own indices when it is not simplified).
 pub fn simplified_indices(part: &Part, error: f32) -> Vec<u32> {
     let triangles = part.indices.len() / 3;
-    if error <= 0.0
-        || triangles < MIN_TRIANGLES
-        || matches!(part.attach, Attach::Eye { .. })
-        || part.alpha == AlphaMode::Blend
-    {
+    if error <= 0.0 || triangles < MIN_TRIANGLES || part.alpha == AlphaMode::Blend {
         return part.indices.clone();
     }
     let n = part.positions.len();
@@ -119,7 +126,12 @@ pub fn simplified_indices(part: &Part, error: f32) -> Vec<u32> {
     // displacement, and the tolerances above, into those units, times the
     // gain.
     let positions: Vec<[f32; 3]> = part.positions.iter().map(|v| v.to_array()).collect();
-    let per_metre = ATTRIBUTE_GAIN / meshopt::simplify_scale_decoder(&positions).max(f32::EPSILON);
+    let gain = if part.narrow.is_some() {
+        INSIDE_GAIN
+    } else {
+        ATTRIBUTE_GAIN
+    };
+    let per_metre = gain / meshopt::simplify_scale_decoder(&positions).max(f32::EPSILON);
     let mut weights = vec![per_metre; 3 * shapes.len()];
     weights.extend([per_metre * error / NORMAL_TOLERANCE; 3]);
     weights.extend([per_metre * error / COLOR_TOLERANCE; 3]);
@@ -149,7 +161,7 @@ pub fn simplified_indices(part: &Part, error: f32) -> Vec<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::face::PartTarget;
+    use crate::face::{Attach, PartTarget};
     use glam::Vec3;
 
     /// A flat 10 cm square of `n`×`n` quads facing +Z at z = 0, optionally
@@ -250,13 +262,38 @@ mod tests {
     }
 
     #[test]
-    fn eyes_and_small_parts_are_left_whole() {
-        let mut eye = sheet(40, false);
-        eye.attach = Attach::Eye { centre: Vec3::ZERO };
-        assert_eq!(simplified_indices(&eye, 0.001), eye.indices);
+    fn small_and_blended_parts_are_left_whole_and_eyes_are_not() {
         let small = sheet(20, false);
         assert!(small.indices.len() / 3 < MIN_TRIANGLES);
         assert_eq!(simplified_indices(&small, 0.001), small.indices);
+        let mut blended = sheet(40, false);
+        blended.alpha = AlphaMode::Blend;
+        assert_eq!(simplified_indices(&blended, 0.001), blended.indices);
+        // An eye turns rigidly about its centre: its surface is simplified
+        // like any other part's.
+        let mut eye = sheet(40, false);
+        eye.attach = Attach::Eye { centre: Vec3::ZERO };
+        assert!(simplified_indices(&eye, 0.001).len() * 4 < eye.indices.len());
+    }
+
+    #[test]
+    fn the_bundled_mouth_and_teeth_are_held_to_the_nominal_tolerances() {
+        // At gain 30 their normals kept nearly all of their triangles.
+        let rig = crate::rig::bundled::bundled_head().expect("the bundled head loads");
+        let error = error_bound(&rig.parts, &rig.camera, 512, 0.5);
+        let (mut kept, mut all) = (0, 0);
+        for p in rig.parts.iter().filter(|p| p.narrow.is_some()) {
+            kept += simplified_indices(p, error).len() / 3;
+            all += p.indices.len() / 3;
+        }
+        assert!(
+            all > 5000,
+            "the bundled mouth and teeth have {all} triangles"
+        );
+        assert!(
+            kept * 10 < all * 7,
+            "kept {kept} of {all} triangles at 512x512"
+        );
     }
 
     #[test]
