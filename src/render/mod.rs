@@ -230,20 +230,19 @@ struct Globals {
 }
 
 impl Globals {
-    /// The globals for a camera, light preset and head pose (the lights
-    /// turned with the camera; `head` turns what is fixed in the head).
+    /// The globals for a camera, its lights (the preset turned with it,
+    /// `l`) and a head pose (`head` turns what is fixed in the head).
     fn new(
         view_proj: Mat4,
         camera: &crate::face::Camera,
+        l: &light::Lights,
         config: &RenderConfig,
         head: Mat4,
         shell_layers: u32,
         clump: f32,
     ) -> Globals {
-        let preset = config.light;
         let mut head_rot = head;
         head_rot.w_axis = glam::Vec4::W;
-        let l = preset.lights().turned(camera.rotation);
         let v = |d: Vec3, w: f32| d.extend(w).to_array();
         Globals {
             view_proj: view_proj.to_cols_array_2d(),
@@ -559,12 +558,15 @@ impl Renderer {
         let pose_changed = self.last_pose != Some(input.pose);
         self.last_pose = Some(input.pose);
         let head = self.head_transform(input.pose);
-        let morph_time = self.upload_parts(input, head, weights_changed, pose_changed);
+        // The preset's lights turned with the camera, into the world.
+        let lights = self.config.light.lights().turned(self.rig.camera.rotation);
+        let morph_time = self.upload_parts(input, head, &lights, weights_changed, pose_changed);
         self.last_weights = Some(input.weights);
         self.last_extra = Some(input.extra.clone());
         let g = Globals::new(
             self.view_proj(),
             &self.rig.camera,
+            &lights,
             &self.config,
             head,
             self.level.shell_layers,
@@ -616,12 +618,14 @@ impl Renderer {
 
     /// Writes each part's vertices (morphed and neck-blended again where the
     /// weights or, for blended parts, the pose changed) and its transform
-    /// (`head`, the frame's head transform) and material; returns the time
-    /// spent morphing.
+    /// (`head`, the frame's head transform) and material, and the mouth's
+    /// and teeth's colours with the share of the key (`lights.key_dir`)
+    /// through the lips; returns the time spent morphing.
     fn upload_parts(
         &mut self,
         input: &FrameInput,
         head: Mat4,
+        lights: &light::Lights,
         weights_changed: bool,
         pose_changed: bool,
     ) -> Duration {
@@ -662,8 +666,7 @@ impl Renderer {
         // The mouth's and teeth's colours, with the key's share through the
         // lips (which moves with the weights and the head's turn).
         if weights_changed || pose_changed {
-            let key = self.config.light.lights().turned(self.rig.camera.rotation);
-            let lips = lips::KeyThroughLips::new(&self.lips_ring, head, key.key_dir);
+            let lips = lips::KeyThroughLips::new(&self.lips_ring, head, lights.key_dir);
             for gpu in &self.parts {
                 if let Some(mouth) = &gpu.narrow {
                     let colors = mouth.lit_colors(lips.as_ref());
