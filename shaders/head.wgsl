@@ -347,6 +347,18 @@ fn hash2(c: vec2<f32>) -> f32 {
     return hash3(vec3<f32>(c, 17.0));
 }
 
+// Smooth value noise in [0, 1) over cells of unit size (8 hashes).
+fn value_noise(p: vec3<f32>) -> f32 {
+    let c = floor(p);
+    let f = p - c;
+    let s = f * f * (3.0 - 2.0 * f);
+    let x00 = mix(hash3(c), hash3(c + vec3<f32>(1.0, 0.0, 0.0)), s.x);
+    let x10 = mix(hash3(c + vec3<f32>(0.0, 1.0, 0.0)), hash3(c + vec3<f32>(1.0, 1.0, 0.0)), s.x);
+    let x01 = mix(hash3(c + vec3<f32>(0.0, 0.0, 1.0)), hash3(c + vec3<f32>(1.0, 0.0, 1.0)), s.x);
+    let x11 = mix(hash3(c + vec3<f32>(0.0, 1.0, 1.0)), hash3(c + vec3<f32>(1.0, 1.0, 1.0)), s.x);
+    return mix(mix(x00, x10, s.y), mix(x01, x11, s.y), s.z);
+}
+
 // The mean coverage of `strand`'s pattern (over its cells' random tones,
 // phases and lengths, and along the strands): what a pixel covering many
 // strands averages it to.
@@ -443,9 +455,20 @@ fn skin_relief(rest: vec3<f32>, lips: f32) -> f32 {
     if (!DETAIL_LIPS) {
         return -PORE_DEPTH * pit;
     }
-    let wobble = sin(rest.y * 2400.0) * 0.25;
-    let line = pow16(max(abs(sin((rest.x / LIP_LINE_SPACING + wobble) * 3.14159265)), 0.0));
-    return -PORE_DEPTH * (pit * (1.0 - lips) + lips * 0.8 * (1.0 - line));
+    // The lips' furrows run up and down, bent by a smooth noise (a regular
+    // wave made them read as a woven fabric), each of its own depth and
+    // broken along its length into pieces of 3 to 8 mm that taper out.
+    let bend = value_noise(rest * vec3<f32>(260.0, 380.0, 260.0)) - 0.5;
+    let u = rest.x / LIP_LINE_SPACING + 1.6 * bend;
+    let k = floor(u);
+    let t = rest.y / 0.004 * (0.5 + hash2(vec2<f32>(k, 7.0))) + hash2(vec2<f32>(k, 8.0));
+    let piece = floor(t);
+    let along = fract(t);
+    let depth = hash2(vec2<f32>(k, piece));
+    let across = abs(fract(u) - 0.5) * 2.0;
+    let taper = smoothstep(0.0, 0.4, along) * (1.0 - smoothstep(0.6, 1.0, along));
+    let furrow = (1.0 - smoothstep(0.0, 0.35 + 0.3 * depth, across)) * taper;
+    return -PORE_DEPTH * (pit * (1.0 - lips) + lips * 1.1 * depth * depth * furrow);
 }
 
 fn shade_detail_vertex(v: VsInDetail, offset: f32, layer: f32) -> VsOutDetail {
@@ -571,8 +594,9 @@ fn wide_bands(across: f32, along: f32, w: f32) -> vec2<f32> {
 // Hair and brow where a pixel is too wide for single strands (no shells):
 // the density of the skin's layer and the shells' together (their mean
 // coverage, as if seen straight down through them), modulated by clumps
-// of full-width strands so it reads as combed hair, not paint.
-fn clumped_at(in: VsOutDetail, hc: vec2<f32>, bc: vec2<f32>, w: vec2<f32>) -> vec3<f32> {
+// of full-width strands so it reads as combed hair, not paint. w: the
+// clumps' own density (`bands`' x, about 0.37 on average).
+fn clumped_at(in: VsOutDetail, hc: vec2<f32>, bc: vec2<f32>, w: vec2<f32>) -> vec4<f32> {
     let hair = in.masks.r * globals.look.x;
     let brow = in.masks.g;
     let clump = globals.look.w;
@@ -597,7 +621,7 @@ fn clumped_at(in: VsOutDetail, hc: vec2<f32>, bc: vec2<f32>, w: vec2<f32>) -> ve
     // would read as dark specks, which the eye does not average away.
     let density = (1.0 - bare) * select(1.0, 1.5, is_brow);
     let cover = min(density * mix(1.0, c.x * 2.0, select(0.45, 0.6, is_brow)), 1.0);
-    return vec3<f32>(cover * select(0.0, 1.0, share > 0.0), c.y, select(0.0, 1.0, is_brow));
+    return vec4<f32>(cover * select(0.0, 1.0, share > 0.0), c.y, select(0.0, 1.0, is_brow), c.x);
 }
 
 @fragment
@@ -681,14 +705,23 @@ fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
     let w = footprints(in);
     if (DETAIL_HAIR && hair > 0.0) {
         var h: vec3<f32>;
+        // How much of the skin the hair hides.
+        var hides = smoothstep(0.0, 0.5, hair);
         if (DETAIL_STRANDS) {
             h = hair_at(in, hc, bc, w, 0.0, 0.0);
         } else {
-            h = clumped_at(in, hc, bc, w);
+            let c = clumped_at(in, hc, bc, w);
+            h = c.xyz;
+            // Where the hair thins toward the skin, each clump ends at a
+            // length of its own: the hairline breaks into tufts (the
+            // strands' tips on the shells do it where they are drawn).
+            hides = smoothstep(0.0, 0.65, hair + 0.25 * (c.w - 0.4) * (1.0 - hair));
         }
-        let tone = mix(0.35, 0.9 + 0.5 * h.y, h.x);
+        // Darkest at the roots where the hair is dense; the thin hair at
+        // the hairline in the strands' own tone.
+        let tone = mix(0.35, 0.9 + 0.5 * h.y, max(h.x, 1.0 - hair));
         let scalp = in.lit * HAIR_OVER_SKIN * tone * 1.6;
-        lit = mix(lit, scalp, smoothstep(0.0, 0.5, hair));
+        lit = mix(lit, scalp, hides);
         let t = hair_tangent(in.flow, n);
         spec = hair_highlight(t, in.half_key, h.y, HAIR_OVER_SKIN * 6.0) * hair * h.x;
     }
@@ -704,7 +737,7 @@ fn fs_detail(in: VsOutDetail) -> @location(0) vec4<f32> {
             tone = 1.0 + 0.6 * b.y;
         } else {
             // The shells' hairs in the skin's layer, in their tones.
-            b = clumped_at(in, hc, bc, w);
+            b = clumped_at(in, hc, bc, w).xyz;
             cover = b.x;
             tone = 0.9 + 0.6 * b.y;
         }

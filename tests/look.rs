@@ -736,8 +736,8 @@ fn the_detail_in_groups_matches_the_full_shading() {
     assert!(hd.clump > 1.5 && hd.clump < default.clump, "{hd:?}");
 }
 
-/// The hair and brows move with the head, without boiling, as it turns
-/// slowly (0.15° a frame, the sample's pace at 120 fps) at the default 512²
+/// The hair, its hairline and the brows move with the head, without
+/// boiling, as it turns slowly (0.15° a frame, the sample's pace at 120 fps) at the default 512²
 /// and at 1080p: over three frames a pixel's change is steady (the second
 /// difference under the first, as a pattern fixed on the skin gives), not
 /// the noise of strands finer than a pixel sampled once each (a mean change
@@ -793,6 +793,7 @@ fn hair_and_brows_move_without_boiling() {
         for (name, point, h) in [
             ("crown", Vec3::new(0.0, 0.135, 0.03), 8 * s),
             ("brow", Vec3::new(0.03, 0.065, 0.1), 3 * s),
+            ("hairline", Vec3::new(0.0, 0.104, 0.09), 4 * s),
         ] {
             let (change, jitter, step) = patch(point, h);
             eprintln!(
@@ -814,6 +815,119 @@ fn hair_and_brows_move_without_boiling() {
             }
         }
     }
+}
+
+/// The hairline breaks into tufts where the hair thins toward the forehead
+/// (at 512² each clump of it ends at a length of its own), rather than
+/// running as one soft painted line: along the band just below the
+/// hairline, neighbouring pixels differ as hair and skin alternate (2.6
+/// sRGB codes of luminance on average for the smooth line this replaced,
+/// about 9 with the tufts), and the tufts hold still as the head turns.
+#[test]
+fn the_hairline_breaks_into_tufts() {
+    let rig = common::bundled_rig();
+    let Some(mut r) = common::renderer(rig, config(Background::Solid([40, 44, 52]))) else {
+        return;
+    };
+    let img = render(&mut r, &FrameInput::default());
+    let crown = r.project(Vec3::new(0.0, 0.135, 0.03), Pose::default());
+    let brow = r.project(Vec3::new(0.03, 0.065, 0.1), Pose::default());
+    let (hair_row, skin_row) = (crown.1 as i32, brow.1 as i32 - 15);
+    let centre = crown.0 as i32;
+    // Per column across the forehead, the first row up from the skin that
+    // is darker than halfway between the skin and the hair above it.
+    let columns: Vec<i32> = (centre - 65..centre + 70).collect();
+    let edges: Vec<i32> = columns
+        .iter()
+        .map(|&x| {
+            let mid = 0.5 * (luminance(&img, x, skin_row) + luminance(&img, x, hair_row));
+            let mut y = skin_row;
+            while y > hair_row && luminance(&img, x, y) > mid {
+                y -= 1;
+            }
+            y
+        })
+        .collect();
+    assert!(
+        edges.iter().all(|&y| y > hair_row && y < skin_row),
+        "no hairline between rows {hair_row} and {skin_row}: {edges:?}"
+    );
+    // The line's course: the edge's mean over 31 columns about each.
+    let course: Vec<i32> = (0..edges.len())
+        .map(|i| {
+            let span = &edges[i.saturating_sub(15)..(i + 16).min(edges.len())];
+            (span.iter().sum::<i32>() as f32 / span.len() as f32).round() as i32
+        })
+        .collect();
+    let steps: Vec<f32> = columns
+        .windows(2)
+        .zip(&course)
+        .map(|(x, &y)| (luminance(&img, x[1], y + 2) - luminance(&img, x[0], y + 2)).abs())
+        .collect();
+    let step = steps.iter().sum::<f32>() / steps.len() as f32;
+    eprintln!(
+        "hairline: rows {}..{}, neighbouring pixels 2 px below it differ by {step:.2}",
+        edges.iter().min().unwrap(),
+        edges.iter().max().unwrap()
+    );
+    assert!(
+        step > 6.0,
+        "the hairline is one smooth line: neighbouring pixels below it differ by {step:.2}"
+    );
+}
+
+/// The lips' fine lines at the 1024² face framing, where they are drawn:
+/// furrows of their own depths and lengths, not a regular weave. Across
+/// the lower lip, each row's fine detail (its luminance less a 9-pixel
+/// mean) matches itself shifted by a few pixels no better than a texture
+/// without a period does: the median over the rows of the best
+/// correlation at a shift of 4 to 29 pixels was 0.65 for the wave this
+/// replaced (which read as fabric) and is 0.40 now. The lines are
+/// still there: the detail keeps a spread of over a code.
+#[test]
+fn the_lip_lines_are_not_a_weave() {
+    let (rig, cfg) = face_close_up();
+    let Some(mut r) = common::renderer(rig, cfg) else {
+        return;
+    };
+    let img = render(&mut r, &FrameInput::default());
+    let at = |x: f32, y: f32| r.project(Vec3::new(x, y, 0.115), Pose::default());
+    let (top, bottom) = (at(0.0, -0.0355).1 as i32, at(0.0, -0.040).1 as i32);
+    let (left, right) = (at(-0.009, -0.038).0 as i32, at(0.009, -0.038).0 as i32);
+    assert!(
+        bottom - top > 20 && right - left > 100,
+        "lower lip rows {top}..{bottom}, columns {left}..{right}"
+    );
+    let mut best = Vec::new();
+    let mut spread = 0.0;
+    for y in (top..bottom).step_by(4) {
+        let row: Vec<f32> = (left..right).map(|x| luminance(&img, x, y)).collect();
+        let detail: Vec<f32> = (4..row.len() - 4)
+            .map(|i| row[i] - row[i - 4..=i + 4].iter().sum::<f32>() / 9.0)
+            .collect();
+        let mean = detail.iter().sum::<f32>() / detail.len() as f32;
+        let d: Vec<f32> = detail.iter().map(|v| v - mean).collect();
+        let energy: f32 = d.iter().map(|v| v * v).sum();
+        spread += (energy / d.len() as f32).sqrt();
+        let correlation =
+            |k: usize| d.iter().zip(&d[k..]).map(|(a, b)| a * b).sum::<f32>() / energy;
+        best.push((4..30).map(correlation).fold(f32::MIN, f32::max));
+    }
+    spread /= best.len() as f32;
+    best.sort_by(f32::total_cmp);
+    let median = best[best.len() / 2];
+    eprintln!(
+        "lower lip: {} rows, median best correlation {median:.2}, detail spread {spread:.2}",
+        best.len()
+    );
+    assert!(
+        median < 0.5,
+        "the lip lines repeat: median best correlation {median:.2} ({best:?})"
+    );
+    assert!(
+        spread > 1.0,
+        "the lips have no fine lines: detail spread {spread:.2}"
+    );
 }
 
 /// `--background FILE`: an image covers the frame (scaled by its shorter

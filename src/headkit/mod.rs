@@ -211,6 +211,31 @@ fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
     t * t * (3.0 - 2.0 * t)
 }
 
+/// Smooth value noise in [0, 1) over cells of unit size: a hash of each
+/// cell's corners, blended with smoothstep weights. Deterministic.
+fn value_noise(p: Vec3) -> f32 {
+    fn hash(x: i32, y: i32, z: i32) -> f32 {
+        let mut h = (x as u32).wrapping_mul(0x8da6_b343)
+            ^ (y as u32).wrapping_mul(0xd816_3841)
+            ^ (z as u32).wrapping_mul(0xcb1a_b31f);
+        h = (h ^ (h >> 16)).wrapping_mul(0x7feb_352d);
+        h = (h ^ (h >> 15)).wrapping_mul(0x846c_a68b);
+        h ^= h >> 16;
+        (h >> 8) as f32 / 16_777_216.0
+    }
+    let c = p.floor();
+    let f = p - c;
+    let s = f * f * (Vec3::splat(3.0) - 2.0 * f);
+    let (x, y, z) = (c.x as i32, c.y as i32, c.z as i32);
+    let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
+    let plane = |z: i32| {
+        let near = lerp(hash(x, y, z), hash(x + 1, y, z), s.x);
+        let far = lerp(hash(x, y + 1, z), hash(x + 1, y + 1, z), s.x);
+        lerp(near, far, s.y)
+    };
+    lerp(plane(z), plane(z + 1), s.z)
+}
+
 /// The parts of the bundled head and the kit materials each is made of.
 const PARTS: [(&str, &[&str]); 6] = [
     ("Skin", &["M_Face", "M_BackHead"]),
@@ -566,6 +591,10 @@ fn skin_colour(kit: &Kit, v: usize) -> SkinPaint {
     } else {
         5.8 - 8.8 * smoothstep(2.0, -6.0, p.z)
     };
+    // A hairline is no drawn arc: it wanders by up to 7 mm in waves of a
+    // centimetre or two, and draws back at the temples, as a man's does.
+    let temple = (1.0 - smoothstep(0.0, 2.0, (p.x.abs() - 4.7).abs())) * smoothstep(4.0, 7.5, p.z);
+    let hairline = hairline + 0.7 * value_noise(p / 1.1) + 0.6 * temple;
     // A soft edge, wider than the back of the head's triangles, so the
     // hairline does not follow their edges.
     let w = 0.95 * smoothstep(hairline - 0.8, hairline + 1.4, p.y);
