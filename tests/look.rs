@@ -234,6 +234,14 @@ fn face_close_up() -> (Rig, RenderConfig) {
     (rig, cfg)
 }
 
+/// Lips parted over closed teeth (`AU25_LipsPart=1`), the face at rest.
+fn lips_parted() -> FrameInput {
+    FrameInput {
+        weights: weights(&[("AU25_LipsPart", 1.0)]),
+        ..Default::default()
+    }
+}
+
 /// Relative luminance of an sRGB pixel, 0..255 (of the sRGB values, as the
 /// eye reads a picture).
 fn luma(p: &image::Rgba<u8>) -> f32 {
@@ -403,15 +411,13 @@ fn teeth_lumas(rig: &Rig, cfg: &RenderConfig, input: &FrameInput) -> Option<(Vec
 /// top of the front teeth in the upper lip's shadow under the portrait
 /// key (high on the left), as Cycles shows them: in the middle third of
 /// the mouth's width the top quarter of the teeth's rows (just under the
-/// lip) is darker than the middle half (mean luma 123 against 159; without
-/// the lips' shadow 174 against 169).
+/// lip) is darker than the middle half (mean luma 117 against 155 with the
+/// teeth's translucent edges in the middle half; without the lips' shadow
+/// and the edges 174 against 169).
 #[test]
 fn the_upper_lip_shades_the_top_of_the_front_teeth() {
     let (rig, cfg) = face_close_up();
-    let input = FrameInput {
-        weights: weights(&[("AU25_LipsPart", 1.0)]),
-        ..Default::default()
-    };
+    let input = lips_parted();
     let Some((teeth, [x0, x1, _, _])) = teeth_lumas(&rig, &cfg, &input) else {
         return;
     };
@@ -441,6 +447,72 @@ fn the_upper_lip_shades_the_top_of_the_front_teeth() {
     assert!(
         upper < 0.9 * middle,
         "top quarter luma {upper:.1}, middle half {middle:.1}"
+    );
+}
+
+/// The teeth's biting edges are translucent enamel: lips parted over
+/// closed teeth (`AU25_LipsPart=1`) show, in the middle third of the
+/// mouth's width, the rows where the upper front teeth end greyer and
+/// bluer than the rest of the teeth about them. Per row of the front
+/// teeth, the mean of blue less red (sRGB codes): in the middle half of
+/// the rows (where the upper teeth end and the lower begin) the bluest row
+/// stands over 10 codes above the half's mean (20 with the edges, 6 for
+/// teeth of one ivory all over, whose bluest row there is the gap between
+/// the rows).
+#[test]
+fn the_teeth_are_translucent_at_their_edges() {
+    let (rig, cfg) = face_close_up();
+    let input = lips_parted();
+    let which = mouth_pixels(&rig, &cfg, &input);
+    let Some(mut r) = common::renderer(rig, cfg.clone()) else {
+        return;
+    };
+    let img = render(&mut r, &input);
+    let w = cfg.width as usize;
+    let teeth: Vec<(u32, u32)> = (0..which.len())
+        .filter(|&k| which[k] == Some(true))
+        .map(|k| ((k % w) as u32, (k / w) as u32))
+        .collect();
+    let (x0, x1) = (
+        teeth.iter().map(|p| p.0).min().unwrap(),
+        teeth.iter().map(|p| p.0).max().unwrap(),
+    );
+    let front: Vec<(u32, u32)> = teeth
+        .into_iter()
+        .filter(|&(x, _)| 3 * x > 2 * x0 + x1 && 3 * x < x0 + 2 * x1)
+        .collect();
+    let top = front.iter().map(|p| p.1).min().unwrap();
+    let bottom = front.iter().map(|p| p.1).max().unwrap();
+    let blueness: Vec<(u32, f32)> = (top..=bottom)
+        .filter_map(|y| {
+            let row: Vec<f32> = front
+                .iter()
+                .filter(|p| p.1 == y)
+                .map(|&(x, y)| {
+                    let p = img.get_pixel(x, y);
+                    p[2] as f32 - p[0] as f32
+                })
+                .collect();
+            (row.len() >= 10).then(|| (y, row.iter().sum::<f32>() / row.len() as f32))
+        })
+        .collect();
+    let quarter = (bottom - top) / 4;
+    let middle: Vec<(u32, f32)> = blueness
+        .into_iter()
+        .filter(|(y, _)| *y >= top + quarter && *y <= bottom - quarter)
+        .collect();
+    let mean = middle.iter().map(|b| b.1).sum::<f32>() / middle.len() as f32;
+    let (bluest_row, bluest) =
+        middle
+            .iter()
+            .copied()
+            .fold((0, f32::MIN), |a, b| if b.1 > a.1 { b } else { a });
+    eprintln!(
+        "front teeth rows {top}..{bottom}: in the middle half, bluest row {bluest_row} (blue less red {bluest:.1}), mean {mean:.1}"
+    );
+    assert!(
+        bluest > mean + 10.0,
+        "the teeth's edges are no bluer than the rest: {bluest:.1} against {mean:.1}"
     );
 }
 

@@ -653,6 +653,42 @@ fn skin_look(kit: &Kit, v: usize, paint: &SkinPaint, eyes: &[(Vec3, f32)]) -> [u
     [q(paint.hair / 0.95), q(paint.brow), q(gloss), q(wet)]
 }
 
+/// The teeth's colour at their biting edges, as a share of the body's: the
+/// enamel there has no dentin behind it and lets the dark of the mouth
+/// through, greyer and bluer (`srgb(180, 184, 192)` over the body's
+/// `srgb(222, 214, 194)`, linear channel by channel).
+const ENAMEL_EDGE: Vec3 = Vec3::new(0.625, 0.713, 0.977);
+
+/// How far each of the teeth's vertices lies within its tooth's biting
+/// edge, 0 to 1: full within 0.3 mm of the lowest point of the upper teeth
+/// about it (within 2.5 mm across), or of the highest of the lower teeth
+/// (those `jawOpen` moves), none from 1.5 mm. Only the front teeth show
+/// it: the back ones are darkened by depth.
+fn incisal_edges(kit: &Kit, teeth: &PartMesh) -> Vec<f32> {
+    let base = &kit.neutral.positions;
+    let jaw = kit.shapes.get("jawOpen");
+    let lower = |v: usize| jaw.is_some_and(|j| (j[v] - base[v]).length() > 0.3);
+    teeth
+        .kit_vertices
+        .iter()
+        .map(|&v| {
+            let p = base[v];
+            let down = if lower(v) { -1.0 } else { 1.0 };
+            // The edge: the furthest the same row of teeth reaches about
+            // p, toward the other row.
+            let edge = teeth
+                .kit_vertices
+                .iter()
+                .filter(|&&u| lower(u) == lower(v))
+                .map(|&u| base[u])
+                .filter(|q| Vec2::new(q.x - p.x, q.z - p.z).length() < 0.25)
+                .map(|q| q.y * down)
+                .fold(p.y * down, f32::min);
+            1.0 - smoothstep(0.03, 0.15, p.y * down - edge)
+        })
+        .collect()
+}
+
 /// Colours of the rigid parts; `eye` is the eyeball's centre and axis.
 fn part_colour(kit: &Kit, part: &str, v: usize, eye: (Vec3, Vec3)) -> Vec3 {
     let p = kit.neutral.positions[v];
@@ -863,6 +899,11 @@ fn part_geometry(
         _ => Vec::new(),
     };
     let beneath: Vec<Vec3> = paints.iter().map(|p| p.beneath).collect();
+    let edges = if part.name == "Teeth" {
+        incisal_edges(kit, part)
+    } else {
+        Vec::new()
+    };
     let colors: Vec<Vec3> = part
         .kit_vertices
         .iter()
@@ -874,7 +915,11 @@ fn part_geometry(
                 // The lining seen through the pupil.
                 srgb(6, 6, 8)
             } else {
-                part_colour(kit, part.name, v, eye_axis)
+                let c = part_colour(kit, part.name, v, eye_axis);
+                match edges.get(i) {
+                    Some(&e) => c * Vec3::ONE.lerp(ENAMEL_EDGE, e),
+                    None => c,
+                }
             }
         })
         .collect();
