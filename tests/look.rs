@@ -381,6 +381,20 @@ type Lit = (u32, u32, f32);
 /// The teeth's pixels at `input` in the close-up, as (x, y, luma), and the
 /// rendered frame's mouth bounds (x0, x1, y0, y1) over the mouth and teeth.
 fn teeth_lumas(rig: &Rig, cfg: &RenderConfig, input: &FrameInput) -> Option<(Vec<Lit>, [u32; 4])> {
+    let (img, teeth, bounds) = teeth_pixels(rig, cfg, input)?;
+    let teeth = teeth
+        .into_iter()
+        .map(|(x, y)| (x, y, luma(img.get_pixel(x, y))))
+        .collect();
+    Some((teeth, bounds))
+}
+
+/// A frame, the pixels where the teeth show in it, and the bounds of the
+/// mouth and teeth together (least and greatest x, then y).
+type TeethPixels = (RgbaImage, Vec<(u32, u32)>, [u32; 4]);
+
+/// The frame at `input` and where its teeth show (as [`teeth_lumas`]).
+fn teeth_pixels(rig: &Rig, cfg: &RenderConfig, input: &FrameInput) -> Option<TeethPixels> {
     let which = mouth_pixels(rig, cfg, input);
     if which.is_empty() {
         return None;
@@ -402,9 +416,8 @@ fn teeth_lumas(rig: &Rig, cfg: &RenderConfig, input: &FrameInput) -> Option<(Vec
     let teeth = (0..which.len())
         .filter(|&k| which[k] == Some(true))
         .map(at)
-        .map(|(x, y)| (x, y, luma(img.get_pixel(x, y))))
         .collect();
-    Some((teeth, bounds))
+    Some((img, teeth, bounds))
 }
 
 /// Issue 22: lips parted over closed teeth (`AU25_LipsPart=1`) leave the
@@ -462,21 +475,9 @@ fn the_upper_lip_shades_the_top_of_the_front_teeth() {
 #[test]
 fn the_teeth_are_translucent_at_their_edges() {
     let (rig, cfg) = face_close_up();
-    let input = lips_parted();
-    let which = mouth_pixels(&rig, &cfg, &input);
-    let Some(mut r) = common::renderer(rig, cfg.clone()) else {
+    let Some((img, teeth, [x0, x1, _, _])) = teeth_pixels(&rig, &cfg, &lips_parted()) else {
         return;
     };
-    let img = render(&mut r, &input);
-    let w = cfg.width as usize;
-    let teeth: Vec<(u32, u32)> = (0..which.len())
-        .filter(|&k| which[k] == Some(true))
-        .map(|k| ((k % w) as u32, (k / w) as u32))
-        .collect();
-    let (x0, x1) = (
-        teeth.iter().map(|p| p.0).min().unwrap(),
-        teeth.iter().map(|p| p.0).max().unwrap(),
-    );
     let front: Vec<(u32, u32)> = teeth
         .into_iter()
         .filter(|&(x, _)| 3 * x > 2 * x0 + x1 && 3 * x < x0 + 2 * x1)
@@ -809,13 +810,13 @@ fn the_detail_in_groups_matches_the_full_shading() {
 }
 
 /// The hair, its hairline and the brows move with the head, without
-/// boiling, as it turns slowly (0.15° a frame, the sample's pace at 120 fps) at the default 512²
-/// and at 1080p: over three frames a pixel's change is steady (the second
-/// difference under the first, as a pattern fixed on the skin gives), not
-/// the noise of strands finer than a pixel sampled once each (a mean change
-/// of 16 and 14 sRGB codes a frame at the crown and brows, which the second
-/// difference exceeds). The crown keeps a texture: neighbouring pixels
-/// differ.
+/// boiling, as it turns slowly (0.15° a frame, the sample's pace at 120
+/// fps) at the default 512² and at 1080p: over three frames a pixel's
+/// change is steady (the second difference under the first, as a pattern
+/// fixed on the skin gives), not the noise of strands finer than a pixel
+/// sampled once each (a mean change of 16 and 14 sRGB codes a frame at the
+/// crown and brows, which the second difference exceeds). The crown keeps a
+/// texture: neighbouring pixels differ.
 #[test]
 fn hair_and_brows_move_without_boiling() {
     let rig = common::bundled_rig();
@@ -892,9 +893,9 @@ fn hair_and_brows_move_without_boiling() {
 /// The hairline breaks into tufts where the hair thins toward the forehead
 /// (at 512² each clump of it ends at a length of its own), rather than
 /// running as one soft painted line: along the band just below the
-/// hairline, neighbouring pixels differ as hair and skin alternate (2.6
+/// hairline, neighbouring pixels differ as hair and skin alternate (2.7
 /// sRGB codes of luminance on average for the smooth line this replaced,
-/// about 9 with the tufts), and the tufts hold still as the head turns.
+/// 9.3 with the tufts), and the tufts hold still as the head turns.
 #[test]
 fn the_hairline_breaks_into_tufts() {
     let rig = common::bundled_rig();

@@ -384,6 +384,12 @@ fn shape_field(kit: &Kit, name: &str, tongue: &[f32]) -> Result<Vec<Vec3>, Strin
     Ok(d)
 }
 
+/// Whether kit vertex `v` rides with the lower jaw: the kit's `jawOpen`
+/// (`jaw`, its positions) moves it over 3 mm.
+fn rides_jaw(kit: &Kit, jaw: &[Vec3], v: usize) -> bool {
+    (jaw[v] - kit.neutral.positions[v]).length() > 0.3
+}
+
 /// How much of each kit vertex is tongue (0..1): the vertices of the gums
 /// and tongue material that ride with the lower jaw (`jawOpen` moves them
 /// over 3 mm) and lie away from the lower teeth (fully from 7 mm), which
@@ -394,7 +400,7 @@ fn tongue_weights(kit: &Kit, mouth: &PartMesh, teeth: &PartMesh) -> Result<Vec<f
         .shapes
         .get("jawOpen")
         .ok_or("the kit has no shape jawOpen")?;
-    let rides = |v: usize| (jaw[v] - base[v]).length() > 0.3;
+    let rides = |v: usize| rides_jaw(kit, jaw, v);
     let lower_teeth: Vec<Vec3> = teeth
         .kit_vertices
         .iter()
@@ -667,22 +673,24 @@ const ENAMEL_EDGE: Vec3 = Vec3::new(0.625, 0.713, 0.977);
 fn incisal_edges(kit: &Kit, teeth: &PartMesh) -> Vec<f32> {
     let base = &kit.neutral.positions;
     let jaw = kit.shapes.get("jawOpen");
-    let lower = |v: usize| jaw.is_some_and(|j| (j[v] - base[v]).length() > 0.3);
-    teeth
+    // Each tooth vertex's position and row (true: the lower).
+    let teeth: Vec<(Vec3, bool)> = teeth
         .kit_vertices
         .iter()
-        .map(|&v| {
-            let p = base[v];
-            let down = if lower(v) { -1.0 } else { 1.0 };
+        .map(|&v| (base[v], jaw.is_some_and(|j| rides_jaw(kit, j, v))))
+        .collect();
+    teeth
+        .iter()
+        .map(|&(p, lower)| {
+            let down = if lower { -1.0 } else { 1.0 };
             // The edge: the furthest the same row of teeth reaches about
             // p, toward the other row.
             let edge = teeth
-                .kit_vertices
                 .iter()
-                .filter(|&&u| lower(u) == lower(v))
-                .map(|&u| base[u])
-                .filter(|q| Vec2::new(q.x - p.x, q.z - p.z).length() < 0.25)
-                .map(|q| q.y * down)
+                .filter(|&&(q, row)| {
+                    row == lower && Vec2::new(q.x - p.x, q.z - p.z).length() < 0.25
+                })
+                .map(|(q, _)| q.y * down)
                 .fold(p.y * down, f32::min);
             1.0 - smoothstep(0.03, 0.15, p.y * down - edge)
         })
