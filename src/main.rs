@@ -66,23 +66,30 @@ fn ensure_runtime_dir() {
 /// Lavapipe (Mesa's software Vulkan) rasterises on one thread per core by
 /// default, and its raster threads wait on the thread that shades the
 /// vertices and bins the triangles, and on ours (the morph, the PNG
-/// encoders). Two more threads than cores keep the cores busier: on the
-/// 2-core development machine `render` of the 10 s clip at 512² took
-/// 9.2–10.0 s against 10.9–12.8 s (three pairs), `bench` 1.07× the frames/s
-/// at 512² (median of 10 pairs), with the same frames byte for byte. A
-/// value the user set is kept; other drivers ignore the variable. Runs
-/// before any thread exists, as `ensure_runtime_dir` does.
-fn tune_lavapipe_threads() {
+/// encoders). With one renderer two more threads than cores keep the cores
+/// busier: on the 2-core development machine `render` of the 10 s clip at
+/// 512² took 9.2–10.0 s against 10.9–12.8 s (three pairs), `bench` 1.07×
+/// the frames/s at 512² (median of 10 pairs). Where `render` draws on two
+/// devices, one's binning overlaps the other's rasterising and a thread a
+/// core each does best (512²: 8.47–8.82 s against 8.74–8.97 s with two
+/// more, three pairs; 1080p even). The frames are the same byte for byte
+/// either way. A value the user set is kept; other drivers ignore the
+/// variable. Runs before any thread exists, as `ensure_runtime_dir` does.
+fn tune_lavapipe_threads(cli: &cmd::Cli) {
     if std::env::var_os("LP_NUM_THREADS").is_some() {
         return;
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    std::env::set_var("LP_NUM_THREADS", (cores + 2).to_string());
+    let spare = if cli.draws_on_several_devices(cores) {
+        0
+    } else {
+        2
+    };
+    std::env::set_var("LP_NUM_THREADS", (cores + spare).to_string());
 }
 
 fn main() {
     ensure_runtime_dir();
-    tune_lavapipe_threads();
     let cli = match cmd::Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => match e.kind() {
@@ -95,6 +102,7 @@ fn main() {
             }
         },
     };
+    tune_lavapipe_threads(&cli);
     cmd::interrupt::install();
     if let Err(failure) = cmd::run(cli) {
         match &failure {

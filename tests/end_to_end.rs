@@ -90,6 +90,22 @@ fn chunks_and_resumed_renders_equal_one_full_render() {
         ok(&args);
     }
     assert!(files(&chunks) == expected, "chunked render differs");
+    // Three renderers drawing alternate frames (46 is no multiple of 3).
+    let shared = dir.join("shared");
+    let mut args = vec![
+        "render",
+        w,
+        "-o",
+        shared.to_str().unwrap(),
+        "--renderers",
+        "3",
+    ];
+    args.extend(base);
+    ok(&args);
+    assert!(
+        files(&shared) == expected,
+        "three renderers differ from one"
+    );
     // An interrupted render (some frames gone, one left as .partial)
     // resumed: the missing frames are made, the others left alone.
     let resumed = dir.join("resumed");
@@ -195,24 +211,32 @@ fn video_has_the_audio_in_sync_and_y4m_goes_to_stdout() {
     let wav = short_sample(&dir);
     let w = wav.to_str().unwrap();
     // YUV4MPEG2: header, then one FRAME per video frame.
-    let o = ok(&[
-        "render",
-        w,
-        "--video",
-        "-",
-        "--size",
-        "64x48",
-        "--fps",
-        "24",
-        "--progress",
-        "none",
-    ]);
+    let y4m = |renderers: &str| {
+        ok(&[
+            "render",
+            w,
+            "--video",
+            "-",
+            "--size",
+            "64x48",
+            "--fps",
+            "24",
+            "--progress",
+            "none",
+            "--renderers",
+            renderers,
+        ])
+    };
+    let o = y4m("1");
     let header_end = o.stdout.iter().position(|b| *b == b'\n').unwrap();
     let header = String::from_utf8_lossy(&o.stdout[..header_end]);
     assert!(header.starts_with("YUV4MPEG2 W64 H48 F24:1"), "{header}");
     let frame = 6 + 64 * 48 * 3;
     assert_eq!((o.stdout.len() - header_end - 1) % frame, 0);
-    assert_eq!((o.stdout.len() - header_end - 1) / frame, 37); // 0 ..= 36
+    // Frames 0 ..= 36.
+    assert_eq!((o.stdout.len() - header_end - 1) / frame, 37);
+    // Two renderers hand the stream the same frames in the same order.
+    assert!(y4m("2").stdout == o.stdout, "two renderers' stream differs");
     if !common::ffmpeg() {
         return;
     }

@@ -41,6 +41,17 @@ pub struct Cli {
     pub command: Command,
 }
 
+impl Cli {
+    /// The command may draw on more than one device at once (`render`,
+    /// unless held to one renderer) on a machine of `cores` cores.
+    pub fn draws_on_several_devices(&self, cores: usize) -> bool {
+        match &self.command {
+            Command::Render(a) => a.renderers.map_or(cores >= 2, |n| n > 1),
+            _ => false,
+        }
+    }
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Render one posed frame to a PNG.

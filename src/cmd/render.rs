@@ -10,7 +10,8 @@ use super::exit::{bad, Failure};
 use super::report;
 use clap::Args;
 use headmotion::render::Background;
-use headmotion::render::Renderer;
+use headmotion::render::{RenderConfig, Renderer};
+use headmotion::rig::Rig;
 use headmotion::sink::png::{frame_exists, remove_stale_partials};
 use headmotion::sink::video::{ffmpeg_available, prepare_output, VideoSettings};
 use headmotion::sink::{render_frames, FrameSink, PngSink, VideoError, VideoSink};
@@ -59,6 +60,12 @@ pub struct RenderArgs {
     /// PNG encoder threads (default: the number of cores).
     #[arg(long)]
     pub workers: Option<usize>,
+    /// Renderers drawing alternate frames, each on a Vulkan device of its
+    /// own, so that one bins its triangles while another shades (default:
+    /// 2 on a machine of two or more cores, for 240 frames or more or a
+    /// batch; else 1). The frames are the same byte for byte.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=8))]
+    pub renderers: Option<u8>,
     #[command(flatten)]
     pub perform: PerformArgs,
     #[command(flatten)]
@@ -178,7 +185,7 @@ fn render_all(a: &RenderArgs) -> Result<(), Failure> {
     }
     let inputs = batch::inputs(&a.audio, a.list.as_deref())?;
     let performer = Performer::new(&a.perform)?;
-    let mut renderer = None;
+    let mut renderers = Vec::new();
     if inputs.len() <= 1 {
         let job = Job {
             audio: inputs.first().map(PathBuf::as_path),
@@ -186,7 +193,7 @@ fn render_all(a: &RenderArgs) -> Result<(), Failure> {
             video: a.video.clone(),
             file: None,
         };
-        return render(a, &job, &performer, &mut renderer);
+        return render(a, &job, &performer, &mut renderers, false);
     }
     if a.perform.track.is_some() {
         return Err(bad(
@@ -216,7 +223,7 @@ fn render_all(a: &RenderArgs) -> Result<(), Failure> {
             video: a.video.as_ref().map(|v| batch::expand(v, &stem)),
             file: Some(input.display().to_string()),
         };
-        render(a, &job, &performer, &mut renderer)
+        render(a, &job, &performer, &mut renderers, true)
     })
 }
 
@@ -235,11 +242,49 @@ pub fn note_padding(out: &Path, width: u32, height: u32, alpha: bool) {
     }
 }
 
+/// Frames to draw from which a second renderer pays for its start (about
+/// 0.17 s of a core): on this 2-core machine a second one made `render` of
+/// the 10 s clip 5–8 % faster at 512² and 13 % at 1080p.
+const FRAMES_FOR_TWO: usize = 240;
+
+/// How many renderers draw `frames` (or a batch's clips): two on a machine
+/// of two or more cores for a long enough clip, else one.
+fn default_renderers(frames: usize, batch: bool) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if cores >= 2 && (batch || frames >= FRAMES_FOR_TWO) {
+        2
+    } else {
+        1
+    }
+}
+
+/// Opens `count` renderers of `rig`, the extra ones on threads of their
+/// own while the first opens.
+fn open_renderers(rig: Rig, config: &RenderConfig, count: usize) -> Result<Vec<Renderer>, Failure> {
+    std::thread::scope(|scope| {
+        let helpers: Vec<_> = (1..count)
+            .map(|_| {
+                let (rig, config) = (rig.clone(), config.clone());
+                scope.spawn(move || Renderer::new(rig, config))
+            })
+            .collect();
+        let mut renderers = vec![Renderer::new(rig, config.clone())?];
+        for helper in helpers {
+            let made = helper
+                .join()
+                .map_err(|_| Failure::Runtime("a renderer failed to open".into()))?;
+            renderers.push(made?);
+        }
+        Ok(renderers)
+    })
+}
+
 fn render(
     a: &RenderArgs,
     job: &Job,
     performer: &Performer,
-    renderer: &mut Option<Renderer>,
+    renderers: &mut Vec<Renderer>,
+    batch: bool,
 ) -> Result<(), Failure> {
     let config = a.view.render_config();
     let to_stdout = job.video.as_deref() == Some(Path::new("-"));
@@ -282,20 +327,23 @@ fn render(
     let todo: Vec<u64> = (first..=last)
         .filter(|k| !(a.resume && job.output.as_ref().is_some_and(|d| frame_exists(d, *k))))
         .collect();
-    // One renderer for the whole batch.
-    let renderer = match renderer {
-        Some(r) => r,
-        None => {
-            let mut rig = load_head(a.view.head.as_deref())?;
-            rig.camera = a.view.camera(&rig);
-            let r = Renderer::new(rig, config.clone())?;
-            warn_missing(&r, a.view.head.as_deref());
-            renderer.insert(r)
-        }
-    };
+    // The renderers, made once for the whole batch.
+    if renderers.is_empty() {
+        let mut rig = load_head(a.view.head.as_deref())?;
+        rig.camera = a.view.camera(&rig);
+        let count = a
+            .renderers
+            .map_or_else(|| default_renderers(todo.len(), batch), usize::from);
+        *renderers = open_renderers(rig, &config, count)?;
+        warn_missing(&renderers[0], a.view.head.as_deref());
+    }
     // Track columns that name no canonical shape set the rig's own shapes.
     let names: Vec<String> = track.extra.iter().map(|(n, _)| n.clone()).collect();
-    let lacking = renderer.set_extra_names(&names);
+    let lacking = renderers
+        .iter_mut()
+        .map(|r| r.set_extra_names(&names))
+        .last()
+        .unwrap_or_default();
     if let Some(name) = lacking.iter().find(|n| performer.is_rig_weight(n)) {
         return Err(bad(format!(
             "--weights: unknown shape `{name}`: not a canonical or ARKit name, nor a shape of {} (run `headmotion info` for the names)",
@@ -351,7 +399,7 @@ fn render(
     let start = Instant::now();
     let mut pushed = Vec::new();
     let stop = super::interrupt::cooperate();
-    let outcome = render_frames(renderer, &track, a.fps, &todo, sinks, stop, &mut |k| {
+    let outcome = render_frames(renderers, &track, a.fps, &todo, sinks, stop, &mut |k| {
         pushed.push(k);
         progress.inc()
     });

@@ -1,5 +1,5 @@
-//! Where rendered frames go, and the loop that renders them. Takes a
-//! [`Renderer`], a [`Track`] and the frame numbers to draw; gives frames to
+//! Where rendered frames go, and the loop that renders them. Takes one
+//! [`Renderer`] or more, a [`Track`] and the frame numbers to draw; gives frames to
 //! any number of [`FrameSink`]s (PNG files, a video encoder) in order, and
 //! reports progress as events. The loop is the one place that handles
 //! interruption: on SIGINT or SIGTERM it stops between frames, lets the
@@ -63,13 +63,29 @@ pub struct LoopOutcome {
     pub interrupted: bool,
 }
 
+/// Why a helper renderer stopped early: its own error, or the loop took
+/// no more frames.
+enum HelperStop {
+    Render(RenderError),
+    Closed,
+}
+
+impl From<RenderError> for HelperStop {
+    fn from(e: RenderError) -> Self {
+        HelperStop::Render(e)
+    }
+}
+
 /// Renders `frames` of `track` at `fps` (frame k at t = k · den / num) into every
-/// sink; `on_frame` is called after each frame with its number. When `stop`
+/// sink, in order; `on_frame` is called after each frame with its number.
+/// More than one renderer draw alternate frames, each on a thread of its
+/// own (the first on this one): lavapipe bins a frame's triangles on one
+/// thread, so another device's rasterising fills the cores meanwhile. When `stop`
 /// is raised (the binary raises it on SIGINT or SIGTERM) the frames in
 /// flight are completed and the sinks finished (PNG) or abandoned (a video
 /// cut short is removed); on an error every sink is abandoned.
 pub fn render_frames(
-    renderer: &mut Renderer,
+    renderers: &mut [Renderer],
     track: &Track,
     fps: FrameRate,
     frames: &[u64],
@@ -78,12 +94,8 @@ pub fn render_frames(
     on_frame: &mut dyn FnMut(u64),
 ) -> Result<LoopOutcome, LoopError> {
     let stopped = || stop.load(Ordering::SeqCst);
-    let inputs = frames
-        .iter()
-        .take_while(|_| !stopped())
-        .map(|&k| (k, track.sample(fps.time_of(k))));
     let mut written = 0u64;
-    let result = renderer.render_sequence(inputs, |k, frame| -> Result<(), LoopError> {
+    let mut deliver = |k: u64, frame: Frame| -> Result<(), LoopError> {
         // Every sink but the last gets a copy.
         let last = sinks.len().saturating_sub(1);
         for (i, sink) in sinks.iter_mut().enumerate() {
@@ -96,7 +108,67 @@ pub fn render_frames(
         written += 1;
         on_frame(k);
         Ok(())
-    });
+    };
+    let inputs = |skip: usize, step: usize| {
+        frames
+            .iter()
+            .skip(skip)
+            .step_by(step)
+            .take_while(|_| !stopped())
+            .map(|&k| (k, track.sample(fps.time_of(k))))
+    };
+    let result = match renderers {
+        [] => Ok(()),
+        [renderer] => renderer.render_sequence(inputs(0, 1), &mut deliver),
+        [first, helpers @ ..] => {
+            let n = helpers.len() + 1;
+            std::thread::scope(|scope| {
+                // Helper j draws the frames at positions j + 1, j + 1 + n, ….
+                let receivers: Vec<_> = helpers
+                    .iter_mut()
+                    .enumerate()
+                    .map(|(j, helper)| {
+                        let (send, receive) = std::sync::mpsc::sync_channel(2);
+                        let inputs = inputs(j + 1, n);
+                        scope.spawn(move || {
+                            let sent = helper.render_sequence(inputs, |k, frame| {
+                                send.send(Ok((k, frame))).map_err(|_| HelperStop::Closed)
+                            });
+                            if let Err(HelperStop::Render(e)) = sent {
+                                let _ = send.send(Err(e));
+                            }
+                        });
+                        receive
+                    })
+                    .collect();
+                // The first draws positions 0, n, 2n, … and hands on each of
+                // its frames, then the helpers' that follow it. A helper
+                // with no frame left ends the sequence (the clip's end, or a
+                // stop), so the sinks never see a frame out of order.
+                let mut ended = false;
+                let result = first.render_sequence(inputs(0, n), |k, frame| {
+                    if ended {
+                        return Ok(());
+                    }
+                    deliver(k, frame)?;
+                    for receive in &receivers {
+                        match receive.recv() {
+                            Ok(Ok((k, frame))) => deliver(k, frame)?,
+                            Ok(Err(e)) => return Err(LoopError::Render(e)),
+                            Err(_) => {
+                                ended = true;
+                                break;
+                            }
+                        }
+                    }
+                    Ok(())
+                });
+                // Helpers still drawing stop at their next frame.
+                drop(receivers);
+                result
+            })
+        }
+    };
     let interrupted = stopped() && written < frames.len() as u64;
     match result {
         Err(e) => {
