@@ -62,8 +62,8 @@ pub struct RenderArgs {
     pub workers: Option<usize>,
     /// Renderers drawing alternate frames, each on a Vulkan device of its
     /// own, so that one bins its triangles while another shades (default:
-    /// 2 on a machine of two or more cores, for 240 frames or more or a
-    /// batch; else 1). The frames are the same byte for byte.
+    /// 2 on a machine of two or more cores, 1 for a single frame). The frames
+    /// are the same byte for byte.
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=8))]
     pub renderers: Option<u8>,
     #[command(flatten)]
@@ -242,16 +242,16 @@ pub fn note_padding(out: &Path, width: u32, height: u32, alpha: bool) {
     }
 }
 
-/// Frames to draw from which a second renderer pays for its start (about
-/// 0.17 s of a core): on this 2-core machine a second one made `render` of
-/// the 10 s clip 5–8 % faster at 512² and 13 % at 1080p.
-const FRAMES_FOR_TWO: usize = 240;
-
 /// How many renderers draw `frames` (or a batch's clips): two on a machine
-/// of two or more cores for a long enough clip, else one.
+/// of two or more cores, else one. The second opens on the other core while
+/// the first does (about 0.17 s of a core each), so it pays even for short
+/// clips: on the 2-core development machine 24 frames at 512² took 559–575
+/// ms on two against 569–680 ms on one (with two more raster threads, its
+/// best), 240 frames 1,845–1,897 ms against 1,868–1,938 ms, and the 10 s
+/// clip 5 % less at 512² and 1080p (paired runs, docs/look.md).
 fn default_renderers(frames: usize, batch: bool) -> usize {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if cores >= 2 && (batch || frames >= FRAMES_FOR_TWO) {
+    if cores >= 2 && (batch || frames >= 2) {
         2
     } else {
         1
