@@ -78,12 +78,12 @@ impl From<RenderError> for HelperStop {
 
 /// Renders `frames` of `track` at `fps` (frame k at t = k · den / num) into every
 /// sink, in order; `on_frame` is called after each frame with its number.
-/// More than one renderer draw alternate frames, each on a thread of its
-/// own (the first on this one): lavapipe bins a frame's triangles on one
-/// thread, so another device's rasterising fills the cores meanwhile. When `stop`
-/// is raised (the binary raises it on SIGINT or SIGTERM) the frames in
-/// flight are completed and the sinks finished (PNG) or abandoned (a video
-/// cut short is removed); on an error every sink is abandoned.
+/// Two or more renderers draw alternate frames, each on a thread of its own
+/// (the first on this one): lavapipe bins a frame's triangles on one
+/// thread, so another device's rasterising fills the cores meanwhile. When
+/// `stop` is raised (the binary raises it on SIGINT or SIGTERM) the frames
+/// in flight are completed and the sinks finished (PNG) or abandoned (a
+/// video cut short is removed); on an error every sink is abandoned.
 pub fn render_frames(
     renderers: &mut [Renderer],
     track: &Track,
