@@ -42,11 +42,12 @@ pub struct Cli {
 }
 
 impl Cli {
-    /// The command may draw on more than one device at once (`render`,
-    /// unless held to one renderer) on a machine of `cores` cores.
+    /// The command may draw on more than one device at once on a machine of
+    /// `cores` cores: a `render` of more than one renderer for a long clip
+    /// (the clip's length is not known yet).
     pub fn draws_on_several_devices(&self, cores: usize) -> bool {
         match &self.command {
-            Command::Render(a) => a.renderers.map_or(cores >= 2, |n| n > 1),
+            Command::Render(a) => a.renderer_count(cores, usize::MAX, false) > 1,
             _ => false,
         }
     }

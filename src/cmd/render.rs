@@ -242,19 +242,22 @@ pub fn note_padding(out: &Path, width: u32, height: u32, alpha: bool) {
     }
 }
 
-/// How many renderers draw `frames` (or a batch's clips): two on a machine
-/// of two or more cores, else one. The second opens on the other core while
-/// the first does (about 0.17 s of a core each), so it pays even for short
-/// clips: on the 2-core development machine 24 frames at 512² took 559–575
-/// ms on two against 569–680 ms on one (with two more raster threads, its
-/// best), 240 frames 1,845–1,897 ms against 1,868–1,938 ms, and the 10 s
-/// clip 5 % less at 512² and 1080p (paired runs, docs/look.md).
-fn default_renderers(frames: usize, batch: bool) -> usize {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if cores >= 2 && (batch || frames >= 2) {
-        2
-    } else {
-        1
+impl RenderArgs {
+    /// How many renderers draw `frames` frames (`batch`: a batch's clips,
+    /// however short) on a machine of `cores` cores: as many as
+    /// `--renderers` asks, else two on two or more cores and one for a
+    /// single frame. The second opens on the other core while the first does
+    /// (about 0.17 s of a core each), so it pays even for short clips: on the
+    /// 2-core development machine 24 frames at 512² took 559–575 ms on two
+    /// against 569–680 ms on one (with two more raster threads, its best),
+    /// 240 frames 1,845–1,897 ms against 1,868–1,938 ms, and the 10 s clip 5
+    /// % less at 512² and 1080p (paired runs, docs/look.md).
+    pub fn renderer_count(&self, cores: usize, frames: usize, batch: bool) -> usize {
+        match self.renderers {
+            Some(n) => usize::from(n),
+            None if cores >= 2 && (batch || frames >= 2) => 2,
+            None => 1,
+        }
     }
 }
 
@@ -331,9 +334,8 @@ fn render(
     if renderers.is_empty() {
         let mut rig = load_head(a.view.head.as_deref())?;
         rig.camera = a.view.camera(&rig);
-        let count = a
-            .renderers
-            .map_or_else(|| default_renderers(todo.len(), batch), usize::from);
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let count = a.renderer_count(cores, todo.len(), batch);
         *renderers = open_renderers(rig, &config, count)?;
         warn_missing(&renderers[0], a.view.head.as_deref());
     }
